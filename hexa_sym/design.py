@@ -1,0 +1,245 @@
+"""The Hexa design vector, its validation, derived geometry and mass properties (SPEC sections 1 and 5).
+
+A design is γ = [r_B, r_P, θ_P, l1, l2] (metres, θ_P in degrees as the paper tabulates it) plus the
+mass model (density, link radius, platform thickness; the paper's aluminium values by default).
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, fields
+from typing import Iterable, Mapping
+
+import numpy as np
+
+from .errors import InvalidDesignError
+
+#: Names of the five structural design variables, in the order used by every array in hexa_sym.
+DESIGN_VARIABLES: tuple[str, ...] = ("r_B", "r_P", "theta_P_deg", "l1", "l2")
+
+#: Order of the numeric parameter vector fed to the symbolic / compiled functions (θ_P in radians).
+PARAM_NAMES: tuple[str, ...] = (
+    "r_B", "r_P", "theta_P", "l1", "l2", "density", "link_radius", "platform_thickness",
+)
+N_PARAMS = len(PARAM_NAMES)
+
+#: Paper's bounds (SPEC §8, eq. 65): lower and upper limit per design variable.
+BOUNDS_LOWER = np.array([0.15, 0.10, 20.0, 0.15, 0.20])
+BOUNDS_UPPER = np.array([0.30, 0.15, 120.0, 0.25, 0.45])
+
+ALUMINIUM_DENSITY = 2700.0  # kg/m^3
+PAPER_LINK_RADIUS = 0.01  # m
+PAPER_PLATFORM_THICKNESS = 0.01  # m
+
+_ALIASES = {"theta_p": "theta_P_deg", "theta_p_deg": "theta_P_deg", "r_b": "r_B", "r_p": "r_P",
+            "rb": "r_B", "rp": "r_P", "thetap": "theta_P_deg"}
+
+
+def _check_length(name: str, value: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InvalidDesignError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise InvalidDesignError(f"{name} must be finite, got {v}")
+    if v <= 0.0:
+        raise InvalidDesignError(f"{name} must be a positive length in metres, got {v}")
+    return v
+
+
+@dataclass(frozen=True)
+class Design:
+    """One Hexa structure.
+
+    Parameters
+    ----------
+    r_B, r_P : float
+        Base and platform radius [m].
+    theta_P_deg : float
+        Angular spacing of a joint pair on the platform [deg], in (0, 180).
+    l1, l2 : float
+        Arm and rod length [m].
+    density : float
+        Material density of every body [kg/m^3] (aluminium by default).
+    link_radius : float
+        Radius of the solid cylinders modelling arms and rods [m].
+    platform_thickness : float
+        Thickness of the solid disk modelling the platform [m].
+
+    Raises
+    ------
+    InvalidDesignError
+        (a ``ValueError``) naming the offending parameter when a length is not positive and finite,
+        θ_P is outside (0°, 180°), or r_P·sin(θ_P/2) > r_B so that θ_B does not exist.
+    """
+
+    r_B: float
+    r_P: float
+    theta_P_deg: float
+    l1: float
+    l2: float
+    density: float = ALUMINIUM_DENSITY
+    link_radius: float = PAPER_LINK_RADIUS
+    platform_thickness: float = PAPER_PLATFORM_THICKNESS
+
+    def __post_init__(self) -> None:
+        for name in ("r_B", "r_P", "l1", "l2", "link_radius", "platform_thickness"):
+            object.__setattr__(self, name, _check_length(name, getattr(self, name)))
+        rho = _check_length("density", self.density)
+        object.__setattr__(self, "density", rho)
+        try:
+            th = float(self.theta_P_deg)
+        except (TypeError, ValueError):
+            raise InvalidDesignError(f"theta_P must be an angle in degrees, got {self.theta_P_deg!r}") from None
+        if not math.isfinite(th) or not (0.0 < th < 180.0):
+            raise InvalidDesignError(
+                f"theta_P must lie strictly between 0 and 180 degrees (it is the angle between the two "
+                f"platform joints of a pair), got {th}")
+        object.__setattr__(self, "theta_P_deg", th)
+        chord_half = self.r_P * math.sin(math.radians(th) / 2.0)
+        if chord_half > self.r_B:
+            raise InvalidDesignError(
+                f"theta_B does not exist: r_P*sin(theta_P/2) = {chord_half:.6g} m exceeds r_B = {self.r_B:.6g} m "
+                f"(the base joint pair must span the same chord as the platform pair); increase r_B or "
+                f"decrease r_P or theta_P")
+
+    # ------------------------------------------------------------------ derived geometry
+    @property
+    def theta_P(self) -> float:
+        """θ_P in radians."""
+        return math.radians(self.theta_P_deg)
+
+    @property
+    def theta_B(self) -> float:
+        """θ_B in radians, from equal chords on base and platform (SPEC §1, eq. 2)."""
+        return 2.0 * math.asin(min(1.0, self.r_P * math.sin(self.theta_P / 2.0) / self.r_B))
+
+    @property
+    def theta_B_deg(self) -> float:
+        return math.degrees(self.theta_B)
+
+    # ------------------------------------------------------------------ mass properties (SPEC §5)
+    @property
+    def platform_mass(self) -> float:
+        return self.density * math.pi * self.r_P ** 2 * self.platform_thickness
+
+    @property
+    def platform_inertia_body(self) -> np.ndarray:
+        """Inertia of the platform disk about its centre in its own frame [kg m^2], (3, 3)."""
+        m, r, t = self.platform_mass, self.r_P, self.platform_thickness
+        a = m * (3 * r ** 2 + t ** 2) / 12.0
+        return np.diag([a, a, m * r ** 2 / 2.0])
+
+    @property
+    def arm_mass(self) -> float:
+        return self.density * math.pi * self.link_radius ** 2 * self.l1
+
+    @property
+    def arm_inertia_about_axis(self) -> float:
+        """IM of eq. 32: arm inertia about the motor axis [kg m^2]."""
+        m, r, l = self.arm_mass, self.link_radius, self.l1
+        return m * (3 * r ** 2 + l ** 2) / 12.0 + m * l ** 2 / 4.0
+
+    @property
+    def rod_mass(self) -> float:
+        return self.density * math.pi * self.link_radius ** 2 * self.l2
+
+    @property
+    def rod_inertia(self) -> tuple[float, float]:
+        """(I_perp, I_axial) of a rod about its centre [kg m^2]."""
+        m, r, l = self.rod_mass, self.link_radius, self.l2
+        return m * (3 * r ** 2 + l ** 2) / 12.0, m * r ** 2 / 2.0
+
+    # ------------------------------------------------------------------ conversions
+    def as_array(self) -> np.ndarray:
+        """The five design variables [r_B, r_P, theta_P_deg, l1, l2], shape (5,)."""
+        return np.array([self.r_B, self.r_P, self.theta_P_deg, self.l1, self.l2])
+
+    def params(self) -> np.ndarray:
+        """Parameter vector of the symbolic functions (order :data:`PARAM_NAMES`, θ_P in rad), (8,)."""
+        return np.array([self.r_B, self.r_P, self.theta_P, self.l1, self.l2,
+                         self.density, self.link_radius, self.platform_thickness])
+
+    def replace(self, **changes) -> "Design":
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values.update(changes)
+        return Design(**values)
+
+    def in_bounds(self) -> bool:
+        x = self.as_array()
+        return bool(np.all(x >= BOUNDS_LOWER) and np.all(x <= BOUNDS_UPPER))
+
+    @classmethod
+    def from_array(cls, x: Iterable[float], **mass) -> "Design":
+        x = list(x)
+        if len(x) != 5:
+            raise InvalidDesignError(
+                f"a design array needs 5 values [r_B, r_P, theta_P_deg, l1, l2], got {len(x)}")
+        return cls(*x, **mass)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, float]) -> "Design":
+        known = {f.name for f in fields(cls)}
+        kwargs = {}
+        for key, val in values.items():
+            name = key if key in known else _ALIASES.get(key.lower(), key)
+            if name not in known:
+                raise InvalidDesignError(
+                    f"unknown design parameter {key!r}; expected r_B, r_P, theta_P, l1, l2 "
+                    f"(and optionally density, link_radius, platform_thickness)")
+            kwargs[name] = val
+        missing = [n for n in DESIGN_VARIABLES if n not in kwargs]
+        if missing:
+            raise InvalidDesignError("missing design parameter(s): " + ", ".join(
+                "theta_P" if m == "theta_P_deg" else m for m in missing))
+        return cls(**kwargs)
+
+    @classmethod
+    def parse(cls, text: str) -> "Design":
+        """Parse ``"r_B=0.19,r_P=0.15,theta_P=120,l1=0.25,l2=0.42"`` (θ_P in degrees)."""
+        values: dict[str, float] = {}
+        for item in filter(None, (s.strip() for s in re.split(r"[,;]", text))):
+            if "=" not in item:
+                raise InvalidDesignError(f"design item {item!r} is not of the form name=value")
+            key, val = (s.strip() for s in item.split("=", 1))
+            try:
+                values[key] = float(val)
+            except ValueError:
+                raise InvalidDesignError(f"design parameter {key} has a non-numeric value {val!r}") from None
+        return cls.from_mapping(values)
+
+
+def design_params_array(designs, **mass) -> tuple[np.ndarray, np.ndarray]:
+    """Turn designs into a parameter matrix.
+
+    Parameters
+    ----------
+    designs : Design, sequence of Design, or array_like (n, 5) of [r_B, r_P, theta_P_deg, l1, l2]
+
+    Returns
+    -------
+    params : ndarray (n, 8)
+        Rows of :data:`PARAM_NAMES` (NaN rows where a design is invalid).
+    valid : ndarray (n,) of bool
+        False where an array row does not describe a valid design.
+    """
+    if isinstance(designs, Design):
+        return designs.params()[None, :], np.array([True])
+    if isinstance(designs, (list, tuple)) and designs and all(isinstance(d, Design) for d in designs):
+        return np.array([d.params() for d in designs]), np.ones(len(designs), bool)
+    X = np.asarray(designs, dtype=float)
+    if X.ndim == 1:
+        X = X[None, :]
+    if X.ndim != 2 or X.shape[1] != 5:
+        raise InvalidDesignError(
+            f"designs must be a Design, a list of Designs or an (n, 5) array [r_B, r_P, theta_P_deg, l1, l2]; "
+            f"got an array of shape {X.shape}")
+    P = np.full((X.shape[0], N_PARAMS), np.nan)
+    valid = np.zeros(X.shape[0], bool)
+    for i, row in enumerate(X):
+        try:
+            P[i] = Design.from_array(row, **mass).params()
+            valid[i] = True
+        except InvalidDesignError:
+            pass
+    return P, valid

@@ -1,0 +1,1 @@
+"""Optimisers: multi-objective Bees Algorithm, NSGA-II, epsilon-constraint IPOPT."""
