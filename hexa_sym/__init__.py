@@ -4,3 +4,6 @@ from .errors import (HexaError, InvalidDesignError, InvalidPoseError, InvalidOpt
                      CompilerUnavailableError)
 
 __version__ = "0.1.0"
+from .options import ModelOptions
+from .workspace import Grid, make_grid
+from .indices import local_indices, global_indices, LocalIndices, GlobalIndices

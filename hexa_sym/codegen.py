@@ -1,0 +1,161 @@
+"""Generated C for the Hexa model: sources, cached compilation, ctypes wrapper and the standalone bundle.
+
+The model's CasADi functions ``hexa_core`` (what the batch loops need per pose) and ``hexa_full_fast``
+(every matrix, for :func:`hexa_sym.local_indices`) are generated with common-subexpression elimination
+into ``hexa_gen.c``; the hand-written ``codegen/hexa_kernels.c`` (one-sided Jacobi inverse condition
+numbers) and ``codegen/hexa_batch.c`` (loops over designs and poses, reductions) are compiled with them
+into one shared library, cached by :mod:`hexa_sym.compile` under a hash of everything that determines it.
+"""
+from __future__ import annotations
+
+import ctypes
+import functools
+import logging
+import os
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from importlib import resources
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from . import model
+from .compile import build_shared_library, load_library
+from .design import N_PARAMS
+from .options import ModelOptions, as_options
+
+log = logging.getLogger(__name__)
+
+POSE_NOUT = 8
+GLOBAL_NOUT = 10
+HAND_WRITTEN = ("hexa_kernels.c", "hexa_kernels.h", "hexa_batch.c", "hexa_batch.h")
+
+
+def _csrc(name: str) -> str:
+    return resources.files("hexa_sym._csrc").joinpath(name).read_text()
+
+
+@functools.lru_cache(maxsize=None)
+def generated_sources(options: ModelOptions | None = None) -> dict[str, str]:
+    """All C sources of the library for ``options``: generated model plus hand-written kernels."""
+    options = as_options(options)
+    funcs = model.functions(options)
+    core, full = funcs["core"], funcs["full_fast"]
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator("hexa_gen", {"with_header": True})
+        cg.add(core)
+        cg.add(full)
+        cg.generate(tmp + os.sep)
+        src = {n: Path(tmp, n).read_text() for n in ("hexa_gen.c", "hexa_gen.h")}
+    src["hexa_sizes.h"] = (
+        "/* work-array sizes of the generated hexa_core (written by hexa_sym.codegen) */\n"
+        "#ifndef HEXA_SIZES_H\n#define HEXA_SIZES_H\n"
+        f"#define HEXA_CORE_SZ_ARG {core.sz_arg()}\n#define HEXA_CORE_SZ_RES {core.sz_res()}\n"
+        f"#define HEXA_CORE_SZ_IW {core.sz_iw()}\n#define HEXA_CORE_SZ_W {core.sz_w()}\n"
+        f"/* model options: {options.key()} */\n#endif\n")
+    for name in HAND_WRITTEN:
+        src[name] = _csrc(name)
+    return src
+
+
+class CompiledLibrary:
+    """ctypes wrapper of the compiled batch functions (see ``codegen/hexa_batch.h``)."""
+
+    def __init__(self, path: Path, options: ModelOptions):
+        self.path = Path(path)
+        self.options = options
+        self._lib = load_library(self.path)
+        dp = ctypes.POINTER(ctypes.c_double)
+        for fname, argtypes in (("hexa_eval_poses", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
+                                ("hexa_eval_global", [ctypes.c_long, dp, ctypes.c_long, dp, dp, dp])):
+            fn = getattr(self._lib, fname)
+            fn.argtypes, fn.restype = argtypes, ctypes.c_int
+
+    @staticmethod
+    def _ptr(a: np.ndarray):
+        return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+    def eval_poses(self, params: np.ndarray, poses: np.ndarray) -> np.ndarray:
+        """(n, N, 8) per-pose outputs; see hexa_batch.h for the fields."""
+        params = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, N_PARAMS)
+        poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 6)
+        out = np.empty((len(params), len(poses), POSE_NOUT))
+        rc = self._lib.hexa_eval_poses(len(params), self._ptr(params), len(poses), self._ptr(poses),
+                                       self._ptr(out))
+        if rc != 0:
+            raise RuntimeError(f"hexa_eval_poses returned {rc}")
+        return out
+
+    def eval_global(self, params: np.ndarray, poses: np.ndarray, weights: np.ndarray,
+                    n_threads: int = 1) -> np.ndarray:
+        """(n, 10) per-design outputs; designs are split over ``n_threads`` threads (ctypes drops the GIL)."""
+        params = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, N_PARAMS)
+        poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 6)
+        weights = np.ascontiguousarray(weights, dtype=np.float64).ravel()
+        if len(weights) != len(poses):
+            raise ValueError(f"{len(weights)} weights for {len(poses)} poses")
+        n = len(params)
+        out = np.empty((n, GLOBAL_NOUT))
+
+        def run(sl: slice) -> int:
+            p = params[sl]
+            o = out[sl]
+            return self._lib.hexa_eval_global(len(p), self._ptr(p), len(poses), self._ptr(poses),
+                                              self._ptr(weights), self._ptr(o))
+
+        n_threads = max(1, min(int(n_threads), n))
+        if n_threads == 1:
+            rcs = [run(slice(0, n))]
+        else:
+            bounds = np.linspace(0, n, n_threads + 1).astype(int)
+            with ThreadPoolExecutor(n_threads) as ex:
+                rcs = list(ex.map(run, [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]))
+        if any(rcs):
+            raise RuntimeError(f"hexa_eval_global returned {rcs}")
+        return out
+
+    @functools.cached_property
+    def _full(self) -> ca.Function:
+        return ca.external("hexa_full_fast", str(self.path))
+
+    def full_function(self) -> ca.Function:
+        """The generated ``hexa_full_fast`` loaded from the library as a CasADi external."""
+        return self._full
+
+
+@functools.lru_cache(maxsize=None)
+def compiled_library(options: ModelOptions | None = None) -> CompiledLibrary:
+    """Build (or load from the cache) the compiled library for ``options``.
+
+    Raises
+    ------
+    CompilerUnavailableError
+        when no working C compiler exists.
+    """
+    options = as_options(options)
+    src = generated_sources(options)
+    path = build_shared_library(src, name=f"hexa_{options.key()}")
+    return CompiledLibrary(path, options)
+
+
+BUNDLE_EXTRA = ("Makefile", "example.c")
+
+
+def write_bundle(out_dir, options: ModelOptions | None = None) -> list[Path]:
+    """Write the standalone C bundle (sources, headers, Makefile, example.c) into ``out_dir``.
+
+    ``make`` in that folder builds ``libhexa.so``, ``libhexa.a`` and the ``example`` program.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = dict(generated_sources(as_options(options)))
+    for name in BUNDLE_EXTRA:
+        files[name] = _csrc(name)
+    written = []
+    for name, text in sorted(files.items()):
+        p = out / name
+        p.write_text(text)
+        written.append(p)
+    log.info("wrote %d files of the C bundle to %s", len(written), out)
+    return written

@@ -1,0 +1,161 @@
+"""Batch evaluation of the model: CasADi virtual machine or generated C.
+
+``Evaluator(options, backend)`` turns (designs × poses) into local indices, per-pose constraint
+quantities and per-design global indices in one call, without a Python loop over designs or poses.
+
+Backends
+--------
+``"compiled"`` (default)
+    CasADi-generated C for the model plus hand-written C for the inverse condition numbers and the
+    reductions (``codegen/``), compiled once and cached (:mod:`hexa_sym.codegen`). Falls back to
+    ``"casadi"`` with a warning when no C compiler works.
+``"casadi"``
+    CasADi's virtual machine for the model, numpy's SVD and :mod:`hexa_sym.reduce` for the rest.
+"""
+from __future__ import annotations
+
+import functools
+import logging
+import warnings
+from typing import Literal
+
+import numpy as np
+
+from . import model
+from .design import N_PARAMS
+from .errors import CompilerUnavailableError, InvalidOptionError
+from .options import ModelOptions, as_options
+from .reduce import GLOBAL_FIELDS, POSE_FIELDS, global_reduce, pose_reduce
+
+log = logging.getLogger(__name__)
+
+Backend = Literal["compiled", "casadi"]
+BACKENDS = ("compiled", "casadi")
+
+
+def _design_ok(params: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore"):
+        return (np.isfinite(params).all(axis=-1) & (params[..., 0] > 0) & (params[..., 1] > 0)
+                & (params[..., 2] > 0) & (params[..., 2] < np.pi) & (params[..., 3] > 0) & (params[..., 4] > 0)
+                & (params[..., 1] * np.sin(params[..., 2] / 2) <= params[..., 0]))
+
+
+def _blocks(a: np.ndarray, K: int, rows: int, cols: int) -> np.ndarray:
+    """CasADi's horizontally stacked (rows × cols·K) result as (K, rows, cols)."""
+    return np.asarray(a).reshape(rows, K, cols).transpose(1, 0, 2)
+
+
+class Evaluator:
+    """Evaluate the Hexa model on batches of designs and poses.
+
+    Parameters
+    ----------
+    options : ModelOptions or dict, optional
+        Model options (branch, arm planes, inertia frame).
+    backend : {"compiled", "casadi"}
+    """
+
+    def __init__(self, options: ModelOptions | dict | None = None, backend: Backend = "compiled"):
+        if backend not in BACKENDS:
+            raise InvalidOptionError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        self.options = as_options(options)
+        self.requested_backend = backend
+        self._funcs = model.functions(self.options)
+        self._lib = None
+        if backend == "compiled":
+            from . import codegen
+            try:
+                self._lib = codegen.compiled_library(self.options)
+            except CompilerUnavailableError as exc:
+                warnings.warn(f"hexa_sym: no working C compiler ({exc}); falling back to CasADi's virtual "
+                              f"machine, which is about 10x slower", RuntimeWarning, stacklevel=2)
+                backend = "casadi"
+        self.backend: Backend = backend
+
+    # ------------------------------------------------------------------ per pose
+    def pose_quantities(self, params: np.ndarray, poses: np.ndarray) -> dict[str, np.ndarray]:
+        """Per-pose indices and constraint quantities.
+
+        Parameters
+        ----------
+        params : (n, 8) design parameter rows (:data:`hexa_sym.design.PARAM_NAMES`), NaN rows allowed
+        poses : (N, 6)
+
+        Returns
+        -------
+        dict of (n, N) arrays named :data:`hexa_sym.reduce.POSE_FIELDS`.
+        """
+        params = np.ascontiguousarray(params, float).reshape(-1, N_PARAMS)
+        poses = np.ascontiguousarray(poses, float).reshape(-1, 6)
+        n, N = len(params), len(poses)
+        if self._lib is not None:
+            raw = self._lib.eval_poses(params, poses)  # (n, N, 8)
+            out = {k: raw[..., i] for i, k in enumerate(POSE_FIELDS)}
+            out["reachable"] = out["reachable"] == 1.0
+            return out
+        ok = _design_ok(params)
+        safe = np.where(ok[:, None], params, _SAFE_PARAMS)
+        K = n * N
+        Q = np.tile(poses, (n, 1)).T
+        Pm = np.repeat(safe, N, axis=0).T
+        J_d, MJ, reach, c1, c2, U, P = self._funcs["core"](Q, Pm)
+        res = pose_reduce(_blocks(J_d, K, 6, 6), _blocks(MJ, K, 6, 6), np.asarray(reach).T,
+                          np.asarray(c1).T, np.asarray(c2).T, _blocks(U, K, 3, 6).transpose(0, 2, 1),
+                          _blocks(P, K, 3, 6).transpose(0, 2, 1), np.repeat(ok, N))
+        return {k: v.reshape(n, N) for k, v in res.items()}
+
+    # ------------------------------------------------------------------ per design
+    def global_quantities(self, params: np.ndarray, poses: np.ndarray, weights: np.ndarray,
+                          n_threads: int = 1) -> dict[str, np.ndarray]:
+        """Per-design global indices and constraint quantities over a grid (poses, weights).
+
+        Returns a dict of (n,) arrays named :data:`hexa_sym.reduce.GLOBAL_FIELDS`.
+        """
+        params = np.ascontiguousarray(params, float).reshape(-1, N_PARAMS)
+        poses = np.ascontiguousarray(poses, float).reshape(-1, 6)
+        weights = np.ascontiguousarray(weights, float).ravel()
+        if self._lib is not None:
+            raw = self._lib.eval_global(params, poses, weights, n_threads=n_threads)
+            return {k: raw[:, i] for i, k in enumerate(GLOBAL_FIELDS)}
+        # the VM path works in chunks to bound memory
+        chunk = max(1, 20000 // max(1, len(poses)))
+        parts = [global_reduce(self.pose_quantities(params[s:s + chunk], poses), weights)
+                 for s in range(0, len(params), chunk)]
+        return {k: np.concatenate([p[k] for p in parts]) for k in GLOBAL_FIELDS}
+
+    # ------------------------------------------------------------------ full matrices
+    def full(self, params: np.ndarray, poses: np.ndarray) -> dict[str, np.ndarray]:
+        """Every matrix of the model for one design at N poses.
+
+        Returns theta (N, 6), reach (N, 6), J_X, J, J_d, M, MJ (N, 6, 6), J_q (N, 6),
+        cos_alpha1, cos_alpha2 (N, 6), U, P (N, 6, 3).
+        """
+        p = np.asarray(params, float).reshape(N_PARAMS)
+        poses = np.asarray(poses, float).reshape(-1, 6)
+        N = len(poses)
+        f = self._lib.full_function() if self._lib is not None else self._funcs["full_fast"]
+        r = f(q=poses.T, p=np.tile(p, (N, 1)).T)
+        out = {}
+        for k in ("J_X", "J", "J_d", "M", "MJ"):
+            out[k] = _blocks(r[k].full(), N, 6, 6)
+        for k in ("theta", "reach", "J_q", "cos_alpha1", "cos_alpha2"):
+            out[k] = r[k].full().T
+        for k in ("U", "P"):
+            out[k] = _blocks(r[k].full(), N, 3, 6).transpose(0, 2, 1)
+        return out
+
+
+# Table 2 point 60: substituted for invalid design rows so the VM never sees NaN parameters.
+_SAFE_PARAMS = np.array([0.1912, 0.1498, np.radians(119.9891), 0.25, 0.4162, 2700.0, 0.01, 0.01])
+
+
+@functools.lru_cache(maxsize=None)
+def _cached(options: ModelOptions, backend: str) -> Evaluator:
+    return Evaluator(options, backend)
+
+
+def get_evaluator(options=None, backend: Backend = "compiled") -> Evaluator:
+    """A shared :class:`Evaluator` per (options, backend): the compiled library is loaded once."""
+    if backend not in BACKENDS:
+        raise InvalidOptionError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    return _cached(as_options(options), backend)

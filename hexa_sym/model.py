@@ -1,0 +1,224 @@
+"""Symbolic Hexa model in CasADi SX (SPEC §§1–6).
+
+Every function takes the pose ``q = [x, y, z, rx, ry, rz]`` (m, rad; R = Rz(rz) Ry(ry) Rx(rx)) and the
+design parameter vector ``p`` (:data:`hexa_sym.design.PARAM_NAMES`: r_B, r_P, θ_P [rad], l1, l2, density,
+link radius, platform thickness) as *inputs*, so one compiled library serves every design.
+
+Two mass-matrix constructions are built:
+
+* ``direct``: body by body exactly as SPEC §5 writes it (platform, arms, rods through G = J⁻¹);
+* ``fast``: the same kinetic energy collected in Cartesian coordinates first,
+  ``M = Gᵀ M_X G + C G + Gᵀ Cᵀ + D`` with M_X the Cartesian block (platform plus every rod's
+  Cartesian part), D diagonal (arms plus the joint part of each rod) and C one row per rod (the rod's
+  cross term); and ``M J = Gᵀ (M_X + Cᵀ J) + C + D J`` needs a single solve with J_Xᵀ.
+  Derivation: with A_i = [I₃, −[R p_i ×]] (so v_Pi = A_i Ẋ), v_ri = ½ (A_i Ẋ + ∂U_i θ̇_i) and
+  ω_ri = [L_i ×](A_i Ẋ − ∂U_i θ̇_i)/|L_i|², and because [L×]ᵀ I_r [L×] = I_⊥ (|L|² I − L Lᵀ),
+  2 T_ri = ẊᵀA_iᵀ S_i A_i Ẋ + 2 θ̇_i ∂U_iᵀ K⁻_i A_i Ẋ + θ̇_i² ∂U_iᵀ S_i ∂U_i with
+  S_i = m_r/4 I + K_i, K⁻_i = m_r/4 I − K_i, K_i = I_⊥ (I − n_i n_iᵀ)/|L_i|².
+  Tests prove both constructions equal each other and the kinetic energy computed body by body.
+"""
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+
+from .design import N_PARAMS
+from .options import ModelOptions, as_options
+
+PAIR_DIRECTIONS_DEG = (0.0, 0.0, 120.0, 120.0, -120.0, -120.0)
+
+#: Legs i, j (0-based) whose platform joints coincide at θ_P = 120° (pairs (2,3), (4,5), (6,1) 1-based).
+COINCIDENT_PAIRS = ((1, 2), (3, 4), (5, 0))
+
+
+def rotation_matrix(rx, ry, rz):
+    """R = Rz(rz) Ry(ry) Rx(rx) (fixed-axis x, then y, then z) for CasADi or float inputs."""
+    cx, sx, cy, sy, cz, sz = ca.cos(rx), ca.sin(rx), ca.cos(ry), ca.sin(ry), ca.cos(rz), ca.sin(rz)
+    return ca.vertcat(
+        ca.horzcat(cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx),
+        ca.horzcat(sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx),
+        ca.horzcat(-sy, cy * sx, cy * cx),
+    )
+
+
+def joint_angle_pattern(t):
+    """t_i = [−t/2, t/2, 120°−t/2, 120°+t/2, −120°−t/2, −120°+t/2] (eqs. 7, 9), rad."""
+    c = 2.0 * math.pi / 3.0
+    return [-t / 2, t / 2, c - t / 2, c + t / 2, -c - t / 2, -c + t / 2]
+
+
+def _skew(v):
+    return ca.vertcat(ca.horzcat(0, -v[2], v[1]), ca.horzcat(v[2], 0, -v[0]), ca.horzcat(-v[1], v[0], 0))
+
+
+@dataclass
+class Expressions:
+    """Symbolic expressions of one pose for one design (all CasADi SX)."""
+
+    q: ca.SX
+    p: ca.SX
+    theta: ca.SX          # (6,) joint angles [rad]
+    reach: ca.SX          # (6,) 1 − c²/(a²+b²): ≥ 0 where the leg reaches
+    B: list               # base joints, each (3,)
+    U: list               # universal joints
+    P: list               # spherical (platform) joints
+    dU: list              # ∂U_i/∂θ_i
+    R: ca.SX
+    rp: list              # R p_i
+    J_X: ca.SX
+    J_q: ca.SX            # (6,) diagonal
+    J: ca.SX
+    J_d: ca.SX
+    cos_alpha1: ca.SX     # (6,) cos of the angle between rod U→P and the platform normal
+    cos_alpha2: ca.SX     # (6,) cos of the angle between arm B→U and rod U→P
+    mass: dict
+
+
+def kinematics(q, p, options: ModelOptions) -> Expressions:
+    """IK, Jacobians and joint-angle cosines (SPEC §§1–4, 8) as SX expressions of ``q`` and ``p``."""
+    r_B, r_P, th_P, l1, l2, rho, r_link, t_plat = (p[k] for k in range(N_PARAMS))
+    ratio = r_P * ca.sin(th_P / 2) / r_B
+    th_B = 2 * ca.asin(ca.fmin(ca.fmax(ratio, -1), 1))
+    R = rotation_matrix(q[3], q[4], q[5])
+    x = q[0:3]
+    ez = ca.DM([0, 0, 1])
+    s = options.sign
+    thetas, reach, B, U, P, dU, rp, rows_X, jq, cos1, cos2 = ([] for _ in range(11))
+    for i, (tb, tp, psi_deg) in enumerate(zip(joint_angle_pattern(th_B), joint_angle_pattern(th_P),
+                                                PAIR_DIRECTIONS_DEG)):
+        Bi = ca.vertcat(r_B * ca.cos(tb), r_B * ca.sin(tb), 0)
+        pi_ = ca.vertcat(r_P * ca.cos(tp), r_P * ca.sin(tp), 0)
+        if options.arm_planes == "pair":
+            psi = math.radians(psi_deg)
+            e = ca.DM([math.cos(psi), math.sin(psi), 0.0])
+        else:
+            e = ca.vertcat(ca.cos(tb), ca.sin(tb), 0)
+        Rp = R @ pi_
+        Pi = x + Rp
+        d = Pi - Bi
+        a = ca.dot(d, e)
+        b = d[2]
+        c = (ca.dot(d, d) + l1 ** 2 - l2 ** 2) / (2 * l1)
+        rr = a ** 2 + b ** 2
+        reach.append(1 - c ** 2 / rr)
+        ratio_c = ca.fmin(ca.fmax(c / ca.sqrt(rr), -1), 1)
+        th = ca.atan2(b, a) + s * ca.acos(ratio_c)
+        Ui = Bi + l1 * (ca.cos(th) * e + ca.sin(th) * ez)
+        dUi = l1 * (-ca.sin(th) * e + ca.cos(th) * ez)
+        lam = Pi - Ui
+        rows_X.append(ca.horzcat(lam.T, ca.cross(Rp, lam).T))
+        jq.append(ca.dot(lam, dUi))
+        nrod = lam / ca.norm_2(lam)
+        cos1.append(ca.dot(nrod, R @ ez))
+        cos2.append(ca.dot(Ui - Bi, nrod) / l1)
+        thetas.append(th); B.append(Bi); U.append(Ui); P.append(Pi); dU.append(dUi); rp.append(Rp)
+    J_X = ca.vertcat(*rows_X)
+    J_q = ca.vertcat(*jq)
+    J = ca.vertcat(*[rows_X[i] / jq[i] for i in range(6)])
+    J_d = ca.horzcat(J[:, 0:3], J[:, 3:6] / r_P)
+    # mass properties (SPEC §5)
+    m_P = rho * math.pi * r_P ** 2 * t_plat
+    I_body = ca.diag(ca.vertcat(m_P * (3 * r_P ** 2 + t_plat ** 2) / 12,
+                                m_P * (3 * r_P ** 2 + t_plat ** 2) / 12, m_P * r_P ** 2 / 2))
+    I_world = R @ I_body @ R.T if options.inertia_frame == "RIRt" else R.T @ I_body @ R
+    m_a = rho * math.pi * r_link ** 2 * l1
+    IM = m_a * (3 * r_link ** 2 + l1 ** 2) / 12 + m_a * l1 ** 2 / 4
+    m_r = rho * math.pi * r_link ** 2 * l2
+    I_perp = m_r * (3 * r_link ** 2 + l2 ** 2) / 12
+    I_ax = m_r * r_link ** 2 / 2
+    mass = dict(m_P=m_P, I_world=I_world, IM=IM, m_r=m_r, I_perp=I_perp, I_ax=I_ax)
+    return Expressions(q, p, ca.vertcat(*thetas), ca.vertcat(*reach), B, U, P, dU, R, rp, J_X, J_q, J,
+                       J_d, ca.vertcat(*cos1), ca.vertcat(*cos2), mass)
+
+
+def mass_matrix_direct(e: Expressions) -> ca.SX:
+    """M = M_P + M_a + Σ M_ri body by body as SPEC §5 writes it (6×6 SX)."""
+    m = e.mass
+    G = ca.solve(e.J_X, ca.diag(e.J_q))  # J⁻¹ = J_X⁻¹ diag(J_q)
+    Gv, Gw = G[0:3, :], G[3:6, :]
+    M = m["m_P"] * Gv.T @ Gv + Gw.T @ m["I_world"] @ Gw + m["IM"] * ca.SX.eye(6)
+    for i in range(6):
+        GU = ca.SX(3, 6)
+        GU[:, i] = e.dU[i]
+        GP = Gv - _skew(e.rp[i]) @ Gw
+        L = e.P[i] - e.U[i]
+        LL = ca.dot(L, L)
+        n = L / ca.sqrt(LL)
+        Gvr = (GU + GP) / 2
+        Gwr = _skew(L) @ (GP - GU) / LL
+        Ir = m["I_perp"] * (ca.SX.eye(3) - n @ n.T) + m["I_ax"] * (n @ n.T)
+        M = M + m["m_r"] * Gvr.T @ Gvr + Gwr.T @ Ir @ Gwr
+    return M
+
+
+def cartesian_split(e: Expressions):
+    """(M_X, C, D) of the Cartesian-first construction (see module docstring)."""
+    m = e.mass
+    M_X = ca.SX(6, 6)
+    M_X[0:3, 0:3] = m["m_P"] * ca.SX.eye(3)
+    M_X[3:6, 3:6] = m["I_world"]
+    rows_C, D = [], []
+    q4 = m["m_r"] / 4
+    for i in range(6):
+        L = e.P[i] - e.U[i]
+        LL = ca.dot(L, L)
+        K = m["I_perp"] * (ca.SX.eye(3) - L @ L.T / LL) / LL
+        S = q4 * ca.SX.eye(3) + K
+        Km = q4 * ca.SX.eye(3) - K
+        A = ca.horzcat(ca.SX.eye(3), -_skew(e.rp[i]))
+        M_X = M_X + A.T @ S @ A
+        rows_C.append((A.T @ (Km @ e.dU[i])).T)
+        D.append(m["IM"] + ca.dot(e.dU[i], S @ e.dU[i]))
+    return M_X, ca.vertcat(*rows_C), ca.vertcat(*D)
+
+
+def mass_matrix_fast(e: Expressions) -> tuple[ca.SX, ca.SX]:
+    """(M, M·J) by the Cartesian-first construction, one solve with J_Xᵀ."""
+    M_X, C, D = cartesian_split(e)
+    # Gᵀ Y = diag(J_q) J_X⁻ᵀ Y
+    Y = M_X + C.T @ e.J
+    GtY = ca.diag(e.J_q) @ ca.solve(e.J_X.T, Y)
+    MJ = GtY + C + ca.diag(D) @ e.J
+    G = ca.solve(e.J_X, ca.diag(e.J_q))
+    M = MJ @ G
+    return M, MJ
+
+
+@functools.lru_cache(maxsize=None)
+def functions(options: ModelOptions | None = None) -> dict[str, ca.Function]:
+    """Build (once per options) the CasADi functions of the model.
+
+    Returns
+    -------
+    dict of casadi.Function, each with inputs ``(q[6], p[8])``:
+
+    ``full``
+        theta (6), reach (6), J_X, J (6×6), J_q (6), J_d, M, MJ (6×6), cos_alpha1, cos_alpha2 (6),
+        U, P (3×6, columns are legs). M by the direct construction.
+    ``full_fast``
+        the same with M, MJ from the Cartesian-first construction.
+    ``core``
+        what the batch evaluator needs per pose: J_d, MJ (6×6), reach, cos_alpha1, cos_alpha2 (6),
+        U, P (3×6).
+    """
+    options = as_options(options)
+    q = ca.SX.sym("q", 6)
+    p = ca.SX.sym("p", N_PARAMS)
+    e = kinematics(q, p, options)
+    U = ca.horzcat(*e.U)
+    P = ca.horzcat(*e.P)
+    M_direct = mass_matrix_direct(e)
+    M_fast, MJ_fast = mass_matrix_fast(e)
+    names_in = ["q", "p"]
+    common = [e.theta, e.reach, e.J_X, e.J, e.J_q, e.J_d]
+    names = ["theta", "reach", "J_X", "J", "J_q", "J_d", "M", "MJ", "cos_alpha1", "cos_alpha2", "U", "P"]
+    full = ca.Function("hexa_full", [q, p], common + [M_direct, M_direct @ e.J, e.cos_alpha1, e.cos_alpha2, U, P],
+                       names_in, names, {"cse": True})
+    full_fast = ca.Function("hexa_full_fast", [q, p], common + [M_fast, MJ_fast, e.cos_alpha1, e.cos_alpha2, U, P],
+                            names_in, names, {"cse": True})
+    core = ca.Function("hexa_core", [q, p], [e.J_d, MJ_fast, e.reach, e.cos_alpha1, e.cos_alpha2, U, P],
+                       names_in, ["J_d", "MJ", "reach", "cos_alpha1", "cos_alpha2", "U", "P"], {"cse": True})
+    return {"full": full, "full_fast": full_fast, "core": core}

@@ -1,0 +1,99 @@
+"""Workspace grids for the global indices (SPEC §7).
+
+The workspace is the cube x, y ∈ [−0.05, 0.05], z ∈ [0.25, 0.35] m with R = I. A grid is a set of poses
+and quadrature weights summing to one; η is the weighted mean of the local index.
+
+Grid specifications
+-------------------
+``"paper"``
+    3×3×3 nodes, faces included, equal weights: the paper's average (reproduces Table 2).
+``n`` (int ≥ 2) or ``"nodes:n"``
+    n×n×n nodes, faces included, equal weights. Converges slowly (O(h) face bias is absent, but the
+    nodes over-weight the faces relative to the interior, as the trapezoid rule would not).
+``"cells:n"``
+    centres of n×n×n equal cells (midpoint rule): converges to the continuous average as O(1/n²).
+``"gauss:n"``
+    n-point Gauss–Legendre rule per axis with product weights: fastest convergence for smooth indices.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InvalidOptionError
+from .paper import WORKSPACE_CENTRE, WORKSPACE_HALF_SIDE
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Poses (N, 6) [x, y, z, rx, ry, rz] and weights (N,) summing to 1."""
+
+    name: str
+    poses: np.ndarray
+    weights: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return len(self.weights)
+
+
+def _axis_nodes(kind: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Points in [−1, 1] and weights summing to 1 for one axis."""
+    if kind == "nodes":
+        return np.linspace(-1.0, 1.0, n), np.full(n, 1.0 / n)
+    if kind == "cells":
+        return (np.arange(n) + 0.5) / n * 2.0 - 1.0, np.full(n, 1.0 / n)
+    if kind == "gauss":
+        x, w = np.polynomial.legendre.leggauss(n)
+        return x, w / 2.0
+    raise InvalidOptionError(f"unknown grid kind {kind!r}")
+
+
+def _parse(spec) -> tuple[str, int]:
+    if isinstance(spec, Grid):
+        raise TypeError
+    if isinstance(spec, (int, np.integer)) and not isinstance(spec, bool):
+        kind, n = "nodes", int(spec)
+    elif isinstance(spec, str):
+        s = spec.strip().lower()
+        if s == "paper":
+            return "nodes", 3
+        if s.isdigit():
+            kind, n = "nodes", int(s)
+        elif ":" in s:
+            kind, _, num = s.partition(":")
+            if kind not in ("nodes", "cells", "gauss") or not num.strip().isdigit():
+                raise InvalidOptionError(
+                    f"grid {spec!r} not understood: use 'paper', an integer n, 'nodes:n', 'cells:n' or 'gauss:n'")
+            n = int(num)
+        else:
+            raise InvalidOptionError(
+                f"grid {spec!r} not understood: use 'paper', an integer n, 'nodes:n', 'cells:n' or 'gauss:n'")
+    else:
+        raise InvalidOptionError(f"grid must be 'paper', an integer or a string like 'cells:11', got {spec!r}")
+    if kind == "nodes" and n < 2:
+        raise InvalidOptionError(f"a node grid needs at least 2 nodes per axis, got {n}")
+    if n < 1:
+        raise InvalidOptionError(f"a grid needs at least 1 point per axis, got {n}")
+    if n > 200:
+        raise InvalidOptionError(f"{n} points per axis ({n ** 3} poses) is more than hexa_sym allows (200)")
+    return kind, n
+
+
+def make_grid(spec="paper", *, centre=WORKSPACE_CENTRE, half_side: float = WORKSPACE_HALF_SIDE) -> Grid:
+    """Build the workspace grid ``spec`` (see module docstring) around ``centre``, orientation R = I."""
+    if isinstance(spec, Grid):
+        return spec
+    kind, n = _parse(spec)
+    t, w = _axis_nodes(kind, n)
+    X, Y, Z = np.meshgrid(t, t, t, indexing="ij")
+    WX, WY, WZ = np.meshgrid(w, w, w, indexing="ij")
+    c = np.asarray(centre, float)
+    poses = np.zeros((n ** 3, 6))
+    poses[:, 0] = c[0] + half_side * X.ravel()
+    poses[:, 1] = c[1] + half_side * Y.ravel()
+    poses[:, 2] = c[2] + half_side * Z.ravel()
+    weights = (WX * WY * WZ).ravel()
+    name = "paper" if (isinstance(spec, str) and spec.strip().lower() == "paper") else f"{kind}:{n}"
+    return Grid(name, poses, weights / weights.sum())
