@@ -1,0 +1,49 @@
+"""The one result type every optimiser returns, so comparisons are fair by construction."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class OptimizeResult:
+    """Final non-dominated feasible designs of one optimiser run.
+
+    Attributes
+    ----------
+    X : (k, 5) designs [r_B, r_P, theta_P_deg, l1, l2]
+    F : (k, 2) objectives as positive values [η_J, η_M] (both maximised)
+    G : (k, n_constr) constraint values (≤ 0 feasible) of the final designs
+    n_evals : number of design evaluations spent (each one a full workspace grid)
+    wall_time : seconds
+    algo : "moba", "nsga2" or "eps-ipopt"
+    seed : the seed (None for the deterministic sweep)
+    history : per-generation records (dicts: n_evals, n_front, hypervolume, ...)
+    info : algorithm-specific extras (e.g. IPOPT status per ε level)
+    """
+
+    X: np.ndarray
+    F: np.ndarray
+    G: np.ndarray
+    n_evals: int
+    wall_time: float
+    algo: str
+    seed: int | None = None
+    history: list[dict[str, Any]] = field(default_factory=list)
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.X = np.asarray(self.X, float).reshape(-1, 5)
+        self.F = np.asarray(self.F, float).reshape(-1, 2)
+        if self.G is not None:
+            self.G = np.asarray(self.G, float).reshape(len(self.X), -1)
+        if len(self.X) != len(self.F):
+            raise ValueError(f"X has {len(self.X)} rows but F has {len(self.F)}")
+
+    def sorted(self) -> "OptimizeResult":
+        """The same front ordered by decreasing η_M (increasing η_J), as the paper numbers its points."""
+        order = np.lexsort((self.F[:, 0], -self.F[:, 1]))
+        return OptimizeResult(self.X[order], self.F[order], None if self.G is None else self.G[order],
+                              self.n_evals, self.wall_time, self.algo, self.seed, self.history, self.info)
