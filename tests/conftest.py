@@ -1,0 +1,28 @@
+import numpy as np
+import pytest
+
+from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER, Design
+
+
+def random_designs(rng, n):
+    """n random valid designs within the paper's bounds."""
+    out = []
+    while len(out) < n:
+        x = rng.uniform(BOUNDS_LOWER, BOUNDS_UPPER)
+        if x[1] * np.sin(np.radians(x[2]) / 2) <= x[0]:
+            out.append(Design.from_array(x))
+    return out
+
+
+def random_poses(rng, n, max_rot_deg=10.0):
+    """n random poses in the workspace cube with small rotations."""
+    q = np.empty((n, 6))
+    q[:, 0:2] = rng.uniform(-0.05, 0.05, (n, 2))
+    q[:, 2] = rng.uniform(0.25, 0.35, n)
+    q[:, 3:] = np.radians(rng.uniform(-max_rot_deg, max_rot_deg, (n, 3)))
+    return q
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20161208)
