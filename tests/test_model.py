@@ -197,3 +197,39 @@ def test_convergent_grid_rules_agree():
     nodes = global_indices(d, grid="paper", backend="casadi").eta_J[0]
     assert abs(cells - gauss) / gauss < 2e-3
     assert (gauss - nodes) / nodes > 0.03   # SPEC §7: the 27-node mean is ≈ 6–7 % low
+
+
+@pytest.mark.parametrize("which", ["full", "full_fast"])
+def test_mass_matrix_equals_kinetic_energy_body_by_body(rng, which):
+    """½ θ̇ᵀ M θ̇ equals Σ bodies ½ m v² + ½ ωᵀ I ω with velocities from finite differences of body
+    positions along a platform twist (tests/body_energy.py uses neither J nor M)."""
+    from body_energy import kinetic_energy_fd, model_energy
+    f = model.functions()[which]
+
+    def ik(p, X):
+        return np.array(f(q=np.asarray(X).T, p=np.tile(p, (len(X), 1)).T)["theta"].full()).T
+
+    checked = 0
+    for d in random_designs(rng, 4):
+        for q in random_poses(rng, 3):
+            if np.any(f(q=q, p=d.params())["reach"].full() < 1e-3):
+                continue
+            twist = np.concatenate([rng.normal(0, 0.2, 3), rng.normal(0, 1.0, 3)])
+            T_bodies, theta_dot = kinetic_energy_fd(d.params(), q, twist, ik=ik)
+            M = f(q=q, p=d.params())["M"].full()
+            assert model_energy(M, theta_dot) == pytest.approx(T_bodies, rel=1e-6)
+            checked += 1
+    assert checked >= 6
+
+
+def test_paper_literal_inertia_fails_the_energy_check():
+    """The printed Rᵀ I R is the wrong way round: on a tilted platform it misses the body energy."""
+    from body_energy import kinetic_energy_fd, model_energy
+    d = paper.table2_point(60)
+    q = np.array([0.01, -0.02, 0.3, np.radians(12), np.radians(-8), np.radians(20)])
+    twist = np.array([0, 0, 0, 1.0, 0.6, 0.0])
+    T_bodies, theta_dot = kinetic_energy_fd(d.params(), q, twist)
+    M_ok = full(d, q)["M"]
+    M_lit = full(d, q, inertia_frame="RtIR")["M"]
+    assert model_energy(M_ok, theta_dot) == pytest.approx(T_bodies, rel=1e-6)
+    assert abs(model_energy(M_lit, theta_dot) / T_bodies - 1) > 1e-3
