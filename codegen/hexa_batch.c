@@ -1,5 +1,6 @@
 /* hexa_batch.c -- loops over designs and poses around the generated hexa_core (see hexa_batch.h). */
 #include <math.h>
+#include <stddef.h>
 #include "hexa_batch.h"
 #include "hexa_kernels.h"
 #include "hexa_gen.h"

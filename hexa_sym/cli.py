@@ -5,6 +5,7 @@ The CLI prints; the library logs. Bad input exits with status 2 and a one-line m
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import logging
 import math
@@ -167,12 +168,19 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_options(p)
     p.set_defaults(func=cmd_codegen)
 
-    for register in _EXTRA_COMMANDS:
-        register(sub)
+    for modname in _EXTRA_COMMANDS:
+        try:
+            mod = importlib.import_module(f"hexa_sym.{modname}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"hexa_sym.{modname}":
+                raise
+            continue
+        mod.register(sub)
     return ap
 
 
-_EXTRA_COMMANDS: list = []
+# modules that add sub-commands: each has register(subparsers); their commands' functions return an exit code
+_EXTRA_COMMANDS = ("cli_optim", "cli_figures")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
