@@ -1,0 +1,153 @@
+"""Evaluator benchmark: generated C vs CasADi's virtual machine vs a plain vectorised numpy model.
+
+Run:  python benchmarks/bench_evaluator.py [--designs 2000] [--repeat 5]
+
+Prints, measured in this one run on one core (then on two):
+  * poses/s of both local indices (1/k_J, 1/k_M) for one design on 1,331 poses (11³ workspace nodes),
+  * designs/s of the global indices on the paper grid (27 poses) for a population of random designs,
+  * first-build compile time and cached-load time of the generated library,
+  * the machine and package versions,
+with every speed also given as a ratio against the numpy baseline measured in the same run.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+
+def machine_info() -> dict:
+    import casadi
+    import pymoo
+    cpu = "unknown"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    cc = os.environ.get("CC", "cc")
+    try:
+        ccv = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+    except (OSError, IndexError):
+        ccv = "none"
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
+            "platform": platform.platform(), "casadi": casadi.__version__, "numpy": np.__version__,
+            "pymoo": pymoo.__version__, "cc": ccv}
+
+
+def best_time(fn, repeat: int) -> float:
+    fn()  # warm-up
+    ts = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t)
+    return min(ts)
+
+
+def random_design_params(n: int, seed: int = 1) -> np.ndarray:
+    from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER, Design
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(BOUNDS_LOWER, BOUNDS_UPPER, (3 * n, 5))
+    X = X[X[:, 1] * np.sin(np.radians(X[:, 2]) / 2) <= X[:, 0]][:n]
+    return np.array([Design.from_array(x).params() for x in X])
+
+
+def build_times(cache: str) -> tuple[float, float]:
+    """(first build, cached load) of the compiled library, each in a fresh interpreter."""
+    code = ("import time; t=time.perf_counter(); from hexa_sym.codegen import compiled_library; "
+            "compiled_library(); print(time.perf_counter()-t)")
+    env = dict(os.environ, HEXA_SYM_CACHE_DIR=cache)
+    first = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                                 check=True).stdout.split()[-1])
+    cached = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                                  check=True).stdout.split()[-1])
+    return first, cached
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--designs", type=int, default=2000)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json", help="also write the results to this JSON file")
+    args = ap.parse_args()
+
+    with tempfile.TemporaryDirectory() as cache:
+        first_build, cached_load = build_times(cache)
+
+    from hexa_sym import paper
+    from hexa_sym.evaluator import Evaluator
+    from hexa_sym.numpy_model import numpy_local
+    from hexa_sym.workspace import make_grid
+
+    info = machine_info()
+    single = hasattr(os, "sched_setaffinity")
+    if single:
+        all_cpus = os.sched_getaffinity(0)
+        os.sched_setaffinity(0, {min(all_cpus)})
+    comp = Evaluator(backend="compiled")
+    vm = Evaluator(backend="casadi")
+    p60 = paper.table2_point(60).params()[None, :]
+    fine = make_grid(11)
+    grid = make_grid("paper")
+    P = random_design_params(args.designs)
+    n_vm = min(len(P), 400)   # the VM and numpy are slow: time a slice, report per-design rates
+
+    rows = []
+
+    def rate(name, kind, count, fn, repeat=args.repeat):
+        t = best_time(fn, repeat)
+        rows.append({"what": name, "kind": kind, "rate": count / t, "seconds": t})
+
+    # local indices, 1 design x 1331 poses
+    rate("compiled", "poses/s", fine.n, lambda: comp.pose_quantities(p60, fine.poses))
+    rate("casadi VM", "poses/s", fine.n, lambda: vm.pose_quantities(p60, fine.poses))
+    rate("numpy (cartesian M)", "poses/s", fine.n,
+         lambda: numpy_local(p60[0], fine.poses, mass_assembly="cartesian"))
+    rate("numpy (direct M)", "poses/s", fine.n, lambda: numpy_local(p60[0], fine.poses))
+    # global indices, population x 27 poses
+    rate("compiled", "designs/s", len(P), lambda: comp.global_quantities(P, grid.poses, grid.weights))
+    rate("casadi VM", "designs/s", n_vm, lambda: vm.global_quantities(P[:n_vm], grid.poses, grid.weights), 2)
+    rate("numpy (cartesian M)", "designs/s", n_vm,
+         lambda: numpy_local(P[:n_vm], grid.poses, mass_assembly="cartesian"), 2)
+    rate("numpy (direct M)", "designs/s", n_vm, lambda: numpy_local(P[:n_vm], grid.poses), 2)
+
+    if single:
+        os.sched_setaffinity(0, all_cpus)
+    t1 = best_time(lambda: comp.global_quantities(P, grid.poses, grid.weights, n_threads=1), args.repeat)
+    t2 = best_time(lambda: comp.global_quantities(P, grid.poses, grid.weights, n_threads=2), args.repeat)
+
+    print("hexa_sym evaluator benchmark")
+    for k, v in info.items():
+        print(f"  {k:9s} {v}")
+    print(f"  pinned to one core: {single}")
+    print(f"  compiled library: first build {first_build:.2f} s, cached load {cached_load:.3f} s")
+    for kind in ("poses/s", "designs/s"):
+        base = next(r["rate"] for r in rows if r["kind"] == kind and r["what"] == "numpy (cartesian M)")
+        what = "local indices, 1 design x 1331 poses" if kind == "poses/s" else \
+            f"global indices, {len(P)} random designs x 27 poses (VM and numpy timed on {n_vm})"
+        print(f"\n{what}  [one core; ratio vs numpy (cartesian M), the faster numpy baseline]")
+        for r in rows:
+            if r["kind"] == kind:
+                print(f"  {r['what']:22s} {r['rate']:14,.0f} {kind:9s} x{r['rate'] / base:8.1f}")
+    comp_pose = next(r["rate"] for r in rows if r["kind"] == "poses/s" and r["what"] == "compiled")
+    print(f"\n  compiled: {1e6 / comp_pose:.3f} us per pose (both indices, incl. two 6x6 SVDs)")
+    print(f"\ntwo cores, compiled global indices: 1 thread {len(P) / t1:,.0f} designs/s, 2 threads "
+          f"{len(P) / t2:,.0f} designs/s, scaling x{t1 / t2:.2f}")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"machine": info, "first_build_s": first_build, "cached_load_s": cached_load,
+                       "rows": rows, "threads": {"1": len(P) / t1, "2": len(P) / t2}}, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()
