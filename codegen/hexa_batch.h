@@ -41,6 +41,10 @@ extern "C" {
 #define HEXA_POSE_NOUT 8
 #define HEXA_GLOBAL_NOUT 10
 
+/* 1/cond_2 of a 6x6 column-major matrix as the batch loops compute it: Gram eigenvalues by tridiagonal QL
+ * while 1/k >= 1e-2, the one-sided Jacobi kernel hexa_inv_cond below that (see hexa_batch.c). */
+double hexa_inv_cond_fast6(const double *A);
+
 int hexa_eval_poses(long n_designs, const double *params, long n_poses, const double *poses, double *out);
 int hexa_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
                      const double *weights, double *out);

@@ -41,19 +41,27 @@ def generated_sources(options: ModelOptions | None = None) -> dict[str, str]:
     """All C sources of the library for ``options``: generated model plus hand-written kernels."""
     options = as_options(options)
     funcs = model.functions(options)
-    core, full = funcs["core"], funcs["full_fast"]
+    generated = [funcs[k] for k in ("design", "pose", "core", "full_fast")]
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator("hexa_gen", {"with_header": True})
-        cg.add(core)
-        cg.add(full)
+        for f in generated:
+            cg.add(f)
         cg.generate(tmp + os.sep)
         src = {n: Path(tmp, n).read_text() for n in ("hexa_gen.c", "hexa_gen.h")}
-    src["hexa_sizes.h"] = (
-        "/* work-array sizes of the generated hexa_core (written by hexa_sym.codegen) */\n"
-        "#ifndef HEXA_SIZES_H\n#define HEXA_SIZES_H\n"
-        f"#define HEXA_CORE_SZ_ARG {core.sz_arg()}\n#define HEXA_CORE_SZ_RES {core.sz_res()}\n"
-        f"#define HEXA_CORE_SZ_IW {core.sz_iw()}\n#define HEXA_CORE_SZ_W {core.sz_w()}\n"
-        f"/* model options: {options.key()} */\n#endif\n")
+    lines = ["/* work-array sizes of the generated functions (written by hexa_sym.codegen) */",
+             "#ifndef HEXA_SIZES_H", "#define HEXA_SIZES_H", f"/* model options: {options.key()} */",
+             f"#define HEXA_NDESIGN {model.N_DESIGN_VECTOR}"]
+    for f in generated[:3]:
+        tag = f.name().upper()
+        lines += [f"#define {tag}_SZ_ARG {f.sz_arg()}", f"#define {tag}_SZ_RES {f.sz_res()}",
+                  f"#define {tag}_SZ_IW {f.sz_iw()}", f"#define {tag}_SZ_W {f.sz_w()}"]
+    lines += ["#define HEXA_MAX(a, b) ((a) > (b) ? (a) : (b))",
+              "#define HEXA_SZ_ARG HEXA_MAX(HEXA_MAX(HEXA_CORE_SZ_ARG, HEXA_DESIGN_SZ_ARG), HEXA_POSE_SZ_ARG)",
+              "#define HEXA_SZ_RES HEXA_MAX(HEXA_MAX(HEXA_CORE_SZ_RES, HEXA_DESIGN_SZ_RES), HEXA_POSE_SZ_RES)",
+              "#define HEXA_SZ_IW HEXA_MAX(HEXA_MAX(HEXA_CORE_SZ_IW, HEXA_DESIGN_SZ_IW), HEXA_POSE_SZ_IW)",
+              "#define HEXA_SZ_W HEXA_MAX(HEXA_MAX(HEXA_CORE_SZ_W, HEXA_DESIGN_SZ_W), HEXA_POSE_SZ_W)",
+              "#endif", ""]
+    src["hexa_sizes.h"] = "\n".join(lines)
     for name in HAND_WRITTEN:
         src[name] = _csrc(name)
     return src

@@ -96,9 +96,9 @@ class Evaluator:
         ok = _design_ok(params)
         safe = np.where(ok[:, None], params, _SAFE_PARAMS)
         K = n * N
-        Q = np.tile(poses, (n, 1)).T
-        Pm = np.repeat(safe, N, axis=0).T
-        J_d, MJ, reach, c1, c2, U, P = self._funcs["core"](Q, Pm)
+        D = self._funcs["design"](safe.T).full()          # (63, n)
+        X = self._funcs["pose"](poses.T).full()           # (12, N)
+        J_d, MJ, reach, c1, c2, U, P = self._funcs["core"](np.tile(X, (1, n)), np.repeat(D, N, axis=1))
         res = pose_reduce(_blocks(J_d, K, 6, 6), _blocks(MJ, K, 6, 6), np.asarray(reach).T,
                           np.asarray(c1).T, np.asarray(c2).T, _blocks(U, K, 3, 6).transpose(0, 2, 1),
                           _blocks(P, K, 3, 6).transpose(0, 2, 1), np.repeat(ok, N))

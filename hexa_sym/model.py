@@ -58,8 +58,6 @@ def _skew(v):
 class Expressions:
     """Symbolic expressions of one pose for one design (all CasADi SX)."""
 
-    q: ca.SX
-    p: ca.SX
     theta: ca.SX          # (6,) joint angles [rad]
     reach: ca.SX          # (6,) 1 − c²/(a²+b²): ≥ 0 where the leg reaches
     B: list               # base joints, each (3,)
@@ -77,26 +75,76 @@ class Expressions:
     mass: dict
 
 
-def kinematics(q, p, options: ModelOptions) -> Expressions:
-    """IK, Jacobians and joint-angle cosines (SPEC §§1–4, 8) as SX expressions of ``q`` and ``p``."""
+#: Length of the precomputed design vector D of :func:`design_vector` (see :func:`unpack_design`).
+N_DESIGN_VECTOR = 18 * 3 + 9
+
+
+def design_geometry(p, options: ModelOptions) -> dict:
+    """Everything that depends on the design only: joints, arm directions, masses (SPEC §§1, 2, 5).
+
+    Returns a dict with lists ``B``, ``pp`` (platform joints in the platform frame), ``e`` (arm
+    in-plane directions) of six (3,) expressions and scalars ``l1``, ``l2``, ``r_P``, ``m_P``,
+    ``I_Pa`` (platform inertia about an in-plane axis), ``I_Pc`` (about its normal), ``IM``, ``m_r``,
+    ``I_perp`` (rod, about a perpendicular axis).
+    """
     r_B, r_P, th_P, l1, l2, rho, r_link, t_plat = (p[k] for k in range(N_PARAMS))
     ratio = r_P * ca.sin(th_P / 2) / r_B
     th_B = 2 * ca.asin(ca.fmin(ca.fmax(ratio, -1), 1))
-    R = rotation_matrix(q[3], q[4], q[5])
-    x = q[0:3]
-    ez = ca.DM([0, 0, 1])
-    s = options.sign
-    thetas, reach, B, U, P, dU, rp, rows_X, jq, cos1, cos2 = ([] for _ in range(11))
-    for i, (tb, tp, psi_deg) in enumerate(zip(joint_angle_pattern(th_B), joint_angle_pattern(th_P),
-                                                PAIR_DIRECTIONS_DEG)):
-        Bi = ca.vertcat(r_B * ca.cos(tb), r_B * ca.sin(tb), 0)
-        pi_ = ca.vertcat(r_P * ca.cos(tp), r_P * ca.sin(tp), 0)
+    B, pp, e = [], [], []
+    for tb, tp, psi_deg in zip(joint_angle_pattern(th_B), joint_angle_pattern(th_P), PAIR_DIRECTIONS_DEG):
+        B.append(ca.vertcat(r_B * ca.cos(tb), r_B * ca.sin(tb), 0))
+        pp.append(ca.vertcat(r_P * ca.cos(tp), r_P * ca.sin(tp), 0))
         if options.arm_planes == "pair":
             psi = math.radians(psi_deg)
-            e = ca.DM([math.cos(psi), math.sin(psi), 0.0])
+            e.append(ca.vertcat(math.cos(psi), math.sin(psi), 0.0))
         else:
-            e = ca.vertcat(ca.cos(tb), ca.sin(tb), 0)
-        Rp = R @ pi_
+            e.append(ca.vertcat(ca.cos(tb), ca.sin(tb), 0))
+    m_P = rho * math.pi * r_P ** 2 * t_plat
+    m_a = rho * math.pi * r_link ** 2 * l1
+    m_r = rho * math.pi * r_link ** 2 * l2
+    return dict(B=B, pp=pp, e=e, l1=l1, l2=l2, r_P=r_P, m_P=m_P,
+                I_Pa=m_P * (3 * r_P ** 2 + t_plat ** 2) / 12, I_Pc=m_P * r_P ** 2 / 2,
+                IM=m_a * (3 * r_link ** 2 + l1 ** 2) / 12 + m_a * l1 ** 2 / 4,
+                m_r=m_r, I_perp=m_r * (3 * r_link ** 2 + l2 ** 2) / 12, I_ax=m_r * r_link ** 2 / 2)
+
+
+_SCALARS = ("l1", "l2", "r_P", "m_P", "I_Pa", "I_Pc", "IM", "m_r", "I_perp")
+
+
+def design_vector(g: dict) -> ca.SX:
+    """Pack :func:`design_geometry` into the vector D (length :data:`N_DESIGN_VECTOR`)."""
+    return ca.vertcat(*g["B"], *g["pp"], *g["e"], *[g[k] for k in _SCALARS])
+
+
+def unpack_design(D) -> dict:
+    """Inverse of :func:`design_vector` (I_ax is not stored: it never enters M, see mass_matrix_fast)."""
+    g = {"B": [D[3 * i:3 * i + 3] for i in range(6)], "pp": [D[18 + 3 * i:21 + 3 * i] for i in range(6)],
+         "e": [D[36 + 3 * i:39 + 3 * i] for i in range(6)]}
+    for k, name in enumerate(_SCALARS):
+        g[name] = D[54 + k]
+    return g
+
+
+def pose_vector(q) -> ca.SX:
+    """[x (3), R (9, column-major)] of the pose q = [x, y, z, rx, ry, rz]."""
+    return ca.vertcat(q[0:3], ca.reshape(rotation_matrix(q[3], q[4], q[5]), 9, 1))
+
+
+def kinematics_from(x, R, g: dict, options: ModelOptions) -> Expressions:
+    """IK, Jacobians and joint-angle cosines (SPEC §§3–4, 8) from pose (x, R) and design geometry g.
+
+    cos θ_i and sin θ_i are formed algebraically from θ = φ + s·ψ with cos φ = a/ρ, sin φ = b/ρ,
+    cos ψ = c/ρ, sin ψ = √(ρ² − c²)/ρ (ρ² = a² + b²), so no trigonometric function is evaluated for
+    the Jacobians and the mass matrix; θ itself (atan2 + acos) is computed only where it is an output.
+    """
+    ez = ca.DM([0, 0, 1])
+    s = options.sign
+    l1, l2 = g["l1"], g["l2"]
+    thetas, reach, U, P, dU, rp, rows_X, jq, cos1, cos2 = ([] for _ in range(10))
+    Rz = R[:, 2]
+    for i in range(6):
+        Bi, e = g["B"][i], g["e"][i]
+        Rp = R @ g["pp"][i]
         Pi = x + Rp
         d = Pi - Bi
         a = ca.dot(d, e)
@@ -104,34 +152,36 @@ def kinematics(q, p, options: ModelOptions) -> Expressions:
         c = (ca.dot(d, d) + l1 ** 2 - l2 ** 2) / (2 * l1)
         rr = a ** 2 + b ** 2
         reach.append(1 - c ** 2 / rr)
-        ratio_c = ca.fmin(ca.fmax(c / ca.sqrt(rr), -1), 1)
-        th = ca.atan2(b, a) + s * ca.acos(ratio_c)
-        Ui = Bi + l1 * (ca.cos(th) * e + ca.sin(th) * ez)
-        dUi = l1 * (-ca.sin(th) * e + ca.cos(th) * ez)
+        root = ca.sqrt(ca.fmax(rr - c ** 2, 0))
+        cth = (a * c - s * b * root) / rr
+        sth = (b * c + s * a * root) / rr
+        thetas.append(ca.atan2(b, a) + s * ca.acos(ca.fmin(ca.fmax(c / ca.sqrt(rr), -1), 1)))
+        Ui = Bi + l1 * (cth * e + sth * ez)
+        dUi = l1 * (-sth * e + cth * ez)
         lam = Pi - Ui
         rows_X.append(ca.horzcat(lam.T, ca.cross(Rp, lam).T))
         jq.append(ca.dot(lam, dUi))
         nrod = lam / ca.norm_2(lam)
-        cos1.append(ca.dot(nrod, R @ ez))
+        cos1.append(ca.dot(nrod, Rz))
         cos2.append(ca.dot(Ui - Bi, nrod) / l1)
-        thetas.append(th); B.append(Bi); U.append(Ui); P.append(Pi); dU.append(dUi); rp.append(Rp)
+        U.append(Ui); P.append(Pi); dU.append(dUi); rp.append(Rp)
     J_X = ca.vertcat(*rows_X)
     J_q = ca.vertcat(*jq)
     J = ca.vertcat(*[rows_X[i] / jq[i] for i in range(6)])
-    J_d = ca.horzcat(J[:, 0:3], J[:, 3:6] / r_P)
-    # mass properties (SPEC §5)
-    m_P = rho * math.pi * r_P ** 2 * t_plat
-    I_body = ca.diag(ca.vertcat(m_P * (3 * r_P ** 2 + t_plat ** 2) / 12,
-                                m_P * (3 * r_P ** 2 + t_plat ** 2) / 12, m_P * r_P ** 2 / 2))
-    I_world = R @ I_body @ R.T if options.inertia_frame == "RIRt" else R.T @ I_body @ R
-    m_a = rho * math.pi * r_link ** 2 * l1
-    IM = m_a * (3 * r_link ** 2 + l1 ** 2) / 12 + m_a * l1 ** 2 / 4
-    m_r = rho * math.pi * r_link ** 2 * l2
-    I_perp = m_r * (3 * r_link ** 2 + l2 ** 2) / 12
-    I_ax = m_r * r_link ** 2 / 2
-    mass = dict(m_P=m_P, I_world=I_world, IM=IM, m_r=m_r, I_perp=I_perp, I_ax=I_ax)
-    return Expressions(q, p, ca.vertcat(*thetas), ca.vertcat(*reach), B, U, P, dU, R, rp, J_X, J_q, J,
+    J_d = ca.horzcat(J[:, 0:3], J[:, 3:6] / g["r_P"])
+    # platform inertia diag(a, a, c) in the world frame: R I Rᵀ = a I + (c − a) (R e_z)(R e_z)ᵀ
+    nz = Rz if options.inertia_frame == "RIRt" else R[2, :].T    # Rᵀ I R uses the third row of R
+    I_world = g["I_Pa"] * ca.SX.eye(3) + (g["I_Pc"] - g["I_Pa"]) * (nz @ nz.T)
+    mass = dict(m_P=g["m_P"], I_world=I_world, IM=g["IM"], m_r=g["m_r"], I_perp=g["I_perp"],
+                I_ax=g.get("I_ax", 0))
+    return Expressions(ca.vertcat(*thetas), ca.vertcat(*reach), g["B"], U, P, dU, R, rp, J_X, J_q, J,
                        J_d, ca.vertcat(*cos1), ca.vertcat(*cos2), mass)
+
+
+def kinematics(q, p, options: ModelOptions) -> Expressions:
+    """IK, Jacobians and joint-angle cosines (SPEC §§1–4, 8) as SX expressions of ``q`` and ``p``."""
+    R = rotation_matrix(q[3], q[4], q[5])
+    return kinematics_from(q[0:3], R, design_geometry(p, options), options)
 
 
 def mass_matrix_direct(e: Expressions) -> ca.SX:
@@ -175,13 +225,15 @@ def cartesian_split(e: Expressions):
     return M_X, ca.vertcat(*rows_C), ca.vertcat(*D)
 
 
-def mass_matrix_fast(e: Expressions) -> tuple[ca.SX, ca.SX]:
-    """(M, M·J) by the Cartesian-first construction, one solve with J_Xᵀ."""
+def mass_matrix_fast(e: Expressions, with_M: bool = True) -> tuple[ca.SX | None, ca.SX]:
+    """(M, M·J) by the Cartesian-first construction, one solve with J_Xᵀ (M only if ``with_M``)."""
     M_X, C, D = cartesian_split(e)
     # Gᵀ Y = diag(J_q) J_X⁻ᵀ Y
     Y = M_X + C.T @ e.J
     GtY = ca.diag(e.J_q) @ ca.solve(e.J_X.T, Y)
     MJ = GtY + C + ca.diag(D) @ e.J
+    if not with_M:
+        return None, MJ
     G = ca.solve(e.J_X, ca.diag(e.J_q))
     M = MJ @ G
     return M, MJ
@@ -193,16 +245,18 @@ def functions(options: ModelOptions | None = None) -> dict[str, ca.Function]:
 
     Returns
     -------
-    dict of casadi.Function, each with inputs ``(q[6], p[8])``:
+    dict of casadi.Function. ``full`` and ``full_fast`` take ``(q[6], p[8])``:
 
     ``full``
         theta (6), reach (6), J_X, J (6×6), J_q (6), J_d, M, MJ (6×6), cos_alpha1, cos_alpha2 (6),
         U, P (3×6, columns are legs). M by the direct construction.
     ``full_fast``
         the same with M, MJ from the Cartesian-first construction.
-    ``core``
-        what the batch evaluator needs per pose: J_d, MJ (6×6), reach, cos_alpha1, cos_alpha2 (6),
-        U, P (3×6).
+    ``design`` (p[8] → D[63]) and ``pose`` (q[6] → X[12] = [x; vec(R)])
+        the design-only and pose-only geometry, evaluated once per design and once per pose;
+    ``core`` (X[12], D[63])
+        what the batch evaluator needs per (design, pose): J_d, MJ (6×6), reach, cos_alpha1,
+        cos_alpha2 (6), U, P (3×6). No trigonometric function is left in it.
     """
     options = as_options(options)
     q = ca.SX.sym("q", 6)
@@ -219,6 +273,15 @@ def functions(options: ModelOptions | None = None) -> dict[str, ca.Function]:
                        names_in, names, {"cse": True})
     full_fast = ca.Function("hexa_full_fast", [q, p], common + [M_fast, MJ_fast, e.cos_alpha1, e.cos_alpha2, U, P],
                             names_in, names, {"cse": True})
-    core = ca.Function("hexa_core", [q, p], [e.J_d, MJ_fast, e.reach, e.cos_alpha1, e.cos_alpha2, U, P],
-                       names_in, ["J_d", "MJ", "reach", "cos_alpha1", "cos_alpha2", "U", "P"], {"cse": True})
-    return {"full": full, "full_fast": full_fast, "core": core}
+    # the batch evaluator's split: design and pose geometry once, then a trig-free core per (design, pose)
+    D = ca.SX.sym("D", N_DESIGN_VECTOR)
+    X = ca.SX.sym("X", 12)
+    eD = kinematics_from(X[0:3], ca.reshape(X[3:12], 3, 3), unpack_design(D), options)
+    _, MJ_D = mass_matrix_fast(eD, with_M=False)
+    core = ca.Function("hexa_core", [X, D], [eD.J_d, MJ_D, eD.reach, eD.cos_alpha1, eD.cos_alpha2,
+                                             ca.horzcat(*eD.U), ca.horzcat(*eD.P)],
+                       ["X", "D"], ["J_d", "MJ", "reach", "cos_alpha1", "cos_alpha2", "U", "P"], {"cse": True})
+    design = ca.Function("hexa_design", [p], [design_vector(design_geometry(p, options))], ["p"], ["D"],
+                         {"cse": True})
+    pose = ca.Function("hexa_pose", [q], [pose_vector(q)], ["q"], ["X"], {"cse": True})
+    return {"full": full, "full_fast": full_fast, "core": core, "design": design, "pose": pose}
