@@ -1,0 +1,465 @@
+/*
+ * hexa_kernels.c - 2-norm inverse condition number and singular values of small
+ * dense matrices by one-sided Jacobi SVD (see hexa_kernels.h for the API).
+ *
+ * Algorithm, for an n x n matrix A (n <= 6, column-major):
+ *
+ *  1. Reject non-finite input (NaN result).  A zero row or column means A is
+ *     exactly singular: hexa_inv_cond returns 0.0 at once.  If max|a_ij| is
+ *     outside [2^-200, 2^200], A is scaled by an exact power of two (the ratio
+ *     sigma_min / sigma_max is unchanged) so that squares cannot over/underflow.
+ *  2. Preconditioning (Drmac & Veselic): Householder QR with column pivoting,
+ *     A P = Q R, and one-sided Jacobi on X = R^T instead of A; this saves about
+ *     one sweep (two for ill-conditioned A).  The converged columns of X are
+ *     sigma_k w_k with w_k the right singular vectors of R; P w_k are those of A.
+ *  3. One-sided (Hestenes) Jacobi on the columns of X until every pair satisfies
+ *     |x_i . x_j| <= n*eps*|x_i||x_j| (at most HEXA_KERNELS_MAX_SWEEPS sweeps; in
+ *     practice 4-6 for n = 6).  Pairs are visited in round-robin (tournament)
+ *     order, so the n/2 rotations of a round are independent and overlap in the
+ *     CPU pipeline.  Norms and inner products are recomputed for every pair (no
+ *     drifting running norms); nearly-converged pairs (|tan| < 1.6e-3) use a
+ *     division-only rotation, orthogonal to rounding like the exact one.
+ *  4. Refinement of the small singular values.  In double precision every
+ *     backward-stable SVD (this Jacobi, LAPACK's bidiagonal SVD used by numpy)
+ *     gets sigma_min only to a relative error of about eps*kappa: ~1e-9..1e-8 at
+ *     kappa = 1e8, measured.  So when sigma_min < 1e-3 sigma_max, the columns
+ *     b_k = A (P w_k) are recomputed from the original A in double-double
+ *     arithmetic (error-free products and sums, the Dot2 algorithm of
+ *     Ogita, Rump & Oishi) for sigma_min and the singular values within a factor
+ *     2 of it, and one-sided Jacobi is re-run on those few columns.  The w_k are
+ *     orthonormal to O(n eps), so the singular values of A W are those of A to
+ *     that relative accuracy, and the O(eps*sigma_max) errors of w_min only
+ *     perturb |b_min| to second order: the relative error of sigma_min drops to
+ *     O(n eps) + O((eps*kappa)^2), i.e. ~1e-15 at kappa = 1e8 (and ~1e-7 at
+ *     kappa = 1e12, where numpy is at ~1e-4).
+ *
+ * Cost: latency-bound (every round of rotations waits for two square roots and a
+ * division of the previous one); see codegen/tests/bench_kernels.c.
+ *
+ * Requirements: IEEE binary64 arithmetic without excess precision
+ * (FLT_EVAL_METHOD 0: x86-64, aarch64, or i386 with -mfpmath=sse) and no
+ * -ffast-math: the NaN tests and the error-free transformations rely on IEEE
+ * semantics.  Contraction to FMA (GCC's default -ffp-contract=fast) is harmless:
+ * the error-free product keeps its rounded products behind volatiles, so no
+ * contraction can fuse them into the compensated sums.  Pure C99 + libm, no
+ * allocation, no static data: reentrant and thread-safe.
+ */
+#include <float.h>
+#include <math.h>
+
+#include "hexa_kernels.h"
+
+#if defined(__FAST_MATH__)
+#error "hexa_kernels.c relies on IEEE semantics (NaN tests, error-free transformations): do not compile it with -ffast-math"
+#endif
+/* FLT_EVAL_METHOD 2 (x87) would evaluate double in long double; 0, 1 and the
+ * ISO/IEC TS 18661-3 values 16, 32, 64 (e.g. 16 with AVX512-FP16) keep double. */
+#if defined(FLT_EVAL_METHOD) && (FLT_EVAL_METHOD == 2 || FLT_EVAL_METHOD > 64)
+#error "hexa_kernels.c needs double arithmetic without excess precision (x87): use SSE2 (-msse2 -mfpmath=sse)"
+#endif
+
+#if defined(__GNUC__) || defined(__clang__)
+#define HEXA_INLINE static inline __attribute__((always_inline))
+#else
+#define HEXA_INLINE static inline
+#endif
+
+#if defined(FP_FAST_FMA) || defined(__FP_FAST_FMA)
+#define HEXA_HAVE_FAST_FMA 1
+#else
+#define HEXA_HAVE_FAST_FMA 0
+#endif
+
+#define MAXN HEXA_KERNELS_MAXN
+
+/* sigma_min below this fraction of sigma_max is refined in double-double; above
+ * it the plain Jacobi value is already accurate to ~ eps / HEXA_REFINE_BELOW. */
+#define HEXA_REFINE_BELOW 1e-3
+
+/* ------------------------------------------------------------------------ */
+/* Building blocks                                                          */
+/* ------------------------------------------------------------------------ */
+
+/* Inner product with two interleaved accumulators (short dependency chain). */
+HEXA_INLINE double dot_n(const double *x, const double *y, const int n)
+{
+    double s0 = x[0] * y[0], s1 = 0.0;
+    int i;
+    if (n > 1)
+        s1 = x[1] * y[1];
+    for (i = 2; i + 1 < n; i += 2) {
+        s0 += x[i] * y[i];
+        s1 += x[i + 1] * y[i + 1];
+    }
+    if ((n & 1) && n > 1)
+        s0 += x[n - 1] * y[n - 1];
+    return s0 + s1;
+}
+
+/* Error-free product: a*b == *p + *e exactly (barring underflow).
+ *
+ * The rounded product *p goes through a volatile: otherwise a compiler that
+ * contracts across statements (GCC's default -ffp-contract=fast on an FMA
+ * target, seen at -O3) may fuse the caller's "hi + p" into fma(a, b, hi), after
+ * which the two-sum error term no longer matches p.  Same for the Veltkamp
+ * split, where "c - a" with c = 2^27+1 times a must be rounded separately. */
+HEXA_INLINE void two_prod(const double a, const double b, double *p, double *e)
+{
+#if HEXA_HAVE_FAST_FMA
+    volatile double pv = a * b;
+    const double pp = pv;
+    *p = pp;
+    *e = fma(a, b, -pp);
+#else
+    /* Dekker's product with Veltkamp's splitting; |a|, |b| < 2^996 here. */
+    const double split = 134217729.0; /* 2^27 + 1 */
+    volatile double cav = split * a, cbv = split * b, pv = a * b;
+    const double ca = cav, cb = cbv, pp = pv;
+    double ah, al, bh, bl, t;
+    ah = ca - a;
+    ah = ca - ah;
+    al = a - ah;
+    bh = cb - b;
+    bh = cb - bh;
+    bl = b - bh;
+    t = ah * bh - pp; /* every step is exact, with or without contraction */
+    t = t + ah * bl;
+    t = t + al * bh;
+    t = t + al * bl;
+    *p = pp;
+    *e = t;
+#endif
+}
+
+/* One Jacobi rotation of the column pair (x, y) if they are not orthogonal to
+ * tolerance (g^2 <= tol2 |x|^2 |y|^2).  Returns 1 if a rotation was applied. */
+HEXA_INLINE int rotate_pair(double *x, double *y, const int n, const double tol2)
+{
+    const double a1 = dot_n(x, x, n);
+    const double a2 = dot_n(y, y, n);
+    const double g = dot_n(x, y, n);
+    double c, s;
+    int i;
+    if (!(g * g > tol2 * a1 * a2))
+        return 0;
+    {
+        const double dlt = a2 - a1;
+        const double g2 = 2.0 * g;
+        const double dd = dlt * dlt, gg = g2 * g2;
+        if (gg <= 1e-5 * dd) {
+            /* Small angle (|t| < 1.6e-3): t = g/dlt is the optimal tangent to a
+             * relative O(t^2), leaving an O(t^2 g) residual for the next sweep;
+             * c = (1+t^2)^(-1/2) by its series (truncation < 5e-18) and s = t c, so
+             * the rotation is orthogonal to rounding. */
+            const double t = g / dlt;
+            const double t2 = t * t;
+            const double w = t2 * (0.5 - 0.375 * t2); /* 1 - c */
+            c = 1.0 - w;
+            s = t - t * w;
+        } else {
+            /* Rutishauser's smaller angle t = 2g sgn(dlt) / (|dlt| + D), with
+             * D = sqrt(dlt^2 + 4g^2).  With P = |dlt| + D (no cancellation),
+             * 1 + t^2 = 2D/P, so c = P / sqrt(2DP), s = 2g sgn(dlt) / sqrt(2DP),
+             * and 2DP = 2D|dlt| + 2D^2 keeps the square roots in parallel. */
+            const double D = sqrt(dd + gg);
+            const double P = D + fabs(dlt);
+            const double q = sqrt(2.0 * D * fabs(dlt) + 2.0 * (dd + gg));
+            c = P / q;
+            s = copysign(g2, dlt * g) / q;
+        }
+    }
+    for (i = 0; i < n; i++) {
+        const double xi = x[i], yi = y[i];
+        x[i] = c * xi - s * yi;
+        y[i] = s * xi + c * yi;
+    }
+    return 1;
+}
+
+/* One-sided Jacobi on the ncols columns (length n, leading dimension n) of X in
+ * round-robin order: in round r the pairs are (circle position q, position
+ * m-1-q), position 0 fixed and the others rotating.  Returns the sweeps done. */
+HEXA_INLINE int jacobi_columns(double *X, const int n, const int ncols, const double tol2)
+{
+    const int m = ncols + (ncols & 1);
+    int sweep;
+    if (ncols < 2)
+        return 0;
+    for (sweep = 0; sweep < HEXA_KERNELS_MAX_SWEEPS; sweep++) {
+        int rotated = 0, r, q;
+        for (r = 0; r < m - 1; r++) {
+            for (q = 0; q < m / 2; q++) {
+                const int p1 = q == 0 ? 0 : ((q + r) % (m - 1)) + 1;
+                const int p2 = ((m - 1 - q + r) % (m - 1)) + 1;
+                if (p1 < ncols && p2 < ncols)
+                    rotated |= rotate_pair(X + p1 * n, X + p2 * n, n, tol2);
+            }
+        }
+        if (!rotated)
+            return sweep + 1;
+    }
+    return sweep;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Stages                                                                   */
+/* ------------------------------------------------------------------------ */
+
+/*
+ * Check and (if needed) scale A into S = A * 2^-expo.  Returns -1 for a
+ * non-finite entry, 0 for an all-zero matrix, 2 if A has a zero row or column
+ * (exactly singular), 1 otherwise.
+ */
+HEXA_INLINE int prepare(const double *A, const int n, double *S, int *expo)
+{
+    const int nn = n * n;
+    double amax, colmin = DBL_MAX, rowmin = DBL_MAX;
+    double rows[MAXN];
+    double m0 = 0.0, m1 = 0.0, z0 = 0.0, z1 = 0.0;
+    int i, j, k;
+
+    for (i = 0; i < n; i++)
+        rows[i] = 0.0;
+    for (j = 0; j < n; j++) {
+        double col = 0.0;
+        for (i = 0; i < n; i++) {
+            const double b = fabs(A[i + j * n]);
+            col += b;
+            rows[i] += b;
+            /* two accumulators: max is a dependency chain; b*0 is NaN iff b is NaN/Inf */
+            if (i & 1) {
+                m1 = b > m1 ? b : m1;
+                z1 += b * 0.0;
+            } else {
+                m0 = b > m0 ? b : m0;
+                z0 += b * 0.0;
+            }
+        }
+        colmin = col < colmin ? col : colmin;
+    }
+    for (i = 0; i < n; i++)
+        rowmin = rows[i] < rowmin ? rows[i] : rowmin;
+    if (!(z0 + z1 == 0.0))
+        return -1;
+    amax = m1 > m0 ? m1 : m0;
+    if (amax == 0.0)
+        return 0;
+    if (amax >= 0x1p-200 && amax <= 0x1p200) {
+        *expo = 0;
+        for (k = 0; k < nn; k++)
+            S[k] = A[k];
+    } else {
+        int e;
+        (void)frexp(amax, &e); /* amax = f 2^e, f in [0.5, 1) */
+        *expo = e;
+        if (e > -1000 && e < 1000) {
+            const double sc = ldexp(1.0, -e);
+            for (k = 0; k < nn; k++)
+                S[k] = A[k] * sc;
+        } else {
+            for (k = 0; k < nn; k++)
+                S[k] = ldexp(A[k], -e);
+        }
+    }
+    return (colmin == 0.0 || rowmin == 0.0) ? 2 : 1;
+}
+
+/*
+ * Householder QR with column pivoting of S, then one-sided Jacobi on X = R^T.
+ * On return the columns of X are sigma_k w_k (w_k right singular vectors of R;
+ * A's are P w_k, i.e. v[perm[j]] = w[j]) and sv[k] = |x_k|.
+ */
+HEXA_INLINE void qr_jacobi(const double *S, const int n, double *X, int *perm, double *sv)
+{
+    double W[MAXN * MAXN];
+    const int nn = n * n;
+    const double tol = (double)n * DBL_EPSILON;
+    int i, j, k;
+
+    for (k = 0; k < nn; k++)
+        W[k] = S[k];
+    for (j = 0; j < n; j++)
+        perm[j] = j;
+    for (k = 0; k < n; k++) {
+        /* pivot: trailing column of largest norm (branch-free choice and swap;
+         * mispredicted branches would serialise this latency-bound code) */
+        int best = k;
+        double bn = -1.0;
+        for (j = k; j < n; j++) {
+            double s2 = 0.0;
+            for (i = k; i < n; i++)
+                s2 += W[i + j * n] * W[i + j * n];
+            best = s2 > bn ? j : best;
+            bn = s2 > bn ? s2 : bn;
+        }
+        {
+            const int t = perm[k];
+            perm[k] = perm[best];
+            perm[best] = t;
+            for (i = 0; i < n; i++) {
+                const double t2 = W[i + k * n];
+                W[i + k * n] = W[i + best * n];
+                W[i + best * n] = t2;
+            }
+        }
+        if (k < n - 1 && bn > 0.0) {
+            /* H = I - v v^T / (v^T v / 2), v = x - alpha e_k, alpha = -sgn(x_k) |x| */
+            double *x = W + k * n;
+            const double alpha = -copysign(sqrt(bn), x[k]);
+            const double v0 = x[k] - alpha;
+            const double rbeta = 1.0 / (-alpha * v0); /* 2 / (v^T v) */
+            x[k] = v0;
+            for (j = k + 1; j < n; j++) {
+                double *y = W + j * n;
+                double d = 0.0;
+                for (i = k; i < n; i++)
+                    d += x[i] * y[i];
+                d *= rbeta;
+                for (i = k; i < n; i++)
+                    y[i] -= d * x[i];
+            }
+            x[k] = alpha;
+        }
+    }
+    /* X = R^T (lower triangular) */
+    for (j = 0; j < n; j++)
+        for (i = 0; i < n; i++)
+            X[i + j * n] = i >= j ? W[j + i * n] : 0.0;
+
+    (void)jacobi_columns(X, n, n, tol * tol);
+
+    for (k = 0; k < n; k++)
+        sv[k] = sqrt(dot_n(X + k * n, X + k * n, n));
+}
+
+/*
+ * Refine sv[idx[0..m-1]] (all > 0): b_l = S (P x_k / |x_k|) in double-double,
+ * Jacobi on the m columns b_l, then sv[idx[l]] = |b_l|.
+ */
+HEXA_INLINE void refine(const double *S, const double *X, const int *perm, const int n,
+                        const int *idx, const int m, double *sv)
+{
+    double B[MAXN * MAXN];
+    const double tol = (double)n * DBL_EPSILON;
+    int l, i, j;
+    for (l = 0; l < m; l++) {
+        const int k = idx[l];
+        const double inv = 1.0 / sv[k];
+        double v[MAXN], hi[MAXN], lo[MAXN];
+        for (j = 0; j < n; j++)
+            v[perm[j]] = X[j + k * n] * inv;
+        for (i = 0; i < n; i++)
+            hi[i] = lo[i] = 0.0;
+        for (j = 0; j < n; j++) {
+            const double *col = S + j * n;
+            const double vj = v[j];
+            for (i = 0; i < n; i++) {
+                double p, ep, s, bb, q;
+                two_prod(col[i], vj, &p, &ep);
+                s = hi[i] + p; /* two_sum(hi, p) = s + q exactly */
+                bb = s - hi[i];
+                q = (hi[i] - (s - bb)) + (p - bb);
+                hi[i] = s;
+                lo[i] += q + ep;
+            }
+        }
+        for (i = 0; i < n; i++)
+            B[i + l * n] = hi[i] + lo[i];
+    }
+    (void)jacobi_columns(B, n, m, tol * tol);
+    for (l = 0; l < m; l++)
+        sv[idx[l]] = sqrt(dot_n(B + l * n, B + l * n, n));
+}
+
+/* ------------------------------------------------------------------------ */
+/* API                                                                      */
+/* ------------------------------------------------------------------------ */
+
+HEXA_INLINE double inv_cond_n(const double *A, const int n)
+{
+    double S[MAXN * MAXN], X[MAXN * MAXN], sv[MAXN];
+    int perm[MAXN], idx[MAXN];
+    double smin, smax;
+    int e, k, m, st;
+
+    st = prepare(A, n, S, &e);
+    if (st <= 0)
+        return NAN;
+    if (st == 2)
+        return 0.0;
+    qr_jacobi(S, n, X, perm, sv);
+    smin = smax = sv[0];
+    for (k = 1; k < n; k++) {
+        smin = sv[k] < smin ? sv[k] : smin;
+        smax = sv[k] > smax ? sv[k] : smax;
+    }
+    if (smin == 0.0)
+        return 0.0;
+    if (smin < HEXA_REFINE_BELOW * smax) {
+        /* sigma_min together with the singular values within a factor 2 of it (a
+         * near-degenerate cluster mixes its vectors; the farther ones perturb the
+         * refined sigma_min by O((eps*kappa)^2) only). */
+        m = 0;
+        for (k = 0; k < n; k++)
+            if (sv[k] <= 2.0 * smin)
+                idx[m++] = k;
+        refine(S, X, perm, n, idx, m, sv);
+        smin = smax;
+        for (k = 0; k < m; k++)
+            smin = sv[idx[k]] < smin ? sv[idx[k]] : smin;
+    }
+    return smin / smax;
+}
+
+double hexa_inv_cond(const double *A, int n)
+{
+    /* one copy per n, so that the loops are unrolled for a compile-time size */
+    switch (n) {
+    case 6: return inv_cond_n(A, 6);
+    case 5: return inv_cond_n(A, 5);
+    case 4: return inv_cond_n(A, 4);
+    case 3: return inv_cond_n(A, 3);
+    case 2: return inv_cond_n(A, 2);
+    case 1: return inv_cond_n(A, 1);
+    default: return NAN;
+    }
+}
+
+void hexa_singular_values(const double *A, int n, double *s)
+{
+    double S[MAXN * MAXN], X[MAXN * MAXN], sv[MAXN];
+    int perm[MAXN], idx[MAXN];
+    int e, k, st, m;
+    double smax;
+    if (n < 1 || n > MAXN)
+        return;
+    st = prepare(A, n, S, &e);
+    if (st <= 0) {
+        for (k = 0; k < n; k++)
+            s[k] = st < 0 ? (double)NAN : 0.0;
+        return;
+    }
+    qr_jacobi(S, n, X, perm, sv);
+    smax = sv[0];
+    for (k = 1; k < n; k++)
+        smax = sv[k] > smax ? sv[k] : smax;
+    /* refine every nonzero singular value below the threshold */
+    m = 0;
+    for (k = 0; k < n; k++)
+        if (sv[k] < HEXA_REFINE_BELOW * smax && sv[k] > 0.0)
+            idx[m++] = k;
+    if (m > 0)
+        refine(S, X, perm, n, idx, m, sv);
+    /* insertion sort, descending */
+    for (k = 1; k < n; k++) {
+        const double v = sv[k];
+        int j = k - 1;
+        while (j >= 0 && sv[j] < v) {
+            sv[j + 1] = sv[j];
+            j--;
+        }
+        sv[j + 1] = v;
+    }
+    for (k = 0; k < n; k++)
+        s[k] = ldexp(sv[k], e);
+}
