@@ -1,0 +1,72 @@
+"""``hexa figures``: the paper study (Figs. 6–15, Table 2, summary.json) from the command line.
+
+Registered by :func:`hexa_sym.cli.build_parser` through :func:`register`; the work is done by
+:func:`hexa_sym.study.run_paper_study`. Prints where the files went and the checks of the paper's claims.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from .cli import CliError
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise CliError(f"expected a positive integer, got {text!r}") from None
+    if v < 1:
+        raise CliError(f"expected a positive integer, got {v}")
+    return v
+
+
+def cmd_figures(args) -> int:
+    from .study import run_paper_study
+    seed = args.seed
+    if seed < 0:
+        raise CliError(f"--seed must be a non-negative integer, got {seed}")
+    threads = _positive_int(str(args.threads))
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise CliError(f"--out {out} exists and is not a folder")
+    progress = not args.quiet and sys.stderr.isatty()
+    s = run_paper_study(out, quick=args.quick, seed=seed, n_threads=threads, progress=progress,
+                        backend=args.backend)
+    figs = sorted({Path(f).stem for f in s["files"] if f.startswith("fig")})
+    others = [f for f in s["files"] if not f.startswith("fig")]
+    print(f"paper study ({s['mode']} mode, seed {seed}, {threads} threads) written to {out}/ "
+          f"in {s['timings_s']['total']:.0f} s:")
+    print(f"  figures (PNG + PDF): {', '.join(figs)}")
+    print(f"  tables and numbers:  {', '.join(others)}")
+    fr, t2 = s["front"], s["table2"]
+    print(f"MOBA front: {fr['n_points']} points, {fr['n_evals']} evaluations; point 1 eta_J "
+          f"{fr['first']['eta_J']:.4f} eta_M {fr['first']['eta_M']:.4f} (paper 0.4303, 0.0802); last point "
+          f"eta_J {fr['last']['eta_J']:.4f} eta_M {fr['last']['eta_M']:.4f} (paper 0.4573, 0.0695)")
+    dj = [abs(v) for v in t2["dev_J_pct"]]
+    dm = [abs(v) for v in t2["dev_M_pct"]]
+    print(f"Table 2 re-evaluated: eta_J max |dev| {max(dj):.3f} %, eta_M max |dev| {max(dm):.3f} %")
+    claims = s["claims"]
+    n_hold = sum(c["holds"] for c in claims)
+    print(f"claims checked: {n_hold} of {len(claims)} hold")
+    for c in claims:
+        print(f"  [{'holds' if c['holds'] else 'FAILS'}] {c['id']}: {c['stated']} — measured {c['measured']}")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add ``hexa figures`` to the CLI's sub-parsers."""
+    p = subparsers.add_parser(
+        "figures", help="reproduce the paper's Figs. 6-13 and Table 2 (plus Figs. 14-15) into a folder",
+        description="Run the paper study: MOBA front (Table 1 sizes), eps-IPOPT reference front, Table 2, "
+                    "parameter trends, workspace maps, grid refinement and the realistic-constraint front. "
+                    "Writes figNN_*.png/.pdf, table2.csv, table2.md and summary.json.")
+    p.add_argument("--out", required=True, help="output folder (created; files in it are overwritten)")
+    p.add_argument("--quick", action="store_true",
+                   help="smaller budgets and coarser maps (about two minutes on two cores)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the MOBA runs (default 0)")
+    p.add_argument("--threads", type=int, default=2, help="threads of the compiled evaluator (default 2)")
+    p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"],
+                   help="evaluator backend (default compiled)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=cmd_figures)
