@@ -38,7 +38,9 @@ class OptimizeResult:
         self.X = np.asarray(self.X, float).reshape(-1, 5)
         self.F = np.asarray(self.F, float).reshape(-1, 2)
         if self.G is not None:
-            self.G = np.asarray(self.G, float).reshape(len(self.X), -1)
+            G = np.asarray(self.G, float)
+            self.G = G.reshape(len(self.X), G.shape[-1] if G.ndim == 2 else -1) if len(self.X) else \
+                G.reshape(0, G.shape[-1] if G.ndim == 2 else 0)
         if len(self.X) != len(self.F):
             raise ValueError(f"X has {len(self.X)} rows but F has {len(self.F)}")
 
