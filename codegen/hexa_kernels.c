@@ -9,9 +9,11 @@
  *     outside [2^-200, 2^200], A is scaled by an exact power of two (the ratio
  *     sigma_min / sigma_max is unchanged) so that squares cannot over/underflow.
  *  2. Preconditioning (Drmac & Veselic): Householder QR with column pivoting,
- *     A P = Q R, and one-sided Jacobi on X = R^T instead of A; this saves about
- *     one sweep (two for ill-conditioned A).  The converged columns of X are
- *     sigma_k w_k with w_k the right singular vectors of R; P w_k are those of A.
+ *     A P = Q1 R1, then an unpivoted QR R1^T = Q2 R2, and one-sided Jacobi on
+ *     X = R2^T instead of A.  This saves one to two of the ~5-6 sweeps Jacobi
+ *     needs on A itself (the more, the worse conditioned A is).  Since
+ *     R1 = R2^T Q2^T, the converged columns of X are sigma_k y_k with y_k the
+ *     left singular vectors of R1, and Q1 y_k are those of A.
  *  3. One-sided (Hestenes) Jacobi on the columns of X until every pair satisfies
  *     |x_i . x_j| <= n*eps*|x_i||x_j| (at most HEXA_KERNELS_MAX_SWEEPS sweeps; in
  *     practice 4-6 for n = 6).  Pairs are visited in round-robin (tournament)
@@ -22,19 +24,22 @@
  *  4. Refinement of the small singular values.  In double precision every
  *     backward-stable SVD (this Jacobi, LAPACK's bidiagonal SVD used by numpy)
  *     gets sigma_min only to a relative error of about eps*kappa: ~1e-9..1e-8 at
- *     kappa = 1e8, measured.  So when sigma_min < 1e-3 sigma_max, the columns
- *     b_k = A (P w_k) are recomputed from the original A in double-double
- *     arithmetic (error-free products and sums, the Dot2 algorithm of
- *     Ogita, Rump & Oishi) for sigma_min and the singular values within a factor
- *     2 of it, and one-sided Jacobi is re-run on those few columns.  The w_k are
- *     orthonormal to O(n eps), so the singular values of A W are those of A to
- *     that relative accuracy, and the O(eps*sigma_max) errors of w_min only
- *     perturb |b_min| to second order: the relative error of sigma_min drops to
- *     O(n eps) + O((eps*kappa)^2), i.e. ~1e-15 at kappa = 1e8 (and ~1e-7 at
- *     kappa = 1e12, where numpy is at ~1e-4).
+ *     kappa = 1e8, measured.  So when sigma_min < 1e-3 sigma_max, for sigma_min
+ *     and the singular values within a factor 2 of it, b_k = A^T (Q1 y_k) is
+ *     recomputed from the original A in double-double arithmetic (error-free
+ *     products and sums, the Dot2 algorithm of Ogita, Rump & Oishi), and
+ *     one-sided Jacobi is re-run on those few columns b_k.  The Q1 y_k are
+ *     orthonormal to O(n eps), so the singular values of A^T [Q1 y_k] are those
+ *     of A to that relative accuracy, and the O(eps*sigma_max) errors of y_min
+ *     only perturb |b_min| to second order: the relative error of sigma_min
+ *     drops to O(n eps) + O((eps*kappa)^2), i.e. ~1e-15 at kappa = 1e8 (and
+ *     ~1e-7 at kappa = 1e12, where numpy is at ~1e-4).
  *
- * Cost: latency-bound (every round of rotations waits for two square roots and a
- * division of the previous one); see codegen/tests/bench_kernels.c.
+ * Cost: latency-bound (each round of rotations waits for the two square roots
+ * and the division of the previous one).  On the development VM (Intel Xeon with
+ * AVX-512, GCC 12 -O2): ~1.0 us per 6x6 call for Gaussian matrices, ~0.85-0.95 us
+ * for kappa = 1e2..1e8 (codegen/tests/bench_kernels.c); about a third of it is
+ * the two QR factorisations.
  *
  * Requirements: IEEE binary64 arithmetic without excess precision
  * (FLT_EVAL_METHOD 0: x86-64, aarch64, or i386 with -mfpmath=sse) and no
@@ -71,6 +76,15 @@
 #endif
 
 #define MAXN HEXA_KERNELS_MAXN
+
+/* Full unrolling of the round loops of a sweep, so that the pair indices are
+ * compile-time constants: ~20% faster at -O2 (GCC >= 8 and Clang know this
+ * pragma; other compilers ignore it). */
+#if (defined(__GNUC__) && __GNUC__ >= 8) || defined(__clang__)
+#define HEXA_UNROLL _Pragma("GCC unroll 8")
+#else
+#define HEXA_UNROLL
+#endif
 
 /* sigma_min below this fraction of sigma_max is refined in double-double; above
  * it the plain Jacobi value is already accurate to ~ eps / HEXA_REFINE_BELOW. */
@@ -187,7 +201,9 @@ HEXA_INLINE int jacobi_columns(double *X, const int n, const int ncols, const do
         return 0;
     for (sweep = 0; sweep < HEXA_KERNELS_MAX_SWEEPS; sweep++) {
         int rotated = 0, r, q;
+        HEXA_UNROLL
         for (r = 0; r < m - 1; r++) {
+            HEXA_UNROLL
             for (q = 0; q < m / 2; q++) {
                 const int p1 = q == 0 ? 0 : ((q + r) % (m - 1)) + 1;
                 const int p2 = ((m - 1 - q + r) % (m - 1)) + 1;
@@ -265,50 +281,56 @@ HEXA_INLINE int prepare(const double *A, const int n, double *S, int *expo)
 }
 
 /*
- * Householder QR with column pivoting of S, then one-sided Jacobi on X = R^T.
- * On return the columns of X are sigma_k w_k (w_k right singular vectors of R;
- * A's are P w_k, i.e. v[perm[j]] = w[j]) and sv[k] = |x_k|.
+ * In-place Householder QR of the n x n matrix W, with column pivoting if
+ * `pivot` (then perm records it).  On return R is in the upper triangle of W;
+ * if v0 and rb are given, reflector k is H_k = I - rb[k] v v^T with
+ * v = (0.., v0[k], W[k+1.., k]) (rb[k] = 0: no reflection).
  */
-HEXA_INLINE void qr_jacobi(const double *S, const int n, double *X, int *perm, double *sv)
+HEXA_INLINE void householder_qr(double *W, const int n, const int pivot, int *perm, double *v0,
+                                double *rb)
 {
-    double W[MAXN * MAXN];
-    const int nn = n * n;
-    const double tol = (double)n * DBL_EPSILON;
     int i, j, k;
-
-    for (k = 0; k < nn; k++)
-        W[k] = S[k];
-    for (j = 0; j < n; j++)
-        perm[j] = j;
+    if (pivot)
+        for (j = 0; j < n; j++)
+            perm[j] = j;
     for (k = 0; k < n; k++) {
-        /* pivot: trailing column of largest norm (branch-free choice and swap;
-         * mispredicted branches would serialise this latency-bound code) */
-        int best = k;
-        double bn = -1.0;
-        for (j = k; j < n; j++) {
-            double s2 = 0.0;
-            for (i = k; i < n; i++)
-                s2 += W[i + j * n] * W[i + j * n];
-            best = s2 > bn ? j : best;
-            bn = s2 > bn ? s2 : bn;
-        }
-        {
-            const int t = perm[k];
-            perm[k] = perm[best];
-            perm[best] = t;
-            for (i = 0; i < n; i++) {
-                const double t2 = W[i + k * n];
-                W[i + k * n] = W[i + best * n];
-                W[i + best * n] = t2;
+        double bn;
+        if (pivot) {
+            /* trailing column of largest norm (branch-free choice and swap:
+             * mispredicted branches would serialise this latency-bound code) */
+            int best = k;
+            bn = -1.0;
+            for (j = k; j < n; j++) {
+                double s2 = 0.0;
+                for (i = k; i < n; i++)
+                    s2 += W[i + j * n] * W[i + j * n];
+                best = s2 > bn ? j : best;
+                bn = s2 > bn ? s2 : bn;
             }
+            {
+                const int t = perm[k];
+                perm[k] = perm[best];
+                perm[best] = t;
+                for (i = 0; i < n; i++) {
+                    const double t2 = W[i + k * n];
+                    W[i + k * n] = W[i + best * n];
+                    W[i + best * n] = t2;
+                }
+            }
+        } else {
+            bn = 0.0;
+            for (i = k; i < n; i++)
+                bn += W[i + k * n] * W[i + k * n];
         }
+        if (rb)
+            rb[k] = 0.0;
         if (k < n - 1 && bn > 0.0) {
             /* H = I - v v^T / (v^T v / 2), v = x - alpha e_k, alpha = -sgn(x_k) |x| */
             double *x = W + k * n;
             const double alpha = -copysign(sqrt(bn), x[k]);
-            const double v0 = x[k] - alpha;
-            const double rbeta = 1.0 / (-alpha * v0); /* 2 / (v^T v) */
-            x[k] = v0;
+            const double v = x[k] - alpha;
+            const double rbeta = 1.0 / (-alpha * v); /* 2 / (v^T v) */
+            x[k] = v;
             for (j = k + 1; j < n; j++) {
                 double *y = W + j * n;
                 double d = 0.0;
@@ -319,56 +341,98 @@ HEXA_INLINE void qr_jacobi(const double *S, const int n, double *X, int *perm, d
                     y[i] -= d * x[i];
             }
             x[k] = alpha;
+            if (rb) {
+                v0[k] = v;
+                rb[k] = rbeta;
+            }
         }
     }
-    /* X = R^T (lower triangular) */
-    for (j = 0; j < n; j++)
-        for (i = 0; i < n; i++)
-            X[i + j * n] = i >= j ? W[j + i * n] : 0.0;
+}
 
-    (void)jacobi_columns(X, n, n, tol * tol);
+/* Work space of one decomposition. */
+typedef struct {
+    double W[MAXN * MAXN]; /* A P = Q1 R1: Householder vectors below the diagonal */
+    double v0[MAXN], rb[MAXN];
+    double X[MAXN * MAXN]; /* converged columns sigma_k y_k (y_k left singular vectors of R1) */
+    double sv[MAXN];       /* |x_k| */
+    int perm[MAXN];
+} svd_work;
+
+/*
+ * Two-step preconditioning (Drmac & Veselic): A P = Q1 R1 (pivoted), then
+ * R1^T = Q2 R2 (unpivoted), and one-sided Jacobi on X = R2^T.  Since
+ * R1 = R2^T Q2^T, the converged columns of X are sigma_k y_k with y_k the left
+ * singular vectors of R1; Q1 y_k are those of A.
+ */
+HEXA_INLINE void qr_jacobi(const double *S, const int n, svd_work *wk)
+{
+    double Y[MAXN * MAXN];
+    const double tol = (double)n * DBL_EPSILON;
+    int i, j, k;
+
+    for (k = 0; k < n * n; k++)
+        wk->W[k] = S[k];
+    householder_qr(wk->W, n, 1, wk->perm, wk->v0, wk->rb);
+    for (j = 0; j < n; j++) /* Y = R1^T */
+        for (i = 0; i < n; i++)
+            Y[i + j * n] = i >= j ? wk->W[j + i * n] : 0.0;
+    householder_qr(Y, n, 0, (int *)0, (double *)0, (double *)0);
+    for (j = 0; j < n; j++) /* X = R2^T */
+        for (i = 0; i < n; i++)
+            wk->X[i + j * n] = i >= j ? Y[j + i * n] : 0.0;
+
+    (void)jacobi_columns(wk->X, n, n, tol * tol);
 
     for (k = 0; k < n; k++)
-        sv[k] = sqrt(dot_n(X + k * n, X + k * n, n));
+        wk->sv[k] = sqrt(dot_n(wk->X + k * n, wk->X + k * n, n));
 }
 
 /*
- * Refine sv[idx[0..m-1]] (all > 0): b_l = S (P x_k / |x_k|) in double-double,
- * Jacobi on the m columns b_l, then sv[idx[l]] = |b_l|.
+ * Refine sv[idx[0..m-1]] (all > 0): u = Q1 x_k / |x_k| (a left singular vector
+ * of A), b_l = A^T u in double-double, Jacobi on the m columns b_l, then
+ * sv[idx[l]] = |b_l|.
  */
-HEXA_INLINE void refine(const double *S, const double *X, const int *perm, const int n,
-                        const int *idx, const int m, double *sv)
+HEXA_INLINE void refine(const double *S, const int n, svd_work *wk, const int *idx, const int m)
 {
     double B[MAXN * MAXN];
     const double tol = (double)n * DBL_EPSILON;
-    int l, i, j;
+    int l, i, j, k;
     for (l = 0; l < m; l++) {
-        const int k = idx[l];
-        const double inv = 1.0 / sv[k];
-        double v[MAXN], hi[MAXN], lo[MAXN];
-        for (j = 0; j < n; j++)
-            v[perm[j]] = X[j + k * n] * inv;
+        const int c = idx[l];
+        const double inv = 1.0 / wk->sv[c];
+        double u[MAXN], hi[MAXN], lo[MAXN];
         for (i = 0; i < n; i++)
-            hi[i] = lo[i] = 0.0;
-        for (j = 0; j < n; j++) {
-            const double *col = S + j * n;
-            const double vj = v[j];
-            for (i = 0; i < n; i++) {
+            u[i] = wk->X[i + c * n] * inv;
+        for (k = n - 2; k >= 0; k--) { /* u = H_0 H_1 ... H_{n-2} u */
+            const double *v = wk->W + k * n;
+            double d = wk->v0[k] * u[k];
+            for (i = k + 1; i < n; i++)
+                d += v[i] * u[i];
+            d *= wk->rb[k];
+            u[k] -= d * wk->v0[k];
+            for (i = k + 1; i < n; i++)
+                u[i] -= d * v[i];
+        }
+        for (j = 0; j < n; j++)
+            hi[j] = lo[j] = 0.0;
+        for (i = 0; i < n; i++) { /* b_j = sum_i S(i, j) u_i */
+            const double ui = u[i];
+            for (j = 0; j < n; j++) {
                 double p, ep, s, bb, q;
-                two_prod(col[i], vj, &p, &ep);
-                s = hi[i] + p; /* two_sum(hi, p) = s + q exactly */
-                bb = s - hi[i];
-                q = (hi[i] - (s - bb)) + (p - bb);
-                hi[i] = s;
-                lo[i] += q + ep;
+                two_prod(S[i + j * n], ui, &p, &ep);
+                s = hi[j] + p; /* two_sum(hi, p) = s + q exactly */
+                bb = s - hi[j];
+                q = (hi[j] - (s - bb)) + (p - bb);
+                hi[j] = s;
+                lo[j] += q + ep;
             }
         }
-        for (i = 0; i < n; i++)
-            B[i + l * n] = hi[i] + lo[i];
+        for (j = 0; j < n; j++)
+            B[j + l * n] = hi[j] + lo[j];
     }
     (void)jacobi_columns(B, n, m, tol * tol);
     for (l = 0; l < m; l++)
-        sv[idx[l]] = sqrt(dot_n(B + l * n, B + l * n, n));
+        wk->sv[idx[l]] = sqrt(dot_n(B + l * n, B + l * n, n));
 }
 
 /* ------------------------------------------------------------------------ */
@@ -377,8 +441,9 @@ HEXA_INLINE void refine(const double *S, const double *X, const int *perm, const
 
 HEXA_INLINE double inv_cond_n(const double *A, const int n)
 {
-    double S[MAXN * MAXN], X[MAXN * MAXN], sv[MAXN];
-    int perm[MAXN], idx[MAXN];
+    double S[MAXN * MAXN];
+    svd_work wk;
+    int idx[MAXN];
     double smin, smax;
     int e, k, m, st;
 
@@ -387,11 +452,11 @@ HEXA_INLINE double inv_cond_n(const double *A, const int n)
         return NAN;
     if (st == 2)
         return 0.0;
-    qr_jacobi(S, n, X, perm, sv);
-    smin = smax = sv[0];
+    qr_jacobi(S, n, &wk);
+    smin = smax = wk.sv[0];
     for (k = 1; k < n; k++) {
-        smin = sv[k] < smin ? sv[k] : smin;
-        smax = sv[k] > smax ? sv[k] : smax;
+        smin = wk.sv[k] < smin ? wk.sv[k] : smin;
+        smax = wk.sv[k] > smax ? wk.sv[k] : smax;
     }
     if (smin == 0.0)
         return 0.0;
@@ -401,12 +466,12 @@ HEXA_INLINE double inv_cond_n(const double *A, const int n)
          * refined sigma_min by O((eps*kappa)^2) only). */
         m = 0;
         for (k = 0; k < n; k++)
-            if (sv[k] <= 2.0 * smin)
+            if (wk.sv[k] <= 2.0 * smin)
                 idx[m++] = k;
-        refine(S, X, perm, n, idx, m, sv);
+        refine(S, n, &wk, idx, m);
         smin = smax;
         for (k = 0; k < m; k++)
-            smin = sv[idx[k]] < smin ? sv[idx[k]] : smin;
+            smin = wk.sv[idx[k]] < smin ? wk.sv[idx[k]] : smin;
     }
     return smin / smax;
 }
@@ -427,8 +492,9 @@ double hexa_inv_cond(const double *A, int n)
 
 void hexa_singular_values(const double *A, int n, double *s)
 {
-    double S[MAXN * MAXN], X[MAXN * MAXN], sv[MAXN];
-    int perm[MAXN], idx[MAXN];
+    double S[MAXN * MAXN];
+    svd_work wk;
+    int idx[MAXN];
     int e, k, st, m;
     double smax;
     if (n < 1 || n > MAXN)
@@ -439,27 +505,27 @@ void hexa_singular_values(const double *A, int n, double *s)
             s[k] = st < 0 ? (double)NAN : 0.0;
         return;
     }
-    qr_jacobi(S, n, X, perm, sv);
-    smax = sv[0];
+    qr_jacobi(S, n, &wk);
+    smax = wk.sv[0];
     for (k = 1; k < n; k++)
-        smax = sv[k] > smax ? sv[k] : smax;
+        smax = wk.sv[k] > smax ? wk.sv[k] : smax;
     /* refine every nonzero singular value below the threshold */
     m = 0;
     for (k = 0; k < n; k++)
-        if (sv[k] < HEXA_REFINE_BELOW * smax && sv[k] > 0.0)
+        if (wk.sv[k] < HEXA_REFINE_BELOW * smax && wk.sv[k] > 0.0)
             idx[m++] = k;
     if (m > 0)
-        refine(S, X, perm, n, idx, m, sv);
+        refine(S, n, &wk, idx, m);
     /* insertion sort, descending */
     for (k = 1; k < n; k++) {
-        const double v = sv[k];
+        const double v = wk.sv[k];
         int j = k - 1;
-        while (j >= 0 && sv[j] < v) {
-            sv[j + 1] = sv[j];
+        while (j >= 0 && wk.sv[j] < v) {
+            wk.sv[j + 1] = wk.sv[j];
             j--;
         }
-        sv[j + 1] = v;
+        wk.sv[j + 1] = v;
     }
     for (k = 0; k < n; k++)
-        s[k] = ldexp(sv[k], e);
+        s[k] = ldexp(wk.sv[k], e);
 }

@@ -23,8 +23,8 @@ extern "C" {
 /**
  * 2-norm inverse condition number sigma_min / sigma_max of the n x n matrix A.
  *
- * One-sided (Hestenes) Jacobi SVD of a local copy of A (after a pivoted-QR
- * preconditioning step), with sigma_min refined in double-double arithmetic when
+ * One-sided (Hestenes) Jacobi SVD of a local copy of A (after two QR
+ * preconditioning steps), with sigma_min refined in double-double arithmetic when
  * it is small, so the result keeps a relative accuracy of ~1e-15 even for
  * kappa = 1e8 (the eigenvalues of A^T A would square the condition number, and a
  * plain double-precision SVD, numpy's included, is only good to ~eps*kappa).

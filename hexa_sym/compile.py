@@ -36,10 +36,12 @@ Compile flags
 -------------
 The default is ``-O2 -fPIC -shared -fno-math-errno -ffp-contract=off`` for GCC and Clang:
 
-* ``-O2`` rather than ``-O3``: CasADi's generated code is long straight-line code on which ``-O3``
-  gains nothing at run time but costs compile time (measured on a 12.9k-instruction CasADi function,
-  GCC 12: ``-O1`` 1.5 s, ``-O2`` 3.2 s, ``-O3`` 3.9 s, identical run time 2.2 us/call); the Jacobi
-  kernel of ``hexa_kernels.c`` is within noise between ``-O2`` and ``-O3``.
+* ``-O2`` rather than ``-O3``: CasADi's generated code is long straight-line code on which higher
+  optimisation gains nothing at run time but costs compile time (GCC 12, measured: a 270 kB,
+  12.9k-instruction CasADi function compiles in 1.1 / 1.9 / 2.1 s at ``-O1`` / ``-O2`` / ``-O3``, a
+  3.2 MB, 137k-instruction one in 7.5 / 116 / 143 s, with the same run time at every level), and
+  the Jacobi kernel of ``hexa_kernels.c`` is faster at ``-O2`` than at ``-O3`` (1.02 vs 1.17 us per
+  6x6 call).  For big generated files pass ``file_cflags={"gen.c": ["-O1"]}``.
 * no ``-march=native``: the binary would be specific to the CPU that built it, and a cache directory
   on a shared home (cluster nodes with different CPUs) would then crash other machines with illegal
   instructions.  Pass it in ``cflags`` if wanted; the CPU model then enters the cache key.
@@ -68,6 +70,7 @@ import sys
 import tempfile
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from typing import Iterator, Mapping, Sequence
 
 from .errors import CompilerUnavailableError, HexaError
@@ -98,6 +101,8 @@ _GNU_LIKE_FLAGS = ("-O2", "-fPIC", "-shared", "-fno-math-errno", "-ffp-contract=
 _GENERIC_FLAGS = ("-O2", "-fPIC", "-shared")
 _NATIVE_FLAG = re.compile(r"^-m(arch|cpu|tune)=native$")
 _SAFE_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.+-]*$")
+#: Suffixes of the files in ``sources`` that are put on the compiler command line (others: headers).
+COMPILED_SUFFIXES = (".c", ".cc", ".cpp", ".cxx", ".s", ".S")
 
 _PROBE_SOURCE = "int hexa_sym_probe(int x) { return 2 * x + 1; }\n"
 
@@ -323,9 +328,11 @@ def _check_file_name(fname: str, what: str) -> None:
 
 
 def _build_key(sources: Mapping[str, str], extra_files: Mapping[str, str], name: str,
-               cmd: tuple[str, ...], flags: list[str], ldlibs: list[str]) -> tuple[str, dict]:
+               cmd: tuple[str, ...], flags: list[str], ldlibs: list[str],
+               file_cflags: Mapping[str, list[str]]) -> tuple[str, dict]:
     """Return the hex SHA-256 identifying the build, and the description that was hashed."""
-    native = any(_NATIVE_FLAG.match(f) for f in flags)
+    all_flags = [*flags, *(f for extra in file_cflags.values() for f in extra)]
+    native = any(_NATIVE_FLAG.match(f) for f in all_flags)
     desc = {
         "format": CACHE_FORMAT,
         "name": name,
@@ -336,6 +343,7 @@ def _build_key(sources: Mapping[str, str], extra_files: Mapping[str, str], name:
         "compiler_version": compiler_version(cmd),
         "cflags": list(flags),
         "ldlibs": list(ldlibs),
+        "file_cflags": {k: list(v) for k, v in sorted(file_cflags.items())},
         "casadi": _casadi_version(),
         "platform": [sys.platform, platform.machine(), *platform.libc_ver(), platform.system()],
         "cpu": _cpu_model() if native else None,
@@ -467,13 +475,16 @@ def build_shared_library(sources: Mapping[str, str], *, name: str,
                          extra_files: Mapping[str, str] = (),
                          cflags: Sequence[str] | None = None,
                          compiler: str | Sequence[str] | None = None,
-                         ldlibs: Sequence[str] = ("-lm",)) -> pathlib.Path:
+                         ldlibs: Sequence[str] = ("-lm",),
+                         file_cflags: Mapping[str, Sequence[str]] = ()) -> pathlib.Path:
     """Compile C sources into a shared library, or return the cached one.
 
     Parameters
     ----------
     sources : mapping of str to str
-        File name -> C source text; every entry is compiled and linked into the library.
+        File name -> source text.  Files ending in one of :data:`COMPILED_SUFFIXES` (``.c`` ...)
+        are compiled and linked into the library; the others (headers) are only written next to
+        them, like ``extra_files``.
     name : str
         Base name of the library file (letters, digits, ``_ . + -``).
     extra_files : mapping of str to str, optional
@@ -485,6 +496,12 @@ def build_shared_library(sources: Mapping[str, str], *, name: str,
         Compiler command; default :func:`find_compiler`.
     ldlibs : sequence of str, default ("-lm",)
         Libraries, placed after the sources on the command line.
+    file_cflags : mapping of str to sequence of str, optional
+        Extra flags for single source files, appended after ``cflags`` when that file is compiled
+        (a later ``-O`` wins with GCC and Clang), e.g. ``{"model_gen.c": ["-O1"]}``: a 3.2 MB
+        CasADi-generated file takes 7.5 s at ``-O1`` but 116 s at ``-O2`` (GCC 12) and runs equally
+        fast.  With several compiled files or any ``file_cflags``, every file is compiled to an
+        object file on its own, in parallel, and the objects are then linked.
 
     Returns
     -------
@@ -498,7 +515,7 @@ def build_shared_library(sources: Mapping[str, str], *, name: str,
     CompilationError
         The compiler failed or timed out; the message holds its command line and output.
     ValueError
-        No sources, or a file name that is not a plain file name.
+        No file to compile, or a file name that is not a plain file name.
     OSError
         The cache directory cannot be created or written.
     """
@@ -506,12 +523,19 @@ def build_shared_library(sources: Mapping[str, str], *, name: str,
         raise ValueError(f"library name {name!r}: must be letters, digits, _ . + -")
     sources = dict(sources)
     extra_files = dict(extra_files) if extra_files else {}
-    if not sources:
-        raise ValueError("build_shared_library needs at least one source file")
+    if not any(f.endswith(COMPILED_SUFFIXES) for f in sources):
+        raise ValueError("build_shared_library needs at least one source file to compile (.c, ...)")
     for fname in sources:
         _check_file_name(fname, "source file name")
     for fname in extra_files:
         _check_file_name(fname, "extra file name")
+    file_cflags = {k: list(v) for k, v in dict(file_cflags).items()} if file_cflags else {}
+    unknown = set(file_cflags) - {f for f in sources if f.endswith(COMPILED_SUFFIXES)}
+    if unknown:
+        raise ValueError(f"file_cflags for files that are not compiled sources: {sorted(unknown)}")
+    for fname, extra in file_cflags.items():
+        if isinstance(extra, str) or not all(isinstance(f, str) for f in extra):
+            raise TypeError(f"file_cflags[{fname!r}] must be a sequence of str")
     clash = set(sources) & set(extra_files)
     if clash:
         raise ValueError(f"file names given both as sources and extra files: {sorted(clash)}")
@@ -522,7 +546,7 @@ def build_shared_library(sources: Mapping[str, str], *, name: str,
     cmd = find_compiler() if compiler is None else _as_command(compiler)
     flags = list(default_cflags(cmd) if cflags is None else cflags)
     libs = list(ldlibs)
-    key, desc = _build_key(sources, extra_files, name, cmd, flags, libs)
+    key, desc = _build_key(sources, extra_files, name, cmd, flags, libs, file_cflags)
     stem = f"{name}-{key[:24]}"
 
     root = cache_dir()
@@ -542,40 +566,62 @@ def build_shared_library(sources: Mapping[str, str], *, name: str,
                 log.debug("cache hit %s (built by another process)", lib)
                 return lib
         _remove_stale_temp_dirs(root)
-        return _compile_into_cache(sources, extra_files, cmd, flags, libs, key, desc, root, stem,
-                                   sidecar)
+        return _compile_into_cache(sources, extra_files, cmd, flags, libs, file_cflags, key, desc,
+                                   root, stem, sidecar)
+
+
+def _run_compiler(argv: list[str], cwd: pathlib.Path, stem: str, what: str) -> str:
+    """Run one compiler command; return its stderr (warnings), raise CompilationError on failure."""
+    try:
+        proc = _run(argv, cwd=cwd)
+    except subprocess.TimeoutExpired as exc:
+        raise CompilationError(
+            f"compiling {stem} timed out after {COMPILE_TIMEOUT:.0f} s: {' '.join(argv)}") from exc
+    except OSError as exc:
+        raise CompilerUnavailableError(f"cannot run the C compiler {argv[0]}: {exc}") from exc
+    if proc.returncode != 0:
+        output = "\n".join(t for t in (proc.stderr.strip(), proc.stdout.strip()) if t)
+        raise CompilationError(
+            f"compiling {stem} failed ({what}, exit status {proc.returncode}): {' '.join(argv)}\n"
+            f"{output[-20000:]}")
+    return proc.stderr.strip()
 
 
 def _compile_into_cache(sources: dict[str, str], extra_files: dict[str, str], cmd: tuple[str, ...],
-                        flags: list[str], libs: list[str], key: str, desc: dict,
-                        root: pathlib.Path, stem: str, sidecar: pathlib.Path) -> pathlib.Path:
+                        flags: list[str], libs: list[str], file_cflags: dict[str, list[str]],
+                        key: str, desc: dict, root: pathlib.Path, stem: str,
+                        sidecar: pathlib.Path) -> pathlib.Path:
     suffix = _library_suffix()
     build = pathlib.Path(tempfile.mkdtemp(prefix=f".build-{stem}-", dir=root))
     try:
         for fname, text in [*sources.items(), *extra_files.items()]:
             (build / fname).write_text(text, encoding="utf-8")
         out_name = f"out{suffix}"
-        argv = [*cmd, *flags, "-o", out_name, *sources.keys(), *libs]
-        n_bytes = sum(len(t) for t in sources.values())
-        log.info("compiling %s (%d source file(s), %.0f kB) with %s", stem, len(sources),
-                 n_bytes / 1e3, " ".join(argv))
+        compiled = [f for f in sources if f.endswith(COMPILED_SUFFIXES)]
+        n_bytes = sum(len(sources[f]) for f in compiled)
+        log.info("compiling %s (%d source file(s), %.0f kB) with %s %s", stem, len(compiled),
+                 n_bytes / 1e3, " ".join(cmd), " ".join(flags))
         t0 = time.perf_counter()
-        try:
-            proc = _run(argv, cwd=build)
-        except subprocess.TimeoutExpired as exc:
-            raise CompilationError(
-                f"compiling {stem} timed out after {COMPILE_TIMEOUT:.0f} s: {' '.join(argv)}") from exc
-        except OSError as exc:
-            raise CompilerUnavailableError(f"cannot run the C compiler {cmd[0]}: {exc}") from exc
+        messages = []
+        if len(compiled) == 1 and not file_cflags:
+            argv = [*cmd, *flags, "-o", out_name, *compiled, *libs]
+            messages.append(_run_compiler(argv, build, stem, compiled[0]))
+        else:
+            # one object per source, in parallel (subprocess waits release the GIL), then link
+            jobs = [([*cmd, *flags, *file_cflags.get(f, []), "-c", "-o", f"{f}.o", f], f) for f in compiled]
+            workers = max(1, min(len(jobs), os.cpu_count() or 1))
+            with ThreadPoolExecutor(max_workers=workers) as pool:
+                futures = [pool.submit(_run_compiler, argv, build, stem, f) for argv, f in jobs]
+                messages += [fut.result() for fut in futures]  # re-raises the first failure
+            argv = [*cmd, *flags, "-o", out_name, *(f"{f}.o" for f in compiled), *libs]
+            messages.append(_run_compiler(argv, build, stem, "link"))
         elapsed = time.perf_counter() - t0
         out = build / out_name
-        if proc.returncode != 0 or not out.is_file():
-            output = "\n".join(s for s in (proc.stderr.strip(), proc.stdout.strip()) if s)
-            raise CompilationError(
-                f"compiling {stem} failed (exit status {proc.returncode}): {' '.join(argv)}\n"
-                f"{output[-20000:]}")
-        if proc.stderr.strip():
-            log.debug("compiler messages for %s:\n%s", stem, proc.stderr.strip()[-5000:])
+        if not out.is_file():
+            raise CompilationError(f"compiling {stem}: the compiler produced no {out_name}")
+        text = "\n".join(m for m in messages if m)
+        if text:
+            log.debug("compiler messages for %s:\n%s", stem, text[-5000:])
         digest = _sha256_file(out)
         size = out.stat().st_size
         lib_name = f"{stem}-{digest[:16]}{suffix}"

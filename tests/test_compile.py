@@ -166,6 +166,34 @@ def test_compile_error_carries_compiler_stderr(cache):
     assert not list(cache.glob(".build-*"))
 
 
+@needs_cc
+def test_headers_in_sources_are_not_compiled(cache, compile_counter):
+    path = hc.build_shared_library({"fn.c": SOURCE, "offset.h": HEADER}, name="hexa_test_hdr")
+    assert _fn(path)(16.0) == 7.0
+    (argv,) = compile_counter
+    assert "fn.c" in argv and "offset.h" not in argv
+
+
+@needs_cc
+def test_several_sources_and_per_file_flags(cache, compile_counter):
+    a = '#include "offset.h"\n#ifdef ONLY_B\n#error ONLY_B leaked into a.c\n#endif\n' \
+        "double hexa_b(double);\ndouble hexa_test_fn(double x) { return hexa_b(x) + OFFSET; }\n"
+    b = "#ifndef ONLY_B\n#error ONLY_B missing\n#endif\ndouble hexa_b(double x) { return ONLY_B * x; }\n"
+    path = hc.build_shared_library({"a.c": a, "b.c": b}, name="hexa_multi", extra_files={"offset.h": HEADER},
+                                   file_cflags={"b.c": ["-DONLY_B=2", "-O1"]})
+    assert _fn(path)(5.0) == 13.0
+    objects = sorted(argv[argv.index("-o") + 1] for argv in compile_counter if "-c" in argv)
+    assert objects == ["a.c.o", "b.c.o"]
+    assert len(compile_counter) == 3  # two objects and the link
+    other = hc.build_shared_library({"a.c": a, "b.c": b}, name="hexa_multi", extra_files={"offset.h": HEADER},
+                                    file_cflags={"b.c": ["-DONLY_B=3"]})
+    assert other != path and _fn(other)(5.0) == 18.0
+    with pytest.raises(hc.CompilationError, match="b.c"):
+        hc.build_shared_library({"a.c": a, "b.c": b}, name="hexa_multi", extra_files={"offset.h": HEADER})
+    with pytest.raises(ValueError, match="not compiled"):
+        hc.build_shared_library({"a.c": a}, name="x", file_cflags={"offset.h": ["-O1"]})
+
+
 def test_invalid_names_rejected(cache):
     with pytest.raises(ValueError):
         hc.build_shared_library({"../evil.c": SOURCE}, name="x")
@@ -173,6 +201,8 @@ def test_invalid_names_rejected(cache):
         hc.build_shared_library({"a.c": SOURCE}, name="a/b")
     with pytest.raises(ValueError):
         hc.build_shared_library({}, name="x")
+    with pytest.raises(ValueError):
+        hc.build_shared_library({"only.h": HEADER}, name="x")
 
 
 def test_missing_compiler_raises(monkeypatch, tmp_path):

@@ -4,9 +4,12 @@
  *   make -C codegen -f Makefile.tests bench [CFLAGS="-O3 -march=native"]
  *   bench_kernels [REPETITIONS]
  *
- * Prints the best (over repetitions) mean time per call, in ns, for 1024 random
- * Gaussian matrices and for U diag(s) V^T with log-spaced s (kappa = 1e2, 1e4,
- * 1e8).  Best-of-N filters out noise from other processes on the machine.
+ * Prints the mean over 1024 matrices of the fastest of REPETITIONS timed calls
+ * on each matrix (each call timed on its own and corrected for the timer's
+ * overhead), in ns, for random Gaussian matrices and for U diag(s) V^T with
+ * log-spaced s (kappa = 1e2, 1e4, 1e8).  Timing every call separately and
+ * keeping the fastest filters out preemption by other processes, which a
+ * loop over all matrices cannot do on a busy machine.
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
@@ -17,8 +20,7 @@
 #include "hexa_kernels.h"
 
 #define NMAT 1024
-#define REPS_DEFAULT 15
-#define LOOPS 10
+#define REPS_DEFAULT 25
 
 static double now(void)
 {
@@ -76,6 +78,12 @@ int main(int argc, char **argv)
     double sink = 0.0;
     const int reps = argc > 1 ? atoi(argv[1]) : REPS_DEFAULT;
     int kind, m, i, j, k, rep, it;
+    double overhead = 1e30;
+    for (it = 0; it < 100000; it++) { /* cost of the timer itself */
+        const double t0 = now();
+        const double t = now() - t0;
+        overhead = t < overhead ? t : overhead;
+    }
     for (kind = 0; kind < 4; kind++) {
         double best = 1e30;
         for (m = 0; m < NMAT; m++) {
@@ -97,15 +105,24 @@ int main(int argc, char **argv)
                     }
             }
         }
-        for (rep = 0; rep < reps; rep++) {
-            const double t0 = now();
-            double t;
-            for (it = 0; it < LOOPS; it++)
-                for (m = 0; m < NMAT; m++)
-                    sink += hexa_inv_cond(M[m], n);
-            t = (now() - t0) / (LOOPS * (double)NMAT);
-            if (t < best)
-                best = t;
+        {
+            static double fastest[NMAT];
+            double total = 0.0;
+            for (m = 0; m < NMAT; m++)
+                fastest[m] = 1e30;
+            /* repetitions outside, matrices inside: the branch predictor never sees
+             * the same matrix twice in a row (as in real use) */
+            for (rep = 0; rep < reps; rep++)
+                for (m = 0; m < NMAT; m++) {
+                    const double t0 = now();
+                    const double r = hexa_inv_cond(M[m], n);
+                    const double t = now() - t0 - overhead;
+                    sink += r;
+                    fastest[m] = t < fastest[m] ? t : fastest[m];
+                }
+            for (m = 0; m < NMAT; m++)
+                total += fastest[m];
+            best = total / NMAT;
         }
         printf("hexa_inv_cond 6x6 %-10s %7.1f ns/call\n", names[kind], best * 1e9);
     }
