@@ -16,7 +16,7 @@
  *     left singular vectors of R1, and Q1 y_k are those of A.
  *  3. One-sided (Hestenes) Jacobi on the columns of X until every pair satisfies
  *     |x_i . x_j| <= n*eps*|x_i||x_j| (at most HEXA_KERNELS_MAX_SWEEPS sweeps; in
- *     practice 4-6 for n = 6).  Pairs are visited in round-robin (tournament)
+ *     practice 2-6, incl. the final check sweep).  Pairs are visited in round-robin (tournament)
  *     order, so the n/2 rotations of a round are independent and overlap in the
  *     CPU pipeline.  Norms and inner products are recomputed for every pair (no
  *     drifting running norms); nearly-converged pairs (|tan| < 1.6e-3) use a

@@ -19,7 +19,8 @@ optimisation starting together) and nobody may ever load a half-written file:
   written to a temporary file and renamed into place *after* the library, so whenever it exists it
   names a complete file;
 * on every cache hit the digest of the library is recomputed and compared with the sidecar; a
-  corrupt, truncated or replaced file is logged and rebuilt;
+  corrupt, truncated or replaced file is logged and rebuilt (and :func:`load_library` checks the
+  digest that the file name carries);
 * an advisory lock (``fcntl.flock``, where available) makes concurrent builders of the same key
   wait for the first one instead of compiling in parallel; it is only an optimisation, correctness
   rests on the atomic renames.
@@ -44,7 +45,8 @@ The default is ``-O2 -fPIC -shared -fno-math-errno -ffp-contract=off`` for GCC a
   6x6 call).  For big generated files pass ``file_cflags={"gen.c": ["-O1"]}``.
 * no ``-march=native``: the binary would be specific to the CPU that built it, and a cache directory
   on a shared home (cluster nodes with different CPUs) would then crash other machines with illegal
-  instructions.  Pass it in ``cflags`` if wanted; the CPU model then enters the cache key.
+  instructions, and it buys little (the kernel gets 1-8% faster here).  Pass it in ``cflags`` if
+  wanted; the CPU model then enters the cache key.
 * ``-ffp-contract=off``: no fused multiply-add contraction, so results are bit-reproducible across
   compilers and CPUs (GCC contracts by default wherever the target has FMA, e.g. on aarch64, which
   changes the last bits of every result).
@@ -529,13 +531,14 @@ def build_shared_library(sources: Mapping[str, str], *, name: str,
         _check_file_name(fname, "source file name")
     for fname in extra_files:
         _check_file_name(fname, "extra file name")
-    file_cflags = {k: list(v) for k, v in dict(file_cflags).items()} if file_cflags else {}
+    file_cflags = dict(file_cflags) if file_cflags else {}
     unknown = set(file_cflags) - {f for f in sources if f.endswith(COMPILED_SUFFIXES)}
     if unknown:
         raise ValueError(f"file_cflags for files that are not compiled sources: {sorted(unknown)}")
     for fname, extra in file_cflags.items():
         if isinstance(extra, str) or not all(isinstance(f, str) for f in extra):
-            raise TypeError(f"file_cflags[{fname!r}] must be a sequence of str")
+            raise TypeError(f"file_cflags[{fname!r}] must be a sequence of str, not {extra!r}")
+    file_cflags = {k: list(v) for k, v in file_cflags.items()}
     clash = set(sources) & set(extra_files)
     if clash:
         raise ValueError(f"file names given both as sources and extra files: {sorted(clash)}")
@@ -645,25 +648,41 @@ def _compile_into_cache(sources: dict[str, str], extra_files: dict[str, str], cm
         shutil.rmtree(build, ignore_errors=True)
 
 
-def load_library(path: str | os.PathLike) -> ctypes.CDLL:
+_CACHED_LIB = re.compile(r"^.+-[0-9a-f]{24}-(?P<digest>[0-9a-f]{16})\.(so|dylib|dll)$")
+
+
+def load_library(path: str | os.PathLike, *, verify: bool = True) -> ctypes.CDLL:
     """Load a shared library built by :func:`build_shared_library`.
 
     Parameters
     ----------
     path : str or path-like
         Path of the library.
+    verify : bool, default True
+        For a file named like a cache entry (``NAME-KEY-DIGEST.so``), check that its SHA-256 still
+        starts with ``DIGEST`` before loading it.
 
     Returns
     -------
     ctypes.CDLL
-        The loaded library (symbols resolved lazily by ctypes, declare ``argtypes``/``restype``).
+        The loaded library (declare ``argtypes``/``restype`` of the functions before calling them).
 
     Raises
     ------
+    CompilationError
+        The cached file was damaged after it was built (call :func:`build_shared_library` again:
+        it detects this and rebuilds).
     OSError
         The file does not exist or is not a loadable library for this process.
     """
-    path = os.fspath(path)
+    path = os.path.abspath(os.fspath(path))
     if not os.path.isfile(path):
         raise FileNotFoundError(f"shared library {path} does not exist")
-    return ctypes.CDLL(os.path.abspath(path))
+    match = _CACHED_LIB.match(os.path.basename(path))
+    if verify and match:
+        digest = _sha256_file(pathlib.Path(path))
+        if not digest.startswith(match["digest"]):
+            log.warning("cached library %s is corrupt (sha256 %s...)", path, digest[:16])
+            raise CompilationError(f"cached library {path} is corrupt (its sha256 does not match its "
+                                   "name); build_shared_library will rebuild it")
+    return ctypes.CDLL(path)

@@ -156,6 +156,16 @@ def test_corrupt_cache_entry_is_detected_and_rebuilt(cache, compile_counter, cap
 
 
 @needs_cc
+def test_load_library_refuses_a_damaged_cache_file(cache, tmp_path):
+    path = _build()
+    damaged = tmp_path / path.name  # a copy, so that this process never maps the bad bytes at `path`
+    damaged.write_bytes(path.read_bytes()[:-64] + bytes(64))
+    with pytest.raises(hc.CompilationError, match="corrupt"):
+        hc.load_library(damaged)
+    assert _fn(path)(1.0) == 4.0
+
+
+@needs_cc
 def test_compile_error_carries_compiler_stderr(cache):
     with pytest.raises(hc.CompilationError) as info:
         _build(source="double hexa_test_fn(double x) { return x + ; }\n")
@@ -192,6 +202,8 @@ def test_several_sources_and_per_file_flags(cache, compile_counter):
         hc.build_shared_library({"a.c": a, "b.c": b}, name="hexa_multi", extra_files={"offset.h": HEADER})
     with pytest.raises(ValueError, match="not compiled"):
         hc.build_shared_library({"a.c": a}, name="x", file_cflags={"offset.h": ["-O1"]})
+    with pytest.raises(TypeError):
+        hc.build_shared_library({"a.c": a}, name="x", file_cflags={"a.c": "-O1"})
 
 
 def test_invalid_names_rejected(cache):

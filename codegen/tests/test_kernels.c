@@ -31,10 +31,12 @@
 
 static int failures = 0, checks = 0;
 static double group_max_err = 0.0; /* largest relative error of the current group */
+static int group_checks = 0;        /* checks in the current group */
 
 static void check(int ok, const char *what, double got, double want)
 {
     checks++;
+    group_checks++;
     if (!ok) {
         failures++;
         printf("FAIL %s: got %.17g, want %.17g (rel err %.3g)\n", what, got, want,
@@ -52,8 +54,12 @@ static int rel_ok(double got, double want, double tol)
 
 static void group_report(const char *name)
 {
-    printf("  %-44s max rel err %.2e\n", name, group_max_err);
+    if (group_checks == 0)
+        printf("  %-44s skipped\n", name);
+    else
+        printf("  %-44s max rel err %.2e\n", name, group_max_err);
     group_max_err = 0.0;
+    group_checks = 0;
 }
 
 /* ---- deterministic random numbers (xorshift64*) ---- */
@@ -214,6 +220,15 @@ static void ld_singular_values(const double *A, int n, double *s)
         s[j] = (double)sqrtl(a);
     }
 }
+
+/* Does long double really carry >= 60 bits at run time?  (Not under valgrind,
+ * which computes x87 arithmetic in double precision.) */
+static int ld_reference_works(void)
+{
+    volatile long double one = 1.0L, tiny = 0x1p-60L;
+    volatile long double sum = one + tiny;
+    return sum != one;
+}
 #else
 #define HAVE_LD_REFERENCE 0
 #endif
@@ -290,6 +305,11 @@ static void test_random(int n, int trials, double log10_kappa, int givens)
         } else {
 #if HAVE_LD_REFERENCE
             double ref[N];
+            if (!ld_reference_works()) {
+                if (t == 0)
+                    printf("skip %s: long double arithmetic is not extended here\n", name);
+                continue;
+            }
             ld_singular_values(A, n, ref);
             check_matrix(name, A, n, ref, TOL);
 #else
