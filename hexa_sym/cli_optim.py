@@ -1,0 +1,197 @@
+"""``hexa optimize`` and ``hexa compare``: optimiser runs and comparisons from the command line.
+
+Registered by :func:`hexa_sym.cli.build_parser` through :func:`register`. The commands print a short
+summary; the progress bar goes to stderr when it is a terminal (``--quiet`` turns it off).
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+from .cli import CliError, _parse_grid
+
+ALGO_CHOICES = ("moba", "nsga2", "eps-ipopt")
+
+
+def _parse_value(text: str):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def _parse_options(items, per_algo: bool = False) -> dict:
+    """``KEY=VALUE`` (or ``ALGO.KEY=VALUE`` with ``per_algo``) strings → dict; VALUE is JSON if it parses."""
+    out: dict = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise CliError(f"--option needs {'ALGO.' if per_algo else ''}KEY=VALUE, got {item!r}")
+        if per_algo:
+            algo, dot, k = key.partition(".")
+            if not dot or algo not in ALGO_CHOICES or not k:
+                raise CliError(f"--option needs ALGO.KEY=VALUE with ALGO one of {', '.join(ALGO_CHOICES)}; "
+                               f"got {item!r}")
+            out.setdefault(algo, {})[k] = _parse_value(value)
+        else:
+            out[key] = _parse_value(value)
+    return out
+
+
+def _parse_seeds(text: str) -> list[int]:
+    """``K`` → 0..K-1; ``a,b,c`` → that list; ``a-b`` → a..b inclusive (combinable: ``0-4,9``)."""
+    t = text.strip()
+    try:
+        if t.isdigit():
+            k = int(t)
+            if k < 1:
+                raise CliError("--seeds K needs K >= 1")
+            return list(range(k))
+        seeds: list[int] = []
+        for part in t.split(","):
+            part = part.strip()
+            if not part:
+                continue
+            if "-" in part[1:]:
+                a, b = part.split("-", 1)
+                seeds.extend(range(int(a), int(b) + 1))
+            else:
+                seeds.append(int(part))
+    except ValueError:
+        raise CliError(f"--seeds takes a count K, a list a,b,c or a range a-b; got {text!r}") from None
+    if not seeds:
+        raise CliError(f"--seeds gave no seeds: {text!r}")
+    return seeds
+
+
+def _progress(args) -> bool:
+    """Progress bar on stderr when it is a terminal, unless --quiet."""
+    return not args.quiet and sys.stderr.isatty()
+
+
+def _fmt(v, nd=5):
+    return "n/a" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{nd}f}"
+
+
+def _summary_lines(res, out_dir: Path | None) -> list[str]:
+    from .optim.runner import REF_POINT, hypervolume
+    seed = "" if res.seed is None else f" seed {res.seed}"
+    bj = float(res.F[:, 0].max()) if len(res.F) else None
+    bm = float(res.F[:, 1].max()) if len(res.F) else None
+    lines = [f"{res.algo}{seed}: front {len(res.F)} points, best eta_J {_fmt(bj)}, best eta_M {_fmt(bm)}, "
+             f"{res.n_evals} evaluations, {res.wall_time:.1f} s",
+             f"hypervolume {hypervolume(res.F):.6e} (reference eta_J = {-REF_POINT[0]:g}, "
+             f"eta_M = {-REF_POINT[1]:g})"]
+    stop = res.info.get("stop_reason")
+    if stop:
+        lines[-1] += f"; stopped by {stop} after {res.info.get('n_gen')} generations"
+    if out_dir is not None:
+        lines.append(f"files in {out_dir}: manifest.json, front.csv, front_constraints.csv, history.csv, "
+                     "summary.json, checkpoint.pkl")
+    else:
+        lines.append("no run directory (--out not given)")
+    return lines
+
+
+def cmd_optimize(args) -> int:
+    from .optim.runner import optimize
+    opts = _parse_options(args.option)
+    if args.n_nondominated is not None:
+        if "n_nondominated" in opts:
+            raise CliError("give n_nondominated either as --n-nondominated or as --option, not both")
+        opts["n_nondominated"] = args.n_nondominated
+    kw = dict(progress=_progress(args), n_threads=args.threads, **opts)
+    for name, val in (("budget", args.budget), ("seed", args.seed), ("mode", args.mode),
+                      ("backend", args.backend)):
+        if val is not None:
+            kw[name] = val
+    if args.grid is not None:
+        kw["grid"] = _parse_grid(args.grid)
+    if args.resume:
+        if args.out and Path(args.out).resolve() != Path(args.resume).resolve():
+            raise CliError("--resume DIR continues the run in DIR; do not give a different --out")
+        res = optimize(args.algo, resume=args.resume, **kw)
+        out_dir = Path(args.resume)
+    else:
+        if args.algo is None:
+            raise CliError("--algo is required (moba, nsga2 or eps-ipopt) unless --resume DIR is given")
+        res = optimize(args.algo, out=args.out, **kw)
+        out_dir = None if args.out is None else Path(args.out)
+    print("\n".join(_summary_lines(res, out_dir)))
+    return 0
+
+
+def cmd_compare(args) -> int:
+    from .optim.compare import compare
+    algos = []
+    for a in args.algos or list(ALGO_CHOICES):
+        algos.extend(x for x in a.split(",") if x)
+    bad = [a for a in algos if a not in ALGO_CHOICES]
+    if bad:
+        raise CliError(f"unknown --algos {', '.join(bad)}; choose from {', '.join(ALGO_CHOICES)}")
+    c = compare(budget=args.budget, seeds=_parse_seeds(args.seeds), algos=algos, out=args.out,
+                grid=_parse_grid(args.grid), mode=args.mode, n_threads=args.threads, backend=args.backend,
+                options=_parse_options(args.option, per_algo=True), progress=_progress(args),
+                plots=not args.no_plots)
+    print(f"{'optimiser':10s} {'runs':>4s} {'evals':>8s} {'time [s]':>9s} {'front':>6s} "
+          f"{'hypervolume':>22s} {'HV/HV_ref':>9s} {'IGD+':>8s}")
+    for s in c.summary:
+        print(f"{s['algo']:10s} {s['n_runs']:4d} {s['n_evals']['mean']:8.0f} {s['wall_time']['mean']:9.1f} "
+              f"{s['n_front']['mean']:6.1f} {s['hv']['mean']:.5e} ± {s['hv']['std']:.1e} "
+              f"{s['hv_rel']['mean']:9.4f} {s['igd_plus']['mean']:8.4f}")
+    t2 = c.table2
+    print(f"{'table2':10s} {'':4s} {'':8s} {'':9s} {int(t2['feasible'].sum()):6d} {t2['hv']:.5e}"
+          f"{'':10s} {t2['hv_rel']:9.4f} {t2['igd_plus']:8.4f}")
+    print(f"union reference front: {len(c.reference_front)} points, hypervolume {c.union_hv:.5e}")
+    print(f"files in {args.out}: " + ", ".join(sorted(c.files)) + " (runs in runs/)")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add the ``optimize`` and ``compare`` sub-commands to the ``hexa`` parser."""
+    p = subparsers.add_parser(
+        "optimize", help="run one optimiser (MOBA, NSGA-II or eps-constraint IPOPT) within a budget",
+        description="Run one optimiser on the Hexa design problem. With --out the run directory gets a "
+                    "manifest, a checkpoint after every generation, the history and the final front; "
+                    "--resume DIR continues a killed run (the other settings then come from its manifest "
+                    "and, if given, must match it).")
+    p.add_argument("--algo", choices=ALGO_CHOICES, default=None)
+    p.add_argument("--budget", type=int, default=None, help="design evaluations (default 20000)")
+    p.add_argument("--seed", type=int, default=None, help="random seed (default 0; eps-ipopt ignores it)")
+    p.add_argument("--out", default=None, metavar="DIR", help="run directory to create")
+    p.add_argument("--resume", default=None, metavar="DIR", help="continue (or return) the run in DIR")
+    p.add_argument("--grid", default=None, help="workspace grid: paper | N | cells:N | gauss:N (default paper)")
+    p.add_argument("--mode", default=None, choices=["paper", "realistic"], help="constraint mode (default paper)")
+    p.add_argument("--threads", type=int, default=1, help="threads of the compiled evaluator")
+    p.add_argument("--backend", default=None, choices=["compiled", "casadi"],
+                   help="evaluator backend (default compiled)")
+    p.add_argument("--n-nondominated", type=int, default=None, metavar="K",
+                   help="moba: also stop once the Pareto archive holds K points (the paper: 120)")
+    p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE",
+                   help="optimiser option, repeatable; VALUE is JSON if it parses (e.g. -o n=30 -o "
+                        "ngh=[0.02,0.02,2,0.02,0.02], -o pop_size=50, -o n_levels=10)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (it is shown only when stderr is a terminal)")
+    p.set_defaults(func=cmd_optimize)
+
+    p = subparsers.add_parser(
+        "compare", help="compare the optimisers over seeds at an equal budget (HV, IGD+, plots)",
+        description="Run every optimiser for every seed at the same evaluation budget (eps-ipopt once), "
+                    "then write compare.csv, compare.md, reference_front.csv, fronts.png and hv_vs_evals.png "
+                    "to --out. Runs live in OUT/runs/ and are resumed or skipped when compare is re-run.")
+    p.add_argument("--budget", type=int, default=20000)
+    p.add_argument("--seeds", default="10", help="K (seeds 0..K-1), a list a,b,c or a range a-b (default 10)")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--algos", nargs="+", default=None, metavar="ALGO",
+                   help="subset of moba nsga2 eps-ipopt (space- or comma-separated; default all)")
+    p.add_argument("--grid", default="paper")
+    p.add_argument("--mode", default="paper", choices=["paper", "realistic"])
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
+    p.add_argument("--option", "-o", action="append", metavar="ALGO.KEY=VALUE",
+                   help="optimiser option, repeatable, e.g. -o moba.n_nondominated=120 -o nsga2.pop_size=50")
+    p.add_argument("--no-plots", action="store_true", help="skip fronts.png and hv_vs_evals.png")
+    p.add_argument("--quiet", action="store_true", help="no progress bars (shown only when stderr is a terminal)")
+    p.set_defaults(func=cmd_compare)

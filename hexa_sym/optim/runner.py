@@ -1,0 +1,721 @@
+"""Run one optimiser on the Hexa design problem: budgets, run directories, checkpoints, resume (SPEC §9).
+
+:func:`optimize` is the single entry point for the three optimisers:
+
+``"moba"``
+    :class:`hexa_sym.optim.moba.MOBA` with the paper's Table 1 parameters (n = 150, m = 70, nsp = 30,
+    ngh = 0.02 m on the lengths and 2° on θ_P) unless overridden. The front is MOBA's own Pareto archive
+    (every feasible non-dominated point evaluated).
+``"nsga2"``
+    pymoo's :class:`~pymoo.algorithms.moo.nsga2.NSGA2` (pop_size 100, pymoo's default operators) on the
+    same :class:`~hexa_sym.problem.HexaProblem`. By default (``front="archive"``) the front is the
+    non-dominated feasible set of *every* point NSGA-II evaluated, kept by the runner, so that MOBA and
+    NSGA-II are judged on the same footing (everything they paid for); ``front="population"`` reports
+    pymoo's own result (the non-dominated feasible members of the final population) instead.
+``"eps-ipopt"``
+    :func:`hexa_sym.optim.eps_ipopt.eps_constraint_front`, deterministic; the budget is informational and
+    the evaluation count it reports is recorded.
+
+Budget
+------
+A run never spends more than ``budget`` design evaluations. The population-based optimisers evaluate in
+whole generations (MOBA: ``n`` first, then ``m*nsp + n - m`` per iteration; NSGA-II: ``pop_size`` first,
+then at most ``n_offsprings`` per generation), and a generation is started only if it fits in what is left
+(:class:`BudgetTermination`). With Table 1 and budget 20,000 MOBA runs 10 iterations, 150 + 9·2180 =
+19,770 evaluations; NSGA-II (100) runs 200 generations, exactly 20,000.
+
+Hypervolume
+-----------
+Every hypervolume in this package (history, :mod:`hexa_sym.optim.compare`) is computed by
+:func:`moocore.hypervolume` in pymoo's minimised objectives (−η_J, −η_M) with the fixed reference point
+:data:`REF_POINT` = (−0.40, −0.060), i.e. it measures the area dominated above η_J = 0.40, η_M = 0.060.
+Justification: the paper's Table 2 points span η_J 0.430–0.457, η_M 0.0695–0.0802 (our model: 0.4297–0.4573,
+0.0690–0.0806), and the best fronts found (paper grid and mode) span η_J 0.432–0.4574, η_M 0.0686–0.0808. The
+reference point is a round point below the knee region's nadir by about one front width in each objective
+(0.03 in η_J, 0.009 in η_M), so the extreme points of a front still contribute, and a front somewhat worse
+than the paper's still gets a non-zero value; the singularity limits (η ≥ 0.2, 0.04 for every feasible
+design) would be a looser, equally defensible choice but would make every front's hypervolume dominated by
+the empty box below the front. Points that do not dominate the reference point contribute nothing.
+
+Run directory
+-------------
+With ``out=DIR``: ``manifest.json`` (configuration, package versions, platform, start time),
+``checkpoint.pkl`` (written atomically after every generation: the pymoo algorithm object, the runner's
+archive, the history and the elapsed time; the final result once done), ``history.csv`` (one row per
+generation), and at the end ``front.csv`` (r_B, r_P, theta_P_deg, l1, l2, eta_J, eta_M),
+``front_constraints.csv`` (the constraint values G ≤ 0 of the front) and ``summary.json``.
+``resume=DIR`` continues from the last checkpoint and ends with exactly (bitwise) the front of an
+uninterrupted run with the same configuration: the random state lives inside the pickled algorithm and
+nothing else feeds the search.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import datetime as _dt
+import io
+import json
+import logging
+import math
+import os
+import pickle
+import platform
+import sys
+import tempfile
+import time
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import moocore
+import numpy as np
+from pymoo.core.termination import Termination as _Termination
+
+from ..constraints import constraint_names
+from ..errors import InvalidOptionError
+from ..paper import TABLE1
+from ..problem import HexaProblem
+from ..workspace import Grid, make_grid
+from .result import OptimizeResult
+
+__all__ = ["optimize", "load_run", "read_manifest", "default_options", "hypervolume", "front_history_record", "BudgetTermination",
+           "REF_POINT", "ALGOS", "ALGO_OPTIONS", "DEFAULT_BUDGET", "FRONT_COLUMNS", "HISTORY_COLUMNS",
+           "RunDirError"]
+
+log = logging.getLogger(__name__)
+
+#: Fixed hypervolume reference point in pymoo's minimised objectives (−η_J, −η_M); see the module docstring.
+REF_POINT = np.array([-0.40, -0.060])
+
+#: The optimisers :func:`optimize` runs.
+ALGOS = ("moba", "nsga2", "eps-ipopt")
+
+DEFAULT_BUDGET = 20000
+
+#: Table 1 neighbourhood radii per variable [r_B, r_P, θ_P (deg), l1, l2].
+TABLE1_NGH = [TABLE1["ngh_length"], TABLE1["ngh_length"], TABLE1["ngh_angle_deg"], TABLE1["ngh_length"],
+              TABLE1["ngh_length"]]
+
+#: Every option each optimiser accepts, with its default (anything else is an error).
+ALGO_OPTIONS: dict[str, dict[str, Any]] = {
+    "moba": {"n": TABLE1["n"], "m": TABLE1["m"], "nsp": TABLE1["nsp"], "ngh": TABLE1_NGH, "ngh_rel": None,
+             "shrink": None, "abandon": False, "stlim": 10, "archive_size": None,
+             "centre_rule": "dominating-random", "n_nondominated": None},
+    "nsga2": {"pop_size": 100, "n_offsprings": None, "front": "archive"},
+}
+
+#: Arguments of :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front` the runner sets itself (or that
+#: cannot be recorded in a manifest); every other keyword argument of it is an "eps-ipopt" option.
+_EPS_RESERVED = ("grid", "mode", "progress", "backend", "limits", "options")
+
+
+def default_options(algo: str) -> dict[str, Any]:
+    """Every option ``algo`` accepts, with its default.
+
+    "moba" and "nsga2": :data:`ALGO_OPTIONS`. "eps-ipopt": the keyword arguments of
+    :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front` (n_levels, sweep, ipopt_options, x0, n_starts,
+    ...) except grid, mode, progress, backend, limits and options, with that function's defaults.
+    """
+    if algo == "eps-ipopt":
+        import inspect
+
+        from .eps_ipopt import eps_constraint_front
+        return {k: p.default for k, p in inspect.signature(eps_constraint_front).parameters.items()
+                if k not in _EPS_RESERVED and p.default is not inspect.Parameter.empty
+                and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+    return copy.deepcopy(ALGO_OPTIONS[algo])
+
+FRONT_COLUMNS = ("r_B", "r_P", "theta_P_deg", "l1", "l2", "eta_J", "eta_M")
+HISTORY_COLUMNS = ("gen", "n_evals", "n_front", "hypervolume", "best_eta_J", "best_eta_M", "elapsed")
+
+MANIFEST, CHECKPOINT, HISTORY, FRONT, FRONT_G, SUMMARY = (
+    "manifest.json", "checkpoint.pkl", "history.csv", "front.csv", "front_constraints.csv", "summary.json")
+_FORMAT = 1
+
+
+class RunDirError(InvalidOptionError):
+    """A run directory that cannot be used as asked (exists already, missing files, config mismatch)."""
+
+
+class _Default:
+    """Marks an argument the caller did not give (its repr is the default, for help())."""
+
+    def __init__(self, value):
+        self.value = value
+
+    def __repr__(self):
+        return repr(self.value)
+
+
+def _given(v) -> bool:
+    return not isinstance(v, _Default)
+
+
+def _val(v):
+    return v.value if isinstance(v, _Default) else v
+
+
+# ------------------------------------------------------------------------------------------ indicators
+def hypervolume(F_eta: np.ndarray, ref: np.ndarray = REF_POINT) -> float:
+    """Hypervolume (moocore) of positive objectives (η_J, η_M), in minimised form against ``ref``.
+
+    Parameters
+    ----------
+    F_eta : (k, 2) array of (η_J, η_M); k may be 0.
+    ref : reference point in minimised objectives (−η_J, −η_M), default :data:`REF_POINT`.
+
+    Returns
+    -------
+    float
+        0 for an empty front or one that does not dominate ``ref``.
+    """
+    F = -np.asarray(F_eta, float).reshape(-1, 2)
+    if len(F) == 0:
+        return 0.0
+    return float(moocore.hypervolume(F, ref=np.asarray(ref, float)))
+
+
+def front_history_record(F_eta: np.ndarray, n_evals: int, gen: int, elapsed: float) -> dict[str, Any]:
+    """One history row: gen, n_evals, n_front, hypervolume, best η_J, best η_M, elapsed [s]."""
+    F = np.asarray(F_eta, float).reshape(-1, 2)
+    return {"gen": int(gen), "n_evals": int(n_evals), "n_front": int(len(F)), "hypervolume": hypervolume(F),
+            "best_eta_J": float(F[:, 0].max()) if len(F) else math.nan,
+            "best_eta_M": float(F[:, 1].max()) if len(F) else math.nan, "elapsed": float(elapsed)}
+
+
+# ------------------------------------------------------------------------------------------ termination
+def _next_cost(algorithm) -> int:
+    """Evaluations the algorithm's next generation will spend at most."""
+    if not getattr(algorithm, "is_initialized", False):
+        return int(getattr(algorithm, "n", None) or algorithm.pop_size)
+    per = getattr(algorithm, "n_evals_per_iteration", None)
+    if per is not None:
+        return int(per)
+    return int(algorithm.n_offsprings)
+
+
+class BudgetTermination(_Termination):
+    """Stop before a generation that would take the evaluation count beyond ``budget``.
+
+    Parameters
+    ----------
+    budget : int
+        Maximum number of design evaluations (``algorithm.evaluator.n_eval``).
+
+    Notes
+    -----
+    The next generation's cost is MOBA's ``n_evals_per_iteration`` (``m*nsp + n - m``) or a genetic
+    algorithm's ``n_offsprings`` (an upper bound: pymoo may generate fewer after duplicate elimination),
+    so the final count never exceeds the budget.
+    """
+
+    def __init__(self, budget: int):
+        super().__init__()
+        self.budget = int(budget)
+
+    def _update(self, algorithm) -> float:
+        n = int(algorithm.evaluator.n_eval)
+        if n + _next_cost(algorithm) > self.budget:
+            return 1.0
+        return n / self.budget
+
+
+# ------------------------------------------------------------------------------------------ options
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if obj is None or isinstance(obj, (int, str)):
+        return obj
+    raise InvalidOptionError(f"option value {obj!r} of type {type(obj).__name__} cannot be recorded in the "
+                             "manifest (use numbers, strings, lists or dicts)")
+
+
+def _canon(obj):
+    """JSON round trip, so values compare the way they are stored in the manifest."""
+    return json.loads(json.dumps(_jsonable(obj)))
+
+
+def _resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
+    opts = default_options(algo)
+    unknown = sorted(set(given) - set(opts))
+    if unknown:
+        raise InvalidOptionError(
+            f"unknown option{'s' if len(unknown) > 1 else ''} for algo {algo!r}: {', '.join(unknown)} "
+            f"(accepted: {', '.join(sorted(opts))})")
+    if algo == "moba" and given.get("ngh_rel") is not None and "ngh" not in given:
+        opts["ngh"] = None          # ngh_rel replaces the Table 1 radii
+    opts.update(given)
+    if algo == "nsga2" and opts["front"] not in ("archive", "population"):
+        raise InvalidOptionError(f"nsga2 option front must be 'archive' or 'population', got {opts['front']!r}")
+    return _canon(opts)
+
+
+def _versions() -> dict[str, str | None]:
+    out = {}
+    for pkg in ("hexa_sym", "casadi", "numpy", "pymoo", "moocore", "tqdm", "matplotlib"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+# ------------------------------------------------------------------------------------------ file helpers
+def _atomic_write_bytes(path: Path, data: bytes, fsync: bool = True) -> None:
+    """Write ``data`` to ``path`` atomically: temp file in the same folder, fsync, os.replace.
+
+    ``fsync=False`` keeps the atomic replace but skips the flush to disk (for files that are regenerated
+    from the checkpoint anyway, such as ``history.csv``).
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.chmod(tmp, 0o644)             # mkstemp creates 0600; these are ordinary result files
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            if fsync:
+                fh.flush()
+                os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _atomic_write_text(path: Path, text: str, fsync: bool = True) -> None:
+    _atomic_write_bytes(path, text.encode("utf-8"), fsync)
+
+
+def _fmt_cell(v) -> str:
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))       # shortest repr that round-trips: the CSV holds the exact doubles
+    return str(v)
+
+
+def _csv_text(header, rows) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in rows:
+        w.writerow([_fmt_cell(v) for v in r])
+    return buf.getvalue()
+
+
+def _write_history(run_dir: Path, history: list[dict], fsync: bool = False) -> None:
+    _atomic_write_text(run_dir / HISTORY, _csv_text(HISTORY_COLUMNS, [[h[k] for k in HISTORY_COLUMNS]
+                                                                      for h in history]), fsync)
+
+
+def _write_json(path: Path, obj) -> None:
+    _atomic_write_text(path, json.dumps(_jsonable(obj), indent=2) + "\n")
+
+
+def _save_checkpoint(run_dir: Path, state: dict) -> None:
+    _atomic_write_bytes(run_dir / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def _load_checkpoint(run_dir: Path) -> dict | None:
+    p = Path(run_dir) / CHECKPOINT
+    if not p.exists():
+        return None
+    with open(p, "rb") as fh:
+        state = pickle.load(fh)
+    if state.get("format") != _FORMAT:
+        raise RunDirError(f"{p} has checkpoint format {state.get('format')!r}; this hexa_sym writes {_FORMAT}")
+    return state
+
+
+def read_manifest(run_dir) -> dict:
+    """The manifest of a run directory (raises :class:`RunDirError` if there is none)."""
+    p = Path(run_dir) / MANIFEST
+    if not p.exists():
+        raise RunDirError(f"{run_dir} is not a run directory (no {MANIFEST})")
+    with open(p) as fh:
+        return json.load(fh)
+
+
+def load_run(run_dir) -> OptimizeResult:
+    """The final result of a finished run directory.
+
+    Raises
+    ------
+    RunDirError
+        If the directory holds no finished run (resume it with ``optimize(resume=run_dir)``).
+    """
+    state = _load_checkpoint(Path(run_dir))
+    if state is None or not state.get("done"):
+        raise RunDirError(f"{run_dir} holds no finished run; continue it with resume")
+    return state["result"]
+
+
+def _write_outputs(run_dir: Path, res: OptimizeResult, names) -> None:
+    rows = np.hstack([res.X, res.F]) if len(res.X) else np.zeros((0, 7))
+    _atomic_write_text(run_dir / FRONT, _csv_text(FRONT_COLUMNS, rows.tolist()))
+    G = res.G if res.G is not None else np.zeros((len(res.X), 0))
+    _atomic_write_text(run_dir / FRONT_G, _csv_text(list(names), G.tolist()))
+    _write_history(run_dir, res.history, fsync=True)
+    _write_json(run_dir / SUMMARY, {
+        "algo": res.algo, "seed": res.seed, "n_front": len(res.F), "n_evals": res.n_evals,
+        "wall_time": res.wall_time, "hypervolume": hypervolume(res.F), "ref_point": REF_POINT,
+        "best_eta_J": float(res.F[:, 0].max()) if len(res.F) else None,
+        "best_eta_M": float(res.F[:, 1].max()) if len(res.F) else None,
+        "n_gen": res.info.get("n_gen"), "stop_reason": res.info.get("stop_reason"), "finished": _now()})
+
+
+# ------------------------------------------------------------------------------------------ algorithms
+def _make_algorithm(algo: str, opts: dict, seed: int, budget: int):
+    from pymoo.core.termination import TerminateIfAny
+
+    from .moba import MOBA, NonDominatedTermination
+    if algo == "moba":
+        kw = {k: opts[k] for k in ("n", "m", "nsp", "ngh", "ngh_rel", "shrink", "abandon", "stlim",
+                                   "archive_size", "centre_rule")}
+        alg = MOBA(**kw)
+        first = alg.n
+    else:
+        from pymoo.algorithms.moo.nsga2 import NSGA2
+        kw = {"pop_size": int(opts["pop_size"])}
+        if opts["n_offsprings"] is not None:
+            kw["n_offsprings"] = int(opts["n_offsprings"])
+        alg = NSGA2(**kw)
+        first = alg.pop_size
+    if budget < first:
+        raise InvalidOptionError(f"budget {budget} is smaller than the first generation of {algo} "
+                                 f"({first} evaluations)")
+    term = BudgetTermination(budget)
+    if opts.get("n_nondominated") is not None:
+        term = TerminateIfAny(term, NonDominatedTermination(int(opts["n_nondominated"])))
+    return alg, term
+
+
+def _pop_front(pop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(X, F minimised, G) of the feasible non-dominated distinct members of a pymoo Population."""
+    if pop is None or len(pop) == 0:
+        return np.zeros((0, 5)), np.zeros((0, 2)), None
+    X, F, G, CV = (np.asarray(a, float) for a in pop.get("X", "F", "G", "CV"))
+    feas = CV.reshape(-1) <= 0.0
+    X, F, G = X[feas], F[feas], G[feas]
+    if len(F):
+        keep = moocore.is_nondominated(F, keep_weakly=False)
+        X, F, G = X[keep], F[keep], G[keep]
+    return X, F, G
+
+
+def _merge_archive(archive, pop):
+    """Non-dominated feasible union of the runner archive (X, F, G) and an evaluated Population."""
+    Xn, Fn, Gn = _pop_front(pop)
+    if archive is None:
+        return Xn, Fn, Gn
+    X, F, G = archive
+    if len(Fn) == 0:
+        return archive
+    if G is None or len(F) == 0:
+        return Xn, Fn, Gn
+    X, F, G = np.vstack([X, Xn]), np.vstack([F, Fn]), np.vstack([G, Gn])
+    keep = moocore.is_nondominated(F, keep_weakly=False)     # keeps the earliest of duplicates
+    return X[keep], F[keep], G[keep]
+
+
+def _current_front(algo: str, opts: dict, alg, archive):
+    if algo == "moba":
+        return _pop_front(alg.pareto_archive)
+    if opts["front"] == "archive":
+        return archive if archive is not None else _pop_front(None)
+    return _pop_front(alg.opt)
+
+
+def _run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_threads: int) -> OptimizeResult:
+    from tqdm.auto import tqdm
+    algo, opts, budget = cfg["algo"], cfg["options"], cfg["budget"]
+    alg = state["algorithm"]
+    alg.problem.n_threads = int(n_threads)     # threads do not change results; may differ on resume
+    t_start = time.perf_counter() - state["elapsed"]
+    bar = tqdm(total=budget, initial=int(alg.evaluator.n_eval), unit="eval", file=sys.stderr,
+               disable=not progress, desc=f"{algo} seed {cfg['seed']}", dynamic_ncols=True, leave=True)
+    try:
+        while alg.has_next():
+            n0 = alg.evaluator.n_eval
+            infills = alg.ask()
+            alg.evaluator.eval(alg.problem, infills, algorithm=alg)
+            alg.tell(infills=infills)
+            alg.off = None   # pymoo's copy of the last infills, never read again: 80 % of a MOBA checkpoint
+            if algo == "nsga2":
+                state["archive"] = _merge_archive(state["archive"], infills)
+            X, F, G = _current_front(algo, opts, alg, state["archive"])
+            elapsed = time.perf_counter() - t_start
+            rec = front_history_record(-F, alg.evaluator.n_eval, len(state["history"]) + 1, elapsed)
+            state["history"].append(rec)
+            state["elapsed"] = elapsed
+            if alg.evaluator.n_eval > budget:  # cannot happen (BudgetTermination); never let it pass silently
+                raise RuntimeError(f"{algo} spent {alg.evaluator.n_eval} evaluations, budget {budget}")
+            if run_dir is not None:
+                _save_checkpoint(run_dir, state)
+                _write_history(run_dir, state["history"])
+            bar.update(alg.evaluator.n_eval - n0)
+            bar.set_postfix(front=rec["n_front"], eta_J=f"{rec['best_eta_J']:.4f}",
+                            eta_M=f"{rec['best_eta_M']:.4f}", refresh=False)
+            log.info("%s gen %d: %d evals, front %d, HV %.6g", algo, rec["gen"], rec["n_evals"],
+                     rec["n_front"], rec["hypervolume"])
+    finally:
+        bar.close()
+    X, F, G = _current_front(algo, opts, alg, state["archive"])
+    stop = "budget"
+    crit = getattr(alg.termination, "criteria", None)
+    if crit is not None and len(crit) > 1 and crit[1].has_terminated():
+        stop = "n_nondominated"
+    info = {"n_gen": len(state["history"]), "budget": budget, "options": opts, "stop_reason": stop,
+            "ref_point": REF_POINT.tolist(), "backend": alg.problem.evaluator.backend,
+            "run_dir": None if run_dir is None else str(run_dir)}
+    if algo == "nsga2":
+        info["n_final_population_front"] = len(_pop_front(alg.opt)[1])
+    res = OptimizeResult(X, -F, G, int(alg.evaluator.n_eval), float(state["elapsed"]), algo, cfg["seed"],
+                         list(state["history"]), info).sorted()
+    return res
+
+
+def _run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
+    from tqdm.auto import tqdm
+
+    from .eps_ipopt import eps_constraint_front
+    o = cfg["options"]
+    n_solves = 2 + int(o["n_levels"]) * (2 if o.get("sweep") == "both" else 1)   # bar total (approximate)
+    bar = tqdm(total=n_solves, unit="solve", file=sys.stderr, disable=not progress, desc="eps-ipopt",
+               dynamic_ncols=True)
+    stamps: list[float] = []
+    try:
+        def cb(rec):
+            stamps.append(time.perf_counter() - t0)
+            bar.update(1)
+            bar.set_postfix(eta_J=f"{rec['eta_J']:.4f}", eta_M=f"{rec['eta_M']:.4f}", refresh=False)
+        kw = dict(o, grid=cfg["grid"], mode=cfg["mode"], progress=cb, backend=cfg["backend"])
+        t0 = time.perf_counter()
+        raw = eps_constraint_front(**kw)
+        wall = time.perf_counter() - t0
+    finally:
+        bar.close()
+    # the standard history: the front of the successful solves so far after each solve
+    hist, pts = [], []
+    for k, h in enumerate(raw.history):
+        if h.get("success"):
+            pts.append([h["eta_J"], h["eta_M"]])
+        P = np.array(pts).reshape(-1, 2)
+        if len(P):
+            P = P[moocore.is_nondominated(-P, keep_weakly=False)]
+        hist.append(front_history_record(P, h["n_evals"], k + 1, stamps[k] if k < len(stamps) else wall))
+    info = dict(raw.info)
+    info.update({"n_gen": len(hist), "budget": cfg["budget"], "options": o, "stop_reason": "sweep done",
+                 "ref_point": REF_POINT.tolist(), "run_dir": None if run_dir is None else str(run_dir),
+                 "eps_history": raw.history})
+    X, F, G = raw.X, raw.F, raw.G
+    if len(F):   # distinct points only, like the other optimisers' fronts (two solves may agree exactly)
+        keep = moocore.is_nondominated(-F, keep_weakly=False)
+        X, F, G = X[keep], F[keep], None if G is None else G[keep]
+    return OptimizeResult(X, F, G, int(raw.n_evals), float(wall), "eps-ipopt", None, hist, info).sorted()
+
+
+# ------------------------------------------------------------------------------------------ entry point
+def _config(algo, budget, seed, grid, mode, backend, opts) -> dict:
+    if algo not in ALGOS:
+        raise InvalidOptionError(f"unknown algo {algo!r}; choose one of {', '.join(ALGOS)}")
+    if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or int(budget) < 1:
+        raise InvalidOptionError(f"budget must be a positive integer, got {budget!r}")
+    if algo == "eps-ipopt":
+        seed = None      # deterministic: the seed plays no part
+    elif isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or int(seed) < 0:
+        raise InvalidOptionError(f"seed must be a non-negative integer, got {seed!r}")
+    if mode not in ("paper", "realistic"):
+        raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
+    if backend not in ("compiled", "casadi"):
+        raise InvalidOptionError(f"backend must be 'compiled' or 'casadi', got {backend!r}")
+    if not isinstance(grid, (str, int, Grid)) or isinstance(grid, bool):
+        raise InvalidOptionError(f"grid must be a grid spec (str or int), got {grid!r}")
+    return {"algo": algo, "budget": int(budget), "seed": None if seed is None else int(seed),
+            "grid": grid, "grid_name": make_grid(grid).name, "mode": mode, "backend": backend,
+            "options": _resolve_options(algo, opts)}
+
+
+def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
+    """Raise RunDirError naming every given setting that differs from the manifest."""
+    bad = []
+    for key, val in given.items():
+        if key == "options":
+            for k, v in val.items():
+                if _canon(v) != manifest["options"].get(k):
+                    bad.append(f"option {k}={_canon(v)!r} (run has {manifest['options'].get(k)!r})")
+        elif key == "grid":
+            if make_grid(val).name != manifest["grid_name"]:
+                bad.append(f"grid={val!r} (run has {manifest['grid']!r})")
+        elif key == "seed" and manifest["algo"] == "eps-ipopt":
+            continue
+        elif _canon(val) != manifest.get(key):
+            bad.append(f"{key}={val!r} (run has {manifest.get(key)!r})")
+    if bad:
+        raise RunDirError(f"cannot resume {run_dir}: " + "; ".join(bad)
+                          + ". Resume with the run's own settings (or none) or start a new run directory")
+
+
+def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), seed: int = _Default(0), *,
+             grid=_Default("paper"), mode: str = _Default("paper"), out=None, resume=None,
+             progress: bool = False, n_threads: int = 1, backend: str = _Default("compiled"),
+             **algo_options) -> OptimizeResult:
+    """Run one optimiser on :class:`~hexa_sym.problem.HexaProblem` within an evaluation budget.
+
+    Parameters
+    ----------
+    algo : {"moba", "nsga2", "eps-ipopt"}
+        Optimiser (see the module docstring). May be omitted with ``resume``.
+    budget : int, default 20000
+        Maximum number of design evaluations (each a full workspace grid); never exceeded by "moba" and
+        "nsga2", which run whole generations while the next one fits. Informational for "eps-ipopt".
+    seed : int, default 0
+        Seed of the algorithm's random generator (ignored by the deterministic "eps-ipopt").
+    grid : str or int, default "paper"
+        Workspace grid spec (:func:`hexa_sym.make_grid`).
+    mode : {"paper", "realistic"}
+        Constraint mode (:mod:`hexa_sym.constraints`).
+    out : path, optional
+        Run directory to create (it must not hold a run already): manifest, checkpoint after every
+        generation, history, final front.
+    resume : path, optional
+        Run directory to continue from its last checkpoint; a finished run just returns its stored result.
+        Every other argument given must match the manifest (else :class:`RunDirError`).
+    progress : bool
+        Show a tqdm progress bar on stderr.
+    n_threads : int
+        Threads of the compiled evaluator (results do not depend on it).
+    backend : {"compiled", "casadi"}
+        Evaluator backend of :class:`HexaProblem`.
+    **algo_options
+        Options of the optimiser, all listed with their defaults in :data:`ALGO_OPTIONS`:
+        "moba": n, m, nsp, ngh, ngh_rel, shrink, abandon, stlim, archive_size, centre_rule (see
+        :class:`~hexa_sym.optim.moba.MOBA`) and n_nondominated (also stop once the Pareto archive
+        holds that many points, the paper's rule); "nsga2": pop_size, n_offsprings, front
+        ("archive" or "population"); "eps-ipopt": n_levels, sweep, ipopt_options, x0, n_starts,
+        reach_margin (see :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front`).
+
+    Returns
+    -------
+    OptimizeResult
+        ``X`` (k, 5) [r_B, r_P, theta_P_deg, l1, l2], ``F`` (k, 2) positive [η_J, η_M] — the feasible,
+        mutually non-dominated, distinct final front sorted by decreasing η_M —, ``G`` (k, n_constr),
+        ``n_evals``, ``wall_time`` (seconds of computing, summed over resumed sessions), ``history`` (one
+        dict per generation: gen, n_evals, n_front, hypervolume w.r.t. :data:`REF_POINT`, best_eta_J,
+        best_eta_M, elapsed), ``info`` (options, n_gen, stop_reason, ...).
+
+    Raises
+    ------
+    InvalidOptionError
+        Unknown algo or option, bad budget/seed/mode/backend, a budget below the first generation.
+    RunDirError
+        ``out`` already holds a run, ``resume`` is not a run directory, or a setting differs from its
+        manifest.
+    """
+    given: dict[str, Any] = {}
+    if algo is not None:
+        given["algo"] = algo
+    for key, v in (("budget", budget), ("seed", seed), ("grid", grid), ("mode", mode), ("backend", backend)):
+        if _given(v):
+            given[key] = v
+    budget, seed, grid, mode, backend = _val(budget), _val(seed), _val(grid), _val(mode), _val(backend)
+    if resume is not None:
+        return _resume(Path(resume), given, algo_options, out, progress, n_threads)
+    if algo is None:
+        raise InvalidOptionError("optimize needs algo (one of moba, nsga2, eps-ipopt) unless resume is given")
+    cfg = _config(algo, budget, seed, grid, mode, backend, algo_options)
+    run_dir = None
+    if out is not None:
+        if isinstance(grid, Grid):
+            raise InvalidOptionError("a run directory records the grid by its spec; give grid as str or int")
+        run_dir = Path(out)
+        if (run_dir / MANIFEST).exists():
+            raise RunDirError(f"{run_dir} already holds a run ({MANIFEST}); continue it with resume="
+                              f"{str(run_dir)!r} (--resume) or choose another output directory")
+        run_dir.mkdir(parents=True, exist_ok=True)
+        manifest = dict(cfg, format=_FORMAT, n_threads=int(n_threads), ref_point=REF_POINT,
+                        versions=_versions(), python=sys.version.split()[0],
+                        python_implementation=platform.python_implementation(), platform=platform.platform(),
+                        machine=platform.machine(), cpu_count=os.cpu_count(), started=_now(), resumed=[],
+                        argv=list(sys.argv))
+        _write_json(run_dir / MANIFEST, manifest)
+        log.info("run directory %s", run_dir)
+    return _execute(cfg, None, run_dir, progress, n_threads)
+
+
+def _fresh_state(cfg: dict, n_threads: int) -> dict:
+    problem = HexaProblem(grid=cfg["grid"], mode=cfg["mode"], backend=cfg["backend"], n_threads=n_threads)
+    alg, term = _make_algorithm(cfg["algo"], cfg["options"], cfg["seed"], cfg["budget"])
+    alg.setup(problem, termination=term, seed=cfg["seed"], verbose=False)
+    return {"format": _FORMAT, "algo": cfg["algo"], "algorithm": alg, "archive": None, "history": [],
+            "elapsed": 0.0, "done": False, "result": None}
+
+
+def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool, n_threads: int):
+    if cfg["algo"] == "eps-ipopt":
+        res = _run_eps(cfg, run_dir, progress)
+        names = constraint_names(cfg["mode"])
+    else:
+        if state is None:
+            state = _fresh_state(cfg, n_threads)
+            if run_dir is not None:
+                _save_checkpoint(run_dir, state)
+        res = _run_pymoo(cfg, state, run_dir, progress, n_threads)
+        names = state["algorithm"].problem.constraint_names
+    res.info["constraint_names"] = list(names)
+    if run_dir is not None:
+        _write_outputs(run_dir, res, names)
+        _save_checkpoint(run_dir, {"format": _FORMAT, "algo": cfg["algo"], "algorithm": None, "archive": None,
+                                   "history": res.history, "elapsed": res.wall_time, "done": True,
+                                   "result": res})
+    log.info("%s: front %d, %d evaluations, %.1f s", cfg["algo"], len(res.F), res.n_evals, res.wall_time)
+    return res
+
+
+def _resume(run_dir: Path, given: dict, algo_options: dict, out, progress: bool,
+            n_threads: int) -> OptimizeResult:
+    if out is not None and Path(out).resolve() != run_dir.resolve():
+        raise RunDirError(f"resume={str(run_dir)!r} with a different out={str(out)!r}: a run continues in its "
+                          "own directory")
+    manifest = read_manifest(run_dir)
+    if manifest.get("format") != _FORMAT:
+        raise RunDirError(f"{run_dir}: manifest format {manifest.get('format')!r}, expected {_FORMAT}")
+    if algo_options:
+        if given.get("algo", manifest["algo"]) == manifest["algo"]:
+            _resolve_options(manifest["algo"], algo_options)   # unknown options → error
+        given["options"] = algo_options
+    _check_resume(manifest, given, run_dir)
+    for tmp in run_dir.glob(".*.tmp"):       # left behind by a killed atomic write
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+    state = _load_checkpoint(run_dir)
+    if state is not None and state.get("done"):
+        log.info("%s: run already finished; returning the stored result", run_dir)
+        return state["result"]
+    cfg = {k: manifest[k] for k in ("algo", "budget", "seed", "grid", "grid_name", "mode", "backend", "options")}
+    manifest.setdefault("resumed", []).append(_now())
+    _write_json(run_dir / MANIFEST, manifest)
+    if state is not None and state.get("algorithm") is None:
+        state = None                          # eps-ipopt or a run killed before its first checkpoint
+    if state is not None:
+        log.info("%s: resuming %s after generation %d (%d evaluations)", run_dir, cfg["algo"],
+                 len(state["history"]), state["algorithm"].evaluator.n_eval)
+    return _execute(cfg, state, run_dir, progress, n_threads)
