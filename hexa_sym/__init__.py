@@ -1,9 +1,41 @@
-"""hexa_sym: symbolic model, generated-C evaluator and design optimisation of the 6-RUS Hexa robot."""
-from .design import Design, DESIGN_VARIABLES, BOUNDS_LOWER, BOUNDS_UPPER
-from .errors import (HexaError, InvalidDesignError, InvalidPoseError, InvalidOptionError,
-                     CompilerUnavailableError)
+"""hexa_sym: symbolic model, generated-C evaluator and design optimisation of the 6-RUS Hexa robot.
 
-__version__ = "0.1.0"
+The model and the indices import eagerly; the optimisers (which pull in pymoo) load on first use of
+``hexa_sym.optimize``, ``hexa_sym.compare``, ``hexa_sym.HexaProblem`` or ``hexa_sym.constraint_values``.
+"""
+from .design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, Design
+from .errors import (CompilerUnavailableError, HexaError, InvalidDesignError, InvalidOptionError,
+                     InvalidPoseError)
+from .indices import GlobalIndices, LocalIndices, global_indices, local_indices
 from .options import ModelOptions
 from .workspace import Grid, make_grid
-from .indices import local_indices, global_indices, LocalIndices, GlobalIndices
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "optimize": ("hexa_sym.optim", "optimize"),
+    "compare": ("hexa_sym.optim", "compare"),
+    "load_run": ("hexa_sym.optim", "load_run"),
+    "OptimizeResult": ("hexa_sym.optim", "OptimizeResult"),
+    "HexaProblem": ("hexa_sym.problem", "HexaProblem"),
+    "constraint_values": ("hexa_sym.constraints", "constraint_values"),
+    "ConstraintLimits": ("hexa_sym.constraints", "ConstraintLimits"),
+    "MOBA": ("hexa_sym.optim.moba", "MOBA"),
+    "eps_constraint_front": ("hexa_sym.optim.eps_ipopt", "eps_constraint_front"),
+    "run_paper_study": ("hexa_sym.study", "run_paper_study"),
+}
+
+__all__ = ["Design", "DESIGN_VARIABLES", "BOUNDS_LOWER", "BOUNDS_UPPER", "ModelOptions", "Grid", "make_grid",
+           "local_indices", "global_indices", "LocalIndices", "GlobalIndices", "HexaError",
+           "InvalidDesignError", "InvalidPoseError", "InvalidOptionError", "CompilerUnavailableError",
+           *_LAZY]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+        mod, attr = _LAZY[name]
+        value = getattr(importlib.import_module(mod), attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'hexa_sym' has no attribute {name!r}")

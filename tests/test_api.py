@@ -127,3 +127,15 @@ def test_cli_bad_input_one_line_no_traceback(argv, word):
     assert word in p.stderr
     assert "Traceback" not in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_top_level_optimize_contract():
+    r = hexa_sym.optimize("nsga2", budget=300, seed=3, pop_size=30)
+    assert r.X.shape[1] == 5 and r.F.shape[1] == 2 and len(r.X) == len(r.F) > 0
+    assert np.all(r.F > 0) and r.n_evals <= 300 and r.wall_time > 0
+    # F are the positive indices of X, re-evaluated independently here
+    g = hexa_sym.global_indices(r.X, backend="casadi")
+    np.testing.assert_allclose(r.F[:, 0], g.eta_J, rtol=1e-10)
+    np.testing.assert_allclose(r.F[:, 1], g.eta_M, rtol=1e-10)
+    with pytest.raises(ValueError, match="unknown|algo"):
+        hexa_sym.optimize("simulated-annealing", budget=100)
