@@ -15,29 +15,13 @@ from typing import Sequence
 import numpy as np
 
 from .errors import HexaError
+from .serialize import jsonable as _jsonable
 
 log = logging.getLogger("hexa_sym")
 
 
 class CliError(Exception):
     """A user error reported on one line."""
-
-
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (np.bool_, bool)):
-        return bool(obj)
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    return obj
 
 
 def _parse_pose(text: str) -> list[float]:

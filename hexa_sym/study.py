@@ -39,6 +39,7 @@ from .constraints import ConstraintLimits, joint_spacing
 from .design import BOUNDS_LOWER, BOUNDS_UPPER, Design
 from .errors import InvalidOptionError
 from .paper import TABLE2, table2_designs, table2_point
+from .serialize import jsonable, package_versions
 
 log = logging.getLogger(__name__)
 
@@ -155,34 +156,6 @@ QUICK = StudyConfig(budget=60_000, eps_levels=8, eps_sweep="eta_M", realistic_bu
 
 
 # ============================================================================================ helpers
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    return obj
-
-
-def _versions() -> dict:
-    from importlib import metadata
-    out = {}
-    for pkg in ("hexa_sym", "casadi", "numpy", "pymoo", "moocore", "matplotlib"):
-        try:
-            out[pkg] = metadata.version(pkg)
-        except metadata.PackageNotFoundError:
-            out[pkg] = None
-    return out
-
-
 def _claim(cid: str, source: str, stated: str, measured: str, holds: bool, criterion: str,
            value=None) -> dict:
     return {"id": cid, "source": source, "stated": stated, "measured": measured, "criterion": criterion,
@@ -808,7 +781,7 @@ def run_paper_study(out, quick: bool = False, seed: int = 0, n_threads: int = 2,
         "seed": seed,
         "n_threads": n_threads,
         "config": dataclasses.asdict(cfg),
-        "versions": _versions(),
+        "versions": package_versions(),
         "table2": {k: t2[k] for k in ("point", "eta_J_printed", "eta_J", "dev_J_pct", "eta_M_printed", "eta_M",
                                       "dev_M_pct", "min_inv_kJ", "min_inv_kM")},
         "table2_ours": ours_rows,
@@ -826,7 +799,7 @@ def run_paper_study(out, quick: bool = False, seed: int = 0, n_threads: int = 2,
     }
     timings["total"] = round(time.perf_counter() - t_all, 3)
     summary["timings_s"] = timings
-    summary = _jsonable(summary)
+    summary = jsonable(summary)
     (out / "summary.json").write_text(json.dumps(summary, indent=1, ensure_ascii=False), encoding="utf-8")
     n_hold = sum(c["holds"] for c in claims)
     log.info("study: %d files in %s, %d/%d claims hold, %.1f s", len(summary["files"]), out, n_hold, len(claims),

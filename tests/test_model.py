@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from hexa_sym import model, paper
-from hexa_sym.design import Design
 from hexa_sym.options import ModelOptions
 from hexa_sym.workspace import make_grid
 

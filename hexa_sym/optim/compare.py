@@ -24,8 +24,6 @@ and ``hv_vs_evals.png`` (hypervolume against evaluations, median and min–max b
 """
 from __future__ import annotations
 
-import csv
-import io
 import logging
 import math
 from dataclasses import dataclass, field
@@ -35,6 +33,7 @@ from typing import Any, Iterable, Mapping
 import moocore
 import numpy as np
 
+from ..serialize import csv_text
 from ..errors import InvalidOptionError
 from ..paper import TABLE2
 from ..problem import HexaProblem
@@ -227,9 +226,9 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
         summary.append(s)
 
     cres = CompareResult(rows, summary, ref_front, t2, union_hv, {"ideal": ideal, "nadir": nadir}, results)
-    cres.files["compare.csv"] = _write_csv(out / "compare.csv", rows)
+    cres.files["compare.csv"] = _writecsv_text(out / "compare.csv", rows)
     cres.files["reference_front.csv"] = out / "reference_front.csv"
-    _atomic_write_text(out / "reference_front.csv", _csv(("eta_J", "eta_M"), ref_front.tolist()))
+    _atomic_write_text(out / "reference_front.csv", csv_text(("eta_J", "eta_M"), ref_front.tolist()))
     cres.files["compare.md"] = out / "compare.md"
     _atomic_write_text(out / "compare.md", _markdown(cres, budget, seed_list, grid, mode))
     if plots:
@@ -239,23 +238,8 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
 
 
 # ------------------------------------------------------------------------------------------ writing
-def _cell(v) -> str:
-    if isinstance(v, (float, np.floating)):
-        return repr(float(v))
-    return str(v)
-
-
-def _csv(header, rows) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for r in rows:
-        w.writerow([_cell(v) for v in r])
-    return buf.getvalue()
-
-
-def _write_csv(path: Path, rows: list[dict]) -> Path:
-    _atomic_write_text(path, _csv(COMPARE_COLUMNS, [[r[k] for k in COMPARE_COLUMNS] for r in rows]))
+def _writecsv_text(path: Path, rows: list[dict]) -> Path:
+    _atomic_write_text(path, csv_text(COMPARE_COLUMNS, [[r[k] for k in COMPARE_COLUMNS] for r in rows]))
     return path
 
 

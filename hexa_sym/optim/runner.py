@@ -51,9 +51,7 @@ nothing else feeds the search.
 from __future__ import annotations
 
 import copy
-import csv
 import datetime as _dt
-import io
 import json
 import logging
 import math
@@ -63,7 +61,6 @@ import platform
 import sys
 import tempfile
 import time
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -75,6 +72,7 @@ from ..constraints import constraint_names
 from ..errors import InvalidOptionError
 from ..paper import TABLE1
 from ..problem import HexaProblem
+from ..serialize import csv_text, jsonable, package_versions
 from ..workspace import Grid, make_grid
 from .result import OptimizeResult
 
@@ -222,23 +220,12 @@ class BudgetTermination(_Termination):
 
 # ------------------------------------------------------------------------------------------ options
 def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    if obj is None or isinstance(obj, (int, str)):
-        return obj
-    raise InvalidOptionError(f"option value {obj!r} of type {type(obj).__name__} cannot be recorded in the "
-                             "manifest (use numbers, strings, lists or dicts)")
+    """Option values as JSON data; anything else cannot be recorded in the manifest."""
+    try:
+        return jsonable(obj, strict=True)
+    except TypeError as exc:
+        raise InvalidOptionError(f"{exc}: it cannot be recorded in the manifest (use numbers, strings, "
+                                 "lists or dicts)") from None
 
 
 def _canon(obj):
@@ -259,16 +246,6 @@ def _resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
     if algo == "nsga2" and opts["front"] not in ("archive", "population"):
         raise InvalidOptionError(f"nsga2 option front must be 'archive' or 'population', got {opts['front']!r}")
     return _canon(opts)
-
-
-def _versions() -> dict[str, str | None]:
-    out = {}
-    for pkg in ("hexa_sym", "casadi", "numpy", "pymoo", "moocore", "tqdm", "matplotlib"):
-        try:
-            out[pkg] = metadata.version(pkg)
-        except metadata.PackageNotFoundError:
-            out[pkg] = None
-    return out
 
 
 def _now() -> str:
@@ -304,23 +281,8 @@ def _atomic_write_text(path: Path, text: str, fsync: bool = True) -> None:
     _atomic_write_bytes(path, text.encode("utf-8"), fsync)
 
 
-def _fmt_cell(v) -> str:
-    if isinstance(v, (float, np.floating)):
-        return repr(float(v))       # shortest repr that round-trips: the CSV holds the exact doubles
-    return str(v)
-
-
-def _csv_text(header, rows) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for r in rows:
-        w.writerow([_fmt_cell(v) for v in r])
-    return buf.getvalue()
-
-
 def _write_history(run_dir: Path, history: list[dict], fsync: bool = False) -> None:
-    _atomic_write_text(run_dir / HISTORY, _csv_text(HISTORY_COLUMNS, [[h[k] for k in HISTORY_COLUMNS]
+    _atomic_write_text(run_dir / HISTORY, csv_text(HISTORY_COLUMNS, [[h[k] for k in HISTORY_COLUMNS]
                                                                       for h in history]), fsync)
 
 
@@ -368,9 +330,9 @@ def load_run(run_dir) -> OptimizeResult:
 
 def _write_outputs(run_dir: Path, res: OptimizeResult, names) -> None:
     rows = np.hstack([res.X, res.F]) if len(res.X) else np.zeros((0, 7))
-    _atomic_write_text(run_dir / FRONT, _csv_text(FRONT_COLUMNS, rows.tolist()))
+    _atomic_write_text(run_dir / FRONT, csv_text(FRONT_COLUMNS, rows.tolist()))
     G = res.G if res.G is not None else np.zeros((len(res.X), 0))
-    _atomic_write_text(run_dir / FRONT_G, _csv_text(list(names), G.tolist()))
+    _atomic_write_text(run_dir / FRONT_G, csv_text(list(names), G.tolist()))
     _write_history(run_dir, res.history, fsync=True)
     _write_json(run_dir / SUMMARY, {
         "algo": res.algo, "seed": res.seed, "n_front": len(res.F), "n_evals": res.n_evals,
@@ -650,7 +612,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
                               f"{str(run_dir)!r} (--resume) or choose another output directory")
         run_dir.mkdir(parents=True, exist_ok=True)
         manifest = dict(cfg, format=_FORMAT, n_threads=int(n_threads), ref_point=REF_POINT,
-                        versions=_versions(), python=sys.version.split()[0],
+                        versions=package_versions(), python=sys.version.split()[0],
                         python_implementation=platform.python_implementation(), platform=platform.platform(),
                         machine=platform.machine(), cpu_count=os.cpu_count(), started=_now(), resumed=[],
                         argv=list(sys.argv))
