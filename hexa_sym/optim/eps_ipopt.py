@@ -539,7 +539,7 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
                          progress: Callable[[dict], Any] | None = None, *, n_starts: int = 64,
                          n_extreme_starts: int = 3, smoothing: float = 1e-3, retries: int = 2,
                          reach_margin: float = 1e-4, constraint_margin: float = 1e-6,
-                         backend: str = "casadi") -> OptimizeResult:
+                         backend: str = "compiled") -> OptimizeResult:
     """Reference Pareto front by the ε-constraint method with IPOPT (see module docstring).
 
     Parameters
@@ -581,10 +581,10 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
     constraint_margin : float
         Every normalised constraint row is imposed as ≥ this margin, so that IPOPT's tolerances cannot leave
         an active constraint violated by round-off for the exact evaluator.
-    backend : {"casadi", "compiled"}
-        Backend of the exact evaluator used for screening and re-evaluation. CasADi's virtual machine by
-        default: the exact evaluations are few (one per solve plus the start screening), and it needs
-        no C compiler.
+    backend : {"compiled", "casadi"}
+        Backend of the exact evaluator used for screening and re-evaluation (the generated C by default,
+        like every other user of the evaluator; it falls back to CasADi's virtual machine with a warning
+        when no C compiler works). The derivatives always come from CasADi's SX graph.
 
     Returns
     -------
