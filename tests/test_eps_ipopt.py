@@ -112,7 +112,7 @@ def test_small_sweep_front(small_sweep, table2_F):
     assert res.algo == "eps-ipopt" and res.seed is None
     assert len(res.X) >= 5
     # F is the exact re-evaluation and the front is feasible
-    F, G, _ = HexaProblem(backend="casadi").evaluate_designs(res.X)
+    F, G, _ = HexaProblem().evaluate_designs(res.X)
     np.testing.assert_array_equal(-F, res.F)
     assert (G <= 0).all() and (res.G <= 0).all()
     # mutually non-dominated
@@ -161,7 +161,7 @@ def test_realistic_mode_and_mirror_sweep():
     res = eps_constraint_front(n_levels=3, mode="realistic", sweep="both", n_extreme_starts=1)
     assert {p["sweep"] for p in res.info["points"]} >= {"eta_M", "eta_J"}
     assert len(res.X) >= 3 and res.info["n_failed"] == 0
-    F, G, _ = HexaProblem(mode="realistic", backend="casadi").evaluate_designs(res.X)
+    F, G, _ = HexaProblem(mode="realistic").evaluate_designs(res.X)
     np.testing.assert_array_equal(-F, res.F)
     assert (G <= 0).all()
     assert np.all(res.X[:, 2] < 115.0)
