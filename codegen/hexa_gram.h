@@ -1,0 +1,51 @@
+/*
+ * hexa_gram.h - fast 2-norm inverse condition number of 6x6 matrices for the batch loops.
+ *
+ * Pure C99 + libm (plus GCC pragmas/attributes that other compilers ignore), no allocation, no
+ * global state: reentrant and thread-safe.  Matrices are 6x6, column-major (as CasADi lays them out).
+ *
+ * Algorithm (hexa_gram.c): G = A^T A (lower triangle); if trace(G) = ||A||_F^2 is outside
+ * [1e-120, 1e120] (this includes NaN/Inf entries and A = 0) go straight to the fallback.
+ * Otherwise Householder tridiagonalisation of G without vectors (EISPACK tred2, fully unrolled for
+ * n = 6), then the root-free implicit QL algorithm of Pal, Walker and Kahan (LAPACK dsterf) with
+ * the shift from the leading 2x2 block, deflating d[0], d[1], d[2], d[3] in turn (off-diagonal
+ * deflated when e^2 <= (eps * trace G)^2), the last 2x2 block in closed form.  The result is
+ * sqrt(lambda_min / lambda_max).
+ *
+ * Accuracy: forming G and deflating with an absolute tolerance eps*trace(G) give lambda_min an
+ * absolute error of a few eps * lambda_max, i.e. a relative error ~ n eps kappa^2 <= ~1e-11 for
+ * 1/kappa >= 1e-2 (measured against numpy's SVD: <= ~1e-12 relative).  Below that threshold the
+ * Gram approach loses digits, so:
+ *
+ * Fallback: the accurate one-sided Jacobi kernel hexa_inv_cond(A, 6) (hexa_kernels.h) is returned
+ * whenever the fast result is < HEXA_GRAM_FAST_MIN, or is not available (trace out of range,
+ * NaN/Inf/zero input, QL not converged in 30 sweeps for one eigenvalue, lambda_min <= 0, or the
+ * computed eigenvalues do not add up to trace(G) to 1e-12).  Hence NaN for NaN/Inf/zero input, 0.0
+ * for a matrix with a zero row or column, the kernel's answer (0 or rounding level) for other
+ * singular matrices -- exactly the contract of hexa_inv_cond below 1e-2.
+ */
+#ifndef HEXA_GRAM_H
+#define HEXA_GRAM_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Below this fast result the accurate kernel hexa_inv_cond is used. */
+#define HEXA_GRAM_FAST_MIN 1e-2
+
+/** sigma_min / sigma_max of the 6x6 column-major A (see above). */
+double hexa_inv_cond_fast6(const double *A);
+
+/**
+ * out[0] = hexa_inv_cond_fast6(A), out[1] = hexa_inv_cond_fast6(B), bitwise identical (without
+ * FMA contraction, i.e. with the project's -ffp-contract=off), computed in lockstep so that the
+ * latency chains (sqrt, division) of the two matrices overlap: for the J_d and M*J of one pose.
+ */
+void hexa_inv_cond_fast6x2(const double *A, const double *B, double *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* HEXA_GRAM_H */
