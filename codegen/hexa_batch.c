@@ -5,6 +5,7 @@
 #include <float.h>
 #include "hexa_batch.h"
 #include "hexa_kernels.h"
+#include "hexa_gram.h"
 #include "hexa_gen.h"
 #include "hexa_sizes.h"
 
@@ -41,110 +42,6 @@ static double seg_dist(const double *p1, const double *q1, const double *p2, con
         dd += diff * diff;
     }
     return sqrt(dd);
-}
-
-/* Fast 2-norm inverse condition number of a 6x6 column-major matrix A for the batch loops.
- *
- * sigma_min/sigma_max = sqrt(lambda_min/lambda_max) of the Gram matrix G = A^T A, whose eigenvalues are
- * found by Householder tridiagonalisation and the implicit QL algorithm without eigenvectors (tred2/tql1
- * of EISPACK) -- about ten times fewer operations than a Jacobi SVD. Forming G squares the condition
- * number, so lambda_min carries an absolute error ~ n eps lambda_max: the result is accurate to ~1e-11
- * relative only while 1/k >= HEXA_FAST_MIN; below that (and whenever QL does not converge) the accurate
- * one-sided Jacobi kernel hexa_inv_cond of hexa_kernels.c is used instead.
- */
-#define HEXA_FAST_MIN 1e-2
-
-static double gram_inv_cond6(const double *A) {
-    double a[6][6], d[6], e[6];
-    int i, j, k, l, m;
-    /* no scaling: the Jacobians and mass maps of a robot in SI units are far from over- or underflow;
-       NaN or Inf input makes QL fail to converge, and the caller then asks the Jacobi kernel */
-    for (i = 0; i < 6; ++i)          /* lower triangle of G = A^T A (column i . column j) */
-        for (j = 0; j <= i; ++j) {
-            double g = 0.0;
-            for (k = 0; k < 6; ++k) g += A[6 * i + k] * A[6 * j + k];
-            a[i][j] = g;
-        }
-    if (!isfinite(a[0][0] + a[1][1] + a[2][2] + a[3][3] + a[4][4] + a[5][5])) return NAN;
-    /* tred2 without eigenvectors: tridiagonal (d, e) similar to G */
-    for (i = 5; i > 0; --i) {
-        double h = 0.0, sc = 0.0;
-        l = i - 1;
-        if (l > 0) {
-            for (k = 0; k <= l; ++k) sc += fabs(a[i][k]);
-            if (sc == 0.0) {
-                e[i] = a[i][l];
-            } else {
-                for (k = 0; k <= l; ++k) { a[i][k] /= sc; h += a[i][k] * a[i][k]; }
-                double f = a[i][l];
-                double g = f >= 0.0 ? -sqrt(h) : sqrt(h);
-                e[i] = sc * g;
-                h -= f * g;
-                a[i][l] = f - g;
-                f = 0.0;
-                for (j = 0; j <= l; ++j) {
-                    g = 0.0;
-                    for (k = 0; k <= j; ++k) g += a[j][k] * a[i][k];
-                    for (k = j + 1; k <= l; ++k) g += a[k][j] * a[i][k];
-                    e[j] = g / h;
-                    f += e[j] * a[i][j];
-                }
-                double hh = f / (h + h);
-                for (j = 0; j <= l; ++j) {
-                    f = a[i][j];
-                    e[j] = g = e[j] - hh * f;
-                    for (k = 0; k <= j; ++k) a[j][k] -= (f * e[k] + g * a[i][k]);
-                }
-            }
-        } else {
-            e[i] = a[i][l];
-        }
-    }
-    for (i = 0; i < 6; ++i) d[i] = a[i][i];
-    /* tql1: eigenvalues of the tridiagonal matrix */
-    for (i = 1; i < 6; ++i) e[i - 1] = e[i];
-    e[5] = 0.0;
-    for (l = 0; l < 6; ++l) {
-        int iter = 0;
-        do {
-            for (m = l; m < 5; ++m) {
-                double dd = fabs(d[m]) + fabs(d[m + 1]);
-                if (fabs(e[m]) <= DBL_EPSILON * dd) break;
-            }
-            if (m != l) {
-                if (iter++ == 40) return -1.0;   /* not converged: let the caller fall back */
-                double g = (d[l + 1] - d[l]) / (2.0 * e[l]);
-                double r = sqrt(g * g + 1.0);
-                g = d[m] - d[l] + e[l] / (g + (g >= 0.0 ? r : -r));
-                double s = 1.0, cc = 1.0, p = 0.0;
-                for (i = m - 1; i >= l; --i) {
-                    double f = s * e[i], b = cc * e[i];
-                    r = sqrt(f * f + g * g);
-                    e[i + 1] = r;
-                    if (r == 0.0) { d[i + 1] -= p; e[m] = 0.0; break; }
-                    s = f / r; cc = g / r;
-                    g = d[i + 1] - p;
-                    r = (d[i] - g) * s + 2.0 * cc * b;
-                    p = s * r;
-                    d[i + 1] = g + p;
-                    g = cc * r - b;
-                }
-                if (r == 0.0 && i >= l) continue;
-                d[l] -= p; e[l] = g; e[m] = 0.0;
-            }
-        } while (m != l);
-    }
-    double lmin = d[0], lmax = d[0];
-    for (i = 1; i < 6; ++i) { lmin = mn(lmin, d[i]); lmax = mx(lmax, d[i]); }
-    if (!(lmax > 0.0) || !(lmin > 0.0)) return -1.0;
-    return sqrt(lmin / lmax);
-}
-
-double hexa_inv_cond_fast6(const double *A) {
-    double r = gram_inv_cond6(A);
-    if (isnan(r)) return hexa_inv_cond(A, 6);   /* non-finite or zero input: same answer as the kernel */
-    if (r >= HEXA_FAST_MIN) return r;
-    return hexa_inv_cond(A, 6);
 }
 
 static int design_ok(const double *p) {
@@ -189,7 +86,7 @@ static void eval_pose(const double *X, const double *D, double *o, work_t *wk) {
         rmin = mn(rmin, reach[i]); c1min = mn(c1min, c1[i]); c2max = mx(c2max, c2[i]);
     }
     double kj = NAN, km = NAN;
-    if (rmin >= 0.0) { kj = hexa_inv_cond_fast6(Jd); km = hexa_inv_cond_fast6(MJ); }
+    if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
     int ok = rmin >= 0.0 && isfinite(kj) && isfinite(km) && kj > 0.0 && km > 0.0;
     double dp = INFINITY, da = INFINITY;
     for (i = 0; i < 6; ++i)

@@ -29,7 +29,7 @@ log = logging.getLogger(__name__)
 
 POSE_NOUT = 8
 GLOBAL_NOUT = 10
-HAND_WRITTEN = ("hexa_kernels.c", "hexa_kernels.h", "hexa_batch.c", "hexa_batch.h")
+HAND_WRITTEN = ("hexa_kernels.c", "hexa_kernels.h", "hexa_gram.c", "hexa_gram.h", "hexa_batch.c", "hexa_batch.h")
 
 
 def _csrc(name: str) -> str:
