@@ -173,9 +173,69 @@ def kinematics_from(x, R, g: dict, options: ModelOptions) -> Expressions:
     nz = Rz if options.inertia_frame == "RIRt" else R[2, :].T    # Rᵀ I R uses the third row of R
     I_world = g["I_Pa"] * ca.SX.eye(3) + (g["I_Pc"] - g["I_Pa"]) * (nz @ nz.T)
     mass = dict(m_P=g["m_P"], I_world=I_world, IM=g["IM"], m_r=g["m_r"], I_perp=g["I_perp"],
-                I_ax=g.get("I_ax", 0))
+                I_ax=g.get("I_ax", 0), l1=l1, l2=l2, r_P=g["r_P"])
     return Expressions(ca.vertcat(*thetas), ca.vertcat(*reach), g["B"], U, P, dU, R, rp, J_X, J_q, J,
                        J_d, ca.vertcat(*cos1), ca.vertcat(*cos2), mass)
+
+
+def _kinematics_core(x, R, g: dict, options: ModelOptions) -> Expressions:
+    """:func:`kinematics_from` with fewer operations, for the batch core (same quantities).
+
+    Uses what the design geometry guarantees: B_i, p_i and the arm directions e_i lie in their planes
+    (z components structurally 0, so D's z entries are not read) and |e_i| = 1. Then
+    L_i·∂U_i = l1 (cos θ_i b − sin θ_i a) = −s l1 √(a² + b² − c²) exactly (the IK root), one
+    reciprocal square root per rod serves both cosines, and (U_i − B_i)·L_i / l1 =
+    cos θ_i (e_i·L_i) + sin θ_i L_iz.
+    """
+    s = options.sign
+    l1, l2 = g["l1"], g["l2"]
+    k1 = l1 * l1 - l2 * l2
+    i2l1 = _recip(2 * l1)
+    il1 = 2 * i2l1
+    isl1 = _recip(-s * l1)               # 1/(−s l1)
+    irP = _recip(g["r_P"])
+    thetas, reach, U, P, dU, rp, rows_X, rows_J, rows_Jd, jq, cos1, cos2 = ([] for _ in range(12))
+    Rz = R[:, 2]
+    for i in range(6):
+        Bx, By = g["B"][i][0], g["B"][i][1]
+        ex, ey = g["e"][i][0], g["e"][i][1]
+        Rp = R[:, 0] * g["pp"][i][0] + R[:, 1] * g["pp"][i][1]
+        Pi = x + Rp
+        dx, dy, b = Pi[0] - Bx, Pi[1] - By, Pi[2]
+        a = dx * ex + dy * ey
+        c = (dx * dx + dy * dy + b * b + k1) * i2l1
+        rr = a * a + b * b
+        q = l1 / rr
+        c2 = c * c
+        disc = rr - c2
+        reach.append(disc * (q * il1))   # (a² + b² − c²)/(a² + b²) = 1 − c²/(a² + b²)
+        root = ca.sqrt(ca.fmax(disc, 0))
+        ac, bc, ar, br = a * c, b * c, a * root, b * root
+        # l1 cos θ, l1 sin θ with cos θ = (a c − s b root)/rr, sin θ = (b c + s a root)/rr
+        l1c = ((ac + br) if s < 0 else (ac - br)) * q
+        l1s = ((bc - ar) if s < 0 else (bc + ar)) * q
+        thetas.append(ca.atan2(b, a) + s * ca.acos(ca.fmin(ca.fmax(c / ca.sqrt(rr), -1), 1)))
+        Ui = ca.vertcat(Bx + l1c * ex, By + l1c * ey, l1s)
+        dUi = ca.vertcat(-l1s * ex, -l1s * ey, l1c)
+        lam = Pi - Ui
+        rxl = ca.cross(Rp, lam)
+        ij = isl1 / root                 # 1/J_q, J_q = L·∂U = −s l1 root
+        lj = lam * ij
+        rows_X.append(ca.horzcat(lam.T, rxl.T))
+        rows_J.append(ca.horzcat(lj.T, (rxl * ij).T))
+        rows_Jd.append(ca.horzcat(lj.T, (rxl * (ij * irP)).T))
+        jq.append(-s * l1 * root)
+        iL = _recip(ca.sqrt(ca.dot(lam, lam)))
+        cos1.append(ca.dot(lam, Rz) * iL)
+        cos2.append((l1c * (ex * lam[0] + ey * lam[1]) + l1s * lam[2]) * (iL * il1))
+        U.append(Ui); P.append(Pi); dU.append(dUi); rp.append(Rp)
+    nz = Rz if options.inertia_frame == "RIRt" else R[2, :].T
+    I_world = g["I_Pa"] * ca.SX.eye(3) + (g["I_Pc"] - g["I_Pa"]) * (nz @ nz.T)
+    mass = dict(m_P=g["m_P"], I_world=I_world, IM=g["IM"], m_r=g["m_r"], I_perp=g["I_perp"],
+                I_ax=g.get("I_ax", 0), l1=l1, l2=l2, r_P=g["r_P"])
+    return Expressions(ca.vertcat(*thetas), ca.vertcat(*reach), g["B"], U, P, dU, R, rp, ca.vertcat(*rows_X),
+                       ca.vertcat(*jq), ca.vertcat(*rows_J), ca.vertcat(*rows_Jd), ca.vertcat(*cos1),
+                       ca.vertcat(*cos2), mass)
 
 
 def kinematics(q, p, options: ModelOptions) -> Expressions:
@@ -204,34 +264,153 @@ def mass_matrix_direct(e: Expressions) -> ca.SX:
     return M
 
 
+def _sym_from_upper(up: dict, n: int) -> ca.SX:
+    """Dense symmetric n×n SX from its upper-triangle entries ``up[(r, c)]`` (r ≤ c; missing = 0)."""
+    rows = [[up.get((min(r, c), max(r, c)), 0) for c in range(n)] for r in range(n)]
+    return ca.vertcat(*[ca.horzcat(*row) for row in rows])
+
+
 def cartesian_split(e: Expressions):
-    """(M_X, C, D) of the Cartesian-first construction (see module docstring)."""
+    """(M_X, C, D) of the Cartesian-first construction (see module docstring).
+
+    Built from the rank structure of each rod: with α_i = m_r/4 + I_⊥/|L_i|², β_i = I_⊥/|L_i|⁴,
+    S_i = α_i I − β_i L_i L_iᵀ, and A_iᵀ L_i = h_i (row i of J_X), so
+    Σ A_iᵀ S_i A_i = Σ α_i A_iᵀ A_i − J_Xᵀ diag(β) J_X (symmetric, upper triangle built once);
+    c_i = [v_i; r_i × v_i] with v_i = (m_r/4 − I_⊥/|L_i|²) ∂U_i + β_i (L_i·∂U_i) L_i;
+    D_i = IM + α_i |∂U_i|² − β_i (L_i·∂U_i)².
+    """
     m = e.mass
-    M_X = ca.SX(6, 6)
-    M_X[0:3, 0:3] = m["m_P"] * ca.SX.eye(3)
-    M_X[3:6, 3:6] = m["I_world"]
-    rows_C, D = [], []
     q4 = m["m_r"] / 4
+    up = {}
+
+    def add(r, c, v):
+        up[(r, c)] = up[(r, c)] + v if (r, c) in up else v
+
+    for k in range(3):
+        add(k, k, m["m_P"])
+    for r in range(3):
+        for c in range(r, 3):
+            add(3 + r, 3 + c, m["I_world"][r, c])
+    rows_C, D = [], []
     for i in range(6):
-        L = e.P[i] - e.U[i]
+        L = e.J_X[i, 0:3].T
+        h = [e.J_X[i, k] for k in range(6)]
+        r_, u = e.rp[i], e.dU[i]
         LL = ca.dot(L, L)
-        K = m["I_perp"] * (ca.SX.eye(3) - L @ L.T / LL) / LL
-        S = q4 * ca.SX.eye(3) + K
-        Km = q4 * ca.SX.eye(3) - K
-        A = ca.horzcat(ca.SX.eye(3), -_skew(e.rp[i]))
-        M_X = M_X + A.T @ S @ A
-        rows_C.append((A.T @ (Km @ e.dU[i])).T)
-        D.append(m["IM"] + ca.dot(e.dU[i], S @ e.dU[i]))
-    return M_X, ca.vertcat(*rows_C), ca.vertcat(*D)
+        iLL = 1 / LL
+        a_i = q4 + m["I_perp"] * iLL
+        b_i = m["I_perp"] * iLL * iLL
+        ar = a_i * r_
+        # α A_iᵀ A_i = α [[I, −[r×]], [[r×], |r|² I − r rᵀ]]
+        for k in range(3):
+            add(k, k, a_i)
+        add(0, 4, -ar[2]); add(0, 5, ar[1]); add(1, 5, -ar[0])
+        add(1, 3, ar[2]); add(2, 3, -ar[1]); add(2, 4, ar[0])
+        arr = ca.dot(ar, r_)
+        for k in range(3):
+            for c in range(k, 3):
+                add(3 + k, 3 + c, (arr - ar[k] * r_[k]) if c == k else -ar[k] * r_[c])
+        bh = [b_i * hk for hk in h]
+        for k in range(6):
+            for c in range(k, 6):
+                add(k, c, -bh[k] * h[c])
+        jq = e.J_q[i]
+        v = (q4 - m["I_perp"] * iLL) * u + (b_i * jq) * L
+        rows_C.append(ca.vertcat(v, ca.cross(r_, v)).T)
+        D.append(m["IM"] + a_i * ca.dot(u, u) - b_i * jq * jq)
+    return _sym_from_upper(up, 6), ca.vertcat(*rows_C), ca.vertcat(*D)
+
+
+def _recip(y):
+    """1/y as a node that products keep as a product (CasADi rewrites x·(1/y) into the slower x/y)."""
+    return 0.5 * (2 / y)
+
+
+def _qr_solve(A: ca.SX, B: ca.SX) -> ca.SX:
+    """A⁻¹ B for a square dense A by Householder QR without pivoting (backward stable, no branches).
+
+    Reflector k maps column k of the active block to R_kk e_k with R_kk = −sign(a_kk)‖·‖ (``copysign``
+    picks the sign that avoids cancellation). It is applied as x ← x + τ' (v̂ᵀx) v̂ with v̂ = −v,
+    v = [1, tail/v_0] (v_0 = a_kk − R_kk), τ' = −τ = v_0/R_kk. Then back-substitution with R; each
+    1/R_kk is formed once and multiplied.
+    """
+    n, nb = A.shape[0], B.shape[1]
+    a = [[A[r, c] for c in range(n)] for r in range(n)]
+    b = [[B[r, c] for c in range(nb)] for r in range(n)]
+    iR = []
+    for k in range(n - 1):
+        x0 = a[k][k]
+        tail = [a[r][k] for r in range(k + 1, n)]
+        sig = tail[0] * tail[0]
+        for t in tail[1:]:
+            sig = sig + t * t
+        cs = ca.copysign(ca.sqrt(x0 * x0 + sig), x0)     # R_kk = −cs
+        v0 = x0 + cs                                      # |v0| = |x0| + ‖x‖: no cancellation
+        iR.append(-1 / cs)                                # 1/R_kk
+        niv0 = -1 / v0
+        vh = [t * niv0 for t in tail]                     # v̂ = −v, v̂_0 = −1
+        taup = v0 * iR[k]                                 # τ' = −(‖x‖ + |x0|)/‖x‖
+        for mat, cols in ((a, range(k + 1, n)), (b, range(nb))):
+            for c in cols:
+                s = vh[0] * mat[k + 1][c]
+                for r in range(k + 2, n):
+                    s = s + vh[r - k - 1] * mat[r][c]
+                s = (s - mat[k][c]) * taup
+                mat[k][c] = mat[k][c] - s
+                for r in range(k + 1, n):
+                    mat[r][c] = mat[r][c] + s * vh[r - k - 1]
+    iR.append(_recip(a[n - 1][n - 1]))
+    X = [[None] * nb for _ in range(n)]
+    for c in range(nb):
+        for k in reversed(range(n)):
+            s = b[k][c]
+            for j in range(k + 1, n):
+                s = s - a[k][j] * X[j][c]
+            X[k][c] = s * iR[k]
+    return ca.vertcat(*[ca.horzcat(*row) for row in X])
 
 
 def mass_matrix_fast(e: Expressions, with_M: bool = True) -> tuple[ca.SX | None, ca.SX]:
-    """(M, M·J) by the Cartesian-first construction, one solve with J_Xᵀ (M only if ``with_M``)."""
-    M_X, C, D = cartesian_split(e)
-    # Gᵀ Y = diag(J_q) J_X⁻ᵀ Y
-    Y = M_X + C.T @ e.J
-    GtY = ca.diag(e.J_q) @ ca.solve(e.J_X.T, Y)
-    MJ = GtY + C + ca.diag(D) @ e.J
+    """(M, M·J) by the Cartesian-first construction, one solve with Jᵀ (M only if ``with_M``).
+
+    Substituting S_i = α I − β L Lᵀ, K⁻_i = γ I + β L Lᵀ (γ = m_r/4 − I_⊥/|L|²) and J = diag(1/J_q) J_X
+    into M J = Gᵀ (M_X + Cᵀ J) + C + D J, every β term cancels (they are the rod's stretching rate
+    L·(v_P − v_U) = 0), leaving
+
+        M J = J⁻ᵀ (M_0 + γ Wᵀ J) + γ W + κ J,
+
+    with W the rows w_i = [∂U_i; r_i × ∂U_i], κ = IM + α |∂U_i|², and
+    M_0 = [[(m_P + Σα) I, −[Σ α r_i ×]], [[Σ α r_i ×], I_world + Σ α (|r_i|² I − r_i r_iᵀ)]].
+    At an IK solution |L_i| = l2 and |∂U_i| = l1, so α, γ and κ are design constants (this holds at
+    every reachable pose; elsewhere M is meaningless anyway), and the joint pattern makes M_0 block
+    diagonal (below). Splitting κ J in halves gives the form used:
+    M J = J⁻ᵀ (M_0 + Vᵀ J) + V, V = γ W + (κ/2) J. The solve is :func:`_qr_solve` on Jᵀ.
+    ``with_M`` adds M = (M J) J⁻¹ (for ``full_fast``; the batch core never needs it).
+    """
+    m = e.mass
+    q4 = m["m_r"] / 4
+    iLL = 1 / (m["l2"] * m["l2"])
+    alpha = q4 + m["I_perp"] * iLL
+    gamma = q4 - m["I_perp"] * iLL
+    kappa = m["IM"] + alpha * m["l1"] * m["l1"]
+    # M_0: Σ α A_iᵀ A_i = α [[6 I, −[Σ r_i ×]], [[Σ r_i ×], Σ (|r_i|² I − r_i r_iᵀ)]]. The joint pattern
+    # (eq. 9: angles ±θ_P/2, 120° ± θ_P/2, −120° ± θ_P/2 on the circle r_P) has Σ p_i = 0 and
+    # Σ p_i p_iᵀ = 3 r_P² diag(1, 1, 0), so with n = R e_z: Σ (|r|² I − r rᵀ) = 3 r_P² (I + n nᵀ).
+    n = e.R[:, 2]
+    c3 = 3 * alpha * m["r_P"] * m["r_P"]
+    M0 = ca.SX(6, 6)
+    M0[0:3, 0:3] = (m["m_P"] + 6 * alpha) * ca.SX.eye(3)
+    M0[3:6, 3:6] = _sym_from_upper({(k, c): m["I_world"][k, c] + c3 * (n[k] * n[c] + (1 if k == c else 0))
+                                    for k in range(3) for c in range(k, 3)}, 3)
+    # γ W + κ J = V + (κ/2) J with V = γ W + (κ/2) J, and J⁻ᵀ (κ/2) Jᵀ J = (κ/2) J, so
+    # M J = J⁻ᵀ (M_0 + Vᵀ J) + V; row i of V is [v_i; r_i × v_i], v_i = γ ∂U_i + (κ/2) L_i / J_qi.
+    hk = kappa / 2
+    V = []
+    for i in range(6):
+        v = gamma * e.dU[i] + hk * e.J[i, 0:3].T
+        V.append(ca.horzcat(v.T, ca.cross(e.rp[i], v).T))
+    V = ca.vertcat(*V)
+    MJ = _qr_solve(e.J.T, M0 + V.T @ e.J) + V
     if not with_M:
         return None, MJ
     G = ca.solve(e.J_X, ca.diag(e.J_q))
@@ -276,7 +455,7 @@ def functions(options: ModelOptions | None = None) -> dict[str, ca.Function]:
     # the batch evaluator's split: design and pose geometry once, then a trig-free core per (design, pose)
     D = ca.SX.sym("D", N_DESIGN_VECTOR)
     X = ca.SX.sym("X", 12)
-    eD = kinematics_from(X[0:3], ca.reshape(X[3:12], 3, 3), unpack_design(D), options)
+    eD = _kinematics_core(X[0:3], ca.reshape(X[3:12], 3, 3), unpack_design(D), options)
     _, MJ_D = mass_matrix_fast(eD, with_M=False)
     core = ca.Function("hexa_core", [X, D], [eD.J_d, MJ_D, eD.reach, eD.cos_alpha1, eD.cos_alpha2,
                                              ca.horzcat(*eD.U), ca.horzcat(*eD.P)],
