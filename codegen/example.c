@@ -29,7 +29,7 @@ int main(void) {
                 q[3] = q[4] = q[5] = 0.0;
                 w[n] = 1.0 / 27.0;
             }
-    if (hexa_eval_global(1, design, 27, grid, w, g) != 0) return 1;
+    if (hexa_eval_global(1, design, 27, grid, w, NULL, g) != 0) return 1;
     printf("eta_J %.15g\n", g[0]);
     printf("eta_M %.15g\n", g[1]);
     return isfinite(out[0]) && isfinite(g[0]) ? 0 : 1;

@@ -122,13 +122,15 @@ int hexa_eval_poses(long n_designs, const double *params, long n_poses, const do
 }
 
 int hexa_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
-                     const double *weights, double *out) {
+                     const double *weights, const double *counts, double *out) {
     work_t wk;
     double D[HEXA_NDESIGN], o[HEXA_POSE_NOUT];
     long d, k;
     if (n_designs < 0 || n_poses <= 0 || !params || !poses || !weights || !out) return -1;
     double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
+    double n_total = 0.0;
     if (!X) return -2;
+    for (k = 0; k < n_poses; ++k) n_total += counts ? counts[k] : 1.0;
     for (k = 0; k < n_poses; ++k) pose_vector(poses + 6 * k, X + 12 * k, &wk);
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + HEXA_NPARAM * d;
@@ -138,20 +140,20 @@ int hexa_eval_global(long n_designs, const double *params, long n_poses, const d
         design_vector(p, D, &wk);
         double sj = 0, sm = 0, mj = INFINITY, mm = INFINITY, rmin = INFINITY;
         double c1min = INFINITY, c2max = -INFINITY, dp = INFINITY, da = INFINITY;
-        long n_ok = 0;
+        double n_ok = 0.0;
         for (k = 0; k < n_poses; ++k) {
             eval_pose(X + 12 * k, D, o, &wk);
             rmin = fmin(rmin, o[3]);
             if (o[2] != 1.0) continue;
-            ++n_ok;
+            n_ok += counts ? counts[k] : 1.0;
             sj += weights[k] * o[0]; sm += weights[k] * o[1];
             mj = fmin(mj, o[0]); mm = fmin(mm, o[1]);
             c1min = fmin(c1min, o[4]); c2max = fmax(c2max, o[5]);
             dp = fmin(dp, o[6]); da = fmin(da, o[7]);
         }
-        g[4] = (double)n_ok / (double)n_poses;
+        g[4] = n_ok / n_total;
         g[5] = rmin;
-        if (n_ok == n_poses) { g[0] = sj; g[1] = sm; g[2] = mj; g[3] = mm; }
+        if (n_ok == n_total) { g[0] = sj; g[1] = sm; g[2] = mj; g[3] = mm; }
         if (n_ok > 0) {
             g[6] = acos(fmax(-1.0, fmin(1.0, c1min))) * 180.0 / PI_;
             g[7] = acos(fmax(-1.0, fmin(1.0, c2max))) * 180.0 / PI_;

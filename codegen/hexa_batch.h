@@ -20,6 +20,11 @@
  *   6 dist_paper   min distance between rod axes, the three pairs coincident at theta_P=120 deg excluded
  *   7 dist_all     min distance between rod axes over all 15 pairs
  *
+ * hexa_eval_global takes quadrature weights (summing to 1) and, optionally, counts: how many poses of the
+ * full grid each given pose stands for (NULL: 1 each). hexa_sym passes a grid folded by the robot's mirror
+ * symmetry y -> -y (a pose and its mirror image have the same indices), so counts are 1 or 2 there; the
+ * fraction reached is sum(counts of reached poses) / sum(counts).
+ *
  * Global outputs (HEXA_GLOBAL_NOUT doubles per design):
  *   0 eta_J, 1 eta_M      weighted means over the grid (NaN unless every pose is reachable)
  *   2 min_inv_kJ, 3 min_inv_kM   (NaN unless every pose is reachable)
@@ -44,7 +49,7 @@ extern "C" {
 
 int hexa_eval_poses(long n_designs, const double *params, long n_poses, const double *poses, double *out);
 int hexa_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
-                     const double *weights, double *out);
+                     const double *weights, const double *counts, double *out);
 
 #ifdef __cplusplus
 }

@@ -76,7 +76,7 @@ class CompiledLibrary:
         self._lib = load_library(self.path)
         dp = ctypes.POINTER(ctypes.c_double)
         for fname, argtypes in (("hexa_eval_poses", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
-                                ("hexa_eval_global", [ctypes.c_long, dp, ctypes.c_long, dp, dp, dp])):
+                                ("hexa_eval_global", [ctypes.c_long, dp, ctypes.c_long, dp, dp, dp, dp])):
             fn = getattr(self._lib, fname)
             fn.argtypes, fn.restype = argtypes, ctypes.c_int
 
@@ -96,13 +96,17 @@ class CompiledLibrary:
         return out
 
     def eval_global(self, params: np.ndarray, poses: np.ndarray, weights: np.ndarray,
-                    n_threads: int = 1) -> np.ndarray:
-        """(n, 10) per-design outputs; designs are split over ``n_threads`` threads (ctypes drops the GIL)."""
+                    n_threads: int = 1, counts: np.ndarray | None = None) -> np.ndarray:
+        """(n, 10) per-design outputs; designs are split over ``n_threads`` threads (ctypes drops the GIL).
+
+        ``counts`` (N,): how many poses of the full grid each pose stands for (default 1 each).
+        """
         params = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, N_PARAMS)
         poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 6)
         weights = np.ascontiguousarray(weights, dtype=np.float64).ravel()
-        if len(weights) != len(poses):
-            raise ValueError(f"{len(weights)} weights for {len(poses)} poses")
+        counts = np.ones(len(poses)) if counts is None else np.ascontiguousarray(counts, dtype=np.float64).ravel()
+        if len(weights) != len(poses) or len(counts) != len(poses):
+            raise ValueError(f"{len(weights)} weights and {len(counts)} counts for {len(poses)} poses")
         n = len(params)
         out = np.empty((n, GLOBAL_NOUT))
 
@@ -110,7 +114,7 @@ class CompiledLibrary:
             p = params[sl]
             o = out[sl]
             return self._lib.hexa_eval_global(len(p), self._ptr(p), len(poses), self._ptr(poses),
-                                              self._ptr(weights), self._ptr(o))
+                                              self._ptr(weights), self._ptr(counts), self._ptr(o))
 
         n_threads = max(1, min(int(n_threads), n))
         if n_threads == 1:

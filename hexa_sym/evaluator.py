@@ -26,6 +26,7 @@ from .design import N_PARAMS
 from .errors import CompilerUnavailableError, InvalidOptionError
 from .options import ModelOptions, as_options
 from .reduce import GLOBAL_FIELDS, POSE_FIELDS, global_reduce, pose_reduce
+from .workspace import mirror_fold
 
 log = logging.getLogger(__name__)
 
@@ -106,20 +107,27 @@ class Evaluator:
 
     # ------------------------------------------------------------------ per design
     def global_quantities(self, params: np.ndarray, poses: np.ndarray, weights: np.ndarray,
-                          n_threads: int = 1) -> dict[str, np.ndarray]:
+                          n_threads: int = 1, fold: bool = True) -> dict[str, np.ndarray]:
         """Per-design global indices and constraint quantities over a grid (poses, weights).
+
+        With ``fold`` (default) the grid is first folded by the robot's mirror symmetry
+        (:func:`hexa_sym.workspace.mirror_fold`): a pose whose mirror image is also on the grid is
+        evaluated once, with both weights (the results agree with the unfolded grid to round-off).
 
         Returns a dict of (n,) arrays named :data:`hexa_sym.reduce.GLOBAL_FIELDS`.
         """
         params = np.ascontiguousarray(params, float).reshape(-1, N_PARAMS)
         poses = np.ascontiguousarray(poses, float).reshape(-1, 6)
         weights = np.ascontiguousarray(weights, float).ravel()
+        counts = None
+        if fold:
+            poses, weights, counts = _folded(poses, weights)
         if self._lib is not None:
-            raw = self._lib.eval_global(params, poses, weights, n_threads=n_threads)
+            raw = self._lib.eval_global(params, poses, weights, n_threads=n_threads, counts=counts)
             return {k: raw[:, i] for i, k in enumerate(GLOBAL_FIELDS)}
         # the VM path works in chunks to bound memory
         chunk = max(1, 20000 // max(1, len(poses)))
-        parts = [global_reduce(self.pose_quantities(params[s:s + chunk], poses), weights)
+        parts = [global_reduce(self.pose_quantities(params[s:s + chunk], poses), weights, counts)
                  for s in range(0, len(params), chunk)]
         return {k: np.concatenate([p[k] for p in parts]) for k in GLOBAL_FIELDS}
 
@@ -143,6 +151,20 @@ class Evaluator:
         for k in ("U", "P"):
             out[k] = _blocks(r[k].full(), N, 3, 6).transpose(0, 2, 1)
         return out
+
+
+_FOLD_CACHE: dict = {}
+
+
+def _folded(poses: np.ndarray, weights: np.ndarray):
+    """mirror_fold with a small cache keyed by the grid's bytes (optimisers pass the same grid every call)."""
+    key = (poses.tobytes(), weights.tobytes())
+    hit = _FOLD_CACHE.get(key)
+    if hit is None:
+        if len(_FOLD_CACHE) > 16:
+            _FOLD_CACHE.clear()
+        hit = _FOLD_CACHE[key] = mirror_fold(poses, weights)
+    return hit
 
 
 # Table 2 point 60: substituted for invalid design rows so the VM never sees NaN parameters.

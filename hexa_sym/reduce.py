@@ -74,11 +74,16 @@ def pose_reduce(J_d, MJ, reach, cos1, cos2, U, P, design_ok) -> dict[str, np.nda
     return out
 
 
-def global_reduce(pose: dict[str, np.ndarray], weights: np.ndarray) -> dict[str, np.ndarray]:
-    """Per-design reduction of :func:`pose_reduce` output of shape (n, N) with grid weights (N,)."""
+def global_reduce(pose: dict[str, np.ndarray], weights: np.ndarray,
+                  counts: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """Per-design reduction of :func:`pose_reduce` output of shape (n, N) with grid weights (N,).
+
+    ``counts`` (N,): how many poses of the full grid each pose stands for (default 1 each).
+    """
     ok = pose["reachable"]
-    n_ok = ok.sum(axis=1)
-    full = n_ok == ok.shape[1]
+    counts = np.ones(ok.shape[1]) if counts is None else np.asarray(counts, float)
+    n_ok = (ok * counts).sum(axis=1)
+    full = n_ok == counts.sum()
     anyok = n_ok > 0
 
     def masked(key, fn, fill):
@@ -92,7 +97,7 @@ def global_reduce(pose: dict[str, np.ndarray], weights: np.ndarray) -> dict[str,
             "eta_J": eta_J, "eta_M": eta_M,
             "min_inv_kJ": np.where(full, masked("inv_kJ", np.min, np.inf), np.nan),
             "min_inv_kM": np.where(full, masked("inv_kM", np.min, np.inf), np.nan),
-            "frac_reachable": n_ok / ok.shape[1],
+            "frac_reachable": n_ok / counts.sum(),
             "reach_min": np.min(pose["reach_min"], axis=1),
             "alpha1_max_deg": np.where(anyok, np.degrees(np.arccos(np.clip(
                 masked("cos_a1_min", np.min, np.inf), -1, 1))), np.nan),

@@ -97,3 +97,39 @@ def make_grid(spec="paper", *, centre=WORKSPACE_CENTRE, half_side: float = WORKS
     weights = (WX * WY * WZ).ravel()
     name = "paper" if (isinstance(spec, str) and spec.strip().lower() == "paper") else f"{kind}:{n}"
     return Grid(name, poses, weights / weights.sum())
+
+
+def mirror_fold(poses: np.ndarray, weights: np.ndarray, tol: float = 1e-10
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fold a pose set onto one half by the Hexa's mirror symmetry about the x–z plane.
+
+    The joint pattern (SPEC §1), the pair directions and therefore every design are symmetric under
+    y → −y with legs (1,2), (3,6), (4,5) swapped; a pose (x, y, z, rx, ry, rz) and its mirror image
+    (x, −y, z, −rx, ry, −rz) (R ↦ S R S, S = diag(1, −1, 1)) have J_d and M·J related by leg
+    permutations and reflections, so the same singular values, reach margins, joint angles and rod
+    distances. Poses whose mirror image is in the set with the same weight are evaluated once.
+
+    Returns
+    -------
+    poses : (K, 6) the representatives (y ≥ 0 of each pair, and the self-mirrored poses)
+    weights : (K,) summed weights
+    counts : (K,) how many of the original poses each representative stands for (1 or 2)
+    """
+    poses = np.asarray(poses, float)
+    weights = np.asarray(weights, float)
+    mirror = poses * np.array([1, -1, 1, -1, 1, -1])
+    keys = {tuple(np.round(p / tol).astype(np.int64)): i for i, p in enumerate(poses)}
+    used = np.zeros(len(poses), bool)
+    keep, w_out, c_out = [], [], []
+    for i in range(len(poses)):
+        if used[i]:
+            continue
+        j = keys.get(tuple(np.round(mirror[i] / tol).astype(np.int64)))
+        if j is None or j == i or used[j] or not np.isclose(weights[i], weights[j], rtol=1e-12, atol=0):
+            keep.append(i); w_out.append(weights[i]); c_out.append(1.0)
+            used[i] = True
+            continue
+        rep = i if poses[i, 1] >= poses[j, 1] else j
+        keep.append(rep); w_out.append(weights[i] + weights[j]); c_out.append(2.0)
+        used[i] = used[j] = True
+    return poses[keep], np.array(w_out), np.array(c_out)

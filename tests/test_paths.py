@@ -91,3 +91,43 @@ def test_table2_on_compiled_backend():
     np.testing.assert_allclose(g.eta_J, c.eta_J, rtol=1e-10)
     np.testing.assert_allclose(g.eta_M, c.eta_M, rtol=1e-10)
     assert get_evaluator().backend == "compiled"
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("grid", ["paper", "cells:5", "gauss:4", 4])
+def test_mirror_folded_grid_equals_full_grid(rng, backend, grid):
+    """The mirror symmetry y → −y that global evaluation exploits holds for every design: folding the
+    grid changes nothing but round-off (an independent check of the symmetry argument)."""
+    X = _design_array(rng, 40)
+    X[3] = [0.3, 0.1, 20, 0.15, 0.2]           # reaches only part of the workspace
+    P = np.array([hexa_sym.Design.from_array(x).params() for x in X])
+    g = make_grid(grid)
+    ev = get_evaluator(backend=backend)
+    a = ev.global_quantities(P, g.poses, g.weights, fold=False)
+    b = ev.global_quantities(P, g.poses, g.weights, fold=True)
+    for k in a:
+        np.testing.assert_array_equal(np.isnan(a[k]), np.isnan(b[k]), err_msg=k)
+        m = np.isfinite(a[k])
+        np.testing.assert_allclose(b[k][m], a[k][m], rtol=1e-10, atol=1e-15, err_msg=k)
+
+
+def test_mirror_fold_pairs_rotated_poses(rng):
+    from hexa_sym.workspace import mirror_fold
+    q = random_poses(rng, 30, max_rot_deg=15)
+    mirrored = q * np.array([1, -1, 1, -1, 1, -1])
+    poses = np.vstack([q, mirrored, [[0, 0, 0.3, 0, 0.1, 0]]])
+    w = np.full(len(poses), 1 / len(poses))
+    fp, fw, fc = mirror_fold(poses, w)
+    assert len(fp) == 31 and fc.sum() == len(poses) and fw.sum() == pytest.approx(1.0)
+    assert np.all(fp[fc == 2, 1] >= 0)
+    # the mirrored poses really are equivalent: same local indices (legs permuted)
+    d = random_designs(rng, 1)[0]
+    a = hexa_sym.local_indices(d, q)
+    b = hexa_sym.local_indices(d, mirrored)
+    np.testing.assert_array_equal(a.reachable, b.reachable)
+    np.testing.assert_allclose(b.inv_kJ[a.reachable], a.inv_kJ[a.reachable], rtol=1e-10)
+    np.testing.assert_allclose(b.inv_kM[a.reachable], a.inv_kM[a.reachable], rtol=1e-10)
+    # unequal weights are not folded
+    w2 = w.copy()
+    w2[0] *= 2
+    assert len(mirror_fold(poses, w2 / w2.sum())[0]) == 32
