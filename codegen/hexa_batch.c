@@ -16,29 +16,26 @@ static inline double mn(double a, double b) { return b < a ? b : a; }
 static inline double mx(double a, double b) { return b > a ? b : a; }
 static inline double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
 
-/* Minimum distance between segments [p1,q1] and [p2,q2] (Ericson, Real-Time Collision Detection, 5.1.9). */
-static double seg_dist(const double *p1, const double *q1, const double *p2, const double *q2) {
-    double d1[3], d2[3], r[3], a = 0, e = 0, f = 0, c = 0, b = 0, s, t;
+/* Minimum distance between segments p1 + s d1 and p2 + t d2, s, t in [0, 1] (Ericson, Real-Time Collision
+ * Detection, 5.1.9), with the squared lengths a = |d1|^2, e = |d2|^2 and their reciprocals precomputed once
+ * per rod (every rod pair of a pose shares them), so that a pair costs one division. Rods of a reachable
+ * pose have length l2 > 0, so a, e > 0. */
+static double seg_dist(const double *p1, const double *d1, double a, double inv_a,
+                       const double *p2, const double *d2, double e, double inv_e) {
+    double r[3], f = 0, c = 0, b = 0, s, t;
     int k;
     for (k = 0; k < 3; ++k) {
-        d1[k] = q1[k] - p1[k]; d2[k] = q2[k] - p2[k]; r[k] = p1[k] - p2[k];
-        a += d1[k] * d1[k]; e += d2[k] * d2[k]; f += d2[k] * r[k];
-        c += d1[k] * r[k]; b += d1[k] * d2[k];
+        r[k] = p1[k] - p2[k];
+        f += d2[k] * r[k]; c += d1[k] * r[k]; b += d1[k] * d2[k];
     }
-    const double eps = 1e-300;
-    if (a <= eps && e <= eps) { s = t = 0.0; }
-    else if (a <= eps) { s = 0.0; t = clamp01(f / e); }
-    else if (e <= eps) { t = 0.0; s = clamp01(-c / a); }
-    else {
-        double denom = a * e - b * b;
-        s = denom > 0.0 ? clamp01((b * f - c * e) / denom) : 0.0;
-        t = (b * s + f) / e;
-        if (t < 0.0) { t = 0.0; s = clamp01(-c / a); }
-        else if (t > 1.0) { t = 1.0; s = clamp01((b - c) / a); }
-    }
+    double denom = a * e - b * b;
+    s = denom > 0.0 ? clamp01((b * f - c * e) / denom) : 0.0;
+    t = (b * s + f) * inv_e;
+    if (t < 0.0) { t = 0.0; s = clamp01(-c * inv_a); }
+    else if (t > 1.0) { t = 1.0; s = clamp01((b - c) * inv_a); }
     double dd = 0.0;
     for (k = 0; k < 3; ++k) {
-        double diff = (p1[k] + d1[k] * s) - (p2[k] + d2[k] * t);
+        double diff = r[k] + d1[k] * s - d2[k] * t;
         dd += diff * diff;
     }
     return sqrt(dd);
@@ -88,13 +85,23 @@ static void eval_pose(const double *X, const double *D, double *o, work_t *wk) {
     double kj = NAN, km = NAN;
     if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
     int ok = rmin >= 0.0 && isfinite(kj) && isfinite(km) && kj > 0.0 && km > 0.0;
-    double dp = INFINITY, da = INFINITY;
-    for (i = 0; i < 6; ++i)
-        for (j = i + 1; j < 6; ++j) {
-            double d = seg_dist(U + 3 * i, P + 3 * i, U + 3 * j, P + 3 * j);
-            da = mn(da, d);
-            if (!COINCIDENT[i][j]) dp = mn(dp, d);
+    double dp = NAN, da = NAN;
+    if (ok) {   /* rod distances only where the rods exist (|P - U| = l2) */
+        double d[18], len2[6], inv[6];
+        for (i = 0; i < 6; ++i) {
+            d[3 * i] = P[3 * i] - U[3 * i]; d[3 * i + 1] = P[3 * i + 1] - U[3 * i + 1];
+            d[3 * i + 2] = P[3 * i + 2] - U[3 * i + 2];
+            len2[i] = d[3 * i] * d[3 * i] + d[3 * i + 1] * d[3 * i + 1] + d[3 * i + 2] * d[3 * i + 2];
+            inv[i] = 1.0 / len2[i];
         }
+        dp = da = INFINITY;
+        for (i = 0; i < 6; ++i)
+            for (j = i + 1; j < 6; ++j) {
+                double dist = seg_dist(U + 3 * i, d + 3 * i, len2[i], inv[i], U + 3 * j, d + 3 * j, len2[j], inv[j]);
+                da = mn(da, dist);
+                if (!COINCIDENT[i][j]) dp = mn(dp, dist);
+            }
+    }
     o[0] = ok ? kj : NAN; o[1] = ok ? km : NAN; o[2] = ok ? 1.0 : 0.0; o[3] = rmin;
     o[4] = c1min; o[5] = c2max; o[6] = dp; o[7] = da;
 }

@@ -18,7 +18,7 @@
  *   4 cos_a1_min   min over legs of cos(alpha1) (rod vs platform normal)
  *   5 cos_a2_max   max over legs of cos(alpha2) (arm vs rod)
  *   6 dist_paper   min distance between rod axes, the three pairs coincident at theta_P=120 deg excluded
- *   7 dist_all     min distance between rod axes over all 15 pairs
+ *   7 dist_all     min distance between rod axes over all 15 pairs  (6, 7: NaN where not reachable)
  *
  * hexa_eval_global takes quadrature weights (summing to 1) and, optionally, counts: how many poses of the
  * full grid each given pose stands for (NULL: 1 each). hexa_sym passes a grid folded by the robot's mirror

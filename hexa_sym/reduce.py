@@ -69,8 +69,10 @@ def pose_reduce(J_d, MJ, reach, cos1, cos2, U, P, design_ok) -> dict[str, np.nda
         "reach_min": rmin, "cos_a1_min": cos1.min(axis=-1), "cos_a2_max": cos2.max(axis=-1),
         "dist_paper": d[..., _PAPER_MASK].min(axis=-1), "dist_all": d.min(axis=-1),
     }
-    for k in ("reach_min", "cos_a1_min", "cos_a2_max", "dist_paper", "dist_all"):
+    for k in ("reach_min", "cos_a1_min", "cos_a2_max"):
         out[k] = np.where(design_ok, out[k], np.nan)
+    for k in ("dist_paper", "dist_all"):            # rods exist (|P − U| = l2) only where reachable
+        out[k] = np.where(ok, out[k], np.nan)
     return out
 
 
