@@ -7,7 +7,11 @@ Prints, measured in this one run on one core (then on two):
   * designs/s of the global indices on the paper grid (27 poses) for a population of random designs,
   * first-build compile time and cached-load time of the generated library,
   * the machine and package versions,
-with every speed also given as a ratio against the numpy baseline measured in the same run.
+with every speed also given as a ratio against the numpy baselines measured in the same run: the plain
+vectorised transcription of SPEC (M assembled body by body, ``numpy_local(..., mass_assembly="direct")``)
+and the same numpy model with M regrouped in Cartesian coordinates (``mass_assembly="cartesian"``, the
+algebra the generated code uses). "compiled" folds the grid by the robot's mirror symmetry (27 -> 18 poses
+on the paper grid); "compiled, no fold" evaluates all 27.
 """
 from __future__ import annotations
 
@@ -116,6 +120,8 @@ def main() -> None:
     rate("numpy (direct M)", "poses/s", fine.n, lambda: numpy_local(p60[0], fine.poses))
     # global indices, population x 27 poses
     rate("compiled", "designs/s", len(P), lambda: comp.global_quantities(P, grid.poses, grid.weights))
+    rate("compiled, no fold", "designs/s", len(P),
+         lambda: comp.global_quantities(P, grid.poses, grid.weights, fold=False))
     rate("casadi VM", "designs/s", n_vm, lambda: vm.global_quantities(P[:n_vm], grid.poses, grid.weights), 2)
     rate("numpy (cartesian M)", "designs/s", n_vm,
          lambda: numpy_local(P[:n_vm], grid.poses, mass_assembly="cartesian"), 2)
@@ -132,13 +138,16 @@ def main() -> None:
     print(f"  pinned to one core: {single}")
     print(f"  compiled library: first build {first_build:.2f} s, cached load {cached_load:.3f} s")
     for kind in ("poses/s", "designs/s"):
-        base = next(r["rate"] for r in rows if r["kind"] == kind and r["what"] == "numpy (cartesian M)")
+        plain = next(r["rate"] for r in rows if r["kind"] == kind and r["what"] == "numpy (direct M)")
+        fast = next(r["rate"] for r in rows if r["kind"] == kind and r["what"] == "numpy (cartesian M)")
         what = "local indices, 1 design x 1331 poses" if kind == "poses/s" else \
             f"global indices, {len(P)} random designs x 27 poses (VM and numpy timed on {n_vm})"
-        print(f"\n{what}  [one core; ratio vs numpy (cartesian M), the faster numpy baseline]")
+        print(f"\n{what}  [one core]")
+        print(f"  {'':22s} {'rate':>14s} {'':9s} {'vs plain numpy':>15s} {'vs numpy, M regrouped':>22s}")
         for r in rows:
             if r["kind"] == kind:
-                print(f"  {r['what']:22s} {r['rate']:14,.0f} {kind:9s} x{r['rate'] / base:8.1f}")
+                print(f"  {r['what']:22s} {r['rate']:14,.0f} {kind:9s} {r['rate'] / plain:14.1f}x "
+                      f"{r['rate'] / fast:21.1f}x")
     comp_pose = next(r["rate"] for r in rows if r["kind"] == "poses/s" and r["what"] == "compiled")
     print(f"\n  compiled: {1e6 / comp_pose:.3f} us per pose (both indices, incl. two 6x6 SVDs)")
     print(f"\ntwo cores, compiled global indices: 1 thread {len(P) / t1:,.0f} designs/s, 2 threads "
