@@ -17,6 +17,15 @@
  * 1/kappa >= 1e-2 (measured against numpy's SVD: <= ~1e-12 relative).  Below that threshold the
  * Gram approach loses digits, so:
  *
+ * Two code paths, same algorithm and contract: with GCC/Clang on SSE2 (x86-64 baseline) or AArch64,
+ * unless HEXA_GRAM_NO_SIMD is defined, the two matrices of the paired routine are the two lanes of
+ * 2-double vector registers (vector extensions; lanes that converged are frozen by selects), the QL
+ * step is rewritten with one division on its critical path (gamma' = N / r, p' = N^2 / (r p), both
+ * divisions independent), the shift uses no division, tred2 is reassociated for shorter latency,
+ * and d, e^2 are scaled by 1/trace(G) before QL (so r p ~ lambda^4 cannot overflow); the single
+ * routine runs the pair (A, A).  Otherwise the portable scalar code (dsterf's step as is) is used.
+ * The two paths agree to rounding (~1e-13 relative), not bitwise.
+ *
  * Fallback: the accurate one-sided Jacobi kernel hexa_inv_cond(A, 6) (hexa_kernels.h) is returned
  * whenever the fast result is < HEXA_GRAM_FAST_MIN, or is not available (trace out of range,
  * NaN/Inf/zero input, QL not converged in 30 sweeps for one eigenvalue, lambda_min <= 0, or the
@@ -38,11 +47,16 @@ extern "C" {
 double hexa_inv_cond_fast6(const double *A);
 
 /**
- * out[0] = hexa_inv_cond_fast6(A), out[1] = hexa_inv_cond_fast6(B), bitwise identical (without
- * FMA contraction, i.e. with the project's -ffp-contract=off), computed in lockstep so that the
- * latency chains (sqrt, division) of the two matrices overlap: for the J_d and M*J of one pose.
+ * out[0] = hexa_inv_cond_fast6(A), out[1] = hexa_inv_cond_fast6(B), bitwise identical (in either
+ * path; without FMA contraction, i.e. with the project's -ffp-contract=off), computed in lockstep
+ * (SIMD lanes or interleaved scalars) so that the latency chains (sqrt, division) of the two
+ * matrices overlap: for the J_d and M*J of one pose.  Each lane's result is independent of the
+ * other lane's matrix.
  */
 void hexa_inv_cond_fast6x2(const double *A, const double *B, double *out);
+
+/** 1 if this build uses the 2-lane SIMD path (see above), 0 for the portable scalar path. */
+int hexa_gram_uses_simd(void);
 
 #ifdef __cplusplus
 }

@@ -12,15 +12,17 @@ CODEGEN = pathlib.Path(__file__).resolve().parents[1] / "codegen"
 P = ctypes.POINTER(ctypes.c_double)
 
 
-@pytest.fixture(scope="module")
-def lib(tmp_path_factory):
+@pytest.fixture(scope="module", params=["simd", "scalar"])
+def lib(request, tmp_path_factory):
+    """the default build (2-lane SIMD path where available) and the portable scalar path"""
     from hexa_sym import compile as hc
     mp = pytest.MonkeyPatch()
     mp.setenv("HEXA_SYM_CACHE_DIR", str(tmp_path_factory.mktemp("gram_cache")))
     try:
         src = {n: (CODEGEN / n).read_text() for n in
                ("hexa_gram.c", "hexa_gram.h", "hexa_kernels.c", "hexa_kernels.h")}
-        path = hc.build_shared_library(src, name="hexa_gram_test")
+        extra = {"hexa_gram.c": ["-DHEXA_GRAM_NO_SIMD"]} if request.param == "scalar" else {}
+        path = hc.build_shared_library(src, name="hexa_gram_test_" + request.param, file_cflags=extra)
     except CompilerUnavailableError as exc:
         pytest.skip(str(exc))
     finally:
@@ -28,7 +30,17 @@ def lib(tmp_path_factory):
     so = ctypes.CDLL(str(path))
     so.hexa_inv_cond_fast6.argtypes, so.hexa_inv_cond_fast6.restype = [P], ctypes.c_double
     so.hexa_inv_cond_fast6x2.argtypes, so.hexa_inv_cond_fast6x2.restype = [P, P, P], None
+    so.hexa_gram_uses_simd.argtypes, so.hexa_gram_uses_simd.restype = [], ctypes.c_int
+    if request.param == "scalar":
+        assert so.hexa_gram_uses_simd() == 0
+    so.variant = request.param
     return so
+
+
+def test_simd_path_is_built_where_expected(lib):
+    import platform
+    if lib.variant == "simd" and platform.machine().lower() in ("x86_64", "amd64", "aarch64", "arm64"):
+        assert lib.hexa_gram_uses_simd() == 1
 
 
 def _cm(A):
@@ -170,3 +182,17 @@ def test_paired_is_bitwise_single(lib, rng):
         A, B = mats[i], mats[j]
         assert same_bits(fast2(lib, A, B), [fast(lib, A), fast(lib, B)])
         assert same_bits(fast2(lib, A, A), [fast(lib, A), fast(lib, A)])
+
+
+def test_paired_lanes_are_independent(lib, rng):
+    """a lane's result does not depend on the other lane, whatever it holds (NaN, zero, a matrix
+    needing many more QL sweeps, one falling back)"""
+    others = [np.zeros((6, 6)), np.full((6, 6), np.nan), np.eye(6), rng.normal(size=(6, 6)),
+              with_sv(rng, np.r_[1.0, 1e-5, 0.5, 0.5, 0.3, 0.2]), np.diag([3, 3, 3, 1, 1, 1.0])]
+    for _ in range(50):
+        A = with_sv(rng, np.sort(rng.uniform(0.02, 1, 6))[::-1] * rng.uniform(0.1, 10))
+        a = fast(lib, A)
+        assert a == pytest.approx(ref(A), rel=1e-10)
+        for B in others:
+            assert same_bits(fast2(lib, A, B)[0], a)
+            assert same_bits(fast2(lib, B, A)[1], a)

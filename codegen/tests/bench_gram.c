@@ -11,6 +11,7 @@
  * 1).tofile(...)); "-" or no argument: synthetic J_d-like matrices (Gaussian, columns scaled by
  * 1..50) and M*J-like ones (columns scaled by 1e-3..1).  Pairs of consecutive matrices are fed to
  * the paired routine.  Each timing is the fastest of REPS (default 30) passes over all matrices.
+ * Build with CFLAGS+=-DHEXA_GRAM_NO_SIMD (pass the whole CFLAGS) to time the scalar path.
  * MODE (for valgrind --tool=callgrind): "old", "new" or "pair" runs only that variant, once per
  * matrix, so instructions per call = Ir(variant function) / number of matrices.
  */
@@ -202,7 +203,9 @@ int main(int argc, char **argv) {
     printf("%d matrices, best of %d passes\n", n, reps);
     printf("old  (gram_inv_cond6 of hexa_batch.c): %7.1f ns/call\n", 1e9 * best[0] / n);
     printf("new  hexa_inv_cond_fast6             : %7.1f ns/call\n", 1e9 * best[1] / n);
-    printf("new  hexa_inv_cond_fast6x2 (paired)  : %7.1f ns/call\n", 1e9 * best[2] / n);
+    printf("new  hexa_inv_cond_fast6x2 (paired)  : %7.1f ns/call (per matrix; %.1f ns per pair)\n",
+           1e9 * best[2] / n, 2e9 * best[2] / n);
+    printf("hexa_gram.c path: %s\n", hexa_gram_uses_simd() ? "2-lane SIMD" : "scalar");
     printf("max |new-old|/old = %.3g, paired != single bitwise: %d\n", maxrel, nbitdiff);
     return 0;
 }
