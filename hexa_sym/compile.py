@@ -35,7 +35,8 @@ Environment
 
 Compile flags
 -------------
-The default is ``-O2 -fPIC -shared -fno-math-errno -ffp-contract=off`` for GCC and Clang:
+The default is ``-O2 -fPIC -shared -fno-math-errno -ffp-contract=off`` for GCC and Clang (GCC also
+gets ``-fno-semantic-interposition``, so calls inside the library are direct and inlinable):
 
 * ``-O2`` rather than ``-O3``: CasADi's generated code is long straight-line code on which higher
   optimisation gains nothing at run time but costs compile time (GCC 12, measured: a 270 kB,
@@ -195,11 +196,20 @@ def default_cflags(compiler: str | Sequence[str] | None = None) -> list[str]:
     Returns
     -------
     list of str
-        ``-O2 -fPIC -shared -fno-math-errno -ffp-contract=off`` for GCC/Clang-like compilers,
-        ``-O2 -fPIC -shared`` otherwise.
+        ``-O2 -fPIC -shared -fno-math-errno -ffp-contract=off`` for GCC/Clang-like compilers (plus
+        ``-fno-semantic-interposition`` for GCC), ``-O2 -fPIC -shared`` otherwise.
     """
     version = compiler_version(compiler)
-    return list(_GNU_LIKE_FLAGS if _is_gnu_like(version) else _GENERIC_FLAGS)
+    if not _is_gnu_like(version):
+        return list(_GENERIC_FLAGS)
+    flags = list(_GNU_LIKE_FLAGS)
+    if "clang" not in version.lower():
+        # GCC: calls between functions of the library (the batch loop -> generated core, casadi_sq, the
+        # kernels) are otherwise made through the PLT and never inlined, because -fPIC lets another
+        # library interpose them; nobody does, and this is worth ~10 % of the batch evaluation
+        # (measured in benchmarks/bench_evaluator.py). Clang already behaves this way.
+        flags.append("-fno-semantic-interposition")
+    return flags
 
 
 def _probe(cmd: tuple[str, ...]) -> str | None:
