@@ -63,7 +63,7 @@ def register(subparsers) -> None:
                     "Writes figNN_*.png/.pdf, table2.csv, table2.md and summary.json.")
     p.add_argument("--out", required=True, help="output folder (created; files in it are overwritten)")
     p.add_argument("--quick", action="store_true",
-                   help="smaller budgets and coarser maps (about two minutes on two cores)")
+                   help="smaller budgets and coarser maps (about 20 s on two cores; the full study about 30 s)")
     p.add_argument("--seed", type=int, default=0, help="seed of the MOBA runs (default 0)")
     p.add_argument("--threads", type=int, default=2, help="threads of the compiled evaluator (default 2)")
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"],
