@@ -32,8 +32,26 @@ GLOBAL_NOUT = 10
 HAND_WRITTEN = ("hexa_kernels.c", "hexa_kernels.h", "hexa_gram.c", "hexa_gram.h", "hexa_batch.c", "hexa_batch.h")
 
 
+def csrc_dir() -> Path:
+    """Folder of the hand-written C sources.
+
+    Installed, the repository's ``codegen/`` folder is the package ``hexa_sym._csrc`` (pyproject's
+    package-dir mapping); imported straight from a source checkout (e.g. ``python -m pytest`` in the
+    repository, which puts the checkout first on ``sys.path``) it is ``codegen/`` beside ``hexa_sym/``.
+    """
+    try:
+        return Path(str(resources.files("hexa_sym._csrc")))
+    except ModuleNotFoundError:
+        here = Path(__file__).resolve().parent.parent / "codegen"
+        if (here / "hexa_batch.c").is_file():
+            return here
+        raise FileNotFoundError(
+            "hexa_sym's C sources are missing: neither the package hexa_sym._csrc nor a codegen/ folder "
+            "beside hexa_sym/ exists; reinstall hexa_sym (pip install .)") from None
+
+
 def _csrc(name: str) -> str:
-    return resources.files("hexa_sym._csrc").joinpath(name).read_text()
+    return (csrc_dir() / name).read_text()
 
 
 @functools.lru_cache(maxsize=None)

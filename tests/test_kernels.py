@@ -9,7 +9,6 @@ singular values exactly representable) or a 50-digit decimal one-sided Jacobi of
 from __future__ import annotations
 
 import ctypes
-import importlib.resources
 import os
 import pathlib
 import shlex
@@ -45,7 +44,8 @@ def _compiler() -> list[str] | None:
 
 
 def _kernel_dir() -> pathlib.Path:
-    return pathlib.Path(str(importlib.resources.files("hexa_sym._csrc")))
+    from hexa_sym.codegen import csrc_dir
+    return csrc_dir()
 
 
 class Kernel:
