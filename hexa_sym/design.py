@@ -234,12 +234,17 @@ def design_params_array(designs, **mass) -> tuple[np.ndarray, np.ndarray]:
         raise InvalidDesignError(
             f"designs must be a Design, a list of Designs or an (n, 5) array [r_B, r_P, theta_P_deg, l1, l2]; "
             f"got an array of shape {X.shape}")
+    # the same rules as Design.__post_init__, vectorised (optimisers pass thousands of rows per call)
+    mass_values = {"density": ALUMINIUM_DENSITY, "link_radius": PAPER_LINK_RADIUS,
+                   "platform_thickness": PAPER_PLATFORM_THICKNESS, **mass}
+    Design(0.2, 0.1, 90.0, 0.2, 0.3, **mass_values)    # validates the mass model once, raising if bad
+    with np.errstate(invalid="ignore"):
+        th = np.radians(X[:, 2])
+        valid = (np.isfinite(X).all(axis=1) & (X[:, [0, 1, 3, 4]] > 0).all(axis=1)
+                 & (X[:, 2] > 0) & (X[:, 2] < 180) & (X[:, 1] * np.sin(th / 2) <= X[:, 0]))
     P = np.full((X.shape[0], N_PARAMS), np.nan)
-    valid = np.zeros(X.shape[0], bool)
-    for i, row in enumerate(X):
-        try:
-            P[i] = Design.from_array(row, **mass).params()
-            valid[i] = True
-        except InvalidDesignError:
-            pass
+    P[valid] = np.column_stack([X[:, 0], X[:, 1], th, X[:, 3], X[:, 4],
+                                np.full(len(X), float(mass_values["density"])),
+                                np.full(len(X), float(mass_values["link_radius"])),
+                                np.full(len(X), float(mass_values["platform_thickness"]))])[valid]
     return P, valid

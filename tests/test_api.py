@@ -139,3 +139,21 @@ def test_top_level_optimize_contract():
     np.testing.assert_allclose(r.F[:, 1], g.eta_M, rtol=1e-10)
     with pytest.raises(ValueError, match="unknown|algo"):
         hexa_sym.optimize("simulated-annealing", budget=100)
+
+
+def test_design_array_validation_matches_design_class():
+    """The vectorised row check of design arrays applies exactly Design's rules."""
+    from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER, design_params_array
+    X = np.random.default_rng(5).uniform(BOUNDS_LOWER * 0.3, BOUNDS_UPPER * 1.6, (500, 5))
+    X[0] = np.nan
+    X[1, 2], X[2, 2], X[3, 0], X[4, 3], X[5, 4] = 180.0, 0.0, -0.1, 0.0, np.inf
+    P, valid = design_params_array(X)
+    for x, p, ok in zip(X, P, valid):
+        try:
+            ref = Design.from_array(x).params()
+        except InvalidDesignError:
+            assert not ok and np.isnan(p).all()
+        else:
+            assert ok
+            np.testing.assert_array_equal(p, ref)
+    assert 0 < valid.sum() < len(X)
