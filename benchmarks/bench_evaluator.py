@@ -10,7 +10,9 @@ Prints, measured in this one run on one core (then on two):
 with every speed also given as a ratio against the numpy baselines measured in the same run: the plain
 vectorised transcription of SPEC (M assembled body by body, ``numpy_local(..., mass_assembly="direct")``)
 and the same numpy model with M regrouped in Cartesian coordinates (``mass_assembly="cartesian"``, the
-algebra the generated code uses). "compiled" folds the grid by the robot's mirror symmetry (27 -> 18 poses
+algebra the generated code uses). For local indices "compiled" returns 1/k_J and 1/k_M only, "compiled,
++constraints" also the per-pose constraint quantities (rod distances, joint angles, reach margin).
+For global indices "compiled" folds the grid by the robot's mirror symmetry (27 -> 18 poses
 on the paper grid); "compiled, no fold" evaluates all 27.
 """
 from __future__ import annotations
@@ -113,8 +115,9 @@ def main() -> None:
         rows.append({"what": name, "kind": kind, "rate": count / t, "seconds": t})
 
     # local indices, 1 design x 1331 poses
-    rate("compiled", "poses/s", fine.n, lambda: comp.pose_quantities(p60, fine.poses))
-    rate("casadi VM", "poses/s", fine.n, lambda: vm.pose_quantities(p60, fine.poses))
+    rate("compiled", "poses/s", fine.n, lambda: comp.local_index_values(p60, fine.poses))
+    rate("compiled, +constraints", "poses/s", fine.n, lambda: comp.pose_quantities(p60, fine.poses))
+    rate("casadi VM", "poses/s", fine.n, lambda: vm.local_index_values(p60, fine.poses))
     rate("numpy (cartesian M)", "poses/s", fine.n,
          lambda: numpy_local(p60[0], fine.poses, mass_assembly="cartesian"))
     rate("numpy (direct M)", "poses/s", fine.n, lambda: numpy_local(p60[0], fine.poses))

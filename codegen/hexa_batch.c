@@ -71,7 +71,8 @@ static void design_vector(const double *p, double *D, work_t *wk) {
 }
 
 /* X: pose vector [x; vec(R)], D: design vector; o: HEXA_POSE_NOUT outputs */
-static void eval_pose(const double *X, const double *D, double *o, work_t *wk) {
+/* with_distances = 0 skips the rod distances (outputs 6, 7 NaN): local indices do not need them */
+static void eval_pose(const double *X, const double *D, double *o, work_t *wk, int with_distances) {
     double Jd[36], MJ[36], reach[6], c1[6], c2[6], U[18], P[18];
     int i, j;
     wk->arg[0] = X; wk->arg[1] = D;
@@ -86,7 +87,7 @@ static void eval_pose(const double *X, const double *D, double *o, work_t *wk) {
     if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
     int ok = rmin >= 0.0 && isfinite(kj) && isfinite(km) && kj > 0.0 && km > 0.0;
     double dp = NAN, da = NAN;
-    if (ok) {   /* rod distances only where the rods exist (|P - U| = l2) */
+    if (ok && with_distances) {   /* rod distances only where the rods exist (|P - U| = l2) */
         double d[18], len2[6], inv[6];
         for (i = 0; i < 6; ++i) {
             d[3 * i] = P[3 * i] - U[3 * i]; d[3 * i + 1] = P[3 * i + 1] - U[3 * i + 1];
@@ -106,26 +107,38 @@ static void eval_pose(const double *X, const double *D, double *o, work_t *wk) {
     o[4] = c1min; o[5] = c2max; o[6] = dp; o[7] = da;
 }
 
-int hexa_eval_poses(long n_designs, const double *params, long n_poses, const double *poses, double *out) {
+/* shared loop of hexa_eval_poses (all HEXA_POSE_NOUT outputs) and hexa_eval_indices (the first two) */
+static int eval_poses_impl(long n_designs, const double *params, long n_poses, const double *poses,
+                           double *out, int nout) {
     work_t wk;
-    double D[HEXA_NDESIGN], X[12];
+    double D[HEXA_NDESIGN], X[12], o[HEXA_POSE_NOUT];
     long d, k;
+    int m;
     if (n_designs < 0 || n_poses < 0 || !params || !poses || !out) return -1;
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + HEXA_NPARAM * d;
-        double *od = out + (size_t)HEXA_POSE_NOUT * n_poses * d;
+        double *od = out + (size_t)nout * n_poses * d;
         if (!design_ok(p)) {
-            for (k = 0; k < n_poses * HEXA_POSE_NOUT; ++k) od[k] = NAN;
-            for (k = 0; k < n_poses; ++k) od[HEXA_POSE_NOUT * k + 2] = 0.0;
+            for (k = 0; k < n_poses * nout; ++k) od[k] = NAN;
+            if (nout > 2) for (k = 0; k < n_poses; ++k) od[nout * k + 2] = 0.0;
             continue;
         }
         design_vector(p, D, &wk);
         for (k = 0; k < n_poses; ++k) {
             pose_vector(poses + 6 * k, X, &wk);
-            eval_pose(X, D, od + HEXA_POSE_NOUT * k, &wk);
+            eval_pose(X, D, o, &wk, nout > 6);
+            for (m = 0; m < nout; ++m) od[nout * k + m] = o[m];
         }
     }
     return 0;
+}
+
+int hexa_eval_poses(long n_designs, const double *params, long n_poses, const double *poses, double *out) {
+    return eval_poses_impl(n_designs, params, n_poses, poses, out, HEXA_POSE_NOUT);
+}
+
+int hexa_eval_indices(long n_designs, const double *params, long n_poses, const double *poses, double *out) {
+    return eval_poses_impl(n_designs, params, n_poses, poses, out, 2);
 }
 
 int hexa_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
@@ -149,7 +162,7 @@ int hexa_eval_global(long n_designs, const double *params, long n_poses, const d
         double c1min = INFINITY, c2max = -INFINITY, dp = INFINITY, da = INFINITY;
         double n_ok = 0.0;
         for (k = 0; k < n_poses; ++k) {
-            eval_pose(X + 12 * k, D, o, &wk);
+            eval_pose(X + 12 * k, D, o, &wk, 1);
             rmin = fmin(rmin, o[3]);
             if (o[2] != 1.0) continue;
             n_ok += counts ? counts[k] : 1.0;

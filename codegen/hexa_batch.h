@@ -48,6 +48,8 @@ extern "C" {
 #define HEXA_GLOBAL_NOUT 10
 
 int hexa_eval_poses(long n_designs, const double *params, long n_poses, const double *poses, double *out);
+/* only the local indices: out is n_designs x n_poses x 2 (inv_kJ, inv_kM; NaN where unreachable or singular) */
+int hexa_eval_indices(long n_designs, const double *params, long n_poses, const double *poses, double *out);
 int hexa_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
                      const double *weights, const double *counts, double *out);
 

@@ -94,6 +94,7 @@ class CompiledLibrary:
         self._lib = load_library(self.path)
         dp = ctypes.POINTER(ctypes.c_double)
         for fname, argtypes in (("hexa_eval_poses", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
+                                ("hexa_eval_indices", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
                                 ("hexa_eval_global", [ctypes.c_long, dp, ctypes.c_long, dp, dp, dp, dp])):
             fn = getattr(self._lib, fname)
             fn.argtypes, fn.restype = argtypes, ctypes.c_int
@@ -102,16 +103,22 @@ class CompiledLibrary:
     def _ptr(a: np.ndarray):
         return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
-    def eval_poses(self, params: np.ndarray, poses: np.ndarray) -> np.ndarray:
-        """(n, N, 8) per-pose outputs; see hexa_batch.h for the fields."""
+    def _eval_pose_batch(self, fn, nout: int, params: np.ndarray, poses: np.ndarray) -> np.ndarray:
         params = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, N_PARAMS)
         poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 6)
-        out = np.empty((len(params), len(poses), POSE_NOUT))
-        rc = self._lib.hexa_eval_poses(len(params), self._ptr(params), len(poses), self._ptr(poses),
-                                       self._ptr(out))
+        out = np.empty((len(params), len(poses), nout))
+        rc = fn(len(params), self._ptr(params), len(poses), self._ptr(poses), self._ptr(out))
         if rc != 0:
-            raise RuntimeError(f"hexa_eval_poses returned {rc}")
+            raise RuntimeError(f"{fn.__name__} returned {rc}")
         return out
+
+    def eval_poses(self, params: np.ndarray, poses: np.ndarray) -> np.ndarray:
+        """(n, N, 8) per-pose outputs; see hexa_batch.h for the fields."""
+        return self._eval_pose_batch(self._lib.hexa_eval_poses, POSE_NOUT, params, poses)
+
+    def eval_indices(self, params: np.ndarray, poses: np.ndarray) -> np.ndarray:
+        """(n, N, 2) local indices [1/k_J, 1/k_M] only (no constraint quantities)."""
+        return self._eval_pose_batch(self._lib.hexa_eval_indices, 2, params, poses)
 
     def eval_global(self, params: np.ndarray, poses: np.ndarray, weights: np.ndarray,
                     n_threads: int = 1, counts: np.ndarray | None = None) -> np.ndarray:

@@ -105,6 +105,17 @@ class Evaluator:
                           _blocks(P, K, 3, 6).transpose(0, 2, 1), np.repeat(ok, N))
         return {k: v.reshape(n, N) for k, v in res.items()}
 
+    def local_index_values(self, params: np.ndarray, poses: np.ndarray) -> dict[str, np.ndarray]:
+        """Only the local indices ``inv_kJ``, ``inv_kM`` (n, N) (NaN where unreachable or singular).
+
+        The compiled backend then skips the constraint quantities (rod distances, joint angles).
+        """
+        if self._lib is not None:
+            raw = self._lib.eval_indices(params, poses)
+            return {"inv_kJ": raw[..., 0], "inv_kM": raw[..., 1]}
+        pq = self.pose_quantities(params, poses)
+        return {"inv_kJ": pq["inv_kJ"], "inv_kM": pq["inv_kM"]}
+
     # ------------------------------------------------------------------ per design
     def global_quantities(self, params: np.ndarray, poses: np.ndarray, weights: np.ndarray,
                           n_threads: int = 1, fold: bool = True) -> dict[str, np.ndarray]:

@@ -121,8 +121,8 @@ def local_indices(design, poses, *, options: ModelOptions | dict | None = None,
     ev = get_evaluator(as_options(options, **option_kwargs), backend)
     p = d.params()
     full = ev.full(p, q)
-    pq = ev.pose_quantities(p[None, :], q)
-    ok = pq["reachable"][0]
+    pq = ev.local_index_values(p[None, :], q)
+    ok = np.isfinite(pq["inv_kJ"][0]) & np.isfinite(pq["inv_kM"][0])
     nan_rows = ~ok
 
     def mask(a):

@@ -131,3 +131,15 @@ def test_mirror_fold_pairs_rotated_poses(rng):
     w2 = w.copy()
     w2[0] *= 2
     assert len(mirror_fold(poses, w2 / w2.sum())[0]) == 32
+
+
+def test_indices_only_path_equals_full_pose_path(rng):
+    P = np.array([d.params() for d in random_designs(rng, 5)] + [np.full(8, np.nan)])
+    q = random_poses(rng, 40, max_rot_deg=20)
+    for backend in BACKENDS:
+        ev = get_evaluator(backend=backend)
+        a = ev.pose_quantities(P, q)
+        b = ev.local_index_values(P, q)
+        for k in ("inv_kJ", "inv_kM"):
+            np.testing.assert_array_equal(b[k], a[k])
+        assert np.isnan(b["inv_kJ"][-1]).all()
