@@ -209,6 +209,19 @@ class Design:
         return cls.from_mapping(values)
 
 
+def params_valid(params: np.ndarray) -> np.ndarray:
+    """Design's existence rules on parameter rows (..., 8) (θ_P in rad): True where a design exists.
+
+    The same rules as :class:`Design` and as ``design_ok`` in ``codegen/hexa_batch.c``; the batch
+    evaluators use it to skip rows that do not describe a robot.
+    """
+    params = np.asarray(params, float)
+    with np.errstate(invalid="ignore"):
+        return (np.isfinite(params).all(axis=-1) & (params[..., [0, 1, 3, 4]] > 0).all(axis=-1)
+                & (params[..., 2] > 0) & (params[..., 2] < np.pi)
+                & (params[..., 1] * np.sin(params[..., 2] / 2) <= params[..., 0]))
+
+
 def design_params_array(designs, **mass) -> tuple[np.ndarray, np.ndarray]:
     """Turn designs into a parameter matrix.
 

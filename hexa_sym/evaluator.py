@@ -22,7 +22,7 @@ from typing import Literal
 import numpy as np
 
 from . import model
-from .design import N_PARAMS
+from .design import N_PARAMS, params_valid
 from .errors import CompilerUnavailableError, InvalidOptionError
 from .options import ModelOptions, as_options
 from .reduce import GLOBAL_FIELDS, POSE_FIELDS, global_reduce, pose_reduce
@@ -32,13 +32,6 @@ log = logging.getLogger(__name__)
 
 Backend = Literal["compiled", "casadi"]
 BACKENDS = ("compiled", "casadi")
-
-
-def _design_ok(params: np.ndarray) -> np.ndarray:
-    with np.errstate(invalid="ignore"):
-        return (np.isfinite(params).all(axis=-1) & (params[..., 0] > 0) & (params[..., 1] > 0)
-                & (params[..., 2] > 0) & (params[..., 2] < np.pi) & (params[..., 3] > 0) & (params[..., 4] > 0)
-                & (params[..., 1] * np.sin(params[..., 2] / 2) <= params[..., 0]))
 
 
 def _blocks(a: np.ndarray, K: int, rows: int, cols: int) -> np.ndarray:
@@ -94,7 +87,7 @@ class Evaluator:
             out = {k: raw[..., i] for i, k in enumerate(POSE_FIELDS)}
             out["reachable"] = out["reachable"] == 1.0
             return out
-        ok = _design_ok(params)
+        ok = params_valid(params)
         safe = np.where(ok[:, None], params, _SAFE_PARAMS)
         K = n * N
         D = self._funcs["design"](safe.T).full()          # (63, n)
