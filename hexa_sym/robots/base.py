@@ -1,0 +1,267 @@
+"""The robot contract: what every layer downstream (compiled evaluator, indices, problems, optimisers)
+needs to know about a parallel robot, without naming it.
+
+A robot is described by a :class:`RobotModel` (one instance per robot type, frozen):
+
+* its design parameters (:class:`Parameter`: name, unit, optimisation bounds, default) and fixed mass
+  properties, which together form the numeric parameter vector ``p`` fed to every symbolic function
+  (angles in radians there; :meth:`RobotModel.params` converts a design row in user units);
+* its existence rule, stated once as CasADi expressions ``g(p) <= 0`` (:meth:`RobotModel.existence`);
+  the numpy check (:meth:`RobotModel.params_valid`), the C check (the generated function
+  ``robot_exists``, see :mod:`hexa_sym.robots.generic_eval`) and the IPOPT constraints
+  (:meth:`RobotModel.existence_constraints`) all evaluate these same expressions;
+* its symbolic model with the design as an input (:meth:`RobotModel.pose_expressions`): per-leg
+  reach margins (>= 0 where the leg reaches), the actuated variables, J (θ̇ = J Ẋ, Ẋ = [v; ω] in the
+  world frame), J_d (J with its rotational columns divided by the characteristic length), M from the
+  kinetic energy, M·J, and per-pose constraint quantities;
+* optional symmetries (:class:`Symmetry`), as data.
+
+Per-pose constraint quantities follow one convention, so that a generic evaluator can reduce them
+without knowing what they mean: each quantity must stay at or above a floor, and its global value is
+the minimum over the reachable poses of the grid (a distance, or the cosine of a joint angle).
+"""
+from __future__ import annotations
+
+import abc
+import functools
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..errors import InvalidDesignError
+from ..model import pose_vector, rotation_matrix
+
+#: Tolerance that turns a strict inequality a < b into the closed rule a - b + STRICT_MARGIN <= 0, so that
+#: every existence rule is a closed inequality g(p) <= 0, evaluated identically in numpy, C and IPOPT.
+STRICT_MARGIN = 1e-12
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One design variable or fixed mass property.
+
+    Parameters
+    ----------
+    name : str
+        Name used in arrays, mappings and on the command line (e.g. ``"r_B"``).
+    unit : str
+        Unit of the user-facing value: ``"m"``, ``"deg"``, ``"kg/m^3"``.
+    lower, upper : float
+        Optimisation bounds in the user unit (the box of the design problem).
+    default : float
+        Default value in the user unit (the mass properties are always at their default in a problem).
+    description : str
+        One line for docs and error messages.
+    """
+
+    name: str
+    unit: str
+    lower: float
+    upper: float
+    default: float
+    description: str = ""
+
+    @property
+    def to_model(self) -> float:
+        """Factor from the user unit to the model unit (degrees -> radians, else 1)."""
+        return math.pi / 180.0 if self.unit == "deg" else 1.0
+
+
+@dataclass(frozen=True)
+class ExistenceRule:
+    """One rule g(p) <= 0 of a robot's existence (``p`` the model parameter vector, SX).
+
+    ``expr`` maps the parameter vector to one scalar expression; ``message`` says, in user terms, what
+    must hold (it is quoted when a design breaks the rule).
+    """
+
+    name: str
+    expr: object
+    message: str
+
+
+@dataclass(frozen=True)
+class Symmetry:
+    """A symmetry of every design of a robot, as data.
+
+    Parameters
+    ----------
+    name : str
+    pose_sign : tuple of 6 float
+        The pose map q -> pose_sign * q (elementwise) on (x, y, z, rx, ry, rz); e.g. the mirror
+        y -> -y is (1, -1, 1, -1, 1, -1) (R -> S R S with S = diag(1, -1, 1)).
+    leg_permutation : tuple of int
+        Leg i at the mapped pose plays the part of leg ``leg_permutation[i]`` at the original one.
+    indices_invariant : bool
+        True when the local indices, reach margins and constraint quantities are the same at a pose
+        and at its image, so a grid may be folded (evaluate one pose of each pair with both weights).
+    """
+
+    name: str
+    pose_sign: tuple
+    leg_permutation: tuple
+    indices_invariant: bool = True
+
+
+#: The mirror y -> -y of a joint pattern symmetric about the x–z plane (both robots of hexa_sym).
+MIRROR_Y = Symmetry("mirror_y", (1.0, -1.0, 1.0, -1.0, 1.0, -1.0), (1, 0, 5, 4, 3, 2), True)
+
+
+@dataclass(frozen=True)
+class PoseQuantity:
+    """A per-pose constraint quantity: reduced by min over reachable poses, required >= a floor."""
+
+    name: str
+    unit: str
+    description: str
+
+
+@dataclass
+class PoseExpressions:
+    """Symbolic outputs of a robot model at one pose (CasADi SX; 6 legs, 6 DOF)."""
+
+    theta: ca.SX        # (n_legs,) actuated joint variables
+    reach: ca.SX        # (n_legs,) reach margins, >= 0 where the leg reaches
+    J: ca.SX            # (6, 6) θ̇ = J Ẋ, Ẋ = [v; ω] (world frame)
+    J_d: ca.SX          # (6, 6) J with rotational columns divided by the characteristic length
+    M: ca.SX            # (6, 6) joint-space mass matrix
+    MJ: ca.SX           # (6, 6) M·J
+    quantities: ca.SX   # (k,) per-pose constraint quantities (see PoseQuantity)
+
+
+class RobotModel(abc.ABC):
+    """Abstract robot description (the contract). Subclasses set the class attributes and implement
+    :meth:`existence_rules`, :meth:`characteristic_length` and :meth:`pose_expressions`.
+
+    Attributes
+    ----------
+    name : str
+        Registry name (``"gough-stewart"``, ``"hexa"``).
+    variables : tuple of Parameter
+        The structural design variables, in array order (the optimisation box).
+    mass : tuple of Parameter
+        Fixed mass properties appended to the parameter vector (density, link radius, thickness).
+    quantities : tuple of PoseQuantity
+        Names of the per-pose constraint quantities, in output order.
+    symmetries : tuple of Symmetry
+    n_legs : int
+    """
+
+    name: str = ""
+    variables: tuple = ()
+    mass: tuple = ()
+    quantities: tuple = ()
+    symmetries: tuple = ()
+    n_legs: int = 6
+
+    # ------------------------------------------------------------------ parameters
+    @property
+    def parameters(self) -> tuple:
+        """Design variables then mass properties: the order of the model parameter vector ``p``."""
+        return tuple(self.variables) + tuple(self.mass)
+
+    @property
+    def n_params(self) -> int:
+        return len(self.parameters)
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) of the design variables in user units, each (n_vars,)."""
+        return (np.array([v.lower for v in self.variables]), np.array([v.upper for v in self.variables]))
+
+    def params(self, X, **mass) -> np.ndarray:
+        """Model parameter rows (n, n_params) from design rows X (n, n_vars) in user units.
+
+        ``mass`` overrides the default mass properties by name.
+        """
+        X = np.atleast_2d(np.asarray(X, float))
+        if X.ndim != 2 or X.shape[1] != len(self.variables):
+            raise InvalidDesignError(
+                f"{self.name} designs need {len(self.variables)} values "
+                f"[{', '.join(v.name for v in self.variables)}] per row, got shape {X.shape}")
+        unknown = set(mass) - {m.name for m in self.mass}
+        if unknown:
+            raise InvalidDesignError(f"unknown mass propert{'y' if len(unknown) == 1 else 'ies'} "
+                                     f"{sorted(unknown)} for {self.name}; known: {[m.name for m in self.mass]}")
+        scale = np.array([v.to_model for v in self.variables])
+        tail = np.array([float(mass.get(m.name, m.default)) * m.to_model for m in self.mass])
+        return np.hstack([X * scale, np.tile(tail, (len(X), 1))])
+
+    # ------------------------------------------------------------------ existence
+    @abc.abstractmethod
+    def existence_rules(self) -> tuple:
+        """The existence rule as a tuple of :class:`ExistenceRule` (each g_k(p) <= 0)."""
+
+    def existence(self, p: ca.SX) -> ca.SX:
+        """g(p) (n_rules,) as SX; the design exists iff every entry is <= 0 (and p is finite)."""
+        return ca.vertcat(*[r.expr(p) for r in self.existence_rules()])
+
+    def existence_constraints(self, p) -> tuple:
+        """(g, lbg, ubg) for an IPOPT problem in the parameter vector ``p`` (SX or MX): the same rule."""
+        g = ca.vertcat(*[r.expr(p) for r in self.existence_rules()])
+        n = g.shape[0]
+        return g, -np.inf * np.ones(n), np.zeros(n)
+
+    def params_valid(self, P) -> np.ndarray:
+        """True where a row of model parameters P (..., n_params) describes a robot that exists."""
+        P = np.asarray(P, float)
+        flat = P.reshape(-1, self.n_params)
+        ok = np.isfinite(flat).all(axis=1)
+        out = np.zeros(len(flat), bool)
+        if ok.any():
+            g = np.asarray(self.functions()["exists"](flat[ok].T)).reshape(-1, ok.sum())
+            out[ok] = (g <= 0).all(axis=0)
+        return out.reshape(P.shape[:-1])
+
+    def check_params(self, p) -> None:
+        """Raise :class:`InvalidDesignError` quoting the first broken existence rule of row ``p``."""
+        p = np.asarray(p, float).ravel()
+        g = np.asarray(self.functions()["exists"](p)).ravel()
+        for rule, value in zip(self.existence_rules(), g):
+            if not value <= 0:
+                raise InvalidDesignError(f"{self.name} design does not exist: {rule.message}")
+
+    # ------------------------------------------------------------------ symbolic model
+    @abc.abstractmethod
+    def quantity_floors(self, P: np.ndarray) -> np.ndarray:
+        """Floors (n, k) of the per-pose quantities for model parameter rows P (n, n_params)."""
+
+    #: Floors of the local indices 1/k_J and 1/k_M over the workspace (the Hexa paper's values).
+    index_floors: tuple = (0.2, 0.04)
+
+    @abc.abstractmethod
+    def characteristic_length(self, p: ca.SX) -> ca.SX:
+        """The length dividing J's rotational columns in J_d [m] (SX scalar)."""
+
+    @abc.abstractmethod
+    def pose_expressions(self, x: ca.SX, R: ca.SX, p: ca.SX) -> PoseExpressions:
+        """Everything at one pose (position x (3,), rotation R (3, 3)) for parameters p (SX)."""
+
+    @functools.lru_cache(maxsize=None)  # noqa: B019 - one model instance per robot, kept for the process
+    def functions(self) -> dict:
+        """CasADi functions of the model (built once per model).
+
+        Returns
+        -------
+        dict of casadi.Function
+            ``exists`` (p -> g); ``pose`` (q[6] -> X[12] = [x; vec(R)]); ``core`` (X[12], p ->
+            reach, J_d, MJ, quant): what the batch evaluator needs per (design, pose); ``full``
+            (q[6], p -> theta, reach, J, J_d, M, MJ, quant).
+        """
+        p = ca.SX.sym("p", self.n_params)
+        q = ca.SX.sym("q", 6)
+        X = ca.SX.sym("X", 12)
+        exists = ca.Function("robot_exists", [p], [self.existence(p)], ["p"], ["g"], {"cse": True})
+        pose = ca.Function("robot_pose", [q], [pose_vector(q)], ["q"], ["X"], {"cse": True})
+        e = self.pose_expressions(X[0:3], ca.reshape(X[3:12], 3, 3), p)
+        core = ca.Function("robot_core", [X, p], [e.reach, e.J_d, e.MJ, e.quantities],
+                           ["X", "p"], ["reach", "J_d", "MJ", "quant"], {"cse": True})
+        f = self.pose_expressions(q[0:3], rotation_matrix(q[3], q[4], q[5]), p)
+        full = ca.Function("robot_full", [q, p], [f.theta, f.reach, f.J, f.J_d, f.M, f.MJ, f.quantities],
+                           ["q", "p"], ["theta", "reach", "J", "J_d", "M", "MJ", "quant"], {"cse": True})
+        return {"exists": exists, "pose": pose, "core": core, "full": full}
+
+    def __repr__(self) -> str:
+        return f"<robot model {self.name!r}>"
