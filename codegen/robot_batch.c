@@ -1,0 +1,118 @@
+/* robot_batch.c -- loops over designs and poses around the generated robot_core (see robot_batch.h). */
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include "robot_batch.h"
+#include "hexa_gram.h"
+#include "robot_gen.h"
+#include "robot_sizes.h"
+
+#define POSE_NOUT (4 + ROBOT_NQUANT)
+#define GLOBAL_NOUT (6 + ROBOT_NQUANT)
+
+typedef struct {
+    const casadi_real *arg[ROBOT_SZ_ARG > 2 ? ROBOT_SZ_ARG : 2];
+    casadi_real *res[ROBOT_SZ_RES > 4 ? ROBOT_SZ_RES : 4];
+    casadi_int iw[ROBOT_SZ_IW > 0 ? ROBOT_SZ_IW : 1];
+    casadi_real w[ROBOT_SZ_W > 0 ? ROBOT_SZ_W : 1];
+} work_t;
+
+int robot_nparam(void) { return ROBOT_NPARAM; }
+int robot_nquant(void) { return ROBOT_NQUANT; }
+
+/* the existence rule, generated from the same CasADi expressions as the numpy check and IPOPT */
+static int design_ok(const double *p, work_t *wk) {
+    double g[ROBOT_NEXIST];
+    int k;
+    for (k = 0; k < ROBOT_NPARAM; ++k) if (!isfinite(p[k])) return 0;
+    wk->arg[0] = p; wk->res[0] = g;
+    robot_exists(wk->arg, wk->res, wk->iw, wk->w, 0);
+    for (k = 0; k < ROBOT_NEXIST; ++k) if (!(g[k] <= 0.0)) return 0;
+    return 1;
+}
+
+static void pose_vector(const double *q, double *X, work_t *wk) {
+    wk->arg[0] = q; wk->res[0] = X;
+    robot_pose(wk->arg, wk->res, wk->iw, wk->w, 0);
+}
+
+/* X: pose vector [x; vec(R)], p: parameters; o: POSE_NOUT outputs */
+static void eval_pose(const double *X, const double *p, double *o, work_t *wk) {
+    double reach[ROBOT_NLEG], Jd[36], MJ[36];
+    int i;
+    wk->arg[0] = X; wk->arg[1] = p;
+    wk->res[0] = reach; wk->res[1] = Jd; wk->res[2] = MJ; wk->res[3] = o + 4;
+    robot_core(wk->arg, wk->res, wk->iw, wk->w, 0);
+    double rmin = reach[0];
+    for (i = 1; i < ROBOT_NLEG; ++i) rmin = reach[i] < rmin ? reach[i] : rmin;
+    double kj = NAN, km = NAN;
+    if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
+    int ok = rmin >= 0.0 && isfinite(kj) && isfinite(km) && kj > 0.0 && km > 0.0;
+    o[0] = ok ? kj : NAN; o[1] = ok ? km : NAN; o[2] = ok ? 1.0 : 0.0; o[3] = rmin;
+}
+
+int robot_design_ok(long n_designs, const double *params, double *out) {
+    work_t wk;
+    long d;
+    if (n_designs < 0 || !params || !out) return -1;
+    for (d = 0; d < n_designs; ++d) out[d] = design_ok(params + ROBOT_NPARAM * d, &wk) ? 1.0 : 0.0;
+    return 0;
+}
+
+int robot_eval_poses(long n_designs, const double *params, long n_poses, const double *poses, double *out) {
+    work_t wk;
+    double X[12];
+    long d, k;
+    if (n_designs < 0 || n_poses < 0 || !params || !poses || !out) return -1;
+    for (d = 0; d < n_designs; ++d) {
+        const double *p = params + ROBOT_NPARAM * d;
+        double *od = out + (size_t)POSE_NOUT * n_poses * d;
+        if (!design_ok(p, &wk)) {
+            for (k = 0; k < n_poses * POSE_NOUT; ++k) od[k] = NAN;
+            for (k = 0; k < n_poses; ++k) od[POSE_NOUT * k + 2] = 0.0;
+            continue;
+        }
+        for (k = 0; k < n_poses; ++k) {
+            pose_vector(poses + 6 * k, X, &wk);
+            eval_pose(X, p, od + POSE_NOUT * k, &wk);
+        }
+    }
+    return 0;
+}
+
+int robot_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
+                      const double *weights, const double *counts, double *out) {
+    work_t wk;
+    double o[POSE_NOUT], qmin[ROBOT_NQUANT > 0 ? ROBOT_NQUANT : 1];
+    long d, k;
+    int m;
+    if (n_designs < 0 || n_poses <= 0 || !params || !poses || !weights || !out) return -1;
+    double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
+    double n_total = 0.0;
+    if (!X) return -2;
+    for (k = 0; k < n_poses; ++k) n_total += counts ? counts[k] : 1.0;
+    for (k = 0; k < n_poses; ++k) pose_vector(poses + 6 * k, X + 12 * k, &wk);
+    for (d = 0; d < n_designs; ++d) {
+        const double *p = params + ROBOT_NPARAM * d;
+        double *g = out + GLOBAL_NOUT * d;
+        for (k = 0; k < GLOBAL_NOUT; ++k) g[k] = NAN;
+        if (!design_ok(p, &wk)) { g[4] = 0.0; continue; }
+        double sj = 0, sm = 0, mj = INFINITY, mm = INFINITY, rmin = INFINITY, n_ok = 0.0;
+        for (m = 0; m < ROBOT_NQUANT; ++m) qmin[m] = INFINITY;
+        for (k = 0; k < n_poses; ++k) {
+            eval_pose(X + 12 * k, p, o, &wk);
+            rmin = fmin(rmin, o[3]);
+            if (o[2] != 1.0) continue;
+            n_ok += counts ? counts[k] : 1.0;
+            sj += weights[k] * o[0]; sm += weights[k] * o[1];
+            mj = fmin(mj, o[0]); mm = fmin(mm, o[1]);
+            for (m = 0; m < ROBOT_NQUANT; ++m) qmin[m] = fmin(qmin[m], o[4 + m]);
+        }
+        g[4] = n_ok / n_total;
+        g[5] = rmin;
+        if (n_ok == n_total) { g[0] = sj; g[1] = sm; g[2] = mj; g[3] = mm; }
+        if (n_ok > 0) for (m = 0; m < ROBOT_NQUANT; ++m) g[6 + m] = qmin[m];
+    }
+    free(X);
+    return 0;
+}
