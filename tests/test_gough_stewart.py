@@ -47,7 +47,7 @@ def full(d, q):
 
 @pytest.fixture
 def cases(rng):
-    designs = random_gs(rng, 4)
+    designs = random_gs(rng, 10)
     poses = random_poses(rng, 3, max_rot_deg=8.0)
     return [(d, q) for d in designs for q in poses
             if np.all(full(d, q)["reach"] >= 0)] or pytest.skip("no reachable random case")
