@@ -34,14 +34,21 @@ Constraints over the workspace (floors of the per-pose quantities, :class:`Gough
 * local index floors 1/k_J >= 0.2 and 1/k_M >= 0.04 at every pose, as in the Hexa's paper mode.
 
 Bounds (the optimisation box, :data:`GOUGH_STEWART` ``.variables``), chosen so that the platform
-solves the Hexa's task (workspace cube x, y ∈ ±0.05 m, z ∈ [0.25, 0.35] m, R = I) with the Hexa's
-mass model: r_B ∈ [0.10, 0.30] m spans the Hexa's base radii (0.15–0.30 m) and smaller, more compact
-bases; r_P ∈ [0.05, 0.15] m the Hexa's platform radii (0.10–0.15 m) and smaller platforms; θ_B, θ_P ∈
-[10°, 110°] keep joints of a pair at least ~2 cm apart and away from the coincident ends of the
-pattern. Over the cube a leg's length changes by at least the 0.10 m of z travel (more with the x, y
-travel and inclined legs), so with l_max <= 2 l_min the shortest useful housing is ~0.12 m:
-l_min ∈ [0.15, 0.40] m and l_max ∈ [0.25, 0.60] m cover legs from steep (length ≈ z) to the 45° joint
-limit (length ≈ 1.4 z at z = 0.35 m, i.e. ≈ 0.5 m).
+solves the Hexa's task (workspace cube x, y ∈ ±0.05 m, z ∈ [0.25, 0.35] m, R = I) under the
+constraints above, with the Hexa's mass model. Measured by sampling 60 000 designs uniformly in a
+wider box (r_B, r_P up to 0.45 / 0.35 m, θ up to 115°, l_max up to 0.9 m) on the paper grid: every
+design that reaches the whole cube within the joint and clearance limits has l_min ∈ [0.19, 0.27] m
+and l_max ∈ [0.36, 0.53] m, and the floor 1/k_M >= 0.04 is only met with large joint circles (all
+feasible samples had r_B >= 0.35 m and r_P >= 0.29 m; with r_P <= 0.15 m, the Hexa's platform
+radii, the best 1/k_M found was 0.028). Hence
+
+* r_B ∈ [0.10, 0.45] m and r_P ∈ [0.05, 0.35] m: from compact joint circles to the ones the dynamic
+  floor needs (about twice the Hexa's platform);
+* θ_B, θ_P ∈ [5°, 115°]: the whole pattern except its degenerate ends (0° and 120°, where joints
+  coincide; the leg clearance constraint rejects nearly touching legs anyway);
+* l_min ∈ [0.15, 0.40] m and l_max ∈ [0.25, 0.70] m: around the range above with a margin; a leg's
+  length changes by at least the 0.10 m of z travel over the cube, so with l_max <= 2 l_min housings
+  shorter than ~0.12 m cannot work.
 """
 from __future__ import annotations
 
@@ -75,12 +82,12 @@ class GoughStewartModel(RobotModel):
 
     name = "gough-stewart"
     variables = (
-        Parameter("r_B", "m", 0.10, 0.30, 0.20, "base joint circle radius"),
-        Parameter("r_P", "m", 0.05, 0.15, 0.10, "platform joint circle radius"),
-        Parameter("theta_B_deg", "deg", 10.0, 110.0, 30.0, "angular spacing of a base joint pair"),
-        Parameter("theta_P_deg", "deg", 10.0, 110.0, 90.0, "angular spacing of a platform joint pair"),
+        Parameter("r_B", "m", 0.10, 0.45, 0.20, "base joint circle radius"),
+        Parameter("r_P", "m", 0.05, 0.35, 0.10, "platform joint circle radius"),
+        Parameter("theta_B_deg", "deg", 5.0, 115.0, 30.0, "angular spacing of a base joint pair"),
+        Parameter("theta_P_deg", "deg", 5.0, 115.0, 90.0, "angular spacing of a platform joint pair"),
         Parameter("l_min", "m", 0.15, 0.40, 0.25, "shortest leg length (housing and piston length)"),
-        Parameter("l_max", "m", 0.25, 0.60, 0.40, "longest leg length"),
+        Parameter("l_max", "m", 0.25, 0.70, 0.40, "longest leg length"),
     )
     mass = (
         Parameter("density", "kg/m^3", ALUMINIUM_DENSITY, ALUMINIUM_DENSITY, ALUMINIUM_DENSITY,
