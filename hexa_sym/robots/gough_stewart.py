@@ -35,15 +35,16 @@ Constraints over the workspace (floors of the per-pose quantities, :class:`Gough
 
 Bounds (the optimisation box, :data:`GOUGH_STEWART` ``.variables``), chosen so that the platform
 solves the Hexa's task (workspace cube x, y ∈ ±0.05 m, z ∈ [0.25, 0.35] m, R = I) under the
-constraints above, with the Hexa's mass model. Measured by sampling 60 000 designs uniformly in a
-wider box (r_B, r_P up to 0.45 / 0.35 m, θ up to 115°, l_max up to 0.9 m) on the paper grid: every
-design that reaches the whole cube within the joint and clearance limits has l_min ∈ [0.19, 0.27] m
-and l_max ∈ [0.36, 0.53] m, and the floor 1/k_M >= 0.04 is only met with large joint circles (all
-feasible samples had r_B >= 0.35 m and r_P >= 0.29 m; with r_P <= 0.15 m, the Hexa's platform
-radii, the best 1/k_M found was 0.028). Hence
+constraints above, with the Hexa's mass model. Measured by ``studies/robot_comparison/bounds_survey.py``
+(60 000 designs uniform in a box as wide as the one below but with l_min up to 0.45 m and l_max up to
+0.9 m, on the paper grid): every design that reaches the whole cube within the joint and clearance
+limits has l_min ∈ [0.19, 0.27] m and l_max ∈ [0.36, 0.53] m, and the floor 1/k_M >= 0.04 is only met
+with large joint circles (the 4 feasible samples have r_B >= 0.35 m and r_P >= 0.29 m; with
+r_P <= 0.15 m, the Hexa's platform radii, the best min 1/k_M is 0.027). Hence
 
 * r_B ∈ [0.10, 0.45] m and r_P ∈ [0.05, 0.35] m: from compact joint circles to the ones the dynamic
-  floor needs (about twice the Hexa's platform);
+  floor needs (about twice the Hexa's platform), with the footprint held under ~0.9 m (the feasible
+  set touches these upper bounds, so the optimum may sit on them, as the Hexa's sits on r_P = 0.15 m);
 * θ_B, θ_P ∈ [5°, 115°]: the whole pattern except its degenerate ends (0° and 120°, where joints
   coincide; the leg clearance constraint rejects nearly touching legs anyway);
 * l_min ∈ [0.15, 0.40] m and l_max ∈ [0.25, 0.70] m: around the range above with a margin; a leg's
