@@ -39,3 +39,8 @@ def __getattr__(name):
         globals()[name] = value
         return value
     raise AttributeError(f"module 'hexa_sym' has no attribute {name!r}")
+
+# robots as plug-ins (phase 1: the Gough–Stewart platform beside the Hexa)
+from .robots import GoughStewart  # noqa: E402
+
+__all__ += ["GoughStewart"]
