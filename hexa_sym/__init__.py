@@ -40,7 +40,6 @@ def __getattr__(name):
         return value
     raise AttributeError(f"module 'hexa_sym' has no attribute {name!r}")
 
-# robots as plug-ins (phase 1: the Gough–Stewart platform beside the Hexa)
-from .robots import GoughStewart  # noqa: E402
-
+# robots as plug-ins (the Gough–Stewart platform beside the Hexa), loaded on first use
+_LAZY["GoughStewart"] = ("hexa_sym.robots", "GoughStewart")
 __all__ += ["GoughStewart"]

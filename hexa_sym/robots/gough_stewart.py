@@ -187,9 +187,24 @@ class GoughStewartModel(RobotModel):
             T = T + 0.5 * m_c * (ca.dot(v_h, v_h) + ca.dot(v_p, v_p)) + I_perp * ca.dot(w_leg, w_leg)
         J = ca.vertcat(*rows)
         J_d = ca.horzcat(J[:, 0:3], J[:, 3:6] / self.characteristic_length(p))
+        # direct: M_X as the Hessian of the kinetic energy of the 13 bodies, M = J⁻ᵀ M_X J⁻¹
         M_X = ca.hessian(T, xd)[0]
-        MJ = ca.solve(J.T, M_X)                      # M J = J⁻ᵀ M_X
-        M = ca.solve(J.T, MJ.T).T                    # M = J⁻ᵀ M_X J⁻¹ (M_X symmetric)
+        M = ca.solve(J.T, ca.solve(J.T, M_X).T).T    # (M_X symmetric)
+        # fast, for M J: leg i adds A_iᵀ S_i A_i with S_i = m_c I + c_i (I − n_i n_iᵀ) and A_iᵀ n_i = J_iᵀ,
+        # so M_X = M_0 − Jᵀ diag(c) J, M_0 = blockdiag(m_P I, R I_P Rᵀ) + Σ (m_c + c_i) A_iᵀ A_i, and
+        # M J = J⁻ᵀ M_X = J⁻ᵀ M_0 − diag(c) J: one solve
+        c = [2 * m_c * (sl * sl - sl) + 2 * I_perp / (li * li)
+             for li, sl in ((li, l_min / (2 * li)) for li in lengths)]
+        alpha = [m_c + ci for ci in c]
+        rps = [R @ pi for pi in pp]
+        sa = sum(alpha[i] for i in range(6))
+        sar = sum((alpha[i] * rps[i] for i in range(1, 6)), alpha[0] * rps[0])
+        I_w = I_a * ca.SX.eye(3) + (I_c - I_a) * (nz @ nz.T)
+        rot = I_w + sum((alpha[i] * (ca.dot(rps[i], rps[i]) * ca.SX.eye(3) - rps[i] @ rps[i].T)
+                         for i in range(6)), ca.SX(3, 3))
+        sk = ca.skew(sar)
+        M_0 = ca.vertcat(ca.horzcat((m_P + sa) * ca.SX.eye(3), -sk), ca.horzcat(sk, rot))
+        MJ = ca.solve(J.T, M_0) - ca.diag(ca.vertcat(*c)) @ J
         dist = [segment_distance_sx(*seg[i], *seg[j]) for i in range(6) for j in range(i + 1, 6)]
         quant = ca.vertcat(ca.mmin(ca.vertcat(*cos_b)), ca.mmin(ca.vertcat(*cos_p)),
                            ca.mmin(ca.vertcat(*dist)))
