@@ -207,7 +207,12 @@ class RobotEvaluator:
         if self._lib is not None:
             raw = self._lib.eval_global(P, Q, w, counts)
             return {k: raw[:, i] for i, k in enumerate(names)}
-        return _reduce_global(self.pose_quantities(P, Q), w, counts, self.model)
+        if len(P) == 0:
+            return {k: np.empty(0) for k in names}
+        chunk = max(1, 20000 // len(Q))              # the VM path works in chunks to bound memory
+        parts = [_reduce_global(self.pose_quantities(P[s:s + chunk], Q), w, counts, self.model)
+                 for s in range(0, len(P), chunk)]
+        return {k: np.concatenate([p[k] for p in parts]) for k in names}
 
 
 def _reduce_global(pq: dict, w: np.ndarray, counts, model: RobotModel) -> dict[str, np.ndarray]:
