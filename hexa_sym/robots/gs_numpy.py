@@ -1,7 +1,8 @@
-"""Plain numpy model of the Gough–Stewart platform, independent of the CasADi one (baseline, tests).
+"""Plain numpy model of the Gough–Stewart platform, a second implementation beside the CasADi one
+(baseline, tests).
 
-Vectorised over designs and poses. The mass matrix is built in closed form, not from a symbolic
-Hessian: with v_Pi = A_i Ẋ, A_i = [I₃, −[R p_i ×]], s_i = l_min / (2 l_i) and P⊥ = I − n_i n_iᵀ, the
+Vectorised over designs and poses. The mass matrix is built in closed form (the CasADi model's M comes
+from the Hessian of the kinetic energy; its fast M·J uses the same closed form as here): with v_Pi = A_i Ẋ, A_i = [I₃, −[R p_i ×]], s_i = l_min / (2 l_i) and P⊥ = I − n_i n_iᵀ, the
 two cylinders of leg i contribute ½ v_Piᵀ S_i v_Pi with
 
     S_i = m_c I + (2 m_c (s_i² − s_i) + 2 I⊥ / l_i²) P⊥
