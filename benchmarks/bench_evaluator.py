@@ -8,7 +8,7 @@ Prints, measured in this one run on one core (then on two):
   * first-build compile time and cached-load time of the generated library,
   * the machine and package versions,
 with every speed also given as a ratio against the numpy baselines measured in the same run: the plain
-vectorised transcription of SPEC (M assembled body by body, ``numpy_local(..., mass_assembly="direct")``)
+vectorised transcription of docs/robots/hexa.md (M assembled body by body, ``numpy_local(..., mass_assembly="direct")``)
 and the same numpy model with M regrouped in Cartesian coordinates (``mass_assembly="cartesian"``, the
 algebra the generated code uses). For local indices "compiled" returns 1/k_J and 1/k_M only, "compiled,
 +constraints" also the per-pose constraint quantities (rod distances, joint angles, reach margin).

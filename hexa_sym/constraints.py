@@ -1,4 +1,4 @@
-"""Constraint values of SPEC §8, as numbers an optimiser can use (g ≤ 0 is feasible).
+"""Constraint values of docs/robots/hexa.md#constraints, as numbers an optimiser can use (g ≤ 0 is feasible).
 
 Every constraint is normalised by its limit so that the values are comparable (0.1 means "10 % past the
 limit"). A quantity that does not exist for a design (a design that does not exist, a workspace it does
@@ -34,7 +34,7 @@ MISSING_PENALTY = 1.0
 
 @dataclass(frozen=True)
 class ConstraintLimits:
-    """Limits of SPEC §8 (the paper's values by default)."""
+    """Limits of docs/robots/hexa.md#constraints (the paper's values by default)."""
 
     alpha1_max_deg: float = 90.0
     alpha2_min_deg: float = 30.0
@@ -121,7 +121,7 @@ def evaluate_constraints(indices: GlobalIndices, X: np.ndarray, params: np.ndarr
 
 def constraint_values(designs, grid="paper", *, mode: Mode = "paper", limits: ConstraintLimits | None = None,
                       options=None, backend: Backend = "compiled", n_threads: int = 1) -> ConstraintValues:
-    """Constraint values of SPEC §8 for n designs (see module docstring).
+    """Constraint values of docs/robots/hexa.md#constraints for n designs (see module docstring).
 
     Parameters
     ----------

@@ -1,4 +1,6 @@
-"""The Hexa design vector, its validation, derived geometry and mass properties (SPEC sections 1 and 5).
+"""The Hexa design vector, its validation, derived geometry and mass properties.
+
+Derivations: docs/robots/hexa.md#geometry and docs/robots/hexa.md#mass-model.
 
 A design is γ = [r_B, r_P, θ_P, l1, l2] (metres, θ_P in degrees as the paper tabulates it) plus the
 mass model (density, link radius, platform thickness; the paper's aluminium values by default).
@@ -23,7 +25,7 @@ PARAM_NAMES: tuple[str, ...] = (
 )
 N_PARAMS = len(PARAM_NAMES)
 
-#: Paper's bounds (SPEC §8, eq. 65): lower and upper limit per design variable.
+#: Paper's bounds (docs/robots/hexa.md#constraints, eq. 65): lower and upper limit per design variable.
 BOUNDS_LOWER = np.array([0.15, 0.10, 20.0, 0.15, 0.20])
 BOUNDS_UPPER = np.array([0.30, 0.15, 120.0, 0.25, 0.45])
 
@@ -111,14 +113,14 @@ class Design:
 
     @property
     def theta_B(self) -> float:
-        """θ_B in radians, from equal chords on base and platform (SPEC §1, eq. 2)."""
+        """θ_B in radians, from equal chords on base and platform (docs/robots/hexa.md#geometry, eq. 2)."""
         return 2.0 * math.asin(min(1.0, self.r_P * math.sin(self.theta_P / 2.0) / self.r_B))
 
     @property
     def theta_B_deg(self) -> float:
         return math.degrees(self.theta_B)
 
-    # ------------------------------------------------------------------ mass properties (SPEC §5)
+    # ------------------------------------------- mass properties (docs/robots/hexa.md#mass-model)
     @property
     def platform_mass(self) -> float:
         return self.density * math.pi * self.r_P ** 2 * self.platform_thickness

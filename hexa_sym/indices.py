@@ -1,4 +1,4 @@
-"""Public entry points: local and global dexterity indices (SPEC §§6–7)."""
+"""Public entry points: local and global dexterity indices (docs/robots/hexa.md#local-indices)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, fields

@@ -1,4 +1,4 @@
-"""Symbolic Hexa model in CasADi SX (SPEC §§1–6).
+"""Symbolic Hexa model in CasADi SX (docs/robots/hexa.md).
 
 Every function takes the pose ``q = [x, y, z, rx, ry, rz]`` (m, rad; R = Rz(rz) Ry(ry) Rx(rx)) and the
 design parameter vector ``p`` (:data:`hexa_sym.design.PARAM_NAMES`: r_B, r_P, θ_P [rad], l1, l2, density,
@@ -6,7 +6,8 @@ link radius, platform thickness) as *inputs*, so one compiled library serves eve
 
 Two mass-matrix constructions are built:
 
-* ``direct``: body by body exactly as SPEC §5 writes it (platform, arms, rods through G = J⁻¹);
+* ``direct``: body by body exactly as docs/robots/hexa.md#mass-model writes it (platform, arms, rods,
+  through G = J⁻¹);
 * ``fast``: the same kinetic energy collected in Cartesian coordinates first,
   ``M = Gᵀ M_X G + C G + Gᵀ Cᵀ + D`` with M_X the Cartesian block (platform plus every rod's
   Cartesian part), D diagonal (arms plus the joint part of each rod) and C one row per rod (the rod's
@@ -81,7 +82,7 @@ N_DESIGN_VECTOR = 18 * 3 + 9
 
 
 def design_geometry(p, options: ModelOptions) -> dict:
-    """Everything that depends on the design only: joints, arm directions, masses (SPEC §§1, 2, 5).
+    """Everything that depends on the design only: joints, arm directions, masses (docs/robots/hexa.md).
 
     Returns a dict with lists ``B``, ``pp`` (platform joints in the platform frame), ``e`` (arm
     in-plane directions) of six (3,) expressions and scalars ``l1``, ``l2``, ``r_P``, ``m_P``,
@@ -132,7 +133,7 @@ def pose_vector(q) -> ca.SX:
 
 
 def kinematics_from(x, R, g: dict, options: ModelOptions) -> Expressions:
-    """IK, Jacobians and joint-angle cosines (SPEC §§3–4, 8) from pose (x, R) and design geometry g.
+    """IK, Jacobians and joint-angle cosines (docs/robots/hexa.md) from pose (x, R) and design geometry g.
 
     cos θ_i and sin θ_i are formed algebraically from θ = φ + s·ψ with cos φ = a/ρ, sin φ = b/ρ,
     cos ψ = c/ρ, sin ψ = √(ρ² − c²)/ρ (ρ² = a² + b²), so no trigonometric function is evaluated for
@@ -240,13 +241,13 @@ def _kinematics_core(x, R, g: dict, options: ModelOptions) -> Expressions:
 
 
 def kinematics(q, p, options: ModelOptions) -> Expressions:
-    """IK, Jacobians and joint-angle cosines (SPEC §§1–4, 8) as SX expressions of ``q`` and ``p``."""
+    """IK, Jacobians and joint-angle cosines (docs/robots/hexa.md) as SX expressions of ``q`` and ``p``."""
     R = rotation_matrix(q[3], q[4], q[5])
     return kinematics_from(q[0:3], R, design_geometry(p, options), options)
 
 
 def mass_matrix_direct(e: Expressions) -> ca.SX:
-    """M = M_P + M_a + Σ M_ri body by body as SPEC §5 writes it (6×6 SX)."""
+    """M = M_P + M_a + Σ M_ri body by body as docs/robots/hexa.md#mass-model writes it (6×6 SX)."""
     m = e.mass
     G = ca.solve(e.J_X, ca.diag(e.J_q))  # J⁻¹ = J_X⁻¹ diag(J_q)
     Gv, Gw = G[0:3, :], G[3:6, :]

@@ -1,4 +1,4 @@
-"""Plain vectorised NumPy implementation of the Hexa model (SPEC sections 1-6).
+"""Plain vectorised NumPy implementation of the Hexa model (docs/robots/hexa.md).
 
 This module is a second, independent path through the model: it is written directly from the
 specification, with no CasADi, and serves two purposes:
@@ -28,9 +28,9 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-#: Pair directions ψ_i of the arm planes (SPEC §2) [rad].
+#: Pair directions ψ_i of the arm planes (docs/robots/hexa.md#arm-planes) [rad].
 PAIR_PSI = np.radians([0.0, 0.0, 120.0, 120.0, -120.0, -120.0])
-#: Offsets of the joint angle pattern (SPEC §1, eqs. 7 and 9): t_i = OFFSET_i + SIGN_i * t / 2.
+#: Offsets of the joint angle pattern (docs/robots/hexa.md#geometry, eqs. 7 and 9): t_i = OFFSET_i + SIGN_i * t / 2.
 _ANGLE_OFFSET = np.radians([0.0, 0.0, 120.0, 120.0, -120.0, -120.0])
 _ANGLE_SIGN = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0])
 
@@ -115,7 +115,7 @@ def _check_options(branch, arm_planes, inertia_frame=None) -> None:
 
 
 def _joint_angles(t: np.ndarray) -> np.ndarray:
-    """Angle pattern t_i (SPEC §1) for spacings ``t`` of shape (n,): returns (n, 6) [rad]."""
+    """Angle pattern t_i (docs/robots/hexa.md#geometry) for spacings ``t`` of shape (n,): returns (n, 6) [rad]."""
     return _ANGLE_OFFSET + _ANGLE_SIGN * (0.5 * t[:, None])
 
 
@@ -123,7 +123,7 @@ def _design_geometry(P: np.ndarray, arm_planes: str) -> dict:
     """Design-only geometry, shapes (n, 6, 3): base joints B, platform joints p (platform frame), arm planes e."""
     r_B, r_P, th_P = P[:, 0], P[:, 1], P[:, 2]
     with np.errstate(invalid="ignore"):
-        # NaN (not an exception) when r_P sin(θ_P/2) > r_B: the design does not exist (SPEC §1).
+        # NaN (not an exception) when r_P sin(θ_P/2) > r_B: the design does not exist (docs/robots/hexa.md#geometry).
         th_B = 2.0 * np.arcsin(r_P * np.sin(0.5 * th_P) / r_B)
     tB = _joint_angles(th_B)
     tP = _joint_angles(th_P)
@@ -137,7 +137,7 @@ def _design_geometry(P: np.ndarray, arm_planes: str) -> dict:
 
 # ---------------------------------------------------------------------------------------- geometry / IK
 def numpy_geometry(params, poses, *, branch: int = -1, arm_planes: str = "pair") -> dict:
-    """Inverse kinematics and the leg geometry (SPEC §§1-3), vectorised over designs and poses.
+    """Inverse kinematics and the leg geometry, vectorised over designs and poses (docs/robots/hexa.md#inverse-kinematics).
 
     Parameters
     ----------
@@ -148,7 +148,8 @@ def numpy_geometry(params, poses, *, branch: int = -1, arm_planes: str = "pair")
     branch : {-1, +1}
         Sign s of the IK solution θ = atan2(b, a) + s acos(c / √(a² + b²)).
     arm_planes : {"pair", "radial"}
-        Plane in which arm i swings: the pair plane ψ_i (SPEC §2, default) or the radial plane through θ_Bi.
+        Plane in which arm i swings: the pair plane ψ_i (default) or the radial plane through θ_Bi
+        (docs/robots/hexa.md#arm-planes).
 
     Returns
     -------
@@ -195,7 +196,7 @@ def _geometry(Pm: np.ndarray, X: np.ndarray, branch: int, arm_planes: str) -> di
 
 
 def numpy_ik(params, poses, *, branch: int = -1, arm_planes: str = "pair") -> np.ndarray:
-    """Joint angles θ (SPEC §3).
+    """Joint angles θ (docs/robots/hexa.md#inverse-kinematics).
 
     Parameters
     ----------
@@ -273,7 +274,7 @@ def _squeeze(a: np.ndarray, single_design: bool, single_pose: bool) -> np.ndarra
 # ---------------------------------------------------------------------------------------- full model
 def numpy_local(params, poses, *, branch: int = -1, arm_planes: str = "pair",
                 inertia_frame: str = "RIRt", mass_assembly: str = "direct") -> dict:
-    """Kinematics, mass matrix and local indices of the Hexa (SPEC §§1-6), vectorised.
+    """Kinematics, mass matrix and local indices of the Hexa (docs/robots/hexa.md), vectorised.
 
     Parameters
     ----------
@@ -283,13 +284,16 @@ def numpy_local(params, poses, *, branch: int = -1, arm_planes: str = "pair",
     poses : array_like, shape (N, 6) or (6,)
         Platform poses ``[x, y, z, rx, ry, rz]`` (m, rad), ``R = Rz(rz) Ry(ry) Rx(rx)``.
     branch : {-1, +1}
-        IK branch s (SPEC §3); -1 is the working branch for a platform above the base.
+        IK branch s (docs/robots/hexa.md#inverse-kinematics); -1 is the working branch for a platform above the base.
     arm_planes : {"pair", "radial"}
-        Arm i swings in the pair plane ψ_i (SPEC §2, default) or in the radial plane through θ_Bi.
+        Arm i swings in the pair plane ψ_i (default) or in the radial plane through θ_Bi
+        (docs/decisions.md#arm-planes).
     inertia_frame : {"RIRt", "RtIR"}
-        World-frame platform inertia R I Rᵀ (correct, default) or the paper's literal Rᵀ I R (SPEC §5).
+        World-frame platform inertia R I Rᵀ (correct, default) or the paper's literal Rᵀ I R
+        (docs/decisions.md#inertia-frame).
     mass_assembly : {"direct", "cartesian"}
-        How M is computed: body by body as SPEC §5 writes it (default), or the algebraically identical
+        How M is computed: body by body as docs/robots/hexa.md#mass-model writes it (default), or the
+        algebraically identical
         Cartesian regrouping of :func:`_mass_cartesian` (about twice as fast; equal to round-off).
 
     Returns
@@ -313,7 +317,8 @@ def numpy_local(params, poses, *, branch: int = -1, arm_planes: str = "pair",
     -----
     M is assembled as ``M = Qᵀ Q + IM·I₆`` where Q stacks, per pose, the weighted velocity maps of the
     platform and of the six rods (42 × 6): √m G_v for translations and √I·(frame)·G_ω for rotations, so
-    that Qᵀ Q reproduces Σ m G_vᵀ G_v + G_ωᵀ I G_ω term by term (SPEC §5). The rod angular velocity
+    that Qᵀ Q reproduces Σ m G_vᵀ G_v + G_ωᵀ I G_ω term by term
+    (docs/robots/hexa.md#regrouped-form). The rod angular velocity
     of eq. 39 is perpendicular to the rod, so the rod's axial inertia does not enter and
     G_ωrᵀ I_r G_ωr = I_⊥ G_ωrᵀ G_ωr exactly.
     """
@@ -341,7 +346,7 @@ def numpy_local(params, poses, *, branch: int = -1, arm_planes: str = "pair",
     J_d = J.copy()
     J_d[..., 3:] /= r_P[:, None, None, None]
 
-    # ---- mass matrix (SPEC §5)
+    # ---- mass matrix (docs/robots/hexa.md#mass-model)
     mass = _mass_properties(Pm)
     if mass_assembly == "direct":
         M = _mass_direct(mass, g, lam, J_X_inv * J_q_s[..., None, :], inertia_frame)  # J⁻¹ = J_X⁻¹ J_q
@@ -370,7 +375,7 @@ def numpy_local(params, poses, *, branch: int = -1, arm_planes: str = "pair",
 
 
 def _mass_properties(Pm: np.ndarray) -> dict:
-    """Masses [kg] and inertias [kg m²] of SPEC §5, each of shape (n,)."""
+    """Masses [kg] and inertias [kg m²] of docs/robots/hexa.md#mass-model, each of shape (n,)."""
     r_P, l1, l2, rho, r_link, t_pl = (Pm[:, k] for k in (1, 3, 4, 5, 6, 7))
     area = np.pi * r_link ** 2
     m_P = rho * np.pi * r_P ** 2 * t_pl
@@ -391,7 +396,7 @@ def _platform_inertia_world(mass: dict, R: np.ndarray, inertia_frame: str) -> np
 
 
 def _mass_direct(mass: dict, g: dict, lam: np.ndarray, J_inv: np.ndarray, inertia_frame: str) -> np.ndarray:
-    """M assembled body by body exactly as SPEC §5 writes it, (n, N, 6, 6).
+    """M assembled body by body exactly as docs/robots/hexa.md#mass-model writes it, (n, N, 6, 6).
 
     Stacks per pose the weighted velocity maps of the platform and the six rods into Q (42 × 6) so that
     M = Qᵀ Q + IM·I₆ reproduces Σ m G_vᵀ G_v + G_ωᵀ I G_ω term by term. The eq.-39 rod angular velocity

@@ -1,4 +1,4 @@
-"""Model options (SPEC §§2, 3, 5): which IK branch, which arm planes, which inertia frame."""
+"""Model options (docs/decisions.md): which IK branch, which arm planes, which inertia frame."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -20,10 +20,11 @@ class ModelOptions:
     Parameters
     ----------
     branch : {"out", "in"}
-        IK branch: "out" is s = -1 of SPEC §3 (elbow out, the working branch for z > 0),
+        IK branch: "out" is s = -1 of docs/robots/hexa.md#inverse-kinematics (elbow out, the working branch for z > 0),
         "in" is s = +1 (the "+" sign printed in eq. 13).
     arm_planes : {"pair", "radial"}
-        "pair": both arms of a pair swing in parallel planes normal to the shared motor axis (SPEC §2);
+        "pair": both arms of a pair swing in parallel planes normal to the shared motor axis
+        (docs/decisions.md#arm-planes);
         "radial": the literal reading of eq. 10, arm i in the radial plane through θ_Bi.
     inertia_frame : {"RIRt", "RtIR"}
         World-frame platform inertia R I Rᵀ (correct) or the paper's printed Rᵀ I R.

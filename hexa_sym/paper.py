@@ -35,6 +35,6 @@ def table2_point(point: int) -> Design:
     return Design.from_array(TABLE2[rows[0], 3:])
 
 
-#: Workspace cube (SPEC §7): x, y in [-0.05, 0.05], z in [0.25, 0.35], R = I.
+#: Workspace cube (docs/robots/hexa.md#quadrature): x, y in [-0.05, 0.05], z in [0.25, 0.35], R = I.
 WORKSPACE_CENTRE = np.array([0.0, 0.0, 0.30])
 WORKSPACE_HALF_SIDE = 0.05

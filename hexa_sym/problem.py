@@ -1,4 +1,6 @@
-"""The design problem as one vectorised pymoo Problem shared by every optimiser (SPEC §§8–9).
+"""The design problem as one vectorised pymoo Problem shared by every optimiser.
+
+The problem is stated in docs/optimisers/index.md#the-design-problem.
 
 Variables x = [r_B, r_P, theta_P_deg, l1, l2] within the paper's bounds; objectives minimise
 [−η_J, −η_M] (pymoo minimises; :func:`objectives_to_eta` turns them back); inequality constraints
@@ -35,7 +37,7 @@ class HexaProblem(Problem):
     options : model options (dict or ModelOptions)
     backend : {"compiled", "casadi"}
     n_threads : threads of the compiled evaluator
-    xl, xu : optional tighter/looser bounds (default SPEC §8)
+    xl, xu : optional tighter/looser bounds (default docs/robots/hexa.md#constraints)
     """
 
     def __init__(self, grid="paper", mode: Mode = "paper", limits: ConstraintLimits | None = None,

@@ -1,4 +1,4 @@
-"""Workspace grids for the global indices (SPEC §7).
+"""Workspace grids for the global indices (docs/robots/hexa.md#quadrature).
 
 The workspace is the cube x, y ∈ [−0.05, 0.05], z ∈ [0.25, 0.35] m with R = I. A grid is a set of poses
 and quadrature weights summing to one; η is the weighted mean of the local index.
@@ -103,7 +103,7 @@ def mirror_fold(poses: np.ndarray, weights: np.ndarray, tol: float = 1e-10
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fold a pose set onto one half by the Hexa's mirror symmetry about the x–z plane.
 
-    The joint pattern (SPEC §1), the pair directions and therefore every design are symmetric under
+    The joint pattern (docs/robots/hexa.md#geometry), the pair directions and therefore every design are symmetric under
     y → −y with legs (1,2), (3,6), (4,5) swapped; a pose (x, y, z, rx, ry, rz) and its mirror image
     (x, −y, z, −rx, ry, −rz) (R ↦ S R S, S = diag(1, −1, 1)) have J_d and M·J related by leg
     permutations and reflections, so the same singular values, reach margins, joint angles and rod

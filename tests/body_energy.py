@@ -20,7 +20,8 @@ The sum T is then compared with ½ θ̇ᵀ M θ̇ for whatever implementation of
 θ̇ comes from differencing the IK, so the comparison is of M alone.
 
 Joint angles come from :func:`hexa_sym.numpy_model.numpy_ik` unless another IK is passed, and body
-positions from :func:`hexa_sym.numpy_model.numpy_body_positions` (plain geometry of SPEC §§1-2).
+positions from :func:`hexa_sym.numpy_model.numpy_body_positions` (plain geometry of
+docs/robots/hexa.md#geometry).
 """
 from __future__ import annotations
 

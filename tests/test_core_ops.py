@@ -1,4 +1,4 @@
-"""The reduced-operation mass construction (core, full_fast) equals the direct SPEC §5 construction (full)."""
+"""The reduced-operation mass construction (core, full_fast) equals the direct body-by-body one (full)."""
 import itertools
 
 import casadi as ca

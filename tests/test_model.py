@@ -58,7 +58,7 @@ def test_rotation_convention():
 def test_theta_B_equal_chords():
     d = paper.table2_point(60)
     r = full(d, [0, 0, 0.3, 0, 0, 0])
-    # joints 1 and 2: chord on base equals chord on platform (SPEC §1)
+    # joints 1 and 2: chord on base equals chord on platform (docs/robots/hexa.md#geometry)
     B = [np.array([d.r_B * np.cos(t), d.r_B * np.sin(t)]) for t in (-d.theta_B / 2, d.theta_B / 2)]
     p = [np.array([d.r_P * np.cos(t), d.r_P * np.sin(t)]) for t in (-d.theta_P / 2, d.theta_P / 2)]
     assert np.linalg.norm(B[0] - B[1]) == pytest.approx(np.linalg.norm(p[0] - p[1]), rel=1e-14)
@@ -103,7 +103,7 @@ def test_mass_matrix_symmetric_positive_definite(rng):
 
 
 def test_fast_mass_matrix_equals_direct(rng):
-    """The Cartesian-first construction used by the compiled core equals SPEC §5 body by body."""
+    """The Cartesian-first construction used by the compiled core equals docs/robots/hexa.md#mass-model body by body."""
     for opts in ({}, {"inertia_frame": "RtIR"}, {"arm_planes": "radial"}):
         f = model.functions(ModelOptions(**opts))
         for d in random_designs(rng, 3):
@@ -146,7 +146,7 @@ def test_z_mirror_with_other_branch_gives_identical_indices(rng):
 
 
 def test_table2_reproduced_on_paper_grid():
-    """SPEC §9: η_J within 0.02 % (rows 2–9), 0.2 % (row 1); η_M within 1 %."""
+    """docs/paper-study.md#table-2: η_J within 0.02 % (rows 2–9), 0.2 % (row 1); η_M within 1 %."""
     from hexa_sym import global_indices
     g = global_indices(paper.table2_designs(), backend="casadi")
     dev_J = np.abs(g.eta_J / paper.TABLE2[:, 1] - 1)
@@ -154,7 +154,7 @@ def test_table2_reproduced_on_paper_grid():
     assert dev_J[0] < 2e-3
     assert np.all(dev_J[1:] < 2e-4)
     assert np.all(dev_M < 1e-2)
-    # and none of the printed constraints is active (SPEC §8)
+    # and none of the printed constraints is active (docs/robots/hexa.md#constraints)
     assert np.all((g.min_inv_kJ > 0.33) & (g.min_inv_kJ < 0.42))
     assert np.all((g.min_inv_kM > 0.06) & (g.min_inv_kM < 0.073))
 
@@ -195,7 +195,7 @@ def test_convergent_grid_rules_agree():
     gauss = global_indices(d, grid="gauss:6", backend="casadi").eta_J[0]
     nodes = global_indices(d, grid="paper", backend="casadi").eta_J[0]
     assert abs(cells - gauss) / gauss < 2e-3
-    assert (gauss - nodes) / nodes > 0.03   # SPEC §7: the 27-node mean is ≈ 6–7 % low
+    assert (gauss - nodes) / nodes > 0.03   # the 27-node mean is ≈ 6–7 % low (docs/robots/hexa.md#quadrature)
 
 
 @pytest.mark.parametrize("which", ["full", "full_fast"])

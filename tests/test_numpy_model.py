@@ -1,4 +1,4 @@
-"""Tests of the plain NumPy model (hexa_sym.numpy_model) against SPEC and against finite differences."""
+"""Tests of the plain NumPy model (hexa_sym.numpy_model) against docs/robots/hexa.md and against finite differences."""
 from __future__ import annotations
 
 import sys
@@ -19,7 +19,7 @@ from hexa_sym.paper import TABLE2, table2_designs  # noqa: E402
 
 # ------------------------------------------------------------------------------------------ fixtures
 def paper_grid() -> np.ndarray:
-    """3×3×3 node grid of SPEC §7, R = I, (27, 6)."""
+    """3×3×3 node grid of docs/robots/hexa.md#quadrature, R = I, (27, 6)."""
     g = np.array([-0.05, 0.0, 0.05])
     X, Y, Z = np.meshgrid(g, g, np.array([0.25, 0.30, 0.35]), indexing="ij")
     return np.column_stack([X.ravel(), Y.ravel(), Z.ravel(), np.zeros((27, 3))])
@@ -130,7 +130,7 @@ def test_kinetic_energy_matches_body_sum(designs):
 
 @pytest.mark.parametrize("frame", ["RIRt", "RtIR"])
 def test_cartesian_assembly_equals_direct(designs, frame):
-    """The regrouped M (mass_assembly="cartesian") is the body-by-body M of SPEC §5 to round-off."""
+    """The regrouped M (mass_assembly="cartesian") is the body-by-body M to round-off."""
     rng = np.random.default_rng(10)
     poses = np.array([random_pose(rng) for _ in range(40)])
     params = np.array([d.params() for d in designs])
@@ -166,7 +166,7 @@ def test_kinetic_energy_radial_planes(designs):
 
 
 def test_literal_RtIR_fails_energy_check_when_rotated(designs):
-    """The paper's printed Rᵀ I R (SPEC §5) is wrong: the independent check catches it."""
+    """The paper's printed Rᵀ I R (docs/robots/hexa.md#mass-model) is wrong: the independent check catches it."""
     rng = np.random.default_rng(7)
     d = designs[0]
     pose = np.array([0.01, -0.02, 0.30, np.radians(8), np.radians(-6), np.radians(10)])
@@ -187,7 +187,7 @@ def test_literal_RtIR_fails_energy_check_when_rotated(designs):
 
 
 def test_energy_check_mass_properties_agree_with_design(designs):
-    """The energy checker's own mass properties (from params) are Design's (SPEC §5), in absolute terms."""
+    """The energy checker's own mass properties (from params) are Design's, in absolute terms."""
     from body_energy import _mass_properties
     for d in designs[:2]:
         mp = _mass_properties(d.params())
@@ -205,7 +205,7 @@ def test_table2_reproduced():
     params = np.array([d.params() for d in table2_designs()])
     out = numpy_local(params, paper_grid())
     assert out["reachable"].all()
-    # working branch: elbow out, θ within about −31°…35° over the paper's workspace (SPEC §3)
+    # working branch: elbow out, θ within about −31°…35° over the paper's workspace
     th = np.degrees(out["theta"])
     assert -32 < th.min() < -30 and 34 < th.max() < 36
     eta_J = out["inv_kJ"].mean(axis=1)
@@ -215,12 +215,12 @@ def test_table2_reproduced():
     assert np.all(np.abs(dev_J[1:]) <= 0.02), dev_J
     assert abs(dev_J[0]) <= 0.2, dev_J
     assert np.all(np.abs(dev_M) <= 1.0), dev_M
-    # SPEC §8: no printed singularity constraint is active at the Table 2 designs
+    # docs/robots/hexa.md#constraints: no printed singularity constraint is active at the Table 2 designs
     assert out["inv_kJ"].min() > 0.2 and out["inv_kM"].min() > 0.04
 
 
 def test_radial_reading_gives_spec_values():
-    """SPEC §2: the literal radial-plane reading gives η_J ≈ 0.23 / 0.19 / 0.12 for points 1 / 60 / 120."""
+    """The literal radial-plane reading gives η_J ≈ 0.23 / 0.19 / 0.12 for points 1 / 60 / 120."""
     ds = table2_designs()
     params = np.array([ds[0].params(), ds[4].params(), ds[8].params()])
     eta_J = numpy_local(params, paper_grid(), arm_planes="radial")["inv_kJ"].mean(axis=1)
@@ -228,7 +228,7 @@ def test_radial_reading_gives_spec_values():
 
 
 def test_z_mirror_invariance(designs):
-    """SPEC §3: z < 0 with s = +1 gives the same indices as the mirrored z > 0 pose with s = −1."""
+    """z < 0 with s = +1 gives the same indices as the mirrored z > 0 pose with s = −1."""
     rng = np.random.default_rng(8)
     poses = np.array([random_pose(rng) for _ in range(20)])
     # mirror through the base plane, S = diag(1, 1, −1): S R S flips rx and ry, keeps rz

@@ -94,7 +94,7 @@ def test_summary_and_claims(study):
     mJ = [p["mean"] for p in on_disk["maps"]["inv_kJ"]["planes"]]
     mM = [p["mean"] for p in on_disk["maps"]["inv_kM"]["planes"]]
     assert mJ[0] < mJ[1] < mJ[2] and mM[0] > mM[1] > mM[2]
-    # the paper's 3^3-node average lies below the converged integral (SPEC §7)
+    # the paper's 3^3-node average lies below the converged integral (docs/robots/hexa.md#quadrature)
     g = on_disk["grid_refinement"]
     j3 = g["nodes"]["n"].index(3)
     assert all(a < b for a, b in zip(g["nodes"]["eta_J"][j3], g["reference"]["eta_J"]))

@@ -1,8 +1,10 @@
-"""ε-constraint reference Pareto front of the Hexa design problem with IPOPT through CasADi (SPEC §9).
+"""ε-constraint reference Pareto front of the Hexa design problem with IPOPT through CasADi.
+
+The method is described in docs/optimisers/eps-constraint.md.
 
 The front of (η_J, η_M) is traced by a sequence of single-objective NLPs
 
-    maximise η_J(x)   subject to   η_M(x) ≥ ε_k,   the constraints of SPEC §8,   x within the bounds,
+    maximise η_J(x)   subject to   η_M(x) ≥ ε_k,   the constraints g(x) ≤ 0,   x within the bounds,
 
 for K levels ε_k spanning [η_M at the η_J-optimum, η_M at the η_M-optimum], swept from the η_M-max end to
 the η_J-max end. The two single-objective extremes are solved first to find that range (each from a few
@@ -58,7 +60,7 @@ Constraints
 -----------
 Smooth SX expressions of the design, differentiated by CasADi, at every grid pose and leg:
 
-* reachability ``reach = 1 − c²/(a²+b²) ≥ reach_margin`` (the IK of SPEC §3);
+* reachability ``reach = 1 − c²/(a²+b²) ≥ reach_margin`` (the IK of docs/robots/hexa.md#inverse-kinematics);
 * α1 ≤ α1_max and α2 ≥ α2_min as ``cos α1 ≥ cos α1_max`` and ``cos α2 ≤ cos α2_min``;
 * 1/k_J ≥ limit and 1/k_M ≥ limit at every pose (from the callback, as above);
 * design existence r_P sin(θ_P/2) ≤ r_B;

@@ -1,6 +1,6 @@
 """Multi-objective Bees Algorithm (Pham & Ghanbarzadeh 2007) as a generic pymoo algorithm.
 
-The algorithm follows the steps printed in SPEC section 9 (the description used by
+The algorithm follows the steps of docs/optimisers/bees-algorithm.md (the description used by
 Mirshekari et al. 2016 for the Hexa robot):
 
 1. ``n`` scout bees are placed uniformly at random in the box bounds and evaluated.

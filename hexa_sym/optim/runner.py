@@ -1,4 +1,6 @@
-"""Run one optimiser on the Hexa design problem: budgets, run directories, checkpoints, resume (SPEC §9).
+"""Run one optimiser on the Hexa design problem: budgets, run directories, checkpoints, resume.
+
+The optimisers and their settings are described in docs/optimisers/index.md.
 
 :func:`optimize` is the single entry point for the three optimisers:
 
