@@ -14,7 +14,7 @@ Two mass-matrix constructions are built:
   cross term); and ``M J = Gᵀ (M_X + Cᵀ J) + C + D J`` needs a single solve with Jᵀ. In that product
   the rods' stretching terms cancel, which leaves the short form of :func:`mass_matrix_fast`.
   Derivation: with A_i = [I₃, −[R p_i ×]] (so v_Pi = A_i Ẋ), v_ri = ½ (A_i Ẋ + ∂U_i θ̇_i) and
-  ω_ri = [L_i ×](A_i Ẋ − ∂U_i θ̇_i)/|L_i|², and because [L×]ᵀ I_r [L×] = I_⊥ (|L|² I − L Lᵀ),
+  ω_ri = [L_i ×] (A_i Ẋ − ∂U_i θ̇_i)/|L_i|², and because [L×]ᵀ I_r [L×] = I_⊥ (|L|² I − L Lᵀ),
   2 T_ri = ẊᵀA_iᵀ S_i A_i Ẋ + 2 θ̇_i ∂U_iᵀ K⁻_i A_i Ẋ + θ̇_i² ∂U_iᵀ S_i ∂U_i with
   S_i = m_r/4 I + K_i, K⁻_i = m_r/4 I − K_i, K_i = I_⊥ (I − n_i n_iᵀ)/|L_i|².
   Tests prove both constructions equal each other and the kinetic energy computed body by body.

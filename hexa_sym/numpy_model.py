@@ -304,7 +304,7 @@ def numpy_local(params, poses, *, branch: int = -1, arm_planes: str = "pair",
 
         ``theta`` (..., 6) joint angles [rad]; ``J_X`` (..., 6, 6) [m]; ``J_q`` (..., 6), the diagonal of
         J_q [m²/rad]; ``J`` (..., 6, 6) with θ̇ = J [v; ω]; ``J_d`` (..., 6, 6) homogenised Jacobian
-        [J_T, J_R / r_P] [rad/m]; ``M`` (..., 6, 6) joint-space mass matrix [kg m²]; ``MJ`` (..., 6, 6);
+        [J_T, J_R / r_P], in rad/m; ``M`` (..., 6, 6) joint-space mass matrix [kg m²]; ``MJ`` (..., 6, 6);
         ``inv_kJ``, ``inv_kM`` (...,) reciprocal 2-norm condition numbers of J_d and M J;
         ``reachable`` (...,) bool, every leg reachable; ``singular`` (...,) bool, reachable but J_q or J_X
         singular.
