@@ -137,7 +137,7 @@ def _design_geometry(P: np.ndarray, arm_planes: str) -> dict:
 
 # ---------------------------------------------------------------------------------------- geometry / IK
 def numpy_geometry(params, poses, *, branch: int = -1, arm_planes: str = "pair") -> dict:
-    """Inverse kinematics and the leg geometry, vectorised over designs and poses (docs/robots/hexa.md#inverse-kinematics).
+    """Inverse kinematics and leg geometry, vectorised over designs and poses (docs/robots/hexa.md#inverse-kinematics).
 
     Parameters
     ----------
