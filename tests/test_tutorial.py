@@ -37,4 +37,4 @@ def test_tutorial_runs(tmp_path, monkeypatch, capsys):
     for name in ("my_design_inv_kJ.png", "my_front.png"):
         assert (tmp_path / name).stat().st_size > 10_000, name
     res = namespace["res"]
-    assert len(res.F) > 0 and res.n_evals <= 5000
+    assert len(res.F) > 0 and res.n_evals <= 3000

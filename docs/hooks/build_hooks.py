@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+import sys
 from pathlib import Path
 
 from mkdocs.structure.files import File
@@ -56,6 +57,14 @@ def cli_reference_markdown() -> str:
     return "\n".join(parts)
 
 
+def on_config(config):
+    # document the checkout being built (as mkdocstrings does with `paths: [.]`), not whatever is installed
+    root = str(Path(config["config_file_path"]).parent)
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    return config
+
+
 def on_files(files, config):
     root = Path(config["config_file_path"]).parent
     src, dest = STUDY_FIGURES
@@ -90,8 +99,8 @@ API_SECTIONS = (
     ("Symbolic and numpy models", "models", ("hexa_sym.model", "hexa_sym.numpy_model")),
     ("Compiled evaluator", "compiled", ("hexa_sym.codegen", "hexa_sym.compile", "hexa_sym.evaluator",
                                         "hexa_sym.reduce")),
-    ("Command line", "cli", ("hexa_sym.cli",)),
-    ("Errors", "errors", ("hexa_sym.errors",)),
+    ("Command line", "cli", ("hexa_sym.cli", "hexa_sym.cli_optim", "hexa_sym.cli_figures")),
+    ("Errors and helpers", "errors", ("hexa_sym.errors", "hexa_sym.serialize")),
 )
 
 
