@@ -60,6 +60,8 @@ plugins:
         python:
           paths: [.]
           options:
+            extensions:
+              - docs/hooks/griffe_rst_roles.py:RstRoles
             docstring_style: numpy
             show_source: false
             show_root_heading: true

@@ -126,3 +126,12 @@ def test_mkdocs_build_strict(tmp_path):
         assert name in api_page or name.rsplit(".", 1)[-1] in api_page, name
     for fig in (ROOT / "studies" / "paper_2016" / "figures").glob("*.png"):
         assert (site / "figures" / "paper_2016" / fig.name).is_file(), fig.name
+
+
+@pytest.mark.skipif(importlib.util.find_spec("griffe") is None, reason="griffe (docs extra) is not installed")
+def test_sphinx_roles_become_code_spans():
+    spec = importlib.util.spec_from_file_location("griffe_rst_roles", DOCS / "hooks" / "griffe_rst_roles.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    text = "use :func:`hexa_sym.make_grid`, :class:`~pymoo.core.problem.Problem` or :data:`REF_POINT`"
+    assert mod.strip_roles(text) == "use `hexa_sym.make_grid`, `Problem` or `REF_POINT`"
