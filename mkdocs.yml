@@ -78,7 +78,9 @@ nav:
   - Installation: installation.md
   - Units and conventions: units.md
   - Tutorial: tutorial.md
-  - The Hexa robot: robots/hexa.md
+  - Robots:
+      - The Hexa robot: robots/hexa.md
+      - The Gough–Stewart platform: robots/gough-stewart.md
   - Interpretation decisions: decisions.md
   - Optimisers:
       - optimisers/index.md

@@ -120,21 +120,37 @@ def evaluate_constraints(indices: GlobalIndices, X: np.ndarray, params: np.ndarr
 
 
 def constraint_values(designs, grid="paper", *, mode: Mode = "paper", limits: ConstraintLimits | None = None,
-                      options=None, backend: Backend = "compiled", n_threads: int = 1) -> ConstraintValues:
+                      options=None, backend: Backend = "compiled", n_threads: int = 1,
+                      robot: str | None = None) -> ConstraintValues:
     """Constraint values of docs/robots/hexa.md#constraints for n designs (see module docstring).
 
     Parameters
     ----------
-    designs : Design, list of Design, or array_like (n, 5) [r_B, r_P, theta_P_deg, l1, l2]
+    designs : Design or GoughStewart, a list of them, or array_like (n, k) of ``robot``'s variables
+        (the Hexa: (n, 5) [r_B, r_P, theta_P_deg, l1, l2])
     grid : workspace grid specification (see :func:`hexa_sym.make_grid`)
     mode : {"paper", "realistic"}
-    limits : ConstraintLimits, optional
+        The Hexa's constraint modes; another robot has one set of constraints (leave ``mode`` at "paper").
+    limits : ConstraintLimits, optional (the Hexa's)
+    robot : {"hexa", "gough-stewart"}, optional
+        Registry name; design objects name their own robot, arrays default to "hexa". Another robot's
+        constraints are those of :mod:`hexa_sym.robots.robot_constraints`.
 
     Returns
     -------
     ConstraintValues
         ``G`` (n, k) with names :func:`constraint_names` (``mode``), ≤ 0 where satisfied.
     """
+    from .robots.robot_indices import resolve_robot
+    name = resolve_robot(designs, robot)
+    if name != "hexa":
+        if mode != "paper" or limits is not None or options is not None:
+            raise InvalidOptionError(f"mode, limits and options are the Hexa's constraint settings; robot "
+                                     f"{name!r} has its own (hexa_sym.robots.robot_constraints)")
+        from .robots import get_robot
+        from .robots.robot_constraints import robot_constraint_values
+        G, names, ix = robot_constraint_values(designs, grid, name, backend=backend)
+        return ConstraintValues(G, names, ix, name, getattr(get_robot(name).model(), "limits", None))
     if mode not in ("paper", "realistic"):
         raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
     from .design import Design

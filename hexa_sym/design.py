@@ -199,16 +199,22 @@ class Design:
     @classmethod
     def parse(cls, text: str) -> "Design":
         """Parse ``"r_B=0.19,r_P=0.15,theta_P=120,l1=0.25,l2=0.42"`` (θ_P in degrees)."""
-        values: dict[str, float] = {}
-        for item in filter(None, (s.strip() for s in re.split(r"[,;]", text))):
-            if "=" not in item:
-                raise InvalidDesignError(f"design item {item!r} is not of the form name=value")
-            key, val = (s.strip() for s in item.split("=", 1))
-            try:
-                values[key] = float(val)
-            except ValueError:
-                raise InvalidDesignError(f"design parameter {key} has a non-numeric value {val!r}") from None
-        return cls.from_mapping(values)
+        return cls.from_mapping(parse_assignments(text))
+
+
+def parse_assignments(text: str) -> dict[str, float]:
+    """``"name=value,name=value"`` (``,`` or ``;`` separated) -> {name: float}; the design-string syntax
+    of every robot. Raises :class:`InvalidDesignError` on an item without ``=`` or a non-numeric value."""
+    values: dict[str, float] = {}
+    for item in filter(None, (s.strip() for s in re.split(r"[,;]", text))):
+        if "=" not in item:
+            raise InvalidDesignError(f"design item {item!r} is not of the form name=value")
+        key, val = (s.strip() for s in item.split("=", 1))
+        try:
+            values[key] = float(val)
+        except ValueError:
+            raise InvalidDesignError(f"design parameter {key} has a non-numeric value {val!r}") from None
+    return values
 
 
 def params_valid(params: np.ndarray) -> np.ndarray:

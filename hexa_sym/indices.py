@@ -13,7 +13,7 @@ from .poses import as_poses
 from .workspace import Grid, make_grid
 
 
-class _Mapping:
+class ResultMapping:
     """Dataclass results that also behave as read-only mappings (``res["eta_J"]``)."""
 
     def __getitem__(self, key):
@@ -35,7 +35,7 @@ class _Mapping:
 
 
 @dataclass(frozen=True)
-class LocalIndices(_Mapping):
+class LocalIndices(ResultMapping):
     """Local results at N poses of one design. Unreachable or singular poses are NaN with reachable False.
 
     Attributes
@@ -63,7 +63,7 @@ class LocalIndices(_Mapping):
 
 
 @dataclass(frozen=True)
-class GlobalIndices(_Mapping):
+class GlobalIndices(ResultMapping):
     """Global results for n designs over a grid (all arrays (n,)).
 
     ``eta_J``, ``eta_M``, ``min_inv_kJ`` and ``min_inv_kM`` are NaN unless the design reaches every grid
@@ -100,22 +100,37 @@ def _as_design(design) -> Design:
 
 
 def local_indices(design, poses, *, options: ModelOptions | dict | None = None,
-                  backend: Backend = "compiled", **option_kwargs) -> LocalIndices:
+                  backend: Backend = "compiled", robot: str | None = None, **option_kwargs) -> LocalIndices:
     """Joint angles, Jacobians, mass matrix and local indices of one design at N poses.
 
     Parameters
     ----------
-    design : Design, or [r_B, r_P, theta_P_deg, l1, l2], or ``"r_B=..,r_P=..,..."``
+    design : Design or GoughStewart, or an array or ``"name=value,..."`` string of ``robot``'s variables
+        (the Hexa: [r_B, r_P, theta_P_deg, l1, l2]; the Gough–Stewart platform: [r_B, r_P, theta_B_deg,
+        theta_P_deg, l_min, l_max]).
     poses : array_like (N, 6) or (6,)
         x, y, z [m], rx, ry, rz [rad] with R = Rz(rz) Ry(ry) Rx(rx).
     options, **option_kwargs
-        :class:`~hexa_sym.options.ModelOptions` (branch, arm_planes, inertia_frame).
+        :class:`~hexa_sym.options.ModelOptions` (branch, arm_planes, inertia_frame; the Hexa only).
     backend : {"compiled", "casadi"}
+    robot : {"hexa", "gough-stewart"}, optional
+        Registry name (:data:`hexa_sym.robots.ROBOTS`); a design object names its own robot, arrays and
+        strings default to "hexa".
+
+    Returns
+    -------
+    LocalIndices for the Hexa; :class:`~hexa_sym.robots.robot_indices.RobotLocalIndices` for another robot.
 
     Raises
     ------
     InvalidDesignError, InvalidPoseError
+    InvalidOptionError
+        an unknown ``robot`` (the message lists the valid names).
     """
+    from .robots.robot_indices import resolve_robot, robot_local_indices
+    name = resolve_robot(design, robot)
+    if name != "hexa":
+        return robot_local_indices(design, poses, name, backend=backend, options=options, **option_kwargs)
     d = _as_design(design)
     q = as_poses(poses)
     ev = get_evaluator(as_options(options, **option_kwargs), backend)
@@ -140,17 +155,31 @@ def local_indices(design, poses, *, options: ModelOptions | dict | None = None,
 
 
 def global_indices(designs, grid="paper", *, options: ModelOptions | dict | None = None,
-                   backend: Backend = "compiled", n_threads: int = 1, **option_kwargs) -> GlobalIndices:
+                   backend: Backend = "compiled", n_threads: int = 1, robot: str | None = None,
+                   **option_kwargs) -> GlobalIndices:
     """Global indices η_J, η_M (weighted means over a workspace grid) of n designs in one call.
 
     Parameters
     ----------
-    designs : Design, list of Design, or array_like (n, 5) [r_B, r_P, theta_P_deg, l1, l2]
-        An invalid array row gives NaN for that row (``valid`` False), not an exception.
+    designs : Design or GoughStewart, a list of them, or array_like (n, k) of ``robot``'s variables
+        (the Hexa: (n, 5) [r_B, r_P, theta_P_deg, l1, l2]; the Gough–Stewart platform: (n, 6) [r_B, r_P,
+        theta_B_deg, theta_P_deg, l_min, l_max]). An invalid array row gives NaN for that row
+        (``valid`` False), not an exception.
     grid : "paper" (3×3×3 nodes, default), int n (n³ nodes), "cells:n", "gauss:n", or a Grid
     n_threads : int
-        Threads for the compiled backend (designs are split between them).
+        Threads for the Hexa's compiled backend (designs are split between them).
+    robot : {"hexa", "gough-stewart"}, optional
+        Registry name; design objects name their own robot, arrays default to "hexa".
+
+    Returns
+    -------
+    GlobalIndices for the Hexa; :class:`~hexa_sym.robots.robot_indices.RobotGlobalIndices` for another
+    robot (its constraint quantities in ``quantities``).
     """
+    from .robots.robot_indices import resolve_robot, robot_global_indices
+    name = resolve_robot(designs, robot)
+    if name != "hexa":
+        return robot_global_indices(designs, grid, name, backend=backend, options=options, **option_kwargs)
     P, valid = design_params_array(designs)
     g: Grid = make_grid(grid)
     ev = get_evaluator(as_options(options, **option_kwargs), backend)

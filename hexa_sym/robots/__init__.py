@@ -1,8 +1,70 @@
-"""Robots as plug-ins: the robot contract (:mod:`.base`) and the robots that implement it."""
+"""Robots as plug-ins: the robot contract (:mod:`.base`) and the robots that implement it.
+
+:data:`ROBOTS` is the one registry of robot names: every ``robot=`` argument of the package (indices,
+constraints, problems, the CLI's ``--robot``) is checked against it by :func:`get_robot`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
 from .base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel, Symmetry
 from .gough_stewart import GOUGH_STEWART, GoughStewart, GoughStewartLimits, GoughStewartModel
 from .hexa import HexaModel, hexa_model
 
-__all__ = ["RobotModel", "Parameter", "ExistenceRule", "Symmetry", "PoseQuantity", "PoseExpressions",
-           "MIRROR_Y", "GOUGH_STEWART", "GoughStewart", "GoughStewartModel", "GoughStewartLimits",
-           "HexaModel", "hexa_model"]
+
+@dataclass(frozen=True)
+class RobotEntry:
+    """One registered robot.
+
+    Attributes
+    ----------
+    name : registry name (the ``robot=`` / ``--robot`` value)
+    design : the design class (``Design`` or ``GoughStewart``); ``design.parse(text)`` reads a design string
+    model : ``model(options=None) -> RobotModel``, the robot's contract model
+    hand_tuned : True for the Hexa, whose indices go through its own hand-tuned evaluator
+    """
+
+    name: str
+    design: type
+    model: Callable[..., RobotModel]
+    hand_tuned: bool = False
+
+
+def _hexa_design():
+    from ..design import Design
+    return Design
+
+
+ROBOTS: dict[str, RobotEntry] = {
+    "hexa": RobotEntry("hexa", _hexa_design(), hexa_model, hand_tuned=True),
+    "gough-stewart": RobotEntry("gough-stewart", GoughStewart, lambda options=None: GOUGH_STEWART),
+}
+
+
+def get_robot(name: str) -> RobotEntry:
+    """The registry entry of ``name``.
+
+    Raises
+    ------
+    InvalidOptionError
+        (a ``ValueError``) listing the valid names when ``name`` is not registered.
+    """
+    from ..errors import InvalidOptionError
+    if not isinstance(name, str) or name not in ROBOTS:
+        raise InvalidOptionError(f"unknown robot {name!r}; choose one of {', '.join(ROBOTS)}")
+    return ROBOTS[name]
+
+
+def robot_of(design) -> str | None:
+    """Registry name of a design object (or of a list of them, all of one robot), else None."""
+    items = design if isinstance(design, (list, tuple)) and design else [design]
+    for entry in ROBOTS.values():
+        if all(isinstance(d, entry.design) for d in items):
+            return entry.name
+    return None
+
+
+__all__ = ["ROBOTS", "RobotEntry", "get_robot", "robot_of", "RobotModel", "Parameter", "ExistenceRule",
+           "Symmetry", "PoseQuantity", "PoseExpressions", "MIRROR_Y", "GOUGH_STEWART", "GoughStewart",
+           "GoughStewartModel", "GoughStewartLimits", "HexaModel", "hexa_model"]

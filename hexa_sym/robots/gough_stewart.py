@@ -59,7 +59,7 @@ from dataclasses import dataclass, fields
 import casadi as ca
 import numpy as np
 
-from ..design import ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS
+from ..design import ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS, parse_assignments
 from ..errors import InvalidDesignError
 from ..model import joint_angle_pattern
 from .base import (MIRROR_Y, STRICT_MARGIN, ExistenceRule, Parameter, PoseExpressions, PoseQuantity,
@@ -306,3 +306,8 @@ class GoughStewart:
         if missing:
             raise InvalidDesignError("missing Gough-Stewart design parameter(s): " + ", ".join(missing))
         return cls(**kwargs)
+
+    @classmethod
+    def parse(cls, text: str) -> "GoughStewart":
+        """Parse ``"r_B=0.3,r_P=0.2,theta_B=20,theta_P=100,l_min=0.22,l_max=0.42"`` (angles in degrees)."""
+        return cls.from_mapping(parse_assignments(text))
