@@ -46,6 +46,9 @@ def _fmt(v, nd=6):
 # --------------------------------------------------------------------------- evaluate
 def cmd_evaluate(args) -> int:
     from . import Design, global_indices, local_indices
+    if args.robot != "hexa":
+        from .cli_robots import evaluate_robot
+        return evaluate_robot(args)
     design = Design.parse(args.design)
     backend = args.backend
     opts = dict(branch=args.branch, arm_planes=args.arm_planes, inertia_frame=args.inertia_frame)
@@ -111,12 +114,22 @@ def cmd_table2(args) -> int:
 
 # --------------------------------------------------------------------------- codegen
 def cmd_codegen(args) -> int:
+    if args.robot != "hexa":
+        from .cli_robots import codegen_robot
+        return codegen_robot(args)
     from .codegen import write_bundle
     files = write_bundle(args.out, dict(branch=args.branch, arm_planes=args.arm_planes,
                                         inertia_frame=args.inertia_frame))
     print(f"wrote {len(files)} files to {args.out}: {', '.join(p.name for p in files)}")
     print(f"build with: make -C {args.out}   then run: {args.out}/example")
     return 0
+
+
+def _add_robot_option(p):
+    from .robots import ROBOTS
+    p.add_argument("--robot", default="hexa", choices=list(ROBOTS),
+                   help="robot of --design (default hexa); gough-stewart designs are r_B=..,r_P=..,theta_B=..,"
+                        "theta_P=..(deg),l_min=..,l_max=.. [m]")
 
 
 def _add_model_options(p):
@@ -138,6 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--grid", default="paper", help="paper | N | cells:N | gauss:N (global indices)")
     p.add_argument("--json", action="store_true", help="one JSON object (NaN as null)")
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
+    _add_robot_option(p)
     _add_model_options(p)
     p.set_defaults(func=cmd_evaluate)
 
@@ -149,6 +163,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("codegen", help="write the standalone C bundle (sources, header, Makefile, example.c)")
     p.add_argument("--out", required=True, help="output folder")
+    _add_robot_option(p)
+    p.add_argument("--design", default=None,
+                   help="design of the example program (another robot than the Hexa; default: a design that "
+                        "reaches the paper grid)")
     _add_model_options(p)
     p.set_defaults(func=cmd_codegen)
 

@@ -22,12 +22,14 @@ class RobotEntry:
     name : registry name (the ``robot=`` / ``--robot`` value)
     design : the design class (``Design`` or ``GoughStewart``); ``design.parse(text)`` reads a design string
     model : ``model(options=None) -> RobotModel``, the robot's contract model
+    example : a design string of a design that reaches the paper grid (the C bundle's example)
     hand_tuned : True for the Hexa, whose indices go through its own hand-tuned evaluator
     """
 
     name: str
     design: type
     model: Callable[..., RobotModel]
+    example: str
     hand_tuned: bool = False
 
 
@@ -37,8 +39,10 @@ def _hexa_design():
 
 
 ROBOTS: dict[str, RobotEntry] = {
-    "hexa": RobotEntry("hexa", _hexa_design(), hexa_model, hand_tuned=True),
-    "gough-stewart": RobotEntry("gough-stewart", GoughStewart, lambda options=None: GOUGH_STEWART),
+    "hexa": RobotEntry("hexa", _hexa_design(), hexa_model, "r_B=0.1912,r_P=0.1498,theta_P=119.9891,l1=0.25,l2=0.4162",
+                       hand_tuned=True),
+    "gough-stewart": RobotEntry("gough-stewart", GoughStewart, lambda options=None: GOUGH_STEWART,
+                                "r_B=0.27,r_P=0.28,theta_B=85,theta_P=12,l_min=0.26,l_max=0.44"),
 }
 
 

@@ -131,6 +131,33 @@ def compiled_robot_library(model: RobotModel) -> RobotLibrary:
     return RobotLibrary(path, model)
 
 
+def write_robot_bundle(model: RobotModel, out_dir, design) -> list[Path]:
+    """Write the standalone C bundle of ``model`` (sources, headers, Makefile, example.c) into ``out_dir``.
+
+    ``make`` in that folder builds ``librobot.so``, ``librobot.a`` and the ``example`` program, which
+    prints the local indices of ``design`` (a row of the robot's variables in user units, (n_vars,)) at
+    the workspace centre and its global indices on the paper grid.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = generated_sources(model)
+    row = model.params(np.asarray(design, float)[None, :])[0]
+    subs = {"@ROBOT@": model.name, "@PARAMS@": ", ".join(f"{v!r}" for v in row.tolist()),
+            "@PARAM_NAMES@": ", ".join(p.name for p in model.parameters)}
+    for target, template in (("Makefile", "robot_Makefile.in"), ("example.c", "robot_example.c.in")):
+        text = (csrc_dir() / template).read_text()
+        for key, val in subs.items():
+            text = text.replace(key, val)
+        files[target] = text
+    written = []
+    for name, text in sorted(files.items()):
+        p = out / name
+        p.write_text(text)
+        written.append(p)
+    log.info("wrote %d files of the %s C bundle to %s", len(written), model.name, out)
+    return written
+
+
 def _safe_row(model: RobotModel) -> np.ndarray:
     """A valid parameter row substituted for invalid rows, so the VM never sees a missing design."""
     return model.params([v.default for v in model.variables])[0]
