@@ -77,13 +77,16 @@ def _fmt(v, nd=5):
 
 
 def _summary_lines(res, out_dir: Path | None) -> list[str]:
+    import numpy as np
+
     from .optim.runner import REF_POINT, hypervolume
+    REF_POINT = np.asarray(res.info.get("ref_point", REF_POINT), float)    # the problem's own
     seed = "" if res.seed is None else f" seed {res.seed}"
     bj = float(res.F[:, 0].max()) if len(res.F) else None
     bm = float(res.F[:, 1].max()) if len(res.F) else None
     lines = [f"{res.algo}{seed}: front {len(res.F)} points, best eta_J {_fmt(bj)}, best eta_M {_fmt(bm)}, "
              f"{res.n_evals} evaluations, {res.wall_time:.1f} s",
-             f"hypervolume {hypervolume(res.F):.6e} (reference eta_J = {-REF_POINT[0]:g}, "
+             f"hypervolume {hypervolume(res.F, REF_POINT):.6e} (reference eta_J = {-REF_POINT[0]:g}, "
              f"eta_M = {-REF_POINT[1]:g})"]
     stop = res.info.get("stop_reason")
     if stop:
@@ -105,7 +108,7 @@ def cmd_optimize(args) -> int:
         opts["n_nondominated"] = args.n_nondominated
     kw = dict(progress=_progress(args), n_threads=args.threads, **opts)
     for name, val in (("budget", args.budget), ("seed", args.seed), ("mode", args.mode),
-                      ("backend", args.backend)):
+                      ("backend", args.backend), ("problem", args.problem)):
         if val is not None:
             kw[name] = val
     if args.grid is not None:
@@ -132,10 +135,12 @@ def cmd_compare(args) -> int:
     bad = [a for a in algos if a not in ALGO_CHOICES]
     if bad:
         raise CliError(f"unknown --algos {', '.join(bad)}; choose from {', '.join(ALGO_CHOICES)}")
+    if args.problem is not None and args.mode is not None:
+        raise CliError(f"--problem {args.problem} sets the constraints; do not give --mode with it")
     c = compare(budget=args.budget, seeds=_parse_seeds(args.seeds), algos=algos, out=args.out,
-                grid=_parse_grid(args.grid), mode=args.mode, n_threads=args.threads, backend=args.backend,
-                options=_parse_options(args.option, per_algo=True), progress=_progress(args),
-                plots=not args.no_plots)
+                grid=None if args.grid is None else _parse_grid(args.grid), mode=args.mode or "paper",
+                n_threads=args.threads, backend=args.backend, options=_parse_options(args.option, per_algo=True),
+                progress=_progress(args), plots=not args.no_plots, problem=args.problem)
     print(f"{'optimiser':10s} {'runs':>4s} {'evals':>8s} {'time [s]':>9s} {'front':>6s} "
           f"{'hypervolume':>22s} {'HV/HV_ref':>9s} {'IGD+':>8s}")
     for s in c.summary:
@@ -148,6 +153,13 @@ def cmd_compare(args) -> int:
     print(f"union reference front: {len(c.reference_front)} points, hypervolume {c.union_hv:.5e}")
     print(f"files in {args.out}: " + ", ".join(sorted(c.files)) + " (runs in runs/)")
     return 0
+
+
+def _add_problem_option(p) -> None:
+    from .problems import NAMES
+    p.add_argument("--problem", default=None, choices=list(NAMES),
+                   help="a named problem of hexa_sym.problems (robot, constraints, grid); without it the Hexa "
+                        "problem of --mode")
 
 
 def register(subparsers) -> None:
@@ -165,6 +177,7 @@ def register(subparsers) -> None:
     p.add_argument("--resume", default=None, metavar="DIR", help="continue (or return) the run in DIR")
     p.add_argument("--grid", default=None, help="workspace grid: paper | N | cells:N | gauss:N (default paper)")
     p.add_argument("--mode", default=None, choices=["paper", "realistic"], help="constraint mode (default paper)")
+    _add_problem_option(p)
     p.add_argument("--threads", type=int, default=1, help="threads of the compiled evaluator")
     p.add_argument("--backend", default=None, choices=["compiled", "casadi"],
                    help="evaluator backend (default compiled)")
@@ -186,8 +199,9 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--algos", nargs="+", default=None, metavar="ALGO",
                    help="subset of moba nsga2 eps-ipopt (space- or comma-separated; default all)")
-    p.add_argument("--grid", default="paper")
-    p.add_argument("--mode", default="paper", choices=["paper", "realistic"])
+    p.add_argument("--grid", default=None, help="workspace grid (default paper, or the problem's own)")
+    p.add_argument("--mode", default=None, choices=["paper", "realistic"], help="constraint mode (default paper)")
+    _add_problem_option(p)
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
     p.add_argument("--option", "-o", action="append", metavar="ALGO.KEY=VALUE",

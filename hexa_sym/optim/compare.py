@@ -39,6 +39,7 @@ from ..paper import TABLE2
 from ..problem import HexaProblem
 from .result import OptimizeResult
 from .runner import ALGOS, DEFAULT_BUDGET, MANIFEST, REF_POINT, _atomic_write_text, hypervolume, optimize
+from .runner import hypervolume as runner_hypervolume
 
 __all__ = ["compare", "CompareResult", "igd_plus", "union_front", "COMPARE_COLUMNS"]
 
@@ -127,10 +128,10 @@ def _stats(v) -> dict[str, float]:
             "min": float(a.min()), "max": float(a.max()), "median": float(np.median(a))}
 
 
-def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="compare", grid="paper",
+def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="compare", grid=None,
             mode="paper", n_threads: int = 1, backend: str = "compiled",
             options: Mapping[str, Mapping[str, Any]] | None = None, progress: bool = False,
-            plots: bool = True) -> CompareResult:
+            plots: bool = True, problem: str | None = None) -> CompareResult:
     """Run ``algos`` × ``seeds`` at an equal evaluation budget and score them (see module docstring).
 
     Parameters
@@ -144,13 +145,17 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
         Output folder; run directories go to ``out/runs/``. Re-running with the same ``out`` skips finished
         runs and resumes interrupted ones (a run whose manifest disagrees with the arguments is an error).
     grid, mode, n_threads, backend
-        As in :func:`hexa_sym.optim.runner.optimize`.
+        As in :func:`hexa_sym.optim.runner.optimize` (``grid`` None: "paper", or the problem's own grid).
     options : {algo: {option: value}}, optional
         Per-optimiser options passed to :func:`optimize` (e.g. ``{"moba": {"n_nondominated": 120}}``).
     progress : bool
         Progress bars (stderr).
     plots : bool
         Write ``fronts.png`` and ``hv_vs_evals.png``.
+    problem : str, optional
+        A named problem of :mod:`hexa_sym.problems` (sets robot, constraints, grid unless ``grid`` is
+        given, and the hypervolume reference point; leave ``mode`` at "paper"). The Table 2 points are
+        scored only on a Hexa problem.
 
     Returns
     -------
@@ -167,6 +172,21 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     if extra:
         raise InvalidOptionError(f"options given for algos not compared: {', '.join(extra)}")
     seed_list = _seeds(seeds)
+    spec = None
+    if problem is not None:
+        from ..problems import spec as problem_spec
+        spec = problem_spec(problem)
+        if mode != "paper":
+            raise InvalidOptionError(f"problem {problem!r} sets its constraints; do not give mode={mode!r}")
+        mode = spec.mode
+    ref = np.asarray(REF_POINT if spec is None else spec.ref_point, float)
+    grid_given = grid is not None
+    if grid is None:
+        grid = "paper" if spec is None else spec.grid
+
+    def hypervolume(F):                 # every score of this comparison uses the problem's reference point
+        return runner_hypervolume(F, ref)
+
     if out is None:
         raise InvalidOptionError("compare needs an output folder (out)")
     out = Path(out)
@@ -178,8 +198,10 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
         for seed in ([None] if algo == "eps-ipopt" else seed_list):
             name = "eps-ipopt" if seed is None else f"{algo}-seed{seed}"
             rd = runs_dir / name
-            kw = dict(grid=grid, mode=mode, backend=backend, n_threads=n_threads, progress=progress,
-                      **options.get(algo, {}))
+            kw = dict(backend=backend, n_threads=n_threads, progress=progress, **options.get(algo, {}))
+            if grid_given or problem is None:
+                kw["grid"] = grid
+            kw.update(mode=mode) if problem is None else kw.update(problem=problem)
             if seed is not None:
                 kw["seed"] = seed
             if (rd / MANIFEST).exists():
@@ -196,14 +218,17 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     ref_front = union_front(r.F for r in results.values())
     union_hv = hypervolume(ref_front)
     ideal, nadir, _ = _normaliser(ref_front) if len(ref_front) else (np.full(2, np.nan),) * 3
-    problem = HexaProblem(grid=grid, mode=mode, backend=backend, n_threads=n_threads)
-    F2, G2, _ = problem.evaluate_designs(TABLE2[:, 3:])
-    F2 = -F2
-    feas2 = (G2 <= 0).all(axis=1)
+    if spec is None or spec.robot == "hexa":
+        F2, G2, _ = HexaProblem(grid=grid, mode=mode, backend=backend,
+                                n_threads=n_threads).evaluate_designs(TABLE2[:, 3:])
+        F2 = -F2
+        feas2 = (G2 <= 0).all(axis=1)
+    else:                               # Table 2 holds Hexa designs: nothing to score on another robot
+        F2, feas2 = np.zeros((0, 2)), np.zeros(0, bool)
     t2 = {"F": F2, "feasible": feas2, "hv": hypervolume(F2[feas2]),
           "igd_plus": igd_plus(F2[feas2], ref_front) if len(ref_front) else math.nan}
     t2["hv_rel"] = t2["hv"] / union_hv if union_hv > 0 else math.nan
-    if not feas2.all():
+    if len(feas2) and not feas2.all():
         log.warning("compare: Table 2 points %s are infeasible in mode %r; left out of their HV/IGD+",
                     TABLE2[~feas2, 0].astype(int).tolist(), mode)
 
@@ -230,7 +255,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     cres.files["reference_front.csv"] = out / "reference_front.csv"
     _atomic_write_text(out / "reference_front.csv", csv_text(("eta_J", "eta_M"), ref_front.tolist()))
     cres.files["compare.md"] = out / "compare.md"
-    _atomic_write_text(out / "compare.md", _markdown(cres, budget, seed_list, grid, mode))
+    _atomic_write_text(out / "compare.md", _markdown(cres, budget, seed_list, grid, mode, ref))
     if plots:
         cres.files["fronts.png"] = _plot_fronts(out / "fronts.png", cres, algos)
         cres.files["hv_vs_evals.png"] = _plot_hv(out / "hv_vs_evals.png", cres, algos, budget)
@@ -249,8 +274,7 @@ def _pm(s: dict, fmt: str) -> str:
     return f"{s['mean']:{fmt}} ± {s['std']:{fmt}}"
 
 
-def _markdown(c: CompareResult, budget: int, seeds: list[int], grid, mode) -> str:
-    ref = REF_POINT
+def _markdown(c: CompareResult, budget: int, seeds: list[int], grid, mode, ref=REF_POINT) -> str:
     lines = [
         f"# Optimiser comparison (budget {budget} evaluations, grid {grid!r}, mode {mode!r})",
         "",

@@ -13,7 +13,7 @@ class OptimizeResult:
 
     Attributes
     ----------
-    X : (k, 5) designs [r_B, r_P, theta_P_deg, l1, l2]
+    X : (k, n_var) designs (the Hexa: [r_B, r_P, theta_P_deg, l1, l2])
     F : (k, 2) objectives as positive values [η_J, η_M] (both maximised)
     G : (k, n_constr) constraint values (≤ 0 feasible) of the final designs
     n_evals : number of design evaluations spent (each one a full workspace grid)
@@ -35,8 +35,9 @@ class OptimizeResult:
     info: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self):
-        self.X = np.asarray(self.X, float).reshape(-1, 5)
         self.F = np.asarray(self.F, float).reshape(-1, 2)
+        X = np.asarray(self.X, float)
+        self.X = X if X.ndim == 2 else X.reshape(len(self.F), -1) if len(self.F) else X.reshape(0, 5)
         if self.G is not None:
             G = np.asarray(self.G, float)
             self.G = G.reshape(len(self.X), G.shape[-1] if G.ndim == 2 else -1) if len(self.X) else \

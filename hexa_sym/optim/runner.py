@@ -175,10 +175,11 @@ def hypervolume(F_eta: np.ndarray, ref: np.ndarray = REF_POINT) -> float:
     return float(moocore.hypervolume(F, ref=np.asarray(ref, float)))
 
 
-def front_history_record(F_eta: np.ndarray, n_evals: int, gen: int, elapsed: float) -> dict[str, Any]:
-    """One history row: gen, n_evals, n_front, hypervolume, best η_J, best η_M, elapsed [s]."""
+def front_history_record(F_eta: np.ndarray, n_evals: int, gen: int, elapsed: float,
+                         ref: np.ndarray = REF_POINT) -> dict[str, Any]:
+    """One history row: gen, n_evals, n_front, hypervolume (w.r.t. ``ref``), best η_J, best η_M, elapsed [s]."""
     F = np.asarray(F_eta, float).reshape(-1, 2)
-    return {"gen": int(gen), "n_evals": int(n_evals), "n_front": int(len(F)), "hypervolume": hypervolume(F),
+    return {"gen": int(gen), "n_evals": int(n_evals), "n_front": int(len(F)), "hypervolume": hypervolume(F, ref),
             "best_eta_J": float(F[:, 0].max()) if len(F) else math.nan,
             "best_eta_M": float(F[:, 1].max()) if len(F) else math.nan, "elapsed": float(elapsed)}
 
@@ -330,15 +331,16 @@ def load_run(run_dir) -> OptimizeResult:
     return state["result"]
 
 
-def _write_outputs(run_dir: Path, res: OptimizeResult, names) -> None:
-    rows = np.hstack([res.X, res.F]) if len(res.X) else np.zeros((0, 7))
-    _atomic_write_text(run_dir / FRONT, csv_text(FRONT_COLUMNS, rows.tolist()))
+def _write_outputs(run_dir: Path, res: OptimizeResult, names, var_names=FRONT_COLUMNS[:5]) -> None:
+    ref = np.asarray(res.info.get("ref_point", REF_POINT), float)
+    rows = np.hstack([res.X, res.F]) if len(res.X) else np.zeros((0, len(var_names) + 2))
+    _atomic_write_text(run_dir / FRONT, csv_text(tuple(var_names) + FRONT_COLUMNS[5:], rows.tolist()))
     G = res.G if res.G is not None else np.zeros((len(res.X), 0))
     _atomic_write_text(run_dir / FRONT_G, csv_text(list(names), G.tolist()))
     _write_history(run_dir, res.history, fsync=True)
     _write_json(run_dir / SUMMARY, {
         "algo": res.algo, "seed": res.seed, "n_front": len(res.F), "n_evals": res.n_evals,
-        "wall_time": res.wall_time, "hypervolume": hypervolume(res.F), "ref_point": REF_POINT,
+        "wall_time": res.wall_time, "hypervolume": hypervolume(res.F, ref), "ref_point": ref,
         "best_eta_J": float(res.F[:, 0].max()) if len(res.F) else None,
         "best_eta_M": float(res.F[:, 1].max()) if len(res.F) else None,
         "n_gen": res.info.get("n_gen"), "stop_reason": res.info.get("stop_reason"), "finished": _now()})
@@ -411,6 +413,7 @@ def _run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_t
     algo, opts, budget = cfg["algo"], cfg["options"], cfg["budget"]
     alg = state["algorithm"]
     alg.problem.n_threads = int(n_threads)     # threads do not change results; may differ on resume
+    ref = np.asarray(getattr(alg.problem, "ref_point", REF_POINT), float)
     t_start = time.perf_counter() - state["elapsed"]
     bar = tqdm(total=budget, initial=int(alg.evaluator.n_eval), unit="eval", file=sys.stderr,
                disable=not progress, desc=f"{algo} seed {cfg['seed']}", dynamic_ncols=True, leave=True)
@@ -425,7 +428,7 @@ def _run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_t
                 state["archive"] = _merge_archive(state["archive"], infills)
             X, F, G = _current_front(algo, opts, alg, state["archive"])
             elapsed = time.perf_counter() - t_start
-            rec = front_history_record(-F, alg.evaluator.n_eval, len(state["history"]) + 1, elapsed)
+            rec = front_history_record(-F, alg.evaluator.n_eval, len(state["history"]) + 1, elapsed, ref)
             state["history"].append(rec)
             state["elapsed"] = elapsed
             if alg.evaluator.n_eval > budget:  # cannot happen (BudgetTermination); never let it pass silently
@@ -446,7 +449,8 @@ def _run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_t
     if crit is not None and len(crit) > 1 and crit[1].has_terminated():
         stop = "n_nondominated"
     info = {"n_gen": len(state["history"]), "budget": budget, "options": opts, "stop_reason": stop,
-            "ref_point": REF_POINT.tolist(), "backend": alg.problem.evaluator.backend,
+            "ref_point": ref.tolist(), "backend": getattr(alg.problem, "evaluator", alg.problem).backend,
+            "problem": cfg.get("problem"),
             "run_dir": None if run_dir is None else str(run_dir)}
     if algo == "nsga2":
         info["n_final_population_front"] = len(_pop_front(alg.opt)[1])
@@ -496,7 +500,7 @@ def _run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
 
 
 # ------------------------------------------------------------------------------------------ entry point
-def _config(algo, budget, seed, grid, mode, backend, opts) -> dict:
+def _config(algo, budget, seed, grid, mode, backend, opts, problem=None) -> dict:
     if algo not in ALGOS:
         raise InvalidOptionError(f"unknown algo {algo!r}; choose one of {', '.join(ALGOS)}")
     if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or int(budget) < 1:
@@ -505,7 +509,7 @@ def _config(algo, budget, seed, grid, mode, backend, opts) -> dict:
         seed = None      # deterministic: the seed plays no part
     elif isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or int(seed) < 0:
         raise InvalidOptionError(f"seed must be a non-negative integer, got {seed!r}")
-    if mode not in ("paper", "realistic"):
+    if mode not in ("paper", "realistic") and not (problem is not None and mode is None):
         raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
     if backend not in ("compiled", "casadi"):
         raise InvalidOptionError(f"backend must be 'compiled' or 'casadi', got {backend!r}")
@@ -513,7 +517,20 @@ def _config(algo, budget, seed, grid, mode, backend, opts) -> dict:
         raise InvalidOptionError(f"grid must be a grid spec (str or int), got {grid!r}")
     return {"algo": algo, "budget": int(budget), "seed": None if seed is None else int(seed),
             "grid": grid, "grid_name": make_grid(grid).name, "mode": mode, "backend": backend,
-            "options": _resolve_options(algo, opts)}
+            "options": _resolve_options(algo, opts), **({} if problem is None else {"problem": problem})}
+
+
+def _problem_settings(algo: str, problem: str, grid, mode) -> tuple:
+    """(grid, mode) of a named problem (:mod:`hexa_sym.problems`); ``grid`` overrides the problem's own."""
+    from ..problems import spec
+    s = spec(problem)
+    if _given(mode) and _val(mode) != s.mode:
+        raise InvalidOptionError(f"problem {problem!r} sets its constraints (mode {s.mode!r}); do not give "
+                                 f"mode={_val(mode)!r} with it")
+    if algo == "eps-ipopt" and s.robot != "hexa":
+        raise InvalidOptionError(f"eps-ipopt solves the Hexa's problems only; problem {problem!r} is a "
+                                 f"{s.robot} problem: use a population-based optimiser")
+    return (_val(grid) if _given(grid) else s.grid), s.mode
 
 
 def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
@@ -539,7 +556,7 @@ def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
 def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), seed: int = _Default(0), *,
              grid=_Default("paper"), mode: str = _Default("paper"), out=None, resume=None,
              progress: bool = False, n_threads: int = 1, backend: str = _Default("compiled"),
-             **algo_options) -> OptimizeResult:
+             problem: str | None = None, **algo_options) -> OptimizeResult:
     """Run one optimiser on :class:`~hexa_sym.problem.HexaProblem` within an evaluation budget.
 
     Parameters
@@ -567,6 +584,10 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
         Threads of the compiled evaluator (results do not depend on it).
     backend : {"compiled", "casadi"}
         Evaluator backend of :class:`HexaProblem`.
+    problem : str, optional
+        A named problem of :mod:`hexa_sym.problems` (:data:`hexa_sym.problems.NAMES`): it sets the robot,
+        the constraints (no ``mode`` with it), the grid (``grid`` still overrides it) and the
+        hypervolume reference point. Without it: the Hexa problem of ``mode`` and ``grid``.
     **algo_options
         Options of the optimiser, all listed with their defaults in :data:`ALGO_OPTIONS`:
         "moba": n, m, nsp, ngh, ngh_rel, shrink, abandon, stlim, archive_size, centre_rule (see
@@ -598,12 +619,16 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
     for key, v in (("budget", budget), ("seed", seed), ("grid", grid), ("mode", mode), ("backend", backend)):
         if _given(v):
             given[key] = v
+    if problem is not None:
+        given["problem"] = problem
+    if resume is None and problem is not None:
+        grid, mode = _problem_settings(algo, problem, grid, mode)
     budget, seed, grid, mode, backend = _val(budget), _val(seed), _val(grid), _val(mode), _val(backend)
     if resume is not None:
         return _resume(Path(resume), given, algo_options, out, progress, n_threads)
     if algo is None:
         raise InvalidOptionError("optimize needs algo (one of moba, nsga2, eps-ipopt) unless resume is given")
-    cfg = _config(algo, budget, seed, grid, mode, backend, algo_options)
+    cfg = _config(algo, budget, seed, grid, mode, backend, algo_options, problem)
     run_dir = None
     if out is not None:
         if isinstance(grid, Grid):
@@ -623,9 +648,23 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
     return _execute(cfg, None, run_dir, progress, n_threads)
 
 
+def _per_unit_ngh(opts: dict, problem) -> dict:
+    """Table 1's neighbourhood is per unit (a length for metres, an angle for degrees): on another
+    robot's problem the default ``ngh`` gets one entry per design variable by its unit."""
+    model = getattr(problem, "model", None)
+    if model is None or opts.get("ngh") != TABLE1_NGH:
+        return opts
+    return dict(opts, ngh=[TABLE1["ngh_angle_deg"] if v.unit == "deg" else TABLE1["ngh_length"]
+                           for v in model.variables])
+
+
 def _fresh_state(cfg: dict, n_threads: int) -> dict:
-    problem = HexaProblem(grid=cfg["grid"], mode=cfg["mode"], backend=cfg["backend"], n_threads=n_threads)
-    alg, term = _make_algorithm(cfg["algo"], cfg["options"], cfg["seed"], cfg["budget"])
+    if cfg.get("problem") is not None:
+        from ..problems import get
+        problem = get(cfg["problem"], grid=cfg["grid"], backend=cfg["backend"], n_threads=n_threads)
+    else:
+        problem = HexaProblem(grid=cfg["grid"], mode=cfg["mode"], backend=cfg["backend"], n_threads=n_threads)
+    alg, term = _make_algorithm(cfg["algo"], _per_unit_ngh(cfg["options"], problem), cfg["seed"], cfg["budget"])
     alg.setup(problem, termination=term, seed=cfg["seed"], verbose=False)
     return {"format": _FORMAT, "algo": cfg["algo"], "algorithm": alg, "archive": None, "history": [],
             "elapsed": 0.0, "done": False, "result": None}
@@ -642,9 +681,10 @@ def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool
                 _save_checkpoint(run_dir, state)
         res = _run_pymoo(cfg, state, run_dir, progress, n_threads)
         names = state["algorithm"].problem.constraint_names
+        var_names = state["algorithm"].problem.var_names
     res.info["constraint_names"] = list(names)
     if run_dir is not None:
-        _write_outputs(run_dir, res, names)
+        _write_outputs(run_dir, res, names, *([] if cfg["algo"] == "eps-ipopt" else [var_names]))
         _save_checkpoint(run_dir, {"format": _FORMAT, "algo": cfg["algo"], "algorithm": None, "archive": None,
                                    "history": res.history, "elapsed": res.wall_time, "done": True,
                                    "result": res})
@@ -675,6 +715,8 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, out, progress: bool,
         log.info("%s: run already finished; returning the stored result", run_dir)
         return state["result"]
     cfg = {k: manifest[k] for k in ("algo", "budget", "seed", "grid", "grid_name", "mode", "backend", "options")}
+    if manifest.get("problem") is not None:
+        cfg["problem"] = manifest["problem"]
     manifest.setdefault("resumed", []).append(_now())
     _write_json(run_dir / MANIFEST, manifest)
     if state is not None and state.get("algorithm") is None:

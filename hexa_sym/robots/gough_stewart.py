@@ -31,7 +31,16 @@ Constraints over the workspace (floors of the per-pose quantities, :class:`Gough
   (ball joints with a ±45° cone exist; most are ±30°–±40°);
 * legs at least two link radii apart (segment–segment distance of the leg axes B_i P_i, all 15
   pairs), so that the cylinders never intersect;
-* local index floors 1/k_J >= 0.2 and 1/k_M >= 0.04 at every pose, as in the Hexa's paper mode.
+* local index floors at every pose (:attr:`GoughStewartModel.index_floors`): 1/k_J >= 0.2, the
+  Hexa's floor (J_d is dimensionless for both robots, so the number means the same), and
+  1/k_M >= 0.025. 1/k_M depends on units (prismatic legs: kg and m; the Hexa's revolute joints:
+  kg·m² and rad), so the Hexa's 0.04 is not the same requirement here. The floor's role is to exclude
+  near-singular dynamic conditioning, and the rule is: the Gough–Stewart floor removes the same share
+  of the designs meeting every other constraint as 0.04 removes for the Hexa. Measured by
+  ``studies/robot_comparison/floor_survey.py`` (100 000 designs uniform in each robot's box, paper
+  grid, seed 5): the Hexa's 0.04 keeps 65.1 % of its 19 991 otherwise feasible designs; the same share
+  of the Gough–Stewart's 255 otherwise feasible designs has min 1/k_M >= 0.0252 (its quantiles
+  10/50/90 %: 0.019, 0.028, 0.036; 0.04 would keep 4.3 %), rounded to 0.025.
 
 Bounds (the optimisation box, :data:`GOUGH_STEWART` ``.variables``), chosen so that the platform
 solves the Hexa's task (workspace cube x, y ∈ ±0.05 m, z ∈ [0.25, 0.35] m, R = I) under the
@@ -104,6 +113,8 @@ class GoughStewartModel(RobotModel):
         PoseQuantity("leg_distance", "m", "min distance between two leg axes over the 15 pairs"),
     )
     symmetries = (MIRROR_Y,)
+    #: 1/k_J and 1/k_M floors (the 1/k_M floor from the survey in the module docstring).
+    index_floors = (0.2, 0.025)
 
     def __init__(self, limits: GoughStewartLimits | None = None):
         self.limits = limits or GoughStewartLimits()

@@ -1,0 +1,69 @@
+"""The design problem of any contract robot as one vectorised pymoo Problem (the generic twin of
+:class:`hexa_sym.problem.HexaProblem`).
+
+Variables are the robot's design variables (``model.variables``, user units) within its bounds;
+objectives minimise [−η_J, −η_M]; constraints ``G <= 0`` are the columns of
+:mod:`hexa_sym.robots.robot_constraints`. A design that does not exist or misses part of the workspace
+is an infeasible candidate with a positive violation and objectives 0 (the worst value), never a crash
+and never a NaN handed to the optimiser.
+"""
+from __future__ import annotations
+
+import numpy as np
+from pymoo.core.problem import Problem
+
+from ..errors import InvalidOptionError
+from ..robots import get_robot
+from ..robots.generic_eval import BACKENDS
+from ..robots.robot_constraints import robot_constraint_matrix, robot_constraint_names
+from ..robots.robot_indices import RobotGlobalIndices, robot_global_indices
+from ..workspace import make_grid
+
+
+class RobotProblem(Problem):
+    """Maximise (η_J, η_M) of a contract robot over its design variables.
+
+    Parameters
+    ----------
+    robot : str
+        Registry name (:data:`hexa_sym.robots.ROBOTS`), e.g. ``"gough-stewart"``.
+    grid : workspace grid spec (:func:`hexa_sym.make_grid`), default "paper"
+    backend : {"compiled", "casadi"}
+    n_threads : int
+        Kept for the runner's interface; the generic evaluator runs on one thread.
+    index_floors : (float, float), optional
+        Floors of 1/k_J and 1/k_M (default the robot model's ``index_floors``).
+    xl, xu : optional bounds (default the robot's optimisation box)
+    """
+
+    def __init__(self, robot: str = "gough-stewart", grid="paper", backend: str = "compiled", n_threads: int = 1,
+                 index_floors: tuple[float, float] | None = None, xl=None, xu=None):
+        if backend not in BACKENDS:
+            raise InvalidOptionError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        self.robot = get_robot(robot).name
+        self.model = get_robot(robot).model()
+        self.grid = make_grid(grid)
+        self.backend = backend
+        self.n_threads = int(n_threads)
+        self.index_floors = tuple(self.model.index_floors if index_floors is None else index_floors)
+        self.constraint_names = robot_constraint_names(self.model)
+        lo, hi = self.model.bounds
+        super().__init__(n_var=len(self.model.variables), n_obj=2, n_ieq_constr=len(self.constraint_names),
+                         xl=lo.copy() if xl is None else np.asarray(xl, float),
+                         xu=hi.copy() if xu is None else np.asarray(xu, float), vtype=float)
+        self.var_names = tuple(v.name for v in self.model.variables)
+
+    def evaluate_designs(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, RobotGlobalIndices]:
+        """(F (n, 2) as −η with infeasible/missing -> 0, G (n, k), the RobotGlobalIndices) for X (n, n_var)."""
+        X = np.atleast_2d(np.asarray(X, float))
+        ix = robot_global_indices(X, self.grid, self.robot, backend=self.backend)
+        P = self.model.params(X)
+        G = robot_constraint_matrix(self.model, ix, X, P, self.index_floors)
+        F = -np.column_stack([ix.eta_J, ix.eta_M])
+        F[~np.isfinite(F)] = 0.0
+        return F, G, ix
+
+    def _evaluate(self, X, out, *args, **kwargs):
+        F, G, _ = self.evaluate_designs(X)
+        out["F"] = F
+        out["G"] = G
