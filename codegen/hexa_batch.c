@@ -48,6 +48,11 @@ static int design_ok(const double *p) {
     return p[1] * sin(p[2] / 2.0) <= p[0];
 }
 
+/* a reachable pose is singular unless both local indices are finite and >= HEXA_SINGULAR_INV_K */
+static inline int nonsingular(double kj, double km) {
+    return isfinite(kj) && isfinite(km) && kj >= HEXA_SINGULAR_INV_K && km >= HEXA_SINGULAR_INV_K;
+}
+
 /* rod pairs whose platform joints coincide at theta_P = 120 deg: 0-based (1,2), (3,4), (0,5) */
 static const unsigned char COINCIDENT[6][6] = {
     {0, 0, 0, 0, 0, 1}, {0, 0, 1, 0, 0, 0}, {0, 1, 0, 0, 0, 0},
@@ -55,7 +60,7 @@ static const unsigned char COINCIDENT[6][6] = {
 
 typedef struct {
     const casadi_real *arg[HEXA_SZ_ARG > 2 ? HEXA_SZ_ARG : 2];
-    casadi_real *res[HEXA_SZ_RES > 7 ? HEXA_SZ_RES : 7];
+    casadi_real *res[HEXA_SZ_RES > 10 ? HEXA_SZ_RES : 10];
     casadi_int iw[HEXA_SZ_IW > 0 ? HEXA_SZ_IW : 1];
     casadi_real w[HEXA_SZ_W > 0 ? HEXA_SZ_W : 1];
 } work_t;
@@ -85,9 +90,9 @@ static void eval_pose(const double *X, const double *D, double *o, work_t *wk, i
     }
     double kj = NAN, km = NAN;
     if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
-    int ok = rmin >= 0.0 && isfinite(kj) && isfinite(km) && kj > 0.0 && km > 0.0;
-    double dp = NAN, da = NAN;
-    if (ok && with_distances) {   /* rod distances only where the rods exist (|P - U| = l2) */
+    int ok = rmin >= 0.0 && nonsingular(kj, km);
+    double dp = NAN, da = NAN, dr = NAN;
+    if (ok && with_distances) {   /* rod and arm distances only where the links exist (|P - U| = l2) */
         double d[18], len2[6], inv[6];
         for (i = 0; i < 6; ++i) {
             d[3 * i] = P[3 * i] - U[3 * i]; d[3 * i + 1] = P[3 * i + 1] - U[3 * i + 1];
@@ -102,9 +107,16 @@ static void eval_pose(const double *X, const double *D, double *o, work_t *wk, i
                 da = mn(da, dist);
                 if (!COINCIDENT[i][j]) dp = mn(dp, dist);
             }
+        /* arms: segments B_i -> U_i (B_i are the first 18 entries of D), |U_i - B_i| = l1 */
+        double l1 = D[HEXA_D_L1], l1sq = l1 * l1, inv_l1sq = 1.0 / l1sq;
+        for (i = 0; i < 18; ++i) d[i] = U[i] - D[i];
+        dr = INFINITY;
+        for (i = 0; i < 6; ++i)
+            for (j = i + 1; j < 6; ++j)
+                dr = mn(dr, seg_dist(D + 3 * i, d + 3 * i, l1sq, inv_l1sq, D + 3 * j, d + 3 * j, l1sq, inv_l1sq));
     }
     o[0] = ok ? kj : NAN; o[1] = ok ? km : NAN; o[2] = ok ? 1.0 : 0.0; o[3] = rmin;
-    o[4] = c1min; o[5] = c2max; o[6] = dp; o[7] = da;
+    o[4] = c1min; o[5] = c2max; o[6] = dp; o[7] = da; o[8] = dr;
 }
 
 /* shared loop of hexa_eval_poses (all HEXA_POSE_NOUT outputs) and hexa_eval_indices (the first two) */
@@ -159,7 +171,7 @@ int hexa_eval_global(long n_designs, const double *params, long n_poses, const d
         if (!design_ok(p)) { g[4] = 0.0; continue; }
         design_vector(p, D, &wk);
         double sj = 0, sm = 0, mj = INFINITY, mm = INFINITY, rmin = INFINITY;
-        double c1min = INFINITY, c2max = -INFINITY, dp = INFINITY, da = INFINITY;
+        double c1min = INFINITY, c2max = -INFINITY, dp = INFINITY, da = INFINITY, dr = INFINITY;
         double n_ok = 0.0;
         for (k = 0; k < n_poses; ++k) {
             eval_pose(X + 12 * k, D, o, &wk, 1);
@@ -169,7 +181,7 @@ int hexa_eval_global(long n_designs, const double *params, long n_poses, const d
             sj += weights[k] * o[0]; sm += weights[k] * o[1];
             mj = fmin(mj, o[0]); mm = fmin(mm, o[1]);
             c1min = fmin(c1min, o[4]); c2max = fmax(c2max, o[5]);
-            dp = fmin(dp, o[6]); da = fmin(da, o[7]);
+            dp = fmin(dp, o[6]); da = fmin(da, o[7]); dr = fmin(dr, o[8]);
         }
         g[4] = n_ok / n_total;
         g[5] = rmin;
@@ -177,9 +189,61 @@ int hexa_eval_global(long n_designs, const double *params, long n_poses, const d
         if (n_ok > 0) {
             g[6] = acos(fmax(-1.0, fmin(1.0, c1min))) * 180.0 / PI_;
             g[7] = acos(fmax(-1.0, fmin(1.0, c2max))) * 180.0 / PI_;
-            g[8] = dp; g[9] = da;
+            g[8] = dp; g[9] = da; g[10] = dr;
         }
     }
     free(X);
+    return 0;
+}
+
+/* ---------------------------------------------------------------- full-matrix local outputs */
+
+static void fill_nan(double *a, int n) { int i; for (i = 0; i < n; ++i) a[i] = NAN; }
+
+int hexa_eval_local(const double *params, long n_poses, const double *poses, const hexa_local_out *out) {
+    work_t wk;
+    double D[HEXA_NDESIGN], X[12];
+    /* scratch for the outputs the caller does not want (NULL) and for those needed internally */
+    double th_s[6], JX_s[36], J_s[36], Jq_s[6], Jd_s[36], M_s[36], MJ_s[36], reach[6], c1[6], c2[6];
+    long k;
+    int i;
+    if (n_poses < 0 || !params || !poses || !out) return -1;
+    int valid = design_ok(params);
+    if (valid) design_vector(params, D, &wk);
+    for (k = 0; k < n_poses; ++k) {
+        double *th = out->theta ? out->theta + 6 * k : th_s;
+        double *JX = out->J_X ? out->J_X + 36 * k : JX_s;
+        double *J = out->J ? out->J + 36 * k : J_s;
+        double *Jq = out->J_q ? out->J_q + 6 * k : Jq_s;
+        double *Jd = out->J_d ? out->J_d + 36 * k : Jd_s;
+        double *M = out->M ? out->M + 36 * k : M_s;
+        double *MJ = out->MJ ? out->MJ + 36 * k : MJ_s;
+        double kj = NAN, km = NAN, rmin = -INFINITY;
+        if (valid) {
+            pose_vector(poses + 6 * k, X, &wk);
+            wk.arg[0] = X; wk.arg[1] = D;
+            /* hexa_local writes J_X^T, J^T, J_d^T, (M J)^T column-major = J_X, J, J_d, M J row-major */
+            wk.res[0] = th; wk.res[1] = reach; wk.res[2] = JX; wk.res[3] = J; wk.res[4] = Jq;
+            wk.res[5] = Jd; wk.res[6] = M; wk.res[7] = MJ; wk.res[8] = c1; wk.res[9] = c2;
+            hexa_local(wk.arg, wk.res, wk.iw, wk.w, 0);
+            rmin = reach[0];
+            for (i = 1; i < 6; ++i) rmin = mn(rmin, reach[i]);
+            /* cond(A^T) = cond(A): the row-major buffers go to the column-major kernel as they are */
+            if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
+        }
+        int reached = rmin >= 0.0, ok = reached && nonsingular(kj, km);
+        if (!ok) {
+            fill_nan(th, 6); fill_nan(JX, 36); fill_nan(J, 36); fill_nan(Jq, 6);
+            fill_nan(Jd, 36); fill_nan(M, 36); fill_nan(MJ, 36);
+        }
+        for (i = 0; i < 6; ++i) {
+            if (out->alpha1_deg) out->alpha1_deg[6 * k + i] = ok ? acos(fmax(-1.0, fmin(1.0, c1[i]))) * 180.0 / PI_ : NAN;
+            if (out->alpha2_deg) out->alpha2_deg[6 * k + i] = ok ? acos(fmax(-1.0, fmin(1.0, c2[i]))) * 180.0 / PI_ : NAN;
+        }
+        if (out->inv_kJ) out->inv_kJ[k] = ok ? kj : NAN;
+        if (out->inv_kM) out->inv_kM[k] = ok ? km : NAN;
+        if (out->reachable) out->reachable[k] = (unsigned char)ok;
+        if (out->singular) out->singular[k] = (unsigned char)(reached && !ok);
+    }
     return 0;
 }

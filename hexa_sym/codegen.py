@@ -24,11 +24,12 @@ from . import model
 from .compile import build_shared_library, load_library
 from .design import N_PARAMS
 from .options import ModelOptions, as_options
+from .poses import SINGULAR_INV_K
 
 log = logging.getLogger(__name__)
 
-POSE_NOUT = 8
-GLOBAL_NOUT = 10
+POSE_NOUT = 9
+GLOBAL_NOUT = 11
 HAND_WRITTEN = ("hexa_kernels.c", "hexa_kernels.h", "hexa_gram.c", "hexa_gram.h", "hexa_batch.c", "hexa_batch.h")
 
 
@@ -59,7 +60,7 @@ def generated_sources(options: ModelOptions | None = None) -> dict[str, str]:
     """All C sources of the library for ``options``: generated model plus hand-written kernels."""
     options = as_options(options)
     funcs = model.functions(options)
-    generated = [funcs[k] for k in ("design", "pose", "core", "full_fast")]
+    generated = [funcs[k] for k in ("design", "pose", "core", "local", "full_fast")]
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator("hexa_gen", {"with_header": True})
         for f in generated:
@@ -69,20 +70,37 @@ def generated_sources(options: ModelOptions | None = None) -> dict[str, str]:
     lines = ["/* work-array sizes of the generated functions (written by hexa_sym.codegen) */",
              "#ifndef HEXA_SIZES_H", "#define HEXA_SIZES_H", f"/* model options: {options.key()} */",
              f"#define HEXA_NDESIGN {model.N_DESIGN_VECTOR}"]
-    for f in generated[:3]:
+    lines += [f"#define HEXA_D_L1 {model.D_INDEX_L1}  /* index of l1 [m] in D (B_i are D[0..17]) */",
+              f"#define HEXA_SINGULAR_INV_K {SINGULAR_INV_K!r}  /* see hexa_batch.h */"]
+    batch = generated[:4]                      # what hexa_batch.c calls (full_fast is for CasADi users)
+    for f in batch:
         tag = f.name().upper()
         lines += [f"#define {tag}_SZ_ARG {f.sz_arg()}", f"#define {tag}_SZ_RES {f.sz_res()}",
                   f"#define {tag}_SZ_IW {f.sz_iw()}", f"#define {tag}_SZ_W {f.sz_w()}"]
-    lines += ["#define HEXA_MAX(a, b) ((a) > (b) ? (a) : (b))",
-              "#define HEXA_SZ_ARG HEXA_MAX(HEXA_MAX(HEXA_CORE_SZ_ARG, HEXA_DESIGN_SZ_ARG), HEXA_POSE_SZ_ARG)",
-              "#define HEXA_SZ_RES HEXA_MAX(HEXA_MAX(HEXA_CORE_SZ_RES, HEXA_DESIGN_SZ_RES), HEXA_POSE_SZ_RES)",
-              "#define HEXA_SZ_IW HEXA_MAX(HEXA_MAX(HEXA_CORE_SZ_IW, HEXA_DESIGN_SZ_IW), HEXA_POSE_SZ_IW)",
-              "#define HEXA_SZ_W HEXA_MAX(HEXA_MAX(HEXA_CORE_SZ_W, HEXA_DESIGN_SZ_W), HEXA_POSE_SZ_W)",
-              "#endif", ""]
+    lines += ["#define HEXA_MAX(a, b) ((a) > (b) ? (a) : (b))"]
+    for what in ("ARG", "RES", "IW", "W"):
+        terms = [f"{f.name().upper()}_SZ_{what}" for f in batch]
+        expr = terms[0]
+        for t in terms[1:]:
+            expr = f"HEXA_MAX({expr}, {t})"
+        lines.append(f"#define HEXA_SZ_{what} {expr}")
+    lines += ["#endif", ""]
     src["hexa_sizes.h"] = "\n".join(lines)
     for name in HAND_WRITTEN:
         src[name] = _csrc(name)
     return src
+
+
+#: Fields of ``hexa_local_out`` (``codegen/hexa_batch.h``) and their per-pose shapes (None: one bool).
+_LOCAL_SHAPES = {"theta": (6,), "J_X": (6, 6), "J": (6, 6), "J_q": (6,), "J_d": (6, 6), "M": (6, 6),
+                 "MJ": (6, 6), "alpha1_deg": (6,), "alpha2_deg": (6,), "inv_kJ": (), "inv_kM": (),
+                 "reachable": None, "singular": None}
+LOCAL_FIELDS = tuple(_LOCAL_SHAPES)
+
+
+class _LocalOut(ctypes.Structure):
+    _fields_ = [(k, ctypes.POINTER(ctypes.c_uint8) if v is None else ctypes.POINTER(ctypes.c_double))
+                for k, v in _LOCAL_SHAPES.items()]
 
 
 class CompiledLibrary:
@@ -95,7 +113,8 @@ class CompiledLibrary:
         dp = ctypes.POINTER(ctypes.c_double)
         for fname, argtypes in (("hexa_eval_poses", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
                                 ("hexa_eval_indices", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
-                                ("hexa_eval_global", [ctypes.c_long, dp, ctypes.c_long, dp, dp, dp, dp])):
+                                ("hexa_eval_global", [ctypes.c_long, dp, ctypes.c_long, dp, dp, dp, dp]),
+                                ("hexa_eval_local", [dp, ctypes.c_long, dp, ctypes.POINTER(_LocalOut)])):
             fn = getattr(self._lib, fname)
             fn.argtypes, fn.restype = argtypes, ctypes.c_int
 
@@ -150,6 +169,24 @@ class CompiledLibrary:
                 rcs = list(ex.map(run, [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]))
         if any(rcs):
             raise RuntimeError(f"hexa_eval_global returned {rcs}")
+        return out
+
+    def eval_local(self, params: np.ndarray, poses: np.ndarray) -> dict[str, np.ndarray]:
+        """Every local output of one design (8,) at N poses, written by C straight into numpy arrays.
+
+        Returns :data:`LOCAL_FIELDS`: theta, J_q, alpha1_deg, alpha2_deg (N, 6); J_X, J, J_d, M, MJ
+        (N, 6, 6); inv_kJ, inv_kM (N,); reachable, singular (N,) bool (see ``hexa_batch.h``).
+        """
+        params = np.ascontiguousarray(params, dtype=np.float64).reshape(N_PARAMS)
+        poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 6)
+        N = len(poses)
+        out = {k: np.empty(N, dtype=bool) if shape is None else np.empty((N,) + shape)
+               for k, shape in _LOCAL_SHAPES.items()}
+        s = _LocalOut(**{k: (a.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)) if a.dtype == bool
+                             else self._ptr(a)) for k, a in out.items()})
+        rc = self._lib.hexa_eval_local(self._ptr(params), N, self._ptr(poses), ctypes.byref(s))
+        if rc != 0:
+            raise RuntimeError(f"hexa_eval_local returned {rc}")
         return out
 
     @functools.cached_property

@@ -17,6 +17,10 @@ class InvalidPoseError(HexaError, ValueError):
     """A pose array of the wrong shape or with non-finite entries."""
 
 
+class PoseOutsideDomainError(InvalidPoseError):
+    """A pose outside the model's domain: the platform at or below the base plane (z ≤ 0 for the Hexa)."""
+
+
 class InvalidOptionError(HexaError, ValueError):
     """An option (grid, branch, backend, ...) that hexa_sym does not know."""
 

@@ -25,7 +25,8 @@ from . import model
 from .design import N_PARAMS, params_valid
 from .errors import CompilerUnavailableError, InvalidOptionError
 from .options import ModelOptions, as_options
-from .reduce import GLOBAL_FIELDS, POSE_FIELDS, global_reduce, pose_reduce
+from .poses import nonsingular
+from .reduce import GLOBAL_FIELDS, POSE_FIELDS, global_reduce, inv_cond, pose_reduce
 from .workspace import mirror_fold
 
 log = logging.getLogger(__name__)
@@ -93,9 +94,10 @@ class Evaluator:
         D = self._funcs["design"](safe.T).full()          # (63, n)
         X = self._funcs["pose"](poses.T).full()           # (12, N)
         J_d, MJ, reach, c1, c2, U, P = self._funcs["core"](np.tile(X, (1, n)), np.repeat(D, N, axis=1))
+        B = np.repeat(D[:18].T.reshape(n, 6, 3), N, axis=0)    # base joints, the first 18 entries of D
         res = pose_reduce(_blocks(J_d, K, 6, 6), _blocks(MJ, K, 6, 6), np.asarray(reach).T,
                           np.asarray(c1).T, np.asarray(c2).T, _blocks(U, K, 3, 6).transpose(0, 2, 1),
-                          _blocks(P, K, 3, 6).transpose(0, 2, 1), np.repeat(ok, N))
+                          _blocks(P, K, 3, 6).transpose(0, 2, 1), np.repeat(ok, N), B)
         return {k: v.reshape(n, N) for k, v in res.items()}
 
     def local_index_values(self, params: np.ndarray, poses: np.ndarray) -> dict[str, np.ndarray]:
@@ -136,6 +138,50 @@ class Evaluator:
         return {k: np.concatenate([p[k] for p in parts]) for k in GLOBAL_FIELDS}
 
     # ------------------------------------------------------------------ full matrices
+    def local(self, params: np.ndarray, poses: np.ndarray) -> dict[str, np.ndarray]:
+        """Every local output of one design at N poses (what :func:`hexa_sym.local_indices` returns).
+
+        Parameters
+        ----------
+        params : (8,) design parameter row (:data:`hexa_sym.design.PARAM_NAMES`)
+        poses : (N, 6)
+
+        Returns
+        -------
+        dict with theta, J_q, alpha1_deg, alpha2_deg (N, 6) [rad, m²/rad, deg, deg]; J_X, J, J_d, M, MJ
+        (N, 6, 6); inv_kJ, inv_kM (N,); reachable, singular (N,) bool. ``reachable`` is False where a
+        leg does not reach or the pose is singular (``singular`` True: every leg reaches but 1/k_J or
+        1/k_M < :data:`hexa_sym.poses.SINGULAR_INV_K`); every float output is NaN there.
+
+        The compiled backend runs ``hexa_eval_local`` (C, straight into numpy arrays); the VM backend
+        evaluates the same generated expressions (``hexa_local``) in CasADi's virtual machine, with
+        numpy's SVD for the indices.
+        """
+        p = np.asarray(params, float).reshape(N_PARAMS)
+        poses = np.ascontiguousarray(poses, float).reshape(-1, 6)
+        if self._lib is not None:
+            return self._lib.eval_local(p, poses)
+        N = len(poses)
+        valid = bool(params_valid(p[None, :])[0])
+        D = self._funcs["design"](p if valid else _SAFE_PARAMS).full()
+        X = self._funcs["pose"](poses.T).full()
+        r = dict(zip(model.LOCAL_OUTPUTS, self._funcs["local"](X, np.tile(D, (1, N)))))
+        out = {k: np.asarray(r[k]).T for k in ("theta", "J_q")}
+        for k in ("J_X", "J", "J_d", "MJ"):            # outputs are transposed: blocks of Aᵀ
+            out[k] = _blocks(r[k + "_T"], N, 6, 6).transpose(0, 2, 1)
+        out["M"] = _blocks(r["M"], N, 6, 6)
+        kj, km = inv_cond(out["J_d"]), inv_cond(out["MJ"])
+        reached = valid & (np.asarray(r["reach"]).min(axis=0) >= 0)
+        ok = reached & nonsingular(kj, km)
+        with np.errstate(invalid="ignore"):
+            for k, c in (("alpha1_deg", "cos_alpha1"), ("alpha2_deg", "cos_alpha2")):
+                out[k] = np.degrees(np.arccos(np.clip(np.asarray(r[c]).T, -1, 1)))
+        out["inv_kJ"], out["inv_kM"] = kj, km
+        for k, v in out.items():
+            v[~ok] = np.nan
+        out["reachable"], out["singular"] = ok, reached & ~ok
+        return out
+
     def full(self, params: np.ndarray, poses: np.ndarray) -> dict[str, np.ndarray]:
         """Every matrix of the model for one design at N poses.
 

@@ -9,7 +9,7 @@ from .design import Design, design_params_array
 from .errors import InvalidDesignError
 from .evaluator import Backend, get_evaluator
 from .options import ModelOptions, as_options
-from .poses import as_poses
+from .poses import as_poses, check_pose_domain
 from .workspace import Grid, make_grid
 
 
@@ -36,16 +36,23 @@ class _Mapping:
 
 @dataclass(frozen=True)
 class LocalIndices(_Mapping):
-    """Local results at N poses of one design. Unreachable or singular poses are NaN with reachable False.
+    """Local results at N poses of one design.
+
+    A pose is ``reachable`` when every leg reaches it (the inverse kinematics has a solution) and it is
+    not singular. It is ``singular`` when every leg reaches it but 1/k_J or 1/k_M is below
+    :data:`hexa_sym.poses.SINGULAR_INV_K` (1e-6) or not finite. Where ``reachable`` is False (either
+    reason) every other array is NaN for that pose.
 
     Attributes
     ----------
     theta : (N, 6) joint angles [rad]
-    J, J_d, M : (N, 6, 6) Jacobian (θ̇ = J Ẋ), homogenised Jacobian, joint-space mass matrix [kg m²]
+    J, J_d, M : (N, 6, 6) Jacobian (θ̇ = J Ẋ) [rad/m, rad/rad], homogenised Jacobian [rad/m],
+        joint-space mass matrix [kg m²]
     inv_kJ, inv_kM : (N,) 1/cond₂(J_d), 1/cond₂(M J)
     reachable : (N,) bool
-    J_X, MJ : (N, 6, 6);  J_q : (N, 6) diagonal of J_q
+    J_X, MJ : (N, 6, 6);  J_q : (N, 6) diagonal of J_q [m²/rad]
     alpha1_deg, alpha2_deg : (N, 6) spherical- and universal-joint angles [deg]
+    singular : (N,) bool
     """
 
     theta: np.ndarray
@@ -60,6 +67,7 @@ class LocalIndices(_Mapping):
     MJ: np.ndarray
     alpha1_deg: np.ndarray
     alpha2_deg: np.ndarray
+    singular: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -67,7 +75,12 @@ class GlobalIndices(_Mapping):
     """Global results for n designs over a grid (all arrays (n,)).
 
     ``eta_J``, ``eta_M``, ``min_inv_kJ`` and ``min_inv_kM`` are NaN unless the design reaches every grid
-    pose; the constraint quantities (α limits, rod distances) are taken over the poses it reaches.
+    pose (a singular pose, see :class:`LocalIndices`, is not reached); the constraint quantities
+    (α limits, rod and arm distances [m]) are taken over the poses it reaches. ``reach_min`` is the
+    smallest IK discriminant margin 1 − c²/(a² + b²) over every pose and leg (≥ 0 iff every leg reaches
+    every pose). ``dist_arms_min`` is the smallest distance between two arm axes (segments B_i → U_i,
+    all 15 pairs) [m]; it is the last field, after ``valid`` and ``grid``, so that positional use of
+    the older fields is unchanged.
     """
 
     eta_J: np.ndarray
@@ -82,6 +95,7 @@ class GlobalIndices(_Mapping):
     dist_all_min: np.ndarray
     valid: np.ndarray
     grid: str
+    dist_arms_min: np.ndarray | None = None
 
 
 def _as_design(design) -> Design:
@@ -112,31 +126,22 @@ def local_indices(design, poses, *, options: ModelOptions | dict | None = None,
         :class:`~hexa_sym.options.ModelOptions` (branch, arm_planes, inertia_frame).
     backend : {"compiled", "casadi"}
 
+    Returns
+    -------
+    LocalIndices
+        Singular poses (1/k below :data:`hexa_sym.poses.SINGULAR_INV_K`) have ``singular`` True,
+        ``reachable`` False and NaN values, like unreachable ones.
+
     Raises
     ------
     InvalidDesignError, InvalidPoseError
+    PoseOutsideDomainError
+        (an :class:`InvalidPoseError`) for a pose with the platform at or below the base plane, z ≤ 0.
     """
     d = _as_design(design)
-    q = as_poses(poses)
+    q = check_pose_domain(as_poses(poses))
     ev = get_evaluator(as_options(options, **option_kwargs), backend)
-    p = d.params()
-    full = ev.full(p, q)
-    pq = ev.local_index_values(p[None, :], q)
-    ok = np.isfinite(pq["inv_kJ"][0]) & np.isfinite(pq["inv_kM"][0])
-    nan_rows = ~ok
-
-    def mask(a):
-        a = np.array(a, dtype=float, copy=True)
-        a[nan_rows] = np.nan
-        return a
-
-    return LocalIndices(
-        theta=mask(full["theta"]), J=mask(full["J"]), J_d=mask(full["J_d"]), M=mask(full["M"]),
-        inv_kJ=pq["inv_kJ"][0], inv_kM=pq["inv_kM"][0], reachable=ok, J_X=mask(full["J_X"]),
-        J_q=mask(full["J_q"]), MJ=mask(full["MJ"]),
-        alpha1_deg=mask(np.degrees(np.arccos(np.clip(full["cos_alpha1"], -1, 1)))),
-        alpha2_deg=mask(np.degrees(np.arccos(np.clip(full["cos_alpha2"], -1, 1)))),
-    )
+    return LocalIndices(**ev.local(d.params(), q))
 
 
 def global_indices(designs, grid="paper", *, options: ModelOptions | dict | None = None,

@@ -110,6 +110,8 @@ def design_geometry(p, options: ModelOptions) -> dict:
 
 
 _SCALARS = ("l1", "l2", "r_P", "m_P", "I_Pa", "I_Pc", "IM", "m_r", "I_perp")
+#: Index of l1 in D (the C loops read the base joints B_i = D[3i:3i+3] and l1 from D).
+D_INDEX_L1 = 54 + _SCALARS.index("l1")
 
 
 def design_vector(g: dict) -> ca.SX:
@@ -419,6 +421,27 @@ def mass_matrix_fast(e: Expressions, with_M: bool = True) -> tuple[ca.SX | None,
     return M, MJ
 
 
+LOCAL_OUTPUTS = ("theta", "reach", "J_X_T", "J_T", "J_q", "J_d_T", "M", "MJ_T", "cos_alpha1", "cos_alpha2")
+
+
+def local_function(e: Expressions, X: ca.SX, D: ca.SX) -> ca.Function:
+    """``hexa_local`` (X[12], D[63]): the full-matrix local outputs of one pose, for the batch C loop.
+
+    Outputs :data:`LOCAL_OUTPUTS`: theta, reach (6); J_Xᵀ, Jᵀ (6×6); J_q (6); J_dᵀ, M, (M J)ᵀ (6×6);
+    cos_alpha1, cos_alpha2 (6). The 6×6 outputs are transposed so that CasADi's column-major layout
+    is the row-major (C / numpy) layout of J_X, J, J_d, M J: ``hexa_eval_local`` hands CasADi pointers
+    straight into the caller's arrays. M follows from M J = MJ as Mᵀ = J⁻ᵀ (M J)ᵀ, one more solve with
+    Jᵀ whose Householder factorisation CSE shares with the solve inside M J; M is symmetric, and the
+    result is symmetrised, (M + Mᵀ)/2, so that it is exactly.
+    """
+    _, MJ = mass_matrix_fast(e, with_M=False)
+    Mt = _qr_solve(e.J.T, MJ.T)              # Jᵀ Mᵀ = (M J)ᵀ, so this is Mᵀ = M
+    M = _sym_from_upper({(r, c): 0.5 * (Mt[r, c] + Mt[c, r]) if r != c else Mt[r, r]
+                         for r in range(6) for c in range(r, 6)}, 6)
+    outs = [e.theta, e.reach, e.J_X.T, e.J.T, e.J_q, e.J_d.T, M, MJ.T, e.cos_alpha1, e.cos_alpha2]
+    return ca.Function("hexa_local", [X, D], outs, ["X", "D"], list(LOCAL_OUTPUTS), {"cse": True})
+
+
 @functools.lru_cache(maxsize=None)
 def functions(options: ModelOptions | None = None) -> dict[str, ca.Function]:
     """Build (once per options) the CasADi functions of the model.
@@ -437,6 +460,9 @@ def functions(options: ModelOptions | None = None) -> dict[str, ca.Function]:
     ``core`` (X[12], D[63])
         what the batch evaluator needs per (design, pose): J_d, MJ (6×6), reach, cos_alpha1,
         cos_alpha2 (6), U, P (3×6). No trigonometric function is left in it.
+    ``local`` (X[12], D[63])
+        every matrix of :func:`hexa_sym.local_indices` from the same reduced-operation expressions as
+        ``core`` (see :func:`local_function`).
     """
     options = as_options(options)
     q = ca.SX.sym("q", 6)
@@ -461,7 +487,8 @@ def functions(options: ModelOptions | None = None) -> dict[str, ca.Function]:
     core = ca.Function("hexa_core", [X, D], [eD.J_d, MJ_D, eD.reach, eD.cos_alpha1, eD.cos_alpha2,
                                              ca.horzcat(*eD.U), ca.horzcat(*eD.P)],
                        ["X", "D"], ["J_d", "MJ", "reach", "cos_alpha1", "cos_alpha2", "U", "P"], {"cse": True})
+    local = local_function(eD, X, D)
     design = ca.Function("hexa_design", [p], [design_vector(design_geometry(p, options))], ["p"], ["D"],
                          {"cse": True})
     pose = ca.Function("hexa_pose", [q], [pose_vector(q)], ["q"], ["X"], {"cse": True})
-    return {"full": full, "full_fast": full_fast, "core": core, "design": design, "pose": pose}
+    return {"full": full, "full_fast": full_fast, "core": core, "local": local, "design": design, "pose": pose}

@@ -8,11 +8,13 @@ from __future__ import annotations
 import numpy as np
 
 from .model import COINCIDENT_PAIRS
+from .poses import nonsingular
 
 POSE_FIELDS = ("inv_kJ", "inv_kM", "reachable", "reach_min", "cos_a1_min", "cos_a2_max",
-               "dist_paper", "dist_all")
+               "dist_paper", "dist_all", "dist_arms")
 GLOBAL_FIELDS = ("eta_J", "eta_M", "min_inv_kJ", "min_inv_kM", "frac_reachable", "reach_min",
-                 "alpha1_max_deg", "alpha2_min_deg", "dist_paper_min", "dist_all_min")
+                 "alpha1_max_deg", "alpha2_min_deg", "dist_paper_min", "dist_all_min", "dist_arms_min")
+
 
 _PAIRS = [(i, j) for i in range(6) for j in range(i + 1, 6)]
 _PAPER_MASK = np.array([not ({i, j} in [set(c) for c in COINCIDENT_PAIRS]) for i, j in _PAIRS])
@@ -48,30 +50,42 @@ def segment_distance(p1, q1, p2, q2) -> np.ndarray:
     return np.sqrt(np.einsum("...k,...k", diff, diff))
 
 
-def pose_reduce(J_d, MJ, reach, cos1, cos2, U, P, design_ok) -> dict[str, np.ndarray]:
+def pose_reduce(J_d, MJ, reach, cos1, cos2, U, P, design_ok, B=None) -> dict[str, np.ndarray]:
     """Per-pose quantities from the core outputs.
 
     Parameters
     ----------
     J_d, MJ : (..., 6, 6)
     reach, cos1, cos2 : (..., 6)
-    U, P : (..., 6, 3) joint positions, leg-major
+    U, P : (..., 6, 3) joint positions, leg-major [m]
     design_ok : (...) bool
+    B : (..., 6, 3), optional
+        Base joints [m], for the arm–arm distances (segments B_i → U_i); ``dist_arms`` is NaN without.
+
+    Returns
+    -------
+    dict of (...) arrays named :data:`POSE_FIELDS`. ``reachable`` is False where a leg does not reach
+    or the pose is singular (:func:`nonsingular`); the indices and distances are NaN there.
     """
     kj, km = inv_cond(J_d), inv_cond(MJ)
     rmin = reach.min(axis=-1)
     with np.errstate(invalid="ignore"):
-        ok = design_ok & (rmin >= 0) & np.isfinite(kj) & np.isfinite(km) & (kj > 0) & (km > 0)
+        ok = design_ok & (rmin >= 0) & nonsingular(kj, km)
     i, j = np.array(_PAIRS).T
     d = segment_distance(U[..., i, :], P[..., i, :], U[..., j, :], P[..., j, :])
+    if B is None:
+        d_arms = np.full(d.shape[:-1], np.nan)
+    else:
+        B = np.broadcast_to(B, U.shape)
+        d_arms = segment_distance(B[..., i, :], U[..., i, :], B[..., j, :], U[..., j, :]).min(axis=-1)
     out = {
         "inv_kJ": np.where(ok, kj, np.nan), "inv_kM": np.where(ok, km, np.nan), "reachable": ok,
         "reach_min": rmin, "cos_a1_min": cos1.min(axis=-1), "cos_a2_max": cos2.max(axis=-1),
-        "dist_paper": d[..., _PAPER_MASK].min(axis=-1), "dist_all": d.min(axis=-1),
+        "dist_paper": d[..., _PAPER_MASK].min(axis=-1), "dist_all": d.min(axis=-1), "dist_arms": d_arms,
     }
     for k in ("reach_min", "cos_a1_min", "cos_a2_max"):
         out[k] = np.where(design_ok, out[k], np.nan)
-    for k in ("dist_paper", "dist_all"):            # rods exist (|P − U| = l2) only where reachable
+    for k in ("dist_paper", "dist_all", "dist_arms"):   # links exist (|P − U| = l2) only where reachable
         out[k] = np.where(ok, out[k], np.nan)
     return out
 
@@ -107,5 +121,6 @@ def global_reduce(pose: dict[str, np.ndarray], weights: np.ndarray,
                 masked("cos_a2_max", np.max, -np.inf), -1, 1))), np.nan),
             "dist_paper_min": np.where(anyok, masked("dist_paper", np.min, np.inf), np.nan),
             "dist_all_min": np.where(anyok, masked("dist_all", np.min, np.inf), np.nan),
+            "dist_arms_min": np.where(anyok, masked("dist_arms", np.min, np.inf), np.nan),
         }
     return out

@@ -23,15 +23,22 @@ import numpy as np
 
 from .errors import InvalidOptionError
 from .paper import WORKSPACE_CENTRE, WORKSPACE_HALF_SIDE
+from .poses import as_poses, check_pose_domain
 
 
 @dataclass(frozen=True)
 class Grid:
-    """Poses (N, 6) [x, y, z, rx, ry, rz] and weights (N,) summing to 1."""
+    """Poses (N, 6) [x, y, z, rx, ry, rz] and weights (N,) summing to 1.
+
+    Raises :class:`~hexa_sym.errors.PoseOutsideDomainError` for a pose at or below the base plane.
+    """
 
     name: str
     poses: np.ndarray
     weights: np.ndarray
+
+    def __post_init__(self):
+        check_pose_domain(as_poses(self.poses))
 
     @property
     def n(self) -> int:

@@ -1,5 +1,7 @@
 """The CasADi symbolic model checked by independent paths (forward kinematics, finite differences,
 kinetic energy body by body, symmetries) and against the paper's Table 2."""
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -129,14 +131,19 @@ def test_density_scales_mass_not_indices():
 
 
 def test_z_mirror_with_other_branch_gives_identical_indices(rng):
-    """The set-up mirrored in z (platform below the base) on the '+' branch is the same robot."""
-    from hexa_sym import local_indices
+    """The set-up mirrored in z (platform below the base) on the '+' branch is the same robot.
+
+    ``local_indices`` refuses z ≤ 0 (outside the Hexa's domain), so this property of the equations is
+    checked on the evaluator, which does not apply the domain check.
+    """
+    from hexa_sym.evaluator import get_evaluator
     d = random_designs(rng, 1)[0]
     q = random_poses(rng, 5, max_rot_deg=0)
     qm = q.copy()
     qm[:, 2] *= -1
-    a = local_indices(d, q, backend="casadi")
-    b = local_indices(d, qm, backend="casadi", branch="in")
+    a = get_evaluator(backend="casadi").local(d.params(), q)
+    b = get_evaluator({"branch": "in"}, backend="casadi").local(d.params(), qm)
+    a, b = SimpleNamespace(**a), SimpleNamespace(**b)
     ok = a.reachable
     assert ok.any()
     np.testing.assert_array_equal(a.reachable, b.reachable)
