@@ -11,8 +11,25 @@ Modes
     rod–rod clearance over every pair except the three whose platform joints coincide at θ_P = 120°
     ((2,3), (4,5), (6,1)); the paper's optimum is only feasible this way.
 ``"realistic"``
-    clearance over all 15 pairs, plus a minimum spacing between neighbouring joints on the platform and
-    on the base (joint housings need room).
+    rod–rod clearance over all 15 pairs, plus a minimum spacing between neighbouring joints on the
+    platform and on the base (joint housings need room), plus arm–arm clearance: the arms (links l1,
+    segments B_i → U_i) are cylinders of the link radius like the rods, so the distance between the axes
+    of every pair of arms must be at least two link radii. All 15 pairs are checked: within the design
+    bounds the base joints of any two legs can be closer than the arms are long together
+    (|B_i − B_j| ≤ 2 r_B = 0.3 m ≤ 2 l1 at r_B = 0.15 m) and arms of different pairs swing in planes
+    that intersect, so no pair can be ruled out by geometry alone. Rod–arm contacts are not checked.
+
+Reach
+-----
+The ``reach`` constraint is a margin, not a flag: with the IK of leg i at a pose written as
+c = a cos θ + b sin θ (a solution exists iff |c| ≤ ρ = √(a² + b²)), it is
+
+    g_reach = max over grid poses and legs of |c|/ρ − 1  =  √(1 − reach_min) − 1   ∈ [−1, ∞),
+
+negative when every leg reaches every pose (−1 would be c = 0 everywhere), 0 at the edge of reach,
+positive when some pose is out of reach, growing linearly in how far. A design that reaches every pose
+by the IK but has a singular one (not counted as reached, see :class:`hexa_sym.LocalIndices`) gets
+1 − frac_reachable > 0 instead.
 """
 from __future__ import annotations
 
@@ -42,10 +59,11 @@ class ConstraintLimits:
     min_inv_kM: float = 0.04
     rod_clearance: float = 2 * PAPER_LINK_RADIUS   # minimum distance between rod axes [m]
     min_joint_spacing: float = 0.03                 # realistic mode only [m]
+    arm_clearance: float = 2 * PAPER_LINK_RADIUS   # minimum distance between arm axes, realistic only [m]
 
     def __post_init__(self):
         for f in ("alpha1_max_deg", "alpha2_min_deg", "min_inv_kJ", "min_inv_kM", "rod_clearance",
-                  "min_joint_spacing"):
+                  "min_joint_spacing", "arm_clearance"):
             v = getattr(self, f)
             if not np.isfinite(v) or v <= 0:
                 raise InvalidOptionError(f"constraint limit {f} must be positive and finite, got {v}")
@@ -53,7 +71,7 @@ class ConstraintLimits:
 
 def constraint_names(mode: Mode = "paper") -> tuple[str, ...]:
     base = ("exists", "bounds", "reach", "alpha1", "alpha2", "inv_kJ", "inv_kM", "rod_distance")
-    return base + (("joint_spacing",) if mode == "realistic" else ())
+    return base + (("joint_spacing", "arm_distance") if mode == "realistic" else ())
 
 
 def joint_spacing(params: np.ndarray) -> np.ndarray:
@@ -65,6 +83,18 @@ def joint_spacing(params: np.ndarray) -> np.ndarray:
     plat = 2 * r_P * np.minimum(np.sin(th_P / 2), np.abs(np.sin((third - th_P) / 2)))
     base = 2 * r_B * np.minimum(np.sin(th_B / 2), np.abs(np.sin((third - th_B) / 2)))
     return np.minimum(plat, base)
+
+
+def reach_margin(indices: GlobalIndices) -> np.ndarray:
+    """The ``reach`` constraint value (n,): worst |c|/ρ − 1 over poses and legs (see module docstring).
+
+    Negative when every leg reaches every grid pose, positive when not; 1 − frac_reachable for a design
+    whose only unreached poses are singular; NaN where the design does not exist.
+    """
+    with np.errstate(invalid="ignore"):
+        m = np.sqrt(np.maximum(1.0 - indices.reach_min, 0.0)) - 1.0
+        frac = indices.frac_reachable
+        return np.where((m > 0) | (frac >= 1.0), m, np.maximum(m, 1.0 - frac))
 
 
 @dataclass(frozen=True)
@@ -104,7 +134,7 @@ def evaluate_constraints(indices: GlobalIndices, X: np.ndarray, params: np.ndarr
                           & (X[:, 2] > 0) & (X[:, 2] < 180), exists, MISSING_PENALTY)
         bounds = np.max(np.maximum(BOUNDS_LOWER - X, X - BOUNDS_UPPER) / span, axis=1)
         ix = indices
-        reach = np.maximum(-ix.reach_min, 1.0 - ix.frac_reachable)
+        reach = reach_margin(ix)
         dist = ix.dist_paper_min if mode == "paper" else ix.dist_all_min
         cols = [exists, bounds, reach,
                 (ix.alpha1_max_deg - lim.alpha1_max_deg) / lim.alpha1_max_deg,
@@ -114,6 +144,8 @@ def evaluate_constraints(indices: GlobalIndices, X: np.ndarray, params: np.ndarr
                 (lim.rod_clearance - dist) / lim.rod_clearance]
         if mode == "realistic":
             cols.append((lim.min_joint_spacing - joint_spacing(params)) / lim.min_joint_spacing)
+            arms = np.nan if ix.dist_arms_min is None else ix.dist_arms_min
+            cols.append((lim.arm_clearance - arms) / lim.arm_clearance * np.ones(len(X)))
     G = np.column_stack(cols)
     G[~np.isfinite(G)] = MISSING_PENALTY
     return G

@@ -21,6 +21,7 @@ import logging
 import numpy as np
 
 from .errors import InvalidOptionError, InvalidPoseError
+from .poses import nonsingular
 
 __all__ = [
     "rotation_matrix", "numpy_geometry", "numpy_ik", "numpy_body_positions", "numpy_local",
@@ -303,7 +304,7 @@ def numpy_local(params, poses, *, branch: int = -1, arm_planes: str = "pair",
         [J_T, J_R / r_P] [rad/m]; ``M`` (..., 6, 6) joint-space mass matrix [kg m²]; ``MJ`` (..., 6, 6);
         ``inv_kJ``, ``inv_kM`` (...,) reciprocal 2-norm condition numbers of J_d and M J;
         ``reachable`` (...,) bool, every leg reachable; ``singular`` (...,) bool, reachable but J_q or J_X
-        singular.
+        singular, or 1/k_J or 1/k_M below :data:`hexa_sym.poses.SINGULAR_INV_K`.
 
         Where a pose is not reachable (or a design does not exist), every matrix and both indices are
         NaN and ``reachable`` is False; ``theta`` is NaN for the unreachable legs. Singular poses get
@@ -355,6 +356,7 @@ def numpy_local(params, poses, *, branch: int = -1, arm_planes: str = "pair",
     s_M = np.linalg.svd(np.where(okm, MJ, _EYE6), compute_uv=False)
     inv_kJ = s_J[..., -1] / s_J[..., 0]
     inv_kM = s_M[..., -1] / s_M[..., 0]
+    ok &= nonsingular(inv_kJ, inv_kM)
 
     singular = reachable & ~ok
     bad = ~ok

@@ -26,9 +26,10 @@ def test_local_matrices_match_numpy(rng, backend, opts):
         r = hexa_sym.local_indices(d, q, backend=backend, **opts)
         ref = numpy_local(d.params(), q, branch=branch, arm_planes=opts.get("arm_planes", "pair"),
                           inertia_frame=opts.get("inertia_frame", "RIRt"))
-        np.testing.assert_array_equal(r.reachable, ref["reachable"])
+        np.testing.assert_array_equal(r.reachable, ref["reachable"] & ~ref["singular"])
+        np.testing.assert_array_equal(r.singular, ref["singular"])
         ok = r.reachable
-        for k in ("theta", "J", "J_d", "M"):
+        for k in ("theta", "J", "J_d", "M", "J_X", "J_q", "MJ"):
             scale = np.nanmax(np.abs(ref[k][ok])) if ok.any() else 1.0
             np.testing.assert_allclose(r[k][ok], ref[k][ok], rtol=1e-9, atol=1e-10 * scale)
         np.testing.assert_allclose(r.inv_kJ[ok], ref["inv_kJ"][ok], rtol=1e-10)
