@@ -4,6 +4,10 @@ Run:  python benchmarks/bench_evaluator.py [--designs 2000] [--repeat 5]
 
 Prints, measured in this one run on one core (then on two):
   * poses/s of both local indices (1/k_J, 1/k_M) for one design on 1,331 poses (11³ workspace nodes),
+  * poses/s of the full-matrix local path, ``hexa_sym.local_indices`` (θ, J_X, J, J_q, J_d, M, M·J,
+    joint angles, indices), on the same poses, and its ratios to the numpy baseline and to the
+    indices-only path, measured in ``--rounds`` interleaved rounds (the machine may be shared: the
+    load average is printed, and the ratios of each round are what count),
   * designs/s of the global indices on the paper grid (27 poses) for a population of random designs,
   * first-build compile time and cached-load time of the generated library,
   * the machine and package versions,
@@ -80,10 +84,16 @@ def build_times(cache: str) -> tuple[float, float]:
     return first, cached
 
 
+def _fmt_load(load) -> str:
+    return "n/a" if load is None else " ".join(f"{x:.2f}" for x in load)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--designs", type=int, default=2000)
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="interleaved rounds of the local-path comparison (indices-only, full matrices, numpy)")
     ap.add_argument("--json", help="also write the results to this JSON file")
     args = ap.parse_args()
 
@@ -114,8 +124,24 @@ def main() -> None:
         t = best_time(fn, repeat)
         rows.append({"what": name, "kind": kind, "rate": count / t, "seconds": t})
 
+    # full-matrix local path vs indices-only vs numpy, interleaved rounds (ratios per round)
+    import hexa_sym
+    d60 = paper.table2_point(60)
+    load_before = os.getloadavg() if hasattr(os, "getloadavg") else None
+    local_rounds = []
+    for _ in range(args.rounds):
+        t_idx = best_time(lambda: comp.local_index_values(p60, fine.poses), args.repeat)
+        t_full = best_time(lambda: hexa_sym.local_indices(d60, fine.poses), args.repeat)
+        t_vm = best_time(lambda: hexa_sym.local_indices(d60, fine.poses, backend="casadi"), 1)
+        t_np = best_time(lambda: numpy_local(p60[0], fine.poses), args.repeat)
+        local_rounds.append({"indices_only": fine.n / t_idx, "full_matrices": fine.n / t_full,
+                             "full_matrices_vm": fine.n / t_vm, "numpy_direct": fine.n / t_np,
+                             "full_vs_numpy": t_np / t_full, "full_vs_indices_only": t_full / t_idx})
+    load_after = os.getloadavg() if hasattr(os, "getloadavg") else None
+
     # local indices, 1 design x 1331 poses
     rate("compiled", "poses/s", fine.n, lambda: comp.local_index_values(p60, fine.poses))
+    rate("compiled, full matrices", "poses/s", fine.n, lambda: hexa_sym.local_indices(d60, fine.poses))
     rate("compiled, +constraints", "poses/s", fine.n, lambda: comp.pose_quantities(p60, fine.poses))
     rate("casadi VM", "poses/s", fine.n, lambda: vm.local_index_values(p60, fine.poses))
     rate("numpy (cartesian M)", "poses/s", fine.n,
@@ -146,11 +172,22 @@ def main() -> None:
         what = "local indices, 1 design x 1331 poses" if kind == "poses/s" else \
             f"global indices, {len(P)} random designs x 27 poses (VM and numpy timed on {n_vm})"
         print(f"\n{what}  [one core]")
-        print(f"  {'':22s} {'rate':>14s} {'':9s} {'vs plain numpy':>15s} {'vs numpy, M regrouped':>22s}")
+        print(f"  {'':24s} {'rate':>14s} {'':9s} {'vs plain numpy':>15s} {'vs numpy, M regrouped':>22s}")
         for r in rows:
             if r["kind"] == kind:
-                print(f"  {r['what']:22s} {r['rate']:14,.0f} {kind:9s} {r['rate'] / plain:14.1f}x "
+                print(f"  {r['what']:24s} {r['rate']:14,.0f} {kind:9s} {r['rate'] / plain:14.1f}x "
                       f"{r['rate'] / fast:21.1f}x")
+    print(f"\nfull-matrix local path (hexa_sym.local_indices, matrices returned), 1 design x 1331 poses "
+          f"[one core], {args.rounds} interleaved rounds; load average before {_fmt_load(load_before)}, "
+          f"after {_fmt_load(load_after)}")
+    print(f"  {'round':>5s} {'indices only':>14s} {'full matrices':>14s} {'full, VM':>10s} {'numpy':>10s} "
+          f"{'full / numpy':>13s} {'full time / indices-only time':>30s}")
+    for i, r in enumerate(local_rounds):
+        print(f"  {i:5d} {r['indices_only']:14,.0f} {r['full_matrices']:14,.0f} {r['full_matrices_vm']:10,.0f} "
+              f"{r['numpy_direct']:10,.0f} {r['full_vs_numpy']:12.1f}x {r['full_vs_indices_only']:29.2f}x")
+    med = {k: float(np.median([r[k] for r in local_rounds])) for k in ("full_vs_numpy", "full_vs_indices_only")}
+    print(f"  median: full matrices {med['full_vs_numpy']:.1f}x the numpy baseline, "
+          f"{med['full_vs_indices_only']:.2f}x the time of the indices-only path")
     comp_pose = next(r["rate"] for r in rows if r["kind"] == "poses/s" and r["what"] == "compiled")
     print(f"\n  compiled: {1e6 / comp_pose:.3f} us per pose (both indices, incl. two 6x6 SVDs)")
     print(f"\ntwo cores, compiled global indices: 1 thread {len(P) / t1:,.0f} designs/s, 2 threads "
@@ -158,7 +195,8 @@ def main() -> None:
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"machine": info, "first_build_s": first_build, "cached_load_s": cached_load,
-                       "rows": rows, "threads": {"1": len(P) / t1, "2": len(P) / t2}}, f, indent=2)
+                       "rows": rows, "threads": {"1": len(P) / t1, "2": len(P) / t2},
+                       "local_rounds": local_rounds, "load_average": [load_before, load_after]}, f, indent=2)
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
  *
  * Build and run:  make && ./example
  * Prints 1/k_J (kinematic) and 1/k_M (dynamic) at (x, y, z) = (0, 0, 0.30) m with zero rotation,
- * then the global indices eta_J, eta_M on the paper's 3x3x3 grid.
+ * the joint angle theta_1 and the mass-matrix entry M(0, 0) there from the full-matrix function
+ * hexa_eval_local, then the global indices eta_J, eta_M on the paper's 3x3x3 grid.
  */
 #include <math.h>
 #include <stdio.h>
@@ -18,6 +19,16 @@ int main(void) {
     printf("inv_kJ %.15g\n", out[0]);
     printf("inv_kM %.15g\n", out[1]);
     printf("reachable %d\n", (int)out[2]);
+
+    /* every matrix at that pose: ask only for the fields wanted, leave the others NULL */
+    double theta[6], M[36], inv_kJ;
+    unsigned char reachable, singular;
+    hexa_local_out lo = {0};
+    lo.theta = theta; lo.M = M; lo.inv_kJ = &inv_kJ; lo.reachable = &reachable; lo.singular = &singular;
+    if (hexa_eval_local(design, 1, pose, &lo) != 0) return 1;
+    printf("theta_1 %.15g\n", theta[0]);
+    printf("M_00 %.15g\n", M[0]);
+    printf("singular %d\n", (int)singular);
 
     double grid[27 * 6], w[27], g[HEXA_GLOBAL_NOUT];
     int i, j, k, n = 0;

@@ -96,11 +96,13 @@ _LOCAL_SHAPES = {"theta": (6,), "J_X": (6, 6), "J": (6, 6), "J_q": (6,), "J_d": 
                  "MJ": (6, 6), "alpha1_deg": (6,), "alpha2_deg": (6,), "inv_kJ": (), "inv_kM": (),
                  "reachable": None, "singular": None}
 LOCAL_FIELDS = tuple(_LOCAL_SHAPES)
+_LOCAL_LAYOUT = [(k, v, None if v is None else int(np.prod(v))) for k, v in _LOCAL_SHAPES.items()]
+_LOCAL_DOUBLES = sum(n for _, _, n in _LOCAL_LAYOUT if n is not None)   # doubles per pose
 
 
 class _LocalOut(ctypes.Structure):
-    _fields_ = [(k, ctypes.POINTER(ctypes.c_uint8) if v is None else ctypes.POINTER(ctypes.c_double))
-                for k, v in _LOCAL_SHAPES.items()]
+    # pointers as c_void_p: filled from numpy's integer addresses (a.ctypes.data), the cheapest way
+    _fields_ = [(k, ctypes.c_void_p) for k in _LOCAL_SHAPES]
 
 
 class CompiledLibrary:
@@ -114,7 +116,8 @@ class CompiledLibrary:
         for fname, argtypes in (("hexa_eval_poses", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
                                 ("hexa_eval_indices", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
                                 ("hexa_eval_global", [ctypes.c_long, dp, ctypes.c_long, dp, dp, dp, dp]),
-                                ("hexa_eval_local", [dp, ctypes.c_long, dp, ctypes.POINTER(_LocalOut)])):
+                                ("hexa_eval_local", [ctypes.c_void_p, ctypes.c_long, ctypes.c_void_p,
+                                                     ctypes.POINTER(_LocalOut)])):
             fn = getattr(self._lib, fname)
             fn.argtypes, fn.restype = argtypes, ctypes.c_int
 
@@ -180,11 +183,22 @@ class CompiledLibrary:
         params = np.ascontiguousarray(params, dtype=np.float64).reshape(N_PARAMS)
         poses = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 6)
         N = len(poses)
-        out = {k: np.empty(N, dtype=bool) if shape is None else np.empty((N,) + shape)
-               for k, shape in _LOCAL_SHAPES.items()}
-        s = _LocalOut(**{k: (a.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)) if a.dtype == bool
-                             else self._ptr(a)) for k, a in out.items()})
-        rc = self._lib.hexa_eval_local(self._ptr(params), N, self._ptr(poses), ctypes.byref(s))
+        # one buffer of doubles and one of flags, field-major; each field is a contiguous view
+        buf = np.empty(N * _LOCAL_DOUBLES)
+        flags = np.empty(2 * N, dtype=bool)
+        b0, f0 = buf.ctypes.data, flags.ctypes.data
+        out, addr, off, nflag = {}, [], 0, 0
+        for k, shape, per_pose in _LOCAL_LAYOUT:
+            if shape is None:
+                out[k] = flags[nflag * N:(nflag + 1) * N]
+                addr.append(f0 + nflag * N)
+                nflag += 1
+            else:
+                size = N * per_pose
+                out[k] = buf[off:off + size].reshape((N,) + shape)
+                addr.append(b0 + 8 * off)
+                off += size
+        rc = self._lib.hexa_eval_local(params.ctypes.data, N, poses.ctypes.data, ctypes.byref(_LocalOut(*addr)))
         if rc != 0:
             raise RuntimeError(f"hexa_eval_local returned {rc}")
         return out

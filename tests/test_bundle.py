@@ -33,6 +33,9 @@ def test_bundle_builds_and_matches_python(tmp_path):
     assert float(vals["inv_kM"]) == pytest.approx(loc.inv_kM[0], rel=1e-10)
     assert float(vals["eta_J"]) == pytest.approx(glo.eta_J[0], rel=1e-10)
     assert float(vals["eta_M"]) == pytest.approx(glo.eta_M[0], rel=1e-10)
+    assert float(vals["theta_1"]) == pytest.approx(loc.theta[0, 0], rel=1e-10)
+    assert float(vals["M_00"]) == pytest.approx(loc.M[0, 0, 0], rel=1e-10)
+    assert vals["singular"] == "0"
     assert len(vals["inv_kJ"].replace(".", "").lstrip("0")) >= 10
 
 
