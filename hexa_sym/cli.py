@@ -52,7 +52,7 @@ def cmd_evaluate(args) -> int:
     if args.pose:
         poses = np.array([_parse_pose(p) for p in args.pose])
         r = local_indices(design, poses, backend=backend, **opts)
-        keys = ("theta", "J", "J_d", "M", "inv_kJ", "inv_kM", "reachable")
+        keys = ("theta", "J", "J_d", "M", "inv_kJ", "inv_kM", "reachable", "singular")
         if args.json:
             print(json.dumps(_jsonable({"design": _design_dict(design), "poses": poses,
                                         **{k: r[k] for k in keys}})))
@@ -60,10 +60,10 @@ def cmd_evaluate(args) -> int:
         print(f"design  {_design_str(design)}")
         print(f"{'x':>8} {'y':>8} {'z':>8} {'rx°':>7} {'ry°':>7} {'rz°':>7} {'reach':>6} {'1/k_J':>10} "
               f"{'1/k_M':>10}   theta [deg]")
-        for q, ok, kj, km, th in zip(poses, r.reachable, r.inv_kJ, r.inv_kM, r.theta):
+        for q, ok, sg, kj, km, th in zip(poses, r.reachable, r.singular, r.inv_kJ, r.inv_kM, r.theta):
             ths = " ".join(f"{math.degrees(t):7.3f}" if math.isfinite(t) else "    nan" for t in th)
             print(f"{q[0]:8.4f} {q[1]:8.4f} {q[2]:8.4f} {math.degrees(q[3]):7.2f} {math.degrees(q[4]):7.2f} "
-                  f"{math.degrees(q[5]):7.2f} {'yes' if ok else 'no':>6} {_fmt(kj):>10} {_fmt(km):>10}   {ths}")
+                  f"{math.degrees(q[5]):7.2f} {'yes' if ok else 'sing.' if sg else 'no':>6} {_fmt(kj):>10} {_fmt(km):>10}   {ths}")
         return 0
     g = global_indices(design, grid=_parse_grid(args.grid), backend=backend, **opts)
     keys = ("eta_J", "eta_M", "min_inv_kJ", "min_inv_kM", "frac_reachable")
