@@ -236,9 +236,9 @@ int hexa_eval_local(const double *params, long n_poses, const double *poses, con
             fill_nan(th, 6); fill_nan(JX, 36); fill_nan(J, 36); fill_nan(Jq, 6);
             fill_nan(Jd, 36); fill_nan(M, 36); fill_nan(MJ, 36);
         }
-        for (i = 0; i < 6; ++i) {
-            if (out->alpha1_deg) out->alpha1_deg[6 * k + i] = ok ? acos(fmax(-1.0, fmin(1.0, c1[i]))) * 180.0 / PI_ : NAN;
-            if (out->alpha2_deg) out->alpha2_deg[6 * k + i] = ok ? acos(fmax(-1.0, fmin(1.0, c2[i]))) * 180.0 / PI_ : NAN;
+        for (i = 0; i < 6; ++i) {   /* cosines of a reachable pose are finite: inline clamps suffice */
+            if (out->alpha1_deg) out->alpha1_deg[6 * k + i] = ok ? acos(mx(-1.0, mn(1.0, c1[i]))) * (180.0 / PI_) : NAN;
+            if (out->alpha2_deg) out->alpha2_deg[6 * k + i] = ok ? acos(mx(-1.0, mn(1.0, c2[i]))) * (180.0 / PI_) : NAN;
         }
         if (out->inv_kJ) out->inv_kJ[k] = ok ? kj : NAN;
         if (out->inv_kM) out->inv_kM[k] = ok ? km : NAN;

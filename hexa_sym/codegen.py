@@ -1,8 +1,9 @@
 """Generated C for the Hexa model: sources, cached compilation, ctypes wrapper and the standalone bundle.
 
-The model's CasADi functions ``hexa_core`` (what the batch loops need per pose) and ``hexa_full_fast``
-(every matrix, for :func:`hexa_sym.local_indices`) are generated with common-subexpression elimination
-into ``hexa_gen.c``; the hand-written ``codegen/hexa_kernels.c`` (one-sided Jacobi inverse condition
+The model's CasADi functions ``hexa_core`` (what the global and constraint loops need per pose),
+``hexa_local`` (every matrix, for :func:`hexa_sym.local_indices` through ``hexa_eval_local``) and
+``hexa_full_fast`` (the same matrices for CasADi users) are generated with common-subexpression
+elimination into ``hexa_gen.c``; the hand-written ``codegen/hexa_kernels.c`` (one-sided Jacobi inverse condition
 numbers) and ``codegen/hexa_batch.c`` (loops over designs and poses, reductions) are compiled with them
 into one shared library, cached by :mod:`hexa_sym.compile` under a hash of everything that determines it.
 """
