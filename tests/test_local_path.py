@@ -2,13 +2,12 @@
 singular and out-of-domain poses."""
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 import hexa_sym
 from hexa_sym import paper
 from hexa_sym.errors import InvalidPoseError, PoseOutsideDomainError
 from hexa_sym.evaluator import get_evaluator
-from hexa_sym.numpy_model import numpy_geometry, numpy_local
+from hexa_sym.numpy_model import numpy_geometry, numpy_local, rotation_matrix
 from hexa_sym.poses import SINGULAR_INV_K
 from hexa_sym.workspace import Grid, make_grid
 
@@ -17,6 +16,18 @@ from conftest import random_designs, random_poses
 FLOAT_FIELDS = ("theta", "J_X", "J", "J_q", "J_d", "M", "MJ", "alpha1_deg", "alpha2_deg", "inv_kJ", "inv_kM")
 #: the pose of issue 12: every leg reaches, 1/k_J = 3.7e-8 (numpy's SVD)
 NEAR_SINGULAR = [0.0, 0.0, 0.3, 0.0, 0.0, np.radians(115.726)]
+
+
+def _euler_of(R):
+    """(rx, ry, rz) with R = Rz(rz) Ry(ry) Rx(rx), away from ry = ±90°."""
+    return np.array([np.arctan2(R[2, 1], R[2, 2]), -np.arcsin(R[2, 0]), np.arctan2(R[1, 0], R[0, 0])])
+
+
+def _axis_rotation(w):
+    """Rotation by the vector w (axis w/|w|, angle |w|), Rodrigues' formula."""
+    t = np.linalg.norm(w)
+    k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / t
+    return np.eye(3) + np.sin(t) * k + (1 - np.cos(t)) * k @ k
 
 
 def _angle_deg(u, v):
@@ -68,7 +79,8 @@ def test_jacobian_by_finite_differences_of_compiled_theta(rng):
     for q in q0:
         r = hexa_sym.local_indices(d, q)
         assert r.reachable[0]
-        R0 = Rotation.from_euler("xyz", q[3:])            # R = Rz(rz) Ry(ry) Rx(rx)
+        R0 = np.asarray(rotation_matrix(*q[3:]))
+        np.testing.assert_allclose(_euler_of(R0), q[3:], atol=1e-14)
         cols = []
         for k in range(6):
             qs = []
@@ -79,7 +91,7 @@ def test_jacobian_by_finite_differences_of_compiled_theta(rng):
                 else:
                     w = np.zeros(3)
                     w[k - 3] = sgn * h
-                    qq[3:] = (Rotation.from_rotvec(w) * R0).as_euler("xyz")
+                    qq[3:] = _euler_of(_axis_rotation(w) @ R0)      # ω in the world frame
                 qs.append(qq)
             t = hexa_sym.local_indices(d, qs).theta
             cols.append((t[0] - t[1]) / (2 * h))
