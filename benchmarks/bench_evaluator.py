@@ -2,7 +2,8 @@
 
 Run:  python benchmarks/bench_evaluator.py [--designs 2000] [--repeat 5]
 
-Prints, measured in this one run on one core (then on two):
+Prints, measured in this one run on one core (then on two), as best-of-repeat process CPU time (robust
+to other processes sharing the cores; see ``best_time``):
   * poses/s of both local indices (1/k_J, 1/k_M) for one design on 1,331 poses (11³ workspace nodes),
   * poses/s of the full-matrix local path, ``hexa_sym.local_indices`` (θ, J_X, J, J_q, J_d, M, M·J,
     joint angles, indices), on the same poses, and its ratios to the numpy baseline and to the
@@ -54,13 +55,20 @@ def machine_info() -> dict:
             "pymoo": pymoo.__version__, "cc": ccv}
 
 
-def best_time(fn, repeat: int) -> float:
+def best_time(fn, repeat: int, clock=time.process_time) -> float:
+    """Best of ``repeat`` calls after a warm-up, by ``clock``.
+
+    The default clock is the process's CPU time, not wall time: on a machine shared with other work
+    (load average above the core count) a call is preempted at random, and more often the longer it
+    runs, so wall-time minima are biased against the slower of two paths; CPU time counts only the
+    work done (page faults and system time included). The two-thread comparison uses wall time.
+    """
     fn()  # warm-up
     ts = []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = clock()
         fn()
-        ts.append(time.perf_counter() - t)
+        ts.append(clock() - t)
     return min(ts)
 
 
@@ -158,13 +166,15 @@ def main() -> None:
 
     if single:
         os.sched_setaffinity(0, all_cpus)
-    t1 = best_time(lambda: comp.global_quantities(P, grid.poses, grid.weights, n_threads=1), args.repeat)
-    t2 = best_time(lambda: comp.global_quantities(P, grid.poses, grid.weights, n_threads=2), args.repeat)
+    t1 = best_time(lambda: comp.global_quantities(P, grid.poses, grid.weights, n_threads=1), args.repeat,
+                   time.perf_counter)
+    t2 = best_time(lambda: comp.global_quantities(P, grid.poses, grid.weights, n_threads=2), args.repeat,
+                   time.perf_counter)
 
     print("hexa_sym evaluator benchmark")
     for k, v in info.items():
         print(f"  {k:9s} {v}")
-    print(f"  pinned to one core: {single}")
+    print(f"  pinned to one core: {single}; one-core rates from process CPU time, two-core from wall time")
     print(f"  compiled library: first build {first_build:.2f} s, cached load {cached_load:.3f} s")
     for kind in ("poses/s", "designs/s"):
         plain = next(r["rate"] for r in rows if r["kind"] == kind and r["what"] == "numpy (direct M)")

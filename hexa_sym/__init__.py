@@ -5,7 +5,7 @@ The model and the indices import eagerly; the optimisers (which pull in pymoo) l
 """
 from .design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, Design
 from .errors import (CompilerUnavailableError, HexaError, InvalidDesignError, InvalidOptionError,
-                     InvalidPoseError)
+                     InvalidPoseError, PoseOutsideDomainError)
 from .indices import GlobalIndices, LocalIndices, global_indices, local_indices
 from .options import ModelOptions
 from .workspace import Grid, make_grid
@@ -28,7 +28,7 @@ _LAZY = {
 __all__ = ["Design", "DESIGN_VARIABLES", "BOUNDS_LOWER", "BOUNDS_UPPER", "ModelOptions", "Grid", "make_grid",
            "local_indices", "global_indices", "LocalIndices", "GlobalIndices", "HexaError",
            "InvalidDesignError", "InvalidPoseError", "InvalidOptionError", "CompilerUnavailableError",
-           *_LAZY]
+           "PoseOutsideDomainError", *_LAZY]
 
 
 def __getattr__(name):

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import hexa_sym
-from hexa_sym import paper
-from hexa_sym.errors import InvalidPoseError, PoseOutsideDomainError
+from hexa_sym import PoseOutsideDomainError, paper
+from hexa_sym.errors import InvalidPoseError
 from hexa_sym.evaluator import get_evaluator
 from hexa_sym.numpy_model import numpy_geometry, numpy_local, rotation_matrix
 from hexa_sym.poses import SINGULAR_INV_K
