@@ -6,8 +6,9 @@ import numpy as np
 from .errors import InvalidPoseError, PoseOutsideDomainError
 
 #: A pose whose legs all reach is singular (indices NaN, not counted as reached) when 1/k_J or 1/k_M is
-#: below this, or not finite. Why 1e-6: the compiled kernels and numpy's SVD are accurate to
-#: ~eps·k ≈ 2e-10 relative there, so every backend flags the same poses; 1e-6 is five orders of
+#: below this, or not finite. Why 1e-6: there the rounding of the matrices' entries moves 1/k by
+#: ~eps·k ≈ 2e-10 relative (the compiled kernels and numpy's SVD add no more), so every backend flags
+#: the same poses, except within rounding of the threshold; 1e-6 is five orders of
 #: magnitude below the paper's floors (1/k_J ≥ 0.2, 1/k_M ≥ 0.04), so no design the paper's
 #: constraints admit has such a pose; and a conditioning of 1e-6 means that some joint rate is a
 #: million times the Cartesian rate producing it (no controllable motion).
