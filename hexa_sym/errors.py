@@ -23,3 +23,23 @@ class InvalidOptionError(HexaError, ValueError):
 
 class CompilerUnavailableError(HexaError, RuntimeError):
     """No working C compiler: generated code cannot be built (the evaluator falls back to CasADi's VM)."""
+
+
+class OutputPathError(HexaError, OSError):
+    """An output path that cannot be used: an existing file, a path below a file, read-only, not creatable."""
+
+
+class RunDirError(InvalidOptionError):
+    """A run directory that cannot be used as asked (exists already, missing files, config mismatch)."""
+
+
+class RunDirBusyError(RunDirError):
+    """Another live process holds the run directory's lock."""
+
+
+class CheckpointError(RunDirError):
+    """A checkpoint that fails its format, checksum or signature check (or a damaged manifest)."""
+
+
+class CheckpointKeyError(HexaError, RuntimeError):
+    """The per-user key that signs checkpoints cannot be created, read or trusted."""

@@ -58,3 +58,45 @@ def package_versions(packages=PACKAGES) -> dict[str, str | None]:
         except metadata.PackageNotFoundError:
             out[pkg] = None
     return out
+
+
+def ensure_output_dir(path, option: str = "--out"):
+    """Create the output folder ``path`` (and its parents) or explain in one line why it cannot be used.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Folder to create; an existing folder is fine.
+    option : str
+        Name of the option (or argument) that gave the path, for the message.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    OutputPathError
+        ``path`` is an existing file, lies below a file, or cannot be created or written (read-only or
+        permission denied); the message names the path and what to change.
+    """
+    import os
+    from pathlib import Path
+
+    from .errors import OutputPathError
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise OutputPathError(f"{option} {p} is an existing file, not a folder; "
+                                            "give a folder path (it is created if missing)")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        above = next((a for a in p.parents if a.exists()), None)
+        if isinstance(exc, (NotADirectoryError, FileExistsError)) or (above is not None and not above.is_dir()):
+            why = f"{above} is a file, so no folder can be created below it" if above is not None else exc.strerror
+        else:
+            why = f"cannot create it ({exc.strerror or exc})"
+        raise OutputPathError(f"{option} {p}: {why}; choose a folder you can write to") from None
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise OutputPathError(f"{option} {p} is not writable; choose a folder you can write to")
+    return p

@@ -1,5 +1,12 @@
+import os
+import tempfile
+
 import numpy as np
 import pytest
+
+# checkpoints are signed with a per-user key: the tests (and the CLI processes they start) use their own
+os.environ.setdefault("HEXA_SYM_KEY_FILE", os.path.join(tempfile.mkdtemp(prefix="hexa_sym_test_key_"),
+                                                        "checkpoint.key"))
 
 from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER, Design
 

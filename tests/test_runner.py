@@ -2,7 +2,6 @@
 import csv
 import json
 import os
-import pickle
 import signal
 import subprocess
 import sys
@@ -17,6 +16,7 @@ from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim import compare, load_run, optimize
 from hexa_sym.optim import runner
+from hexa_sym.optim.rundir import load_checkpoint
 from hexa_sym.optim.runner import FRONT_COLUMNS, HISTORY_COLUMNS, RunDirError, hypervolume
 from hexa_sym.problem import HexaProblem
 
@@ -147,8 +147,7 @@ def test_run_dir_files_and_resume_rules(tmp_path):
     head, rows = _read_csv(d / "history.csv")
     assert tuple(head) == HISTORY_COLUMNS and len(rows) == len(r.history) == r.info["n_gen"]
     assert [int(x[1]) for x in rows] == [h["n_evals"] for h in r.history]
-    with open(d / "checkpoint.pkl", "rb") as fh:
-        ck = pickle.load(fh)
+    ck = load_checkpoint(d)
     assert ck["done"] and np.array_equal(ck["result"].F, r.F)
     assert json.loads((d / "summary.json").read_text())["n_evals"] == r.n_evals
 
@@ -227,8 +226,7 @@ def test_kill_subprocess_and_resume(tmp_path):
             proc.wait()
     assert proc.returncode == -signal.SIGKILL
     assert not (cut / "front.csv").exists(), "the run finished before it could be killed"
-    with open(cut / "checkpoint.pkl", "rb") as fh:
-        ck = pickle.load(fh)
+    ck = load_checkpoint(cut)
     n_done = len(ck["history"])
     assert not ck["done"] and n_done >= 1
     out = subprocess.run(cmd + ["--resume", str(cut), "--quiet"], cwd=tmp_path, env=env, capture_output=True,

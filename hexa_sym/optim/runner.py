@@ -40,26 +40,27 @@ the empty box below the front. Points that do not dominate the reference point c
 Run directory
 -------------
 With ``out=DIR``: ``manifest.json`` (configuration, package versions, platform, start time),
-``checkpoint.pkl`` (written atomically after every generation: the pymoo algorithm object, the runner's
-archive, the history and the elapsed time; the final result once done), ``history.csv`` (one row per
+``checkpoint.pkl`` (written atomically after every generation, signed with a per-user key: the pymoo
+algorithm object, the runner's archive, the history and the elapsed time; the final result once done),
+``lock`` (held while a process works in the directory), ``history.csv`` (one row per
 generation), and at the end ``front.csv`` (r_B, r_P, theta_P_deg, l1, l2, eta_J, eta_M),
 ``front_constraints.csv`` (the constraint values G ≤ 0 of the front) and ``summary.json``.
 ``resume=DIR`` continues from the last checkpoint and ends with exactly (bitwise) the front of an
 uninterrupted run with the same configuration: the random state lives inside the pickled algorithm and
-nothing else feeds the search.
+nothing else feeds the search. The file formats, the lock and the checks made before a checkpoint is
+unpickled are described in :mod:`hexa_sym.optim.rundir`.
 """
 from __future__ import annotations
 
+import contextlib
 import copy
 import datetime as _dt
 import json
 import logging
 import math
 import os
-import pickle
 import platform
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -69,12 +70,17 @@ import numpy as np
 from pymoo.core.termination import Termination as _Termination
 
 from ..constraints import constraint_names
-from ..errors import InvalidOptionError
+from ..errors import CheckpointError, InvalidOptionError, RunDirError
 from ..paper import TABLE1
 from ..problem import HexaProblem
-from ..serialize import csv_text, jsonable, package_versions
+from ..serialize import csv_text, ensure_output_dir, jsonable, package_versions
 from ..workspace import Grid, make_grid
 from .result import OptimizeResult
+from .rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G, HISTORY, MANIFEST, SUMMARY, atomic_write_text, load_checkpoint,
+                     checkpoint_key, read_manifest, remove_temp_files, run_lock, save_checkpoint,
+                     write_json)
+
+_atomic_write_text = atomic_write_text   # old private name, still imported by compare.py
 
 __all__ = ["optimize", "load_run", "read_manifest", "default_options", "hypervolume", "front_history_record", "BudgetTermination",
            "REF_POINT", "ALGOS", "ALGO_OPTIONS", "DEFAULT_BUDGET", "FRONT_COLUMNS", "HISTORY_COLUMNS",
@@ -126,13 +132,7 @@ def default_options(algo: str) -> dict[str, Any]:
 FRONT_COLUMNS = ("r_B", "r_P", "theta_P_deg", "l1", "l2", "eta_J", "eta_M")
 HISTORY_COLUMNS = ("gen", "n_evals", "n_front", "hypervolume", "best_eta_J", "best_eta_M", "elapsed")
 
-MANIFEST, CHECKPOINT, HISTORY, FRONT, FRONT_G, SUMMARY = (
-    "manifest.json", "checkpoint.pkl", "history.csv", "front.csv", "front_constraints.csv", "summary.json")
-_FORMAT = 1
-
-
-class RunDirError(InvalidOptionError):
-    """A run directory that cannot be used as asked (exists already, missing files, config mismatch)."""
+_FORMAT = 1      # layout of the manifest and of the pickled run state (the file format is rundir's)
 
 
 class _Default:
@@ -253,65 +253,25 @@ def _now() -> str:
 
 
 # ------------------------------------------------------------------------------------------ file helpers
-def _atomic_write_bytes(path: Path, data: bytes, fsync: bool = True) -> None:
-    """Write ``data`` to ``path`` atomically: temp file in the same folder, fsync, os.replace.
-
-    ``fsync=False`` keeps the atomic replace but skips the flush to disk (for files that are regenerated
-    from the checkpoint anyway, such as ``history.csv``).
-    """
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.chmod(tmp, 0o644)             # mkstemp creates 0600; these are ordinary result files
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            if fsync:
-                fh.flush()
-                os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
-def _atomic_write_text(path: Path, text: str, fsync: bool = True) -> None:
-    _atomic_write_bytes(path, text.encode("utf-8"), fsync)
-
-
 def _write_history(run_dir: Path, history: list[dict], fsync: bool = False) -> None:
-    _atomic_write_text(run_dir / HISTORY, csv_text(HISTORY_COLUMNS, [[h[k] for k in HISTORY_COLUMNS]
-                                                                      for h in history]), fsync)
+    atomic_write_text(run_dir / HISTORY, csv_text(HISTORY_COLUMNS, [[h[k] for k in HISTORY_COLUMNS]
+                                                                     for h in history]), fsync)
 
 
 def _write_json(path: Path, obj) -> None:
-    _atomic_write_text(path, json.dumps(_jsonable(obj), indent=2) + "\n")
+    write_json(path, _jsonable(obj))
 
 
 def _save_checkpoint(run_dir: Path, state: dict) -> None:
-    _atomic_write_bytes(run_dir / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
+    save_checkpoint(run_dir, state)
 
 
-def _load_checkpoint(run_dir: Path) -> dict | None:
-    p = Path(run_dir) / CHECKPOINT
-    if not p.exists():
-        return None
-    with open(p, "rb") as fh:
-        state = pickle.load(fh)
-    if state.get("format") != _FORMAT:
-        raise RunDirError(f"{p} has checkpoint format {state.get('format')!r}; this hexa_sym writes {_FORMAT}")
+def _load_checkpoint(run_dir: Path, trust: bool = False) -> dict | None:
+    state = load_checkpoint(run_dir, trust=trust)
+    if state is not None and state.get("format") != _FORMAT:
+        raise CheckpointError(f"{Path(run_dir) / CHECKPOINT} holds run state format {state.get('format')!r}; "
+                              f"this hexa_sym writes {_FORMAT}; rerun with --restart (Python: restart=True)")
     return state
-
-
-def read_manifest(run_dir) -> dict:
-    """The manifest of a run directory (raises :class:`RunDirError` if there is none)."""
-    p = Path(run_dir) / MANIFEST
-    if not p.exists():
-        raise RunDirError(f"{run_dir} is not a run directory (no {MANIFEST})")
-    with open(p) as fh:
-        return json.load(fh)
 
 
 def load_run(run_dir) -> OptimizeResult:
@@ -330,9 +290,9 @@ def load_run(run_dir) -> OptimizeResult:
 
 def _write_outputs(run_dir: Path, res: OptimizeResult, names) -> None:
     rows = np.hstack([res.X, res.F]) if len(res.X) else np.zeros((0, 7))
-    _atomic_write_text(run_dir / FRONT, csv_text(FRONT_COLUMNS, rows.tolist()))
+    atomic_write_text(run_dir / FRONT, csv_text(FRONT_COLUMNS, rows.tolist()))
     G = res.G if res.G is not None else np.zeros((len(res.X), 0))
-    _atomic_write_text(run_dir / FRONT_G, csv_text(list(names), G.tolist()))
+    atomic_write_text(run_dir / FRONT_G, csv_text(list(names), G.tolist()))
     _write_history(run_dir, res.history, fsync=True)
     _write_json(run_dir / SUMMARY, {
         "algo": res.algo, "seed": res.seed, "n_front": len(res.F), "n_evals": res.n_evals,
@@ -536,8 +496,8 @@ def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
 
 def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), seed: int = _Default(0), *,
              grid=_Default("paper"), mode: str = _Default("paper"), out=None, resume=None,
-             progress: bool = False, n_threads: int = 1, backend: str = _Default("compiled"),
-             **algo_options) -> OptimizeResult:
+             restart: bool = False, trust: bool = False, progress: bool = False, n_threads: int = 1,
+             backend: str = _Default("compiled"), **algo_options) -> OptimizeResult:
     """Run one optimiser on :class:`~hexa_sym.problem.HexaProblem` within an evaluation budget.
 
     Parameters
@@ -558,7 +518,14 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
         generation, history, final front.
     resume : path, optional
         Run directory to continue from its last checkpoint; a finished run just returns its stored result.
-        Every other argument given must match the manifest (else :class:`RunDirError`).
+        Every other argument given must match the manifest (else :class:`RunDirError`). The directory is
+        locked while the run works in it (:func:`hexa_sym.optim.rundir.run_lock`).
+    restart : bool, default False
+        With ``resume``: discard the checkpoint and recompute the run from the manifest's settings (for a
+        checkpoint that is damaged, unsigned or signed by someone else).
+    trust : bool, default False
+        With ``resume``: load a checkpoint whose signature does not verify with this user's key (see
+        :mod:`hexa_sym.optim.rundir`). Unpickling runs code of whoever wrote the file: only for files you trust.
     progress : bool
         Show a tqdm progress bar on stderr.
     n_threads : int
@@ -588,7 +555,9 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
         Unknown algo or option, bad budget/seed/mode/backend, a budget below the first generation.
     RunDirError
         ``out`` already holds a run, ``resume`` is not a run directory, or a setting differs from its
-        manifest.
+        manifest; :class:`~hexa_sym.errors.RunDirBusyError` when another process works in it;
+        :class:`~hexa_sym.errors.CheckpointError` for a damaged manifest or a checkpoint that fails its
+        checks (the message offers ``restart`` and ``trust``).
     """
     given: dict[str, Any] = {}
     if algo is not None:
@@ -598,7 +567,17 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
             given[key] = v
     budget, seed, grid, mode, backend = _val(budget), _val(seed), _val(grid), _val(mode), _val(backend)
     if resume is not None:
-        return _resume(Path(resume), given, algo_options, out, progress, n_threads)
+        if restart and trust:
+            raise InvalidOptionError("give restart (recompute, discarding the checkpoint) or trust (load the "
+                                     "checkpoint anyway), not both")
+        if out is not None and Path(out).resolve() != Path(resume).resolve():
+            raise RunDirError(f"resume={str(resume)!r} with a different out={str(out)!r}: a run continues in "
+                              "its own directory")
+        read_manifest(resume)                      # not a run directory: say so before taking its lock
+        with run_lock(resume):
+            return _resume(Path(resume), given, algo_options, progress, n_threads, restart, trust)
+    if restart or trust:
+        raise InvalidOptionError("restart and trust apply to resume=DIR (--resume DIR) only")
     if algo is None:
         raise InvalidOptionError("optimize needs algo (one of moba, nsga2, eps-ipopt) unless resume is given")
     cfg = _config(algo, budget, seed, grid, mode, backend, algo_options)
@@ -606,18 +585,25 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
     if out is not None:
         if isinstance(grid, Grid):
             raise InvalidOptionError("a run directory records the grid by its spec; give grid as str or int")
-        run_dir = Path(out)
-        if (run_dir / MANIFEST).exists():
-            raise RunDirError(f"{run_dir} already holds a run ({MANIFEST}); continue it with resume="
-                              f"{str(run_dir)!r} (--resume) or choose another output directory")
-        run_dir.mkdir(parents=True, exist_ok=True)
-        manifest = dict(cfg, format=_FORMAT, n_threads=int(n_threads), ref_point=REF_POINT,
-                        versions=package_versions(), python=sys.version.split()[0],
-                        python_implementation=platform.python_implementation(), platform=platform.platform(),
-                        machine=platform.machine(), cpu_count=os.cpu_count(), started=_now(), resumed=[],
-                        argv=list(sys.argv))
-        _write_json(run_dir / MANIFEST, manifest)
-        log.info("run directory %s", run_dir)
+        run_dir = ensure_output_dir(out)
+        with run_lock(run_dir):
+            return _start(cfg, run_dir, progress, n_threads)
+    return _execute(cfg, None, None, progress, n_threads)
+
+
+def _start(cfg: dict, run_dir: Path, progress: bool, n_threads: int) -> OptimizeResult:
+    """A new run in ``run_dir`` (its lock held): manifest, then the run."""
+    if (run_dir / MANIFEST).exists():
+        raise RunDirError(f"{run_dir} already holds a run ({MANIFEST}); continue it with resume="
+                          f"{str(run_dir)!r} (--resume) or choose another output directory")
+    checkpoint_key()          # a key that cannot be made or trusted fails now, not after the first generation
+    manifest = dict(cfg, format=_FORMAT, checkpoint_format=CHECKPOINT_FORMAT, n_threads=int(n_threads),
+                    ref_point=REF_POINT, versions=package_versions(), python=sys.version.split()[0],
+                    python_implementation=platform.python_implementation(), platform=platform.platform(),
+                    machine=platform.machine(), cpu_count=os.cpu_count(), started=_now(), resumed=[],
+                    argv=list(sys.argv))
+    _write_json(run_dir / MANIFEST, manifest)
+    log.info("run directory %s", run_dir)
     return _execute(cfg, None, run_dir, progress, n_threads)
 
 
@@ -650,29 +636,38 @@ def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool
     return res
 
 
-def _resume(run_dir: Path, given: dict, algo_options: dict, out, progress: bool,
-            n_threads: int) -> OptimizeResult:
-    if out is not None and Path(out).resolve() != run_dir.resolve():
-        raise RunDirError(f"resume={str(run_dir)!r} with a different out={str(out)!r}: a run continues in its "
-                          "own directory")
+def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_threads: int,
+            restart: bool, trust: bool) -> OptimizeResult:
+    """Continue the run in ``run_dir`` (its lock held)."""
     manifest = read_manifest(run_dir)
-    if manifest.get("format") != _FORMAT:
-        raise RunDirError(f"{run_dir}: manifest format {manifest.get('format')!r}, expected {_FORMAT}")
+    if manifest["format"] != _FORMAT:
+        raise CheckpointError(f"{run_dir / MANIFEST}: manifest format {manifest['format']!r}, this hexa_sym "
+                              f"reads {_FORMAT}; start a new run directory with --out")
     if algo_options:
         if given.get("algo", manifest["algo"]) == manifest["algo"]:
             _resolve_options(manifest["algo"], algo_options)   # unknown options → error
         given["options"] = algo_options
     _check_resume(manifest, given, run_dir)
-    for tmp in run_dir.glob(".*.tmp"):       # left behind by a killed atomic write
-        try:
-            tmp.unlink()
-        except OSError:
-            pass
-    state = _load_checkpoint(run_dir)
-    if state is not None and state.get("done"):
-        log.info("%s: run already finished; returning the stored result", run_dir)
-        return state["result"]
+    remove_temp_files(run_dir)                # left behind by a killed atomic write
     cfg = {k: manifest[k] for k in ("algo", "budget", "seed", "grid", "grid_name", "mode", "backend", "options")}
+    try:
+        cfg = _config(**{k: cfg[k] for k in ("algo", "budget", "seed", "grid", "mode", "backend")},
+                      opts=cfg["options"])
+    except InvalidOptionError as exc:
+        raise CheckpointError(f"manifest {run_dir / MANIFEST} holds settings this hexa_sym refuses ({exc}); "
+                              "start a new run directory with --out") from None
+    checkpoint_key()
+    if restart:
+        log.warning("%s: discarding the checkpoint and recomputing the run from its manifest", run_dir)
+        for name in (CHECKPOINT, HISTORY, FRONT, FRONT_G, SUMMARY):
+            with contextlib.suppress(FileNotFoundError):
+                (run_dir / name).unlink()
+        state = None
+    else:
+        state = _load_checkpoint(run_dir, trust=trust)
+        if state is not None and state.get("done"):
+            log.info("%s: run already finished; returning the stored result", run_dir)
+            return state["result"]
     manifest.setdefault("resumed", []).append(_now())
     _write_json(run_dir / MANIFEST, manifest)
     if state is not None and state.get("algorithm") is None:
