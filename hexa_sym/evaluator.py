@@ -61,8 +61,8 @@ class Evaluator:
             try:
                 self._lib = codegen.compiled_library(self.options)
             except CompilerUnavailableError as exc:
-                warnings.warn(f"hexa_sym: no working C compiler ({exc}); falling back to CasADi's virtual "
-                              f"machine, which is about 10x slower", RuntimeWarning, stacklevel=2)
+                warnings.warn(f"hexa_sym: {str(exc).rstrip('.')}; falling back to CasADi's virtual machine, "
+                              "which is about 10x slower", RuntimeWarning, stacklevel=2)
                 backend = "casadi"
         self.backend: Backend = backend
 

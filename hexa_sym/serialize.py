@@ -1,9 +1,13 @@
-"""Shared helpers for writing results: JSON-safe values, CSV text and package versions."""
+"""Shared helpers for writing results: JSON-safe values, CSV text, package versions, atomic writes, output folders."""
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import math
+import os
+import tempfile
+from pathlib import Path
 from importlib import metadata
 
 import numpy as np
@@ -80,9 +84,6 @@ def ensure_output_dir(path, option: str = "--out"):
         ``path`` is an existing file, lies below a file, or cannot be created or written (read-only or
         permission denied); the message names the path and what to change.
     """
-    import os
-    from pathlib import Path
-
     from .errors import OutputPathError
     p = Path(path)
     if p.exists() and not p.is_dir():
@@ -100,3 +101,37 @@ def ensure_output_dir(path, option: str = "--out"):
     if not os.access(p, os.W_OK | os.X_OK):
         raise OutputPathError(f"{option} {p} is not writable; choose a folder you can write to")
     return p
+
+
+def atomic_write_bytes(path, data: bytes, fsync: bool = True, mode: int = 0o644) -> None:
+    """Write ``data`` to ``path`` atomically: temporary file in the same folder, fsync, ``os.replace``.
+
+    Parameters
+    ----------
+    path : path-like
+    data : bytes
+    fsync : bool, default True
+        Flush the file to disk before the rename; ``False`` keeps the atomic rename but skips the flush
+        (for files regenerated from the checkpoint anyway, such as ``history.csv``).
+    mode : int, default 0o644
+        Permissions of the new file (``mkstemp`` would leave 0600).
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.chmod(tmp, mode)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            if fsync:
+                fh.flush()
+                os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_text(path, text: str, fsync: bool = True) -> None:
+    """:func:`atomic_write_bytes` of UTF-8 text."""
+    atomic_write_bytes(path, text.encode("utf-8"), fsync)

@@ -13,7 +13,9 @@ import time
 
 import pytest
 
+from hexa_sym import cache as hcache
 from hexa_sym import compile as hc
+from hexa_sym import toolchain
 from hexa_sym.errors import CompilerUnavailableError, HexaError
 
 SOURCE = textwrap.dedent("""\
@@ -60,14 +62,14 @@ def _build(**kw):
 def compile_counter(monkeypatch):
     """Count compiler invocations that produce an output (not --version probes)."""
     calls = []
-    real = hc._run
+    real = toolchain.run_command
 
     def counting(cmd, *a, **kw):
         if "-o" in cmd:
             calls.append(list(cmd))
         return real(cmd, *a, **kw)
 
-    monkeypatch.setattr(hc, "_run", counting)
+    monkeypatch.setattr(toolchain, "run_command", counting)
     return calls
 
 
@@ -145,7 +147,7 @@ def test_corrupt_cache_entry_is_detected_and_rebuilt(cache, compile_counter, cap
     assert any("rebuilding" in r.getMessage() for r in caplog.records), caplog.text
     assert again.read_bytes() == good or json.loads(record.read_text())["library"] == again.name
     meta = json.loads(record.read_text())
-    assert meta["sha256"] == hc._sha256_file(again)
+    assert meta["sha256"] == hcache.sha256_file(again)
     # run it in a fresh process: this one may have the original mapped already
     out = subprocess.run(
         [sys.executable, "-c",
@@ -240,7 +242,8 @@ _WORKER = textwrap.dedent("""\
     import ctypes, json, sys, time
     from hexa_sym import compile as hc
     start, source, header, use_lock = float(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4]
-    hc._USE_BUILD_LOCK = use_lock == "lock"
+    from hexa_sym import cache as hcache
+    hcache.USE_BUILD_LOCK = use_lock == "lock"
     while time.time() < start:
         time.sleep(0.001)
     path = hc.build_shared_library({"fn.c": source}, name="hexa_race", extra_files={"offset.h": header})
@@ -282,4 +285,4 @@ def test_four_processes_build_the_same_library_concurrently(cache, use_lock):
     assert not list(cache.glob(".build-*")), "temporary build folder left behind"
     lib = pathlib.Path(paths.pop())
     meta = json.loads(next(cache.glob("*.json")).read_text())
-    assert meta["library"] == lib.name and meta["sha256"] == hc._sha256_file(lib)
+    assert meta["library"] == lib.name and meta["sha256"] == hcache.sha256_file(lib)

@@ -4,9 +4,9 @@ Files of a run directory (see :mod:`hexa_sym.optim.runner`): ``manifest.json``, 
 ``history.csv``, ``front.csv``, ``front_constraints.csv``, ``summary.json`` and ``lock``.
 
 Atomic writes
-    :func:`atomic_write_bytes` writes a temporary file in the same folder, flushes it to disk and renames
-    it over the target (``os.replace``), so a reader (or a process killed with ``kill -9`` halfway) only
-    ever sees the old or the new complete file. It is the one atomic writer of the package.
+    :func:`hexa_sym.serialize.atomic_write_bytes` (the one atomic writer of the package) writes a
+    temporary file in the same folder, flushes it to disk and renames it over the target (``os.replace``),
+    so a reader (or a process killed with ``kill -9`` halfway) only ever sees the old or the new file.
 Lock
     :func:`run_lock` holds an exclusive ``fcntl.flock`` on ``DIR/lock`` (which records the holder's pid)
     for as long as a process works in the directory. The kernel drops the lock when its holder dies, so a
@@ -42,7 +42,7 @@ from pathlib import Path
 from typing import Iterator
 
 from ..errors import CheckpointError, CheckpointKeyError, RunDirBusyError, RunDirError
-from ..serialize import jsonable
+from ..serialize import atomic_write_bytes, atomic_write_text, jsonable
 
 log = logging.getLogger(__name__)
 
@@ -72,40 +72,6 @@ _OFFER = ("rerun with --restart (Python: restart=True) to recompute the run from
 
 
 # ------------------------------------------------------------------------------------------ atomic writes
-def atomic_write_bytes(path, data: bytes, fsync: bool = True, mode: int = 0o644) -> None:
-    """Write ``data`` to ``path`` atomically: temporary file in the same folder, fsync, ``os.replace``.
-
-    Parameters
-    ----------
-    path : path-like
-    data : bytes
-    fsync : bool, default True
-        Flush the file to disk before the rename; ``False`` keeps the atomic rename but skips the flush
-        (for files regenerated from the checkpoint anyway, such as ``history.csv``).
-    mode : int, default 0o644
-        Permissions of the new file (``mkstemp`` would leave 0600).
-    """
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.chmod(tmp, mode)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            if fsync:
-                fh.flush()
-                os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
-def atomic_write_text(path, text: str, fsync: bool = True) -> None:
-    """:func:`atomic_write_bytes` of UTF-8 text."""
-    atomic_write_bytes(path, text.encode("utf-8"), fsync)
-
-
 def write_json(path, obj) -> None:
     """``obj`` (numpy values allowed, NaN as null) as indented JSON, written atomically."""
     atomic_write_text(path, json.dumps(jsonable(obj), indent=2) + "\n")
