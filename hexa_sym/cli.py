@@ -112,6 +112,8 @@ def cmd_table2(args) -> int:
 # --------------------------------------------------------------------------- codegen
 def cmd_codegen(args) -> int:
     from .codegen import write_bundle
+    from .serialize import ensure_output_dir
+    ensure_output_dir(args.out)
     files = write_bundle(args.out, dict(branch=args.branch, arm_planes=args.arm_planes,
                                         inertia_frame=args.inertia_frame))
     print(f"wrote {len(files)} files to {args.out}: {', '.join(p.name for p in files)}")
@@ -125,10 +127,44 @@ def _add_model_options(p):
     p.add_argument("--inertia-frame", default="RIRt", choices=["RIRt", "RtIR"])
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the CLI's one-line error (``hexa: error: ...; ...``) and exit status 2."""
+
+    def error(self, message):
+        raise CliError(f"{message}; see `{self.prog} --help`")
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1 (threads, budgets, sizes)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer (>= 1), got {v}")
+    return v
+
+
+def nonnegative_int(text: str) -> int:
+    """argparse type: an integer >= 0 (seeds)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer (>= 0), got {v}")
+    return v
+
+
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="hexa", description="hexa_sym: Hexa (6-RUS) parallel robot design tools")
-    ap.add_argument("-v", "--verbose", action="count", default=0, help="log more (-v info, -vv debug)")
-    sub = ap.add_subparsers(dest="command", required=True)
+    from . import __version__
+    ap = _Parser(prog="hexa", description="hexa_sym: Hexa (6-RUS) parallel robot design tools")
+    ap.add_argument("--version", action="version", version=f"hexa (hexa_sym) {__version__}")
+    ap.add_argument("-v", "--verbose", action="count", default=0,
+                    help="log more (-v info of every module and tracebacks of internal errors, -vv debug)")
+    ap.add_argument("-q", "--quiet", dest="global_quiet", action="store_true",
+                    help="no progress bars and no progress lines (warnings and errors only)")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("evaluate", help="local or global indices of one design")
     p.add_argument("--design", required=True,
@@ -167,19 +203,111 @@ def build_parser() -> argparse.ArgumentParser:
 _EXTRA_COMMANDS = ("cli_optim", "cli_figures")
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    ap = build_parser()
-    args = ap.parse_args(argv)
-    level = logging.WARNING - 10 * min(args.verbose, 2)
-    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+#: Loggers whose INFO lines are the CLI's progress lines (one per stage) without -v.
+STAGE_LOGGERS = ("hexa_sym.cli", "hexa_sym.compile", "hexa_sym.study", "hexa_sym.optim.compare")
+
+
+class _Format(logging.Formatter):
+    def format(self, record):
+        msg = record.getMessage()
+        if record.levelno >= logging.WARNING:
+            return f"hexa: {record.levelname.lower()}: {msg}"
+        return f"hexa [{self.formatTime(record, '%H:%M:%S')}] {msg}"
+
+
+def _configure_logging(verbose: int, quiet: bool) -> None:
+    """INFO progress lines of :data:`STAGE_LOGGERS` on stderr (all modules with -v, DEBUG with -vv)."""
+    import warnings
+    root = logging.getLogger("hexa_sym")
+    for h in list(root.handlers):
+        if getattr(h, "_hexa_cli", False):
+            root.removeHandler(h)
+    h = logging.StreamHandler(sys.stderr)
+    h.setFormatter(_Format())
+    h._hexa_cli = True
+    root.addHandler(h)
+    root.propagate = False
+    root.setLevel(logging.DEBUG if verbose >= 2 else logging.INFO if verbose == 1 else logging.WARNING)
+    for name in STAGE_LOGGERS:
+        logging.getLogger(name).setLevel(logging.WARNING if quiet else logging.NOTSET if verbose else logging.INFO)
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"hexa: warning: {message}", file=sys.stderr)
+    warnings.showwarning = show
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip() or type(exc).__name__
+    lines = text.splitlines()
+    return lines[0] + (" (rerun with -v for the details)" if len(lines) > 1 else "")
+
+
+def _os_error(exc: OSError) -> str:
+    where = f" {exc.filename}" if exc.filename else ""
+    why = exc.strerror or str(exc)
+    return (f"cannot use{where}: {why}; check that the path exists, that folders are folders, and that you "
+            "may write there (or give another --out)")
+
+
+def _stdout_gone() -> None:
+    """After a broken pipe: point stdout at /dev/null so that the interpreter's final flush is silent."""
+    import os
     try:
-        return int(args.func(args) or 0)
-    except (CliError, HexaError, ValueError) as exc:
-        print(f"hexa: error: {exc}", file=sys.stderr)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``hexa`` command line; return the exit status.
+
+    Every expected failure (bad input, an unusable path, a broken or busy run directory, a closed output
+    pipe, Ctrl-C) prints one line ``hexa: error: <what is wrong>; <what to do>`` on stderr and returns 2.
+    Any other exception is a bug: one line saying so (the traceback with ``-v``), status 1.
+    """
+    verbose = 0
+    try:
+        ap = build_parser()
+        args = ap.parse_args(argv)
+        verbose = args.verbose
+        args.quiet = bool(getattr(args, "quiet", False) or args.global_quiet)
+        _configure_logging(verbose, args.quiet)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()
+        return status
+    except SystemExit as exc:            # --help, --version
+        return int(exc.code or 0) if isinstance(exc.code, (int, type(None))) else 2
+    except BrokenPipeError:
+        _stdout_gone()
+        print("hexa: error: the output pipe was closed before hexa finished writing (e.g. by `head`); the rest "
+              "of the output was discarded, redirect it to a file to keep all of it", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("hexa: interrupted", file=sys.stderr)
-        return 130
+        print("hexa: error: interrupted; rerun the command (an `optimize --out DIR` run continues with "
+              "--resume DIR)", file=sys.stderr)
+        return 2
+    except (CliError, HexaError, ValueError) as exc:
+        if verbose:
+            log.debug("error details", exc_info=True)
+        print(f"hexa: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if verbose:
+            import traceback
+            traceback.print_exc()
+        print(f"hexa: error: {_os_error(exc)}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - the one place that turns a bug into a message
+        if verbose:
+            import traceback
+            traceback.print_exc()
+            print(f"hexa: internal error: {type(exc).__name__}: {_one_line(exc)}; this is a bug in hexa_sym, "
+                  "please report it with the traceback above", file=sys.stderr)
+        else:
+            print(f"hexa: internal error: {type(exc).__name__}: {_one_line(exc)}; this is a bug in hexa_sym, "
+                  "rerun with -v for the traceback and report it", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -8,28 +8,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .cli import CliError
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise CliError(f"expected a positive integer, got {text!r}") from None
-    if v < 1:
-        raise CliError(f"expected a positive integer, got {v}")
-    return v
+from .cli import nonnegative_int, positive_int
 
 
 def cmd_figures(args) -> int:
     from .study import run_paper_study
-    seed = args.seed
-    if seed < 0:
-        raise CliError(f"--seed must be a non-negative integer, got {seed}")
-    threads = _positive_int(str(args.threads))
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise CliError(f"--out {out} exists and is not a folder")
+    from .serialize import ensure_output_dir
+    seed, threads = args.seed, args.threads
+    out = ensure_output_dir(args.out)
     progress = not args.quiet and sys.stderr.isatty()
     s = run_paper_study(out, quick=args.quick, seed=seed, n_threads=threads, progress=progress,
                         backend=args.backend)
@@ -64,8 +50,8 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, help="output folder (created; files in it are overwritten)")
     p.add_argument("--quick", action="store_true",
                    help="smaller budgets and coarser maps (about 20 s on two cores; the full study about 30 s)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the MOBA runs (default 0)")
-    p.add_argument("--threads", type=int, default=2, help="threads of the compiled evaluator (default 2)")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the MOBA runs (default 0)")
+    p.add_argument("--threads", type=positive_int, default=2, help="threads of the compiled evaluator (default 2)")
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"],
                    help="evaluator backend (default compiled)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")

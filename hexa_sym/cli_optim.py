@@ -6,20 +6,27 @@ summary; the progress bar goes to stderr when it is a terminal (``--quiet`` turn
 from __future__ import annotations
 
 import json
+import logging
 import math
 import sys
 from pathlib import Path
 
-from .cli import CliError, _parse_grid
+from .cli import CliError, _parse_grid, nonnegative_int, positive_int
 
 ALGO_CHOICES = ("moba", "nsga2", "eps-ipopt")
 
+log = logging.getLogger("hexa_sym.cli")
+
 
 def _parse_value(text: str):
+    """VALUE of ``-o KEY=VALUE``: JSON if it parses (numbers, true/false/null, lists, objects), else the text."""
     try:
-        return json.loads(text)
+        v = json.loads(text)
     except json.JSONDecodeError:
-        return text
+        return text.strip()
+    if isinstance(v, float) and not math.isfinite(v):
+        raise CliError(f"--option value {text!r} is not a finite number; give a finite number")
+    return v
 
 
 def _parse_options(items, per_algo: bool = False) -> dict:
@@ -35,8 +42,12 @@ def _parse_options(items, per_algo: bool = False) -> dict:
             if not dot or algo not in ALGO_CHOICES or not k:
                 raise CliError(f"--option needs ALGO.KEY=VALUE with ALGO one of {', '.join(ALGO_CHOICES)}; "
                                f"got {item!r}")
+            if k in out.get(algo, {}):
+                raise CliError(f"--option {algo}.{k} is given twice; give each option once")
             out.setdefault(algo, {})[k] = _parse_value(value)
         else:
+            if key in out:
+                raise CliError(f"--option {key} is given twice; give each option once")
             out[key] = _parse_value(value)
     return out
 
@@ -48,7 +59,7 @@ def _parse_seeds(text: str) -> list[int]:
         if t.isdigit():
             k = int(t)
             if k < 1:
-                raise CliError("--seeds K needs K >= 1")
+                raise CliError("--seeds K needs K >= 1 (seeds 0..K-1)")
             return list(range(k))
         seeds: list[int] = []
         for part in t.split(","):
@@ -56,14 +67,20 @@ def _parse_seeds(text: str) -> list[int]:
             if not part:
                 continue
             if "-" in part[1:]:
-                a, b = part.split("-", 1)
-                seeds.extend(range(int(a), int(b) + 1))
+                a, b = (int(x) for x in part.split("-", 1))
+                if b < a:
+                    raise CliError(f"--seeds range {part!r} is empty (a-b needs a <= b)")
+                seeds.extend(range(a, b + 1))
             else:
                 seeds.append(int(part))
     except ValueError:
         raise CliError(f"--seeds takes a count K, a list a,b,c or a range a-b; got {text!r}") from None
     if not seeds:
-        raise CliError(f"--seeds gave no seeds: {text!r}")
+        raise CliError(f"--seeds gave no seeds: {text!r}; give a count K, a list a,b,c or a range a-b")
+    if min(seeds) < 0:
+        raise CliError(f"--seeds must be non-negative, got {min(seeds)}")
+    if len(set(seeds)) != len(seeds):
+        raise CliError(f"--seeds lists a seed twice ({text!r}); give each seed once")
     return seeds
 
 
@@ -98,6 +115,7 @@ def _summary_lines(res, out_dir: Path | None) -> list[str]:
 
 def cmd_optimize(args) -> int:
     from .optim.runner import optimize
+    from .serialize import ensure_output_dir
     opts = _parse_options(args.option)
     if args.n_nondominated is not None:
         if "n_nondominated" in opts:
@@ -113,28 +131,43 @@ def cmd_optimize(args) -> int:
     if args.resume:
         if args.out and Path(args.out).resolve() != Path(args.resume).resolve():
             raise CliError("--resume DIR continues the run in DIR; do not give a different --out")
-        res = optimize(args.algo, resume=args.resume, **kw)
+        if args.restart and args.trust:
+            raise CliError("--restart (recompute, discarding the checkpoint) and --trust (load it anyway) "
+                           "exclude each other; give one")
+        log.info("optimise: resuming the run in %s", args.resume)
+        res = optimize(args.algo, resume=args.resume, restart=args.restart, trust=args.trust, **kw)
         out_dir = Path(args.resume)
     else:
+        if args.restart or args.trust:
+            raise CliError("--restart and --trust apply to a run directory: give them with --resume DIR")
         if args.algo is None:
             raise CliError("--algo is required (moba, nsga2 or eps-ipopt) unless --resume DIR is given")
+        if args.out is not None:
+            ensure_output_dir(args.out)
+        log.info("optimise: %s, budget %s, seed %s%s", args.algo, kw.get("budget", "default"),
+                 kw.get("seed", 0), "" if args.out is None else f", run directory {args.out}")
         res = optimize(args.algo, out=args.out, **kw)
         out_dir = None if args.out is None else Path(args.out)
+    log.info("optimise: done in %.1f s", res.wall_time)
     print("\n".join(_summary_lines(res, out_dir)))
     return 0
 
 
 def cmd_compare(args) -> int:
     from .optim.compare import compare
+    from .serialize import ensure_output_dir
     algos = []
     for a in args.algos or list(ALGO_CHOICES):
         algos.extend(x for x in a.split(",") if x)
     bad = [a for a in algos if a not in ALGO_CHOICES]
     if bad:
         raise CliError(f"unknown --algos {', '.join(bad)}; choose from {', '.join(ALGO_CHOICES)}")
-    c = compare(budget=args.budget, seeds=_parse_seeds(args.seeds), algos=algos, out=args.out,
+    seeds = _parse_seeds(args.seeds)
+    options = _parse_options(args.option, per_algo=True)
+    ensure_output_dir(args.out)
+    c = compare(budget=args.budget, seeds=seeds, algos=algos, out=args.out,
                 grid=_parse_grid(args.grid), mode=args.mode, n_threads=args.threads, backend=args.backend,
-                options=_parse_options(args.option, per_algo=True), progress=_progress(args),
+                options=options, progress=_progress(args),
                 plots=not args.no_plots)
     print(f"{'optimiser':10s} {'runs':>4s} {'evals':>8s} {'time [s]':>9s} {'front':>6s} "
           f"{'hypervolume':>22s} {'HV/HV_ref':>9s} {'IGD+':>8s}")
@@ -159,16 +192,21 @@ def register(subparsers) -> None:
                     "--resume DIR continues a killed run (the other settings then come from its manifest "
                     "and, if given, must match it).")
     p.add_argument("--algo", choices=ALGO_CHOICES, default=None)
-    p.add_argument("--budget", type=int, default=None, help="design evaluations (default 20000)")
-    p.add_argument("--seed", type=int, default=None, help="random seed (default 0; eps-ipopt ignores it)")
+    p.add_argument("--budget", type=positive_int, default=None, help="design evaluations (default 20000)")
+    p.add_argument("--seed", type=nonnegative_int, default=None, help="random seed (default 0; eps-ipopt ignores it)")
     p.add_argument("--out", default=None, metavar="DIR", help="run directory to create")
     p.add_argument("--resume", default=None, metavar="DIR", help="continue (or return) the run in DIR")
+    p.add_argument("--restart", action="store_true",
+                   help="with --resume: discard DIR's checkpoint and recompute the run from its manifest")
+    p.add_argument("--trust", action="store_true",
+                   help="with --resume: load a checkpoint not signed with your key (unpickling runs its "
+                        "author's code: only for files you trust)")
     p.add_argument("--grid", default=None, help="workspace grid: paper | N | cells:N | gauss:N (default paper)")
     p.add_argument("--mode", default=None, choices=["paper", "realistic"], help="constraint mode (default paper)")
-    p.add_argument("--threads", type=int, default=1, help="threads of the compiled evaluator")
+    p.add_argument("--threads", type=positive_int, default=1, help="threads of the compiled evaluator")
     p.add_argument("--backend", default=None, choices=["compiled", "casadi"],
                    help="evaluator backend (default compiled)")
-    p.add_argument("--n-nondominated", type=int, default=None, metavar="K",
+    p.add_argument("--n-nondominated", type=positive_int, default=None, metavar="K",
                    help="moba: also stop once the Pareto archive holds K points (the paper: 120)")
     p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE",
                    help="optimiser option, repeatable; VALUE is JSON if it parses (e.g. -o n=30 -o "
@@ -181,14 +219,14 @@ def register(subparsers) -> None:
         description="Run every optimiser for every seed at the same evaluation budget (eps-ipopt once), "
                     "then write compare.csv, compare.md, reference_front.csv, fronts.png and hv_vs_evals.png "
                     "to --out. Runs live in OUT/runs/ and are resumed or skipped when compare is re-run.")
-    p.add_argument("--budget", type=int, default=20000)
+    p.add_argument("--budget", type=positive_int, default=20000)
     p.add_argument("--seeds", default="10", help="K (seeds 0..K-1), a list a,b,c or a range a-b (default 10)")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--algos", nargs="+", default=None, metavar="ALGO",
                    help="subset of moba nsga2 eps-ipopt (space- or comma-separated; default all)")
     p.add_argument("--grid", default="paper")
     p.add_argument("--mode", default="paper", choices=["paper", "realistic"])
-    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--threads", type=positive_int, default=1)
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
     p.add_argument("--option", "-o", action="append", metavar="ALGO.KEY=VALUE",
                    help="optimiser option, repeatable, e.g. -o moba.n_nondominated=120 -o nsga2.pop_size=50")

@@ -35,15 +35,38 @@ _ALIASES = {"theta_p": "theta_P_deg", "theta_p_deg": "theta_P_deg", "r_b": "r_B"
             "rb": "r_B", "rp": "r_P", "thetap": "theta_P_deg"}
 
 
-def _check_length(name: str, value: float) -> float:
+#: What each numeric design parameter is, and its unit, for the messages of :class:`Design`.
+QUANTITIES: dict[str, tuple[str, str]] = {
+    "r_B": ("a positive length (base radius)", "m"),
+    "r_P": ("a positive length (platform radius)", "m"),
+    "l1": ("a positive length (arm)", "m"),
+    "l2": ("a positive length (rod)", "m"),
+    "link_radius": ("a positive length (link radius)", "m"),
+    "platform_thickness": ("a positive length (platform thickness)", "m"),
+    "density": ("a positive density", "kg/m³"),
+    "theta_P": ("an angle strictly between 0 and 180", "degrees"),
+}
+
+
+def _number(name: str, value) -> float:
+    """``value`` as a finite float, refusing booleans, non-numbers, NaN and ±inf (message names ``name``)."""
+    what, unit = QUANTITIES[name]
+    if isinstance(value, (bool, np.bool_)):
+        raise InvalidDesignError(f"{name} [{unit}] must be {what}, got the boolean {value!r}; give a number")
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise InvalidDesignError(f"{name} must be a number, got {value!r}") from None
+        raise InvalidDesignError(f"{name} [{unit}] must be {what}, got {value!r}; give a number") from None
     if not math.isfinite(v):
-        raise InvalidDesignError(f"{name} must be finite, got {v}")
+        raise InvalidDesignError(f"{name} [{unit}] must be {what} (finite), got {v}")
+    return v
+
+
+def _check_length(name: str, value: float) -> float:
+    v = _number(name, value)
     if v <= 0.0:
-        raise InvalidDesignError(f"{name} must be a positive length in metres, got {v}")
+        what, unit = QUANTITIES[name]
+        raise InvalidDesignError(f"{name} [{unit}] must be {what}, got {v}")
     return v
 
 
@@ -83,15 +106,10 @@ class Design:
     platform_thickness: float = PAPER_PLATFORM_THICKNESS
 
     def __post_init__(self) -> None:
-        for name in ("r_B", "r_P", "l1", "l2", "link_radius", "platform_thickness"):
+        for name in ("r_B", "r_P", "l1", "l2", "link_radius", "platform_thickness", "density"):
             object.__setattr__(self, name, _check_length(name, getattr(self, name)))
-        rho = _check_length("density", self.density)
-        object.__setattr__(self, "density", rho)
-        try:
-            th = float(self.theta_P_deg)
-        except (TypeError, ValueError):
-            raise InvalidDesignError(f"theta_P must be an angle in degrees, got {self.theta_P_deg!r}") from None
-        if not math.isfinite(th) or not (0.0 < th < 180.0):
+        th = _number("theta_P", self.theta_P_deg)
+        if not (0.0 < th < 180.0):
             raise InvalidDesignError(
                 f"theta_P must lie strictly between 0 and 180 degrees (it is the angle between the two "
                 f"platform joints of a pair), got {th}")
@@ -181,13 +199,18 @@ class Design:
     def from_mapping(cls, values: Mapping[str, float]) -> "Design":
         known = {f.name for f in fields(cls)}
         kwargs = {}
+        given_as: dict[str, str] = {}
         for key, val in values.items():
-            name = key if key in known else _ALIASES.get(key.lower(), key)
+            name = key if key in known else _ALIASES.get(str(key).lower(), key)
             if name not in known:
                 raise InvalidDesignError(
                     f"unknown design parameter {key!r}; expected r_B, r_P, theta_P, l1, l2 "
                     f"(and optionally density, link_radius, platform_thickness)")
+            if name in kwargs:
+                raise InvalidDesignError(f"design parameter {given_as[name]} is given twice (also as {key}); "
+                                         "give each parameter once")
             kwargs[name] = val
+            given_as[name] = key
         missing = [n for n in DESIGN_VARIABLES if n not in kwargs]
         if missing:
             raise InvalidDesignError("missing design parameter(s): " + ", ".join(
@@ -202,6 +225,8 @@ class Design:
             if "=" not in item:
                 raise InvalidDesignError(f"design item {item!r} is not of the form name=value")
             key, val = (s.strip() for s in item.split("=", 1))
+            if key in values:
+                raise InvalidDesignError(f"design parameter {key} is given twice; give each parameter once")
             try:
                 values[key] = float(val)
             except ValueError:
@@ -240,7 +265,15 @@ def design_params_array(designs, **mass) -> tuple[np.ndarray, np.ndarray]:
         return designs.params()[None, :], np.array([True])
     if isinstance(designs, (list, tuple)) and designs and all(isinstance(d, Design) for d in designs):
         return np.array([d.params() for d in designs]), np.ones(len(designs), bool)
-    X = np.asarray(designs, dtype=float)
+    raw = np.asarray(designs)
+    if raw.dtype == bool:
+        raise InvalidDesignError("designs must be numbers [r_B, r_P, theta_P_deg, l1, l2], got an array of "
+                                 "booleans")
+    try:
+        X = np.asarray(designs, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidDesignError("designs must be a Design, a list of Designs or an (n, 5) array of numbers "
+                                 "[r_B, r_P, theta_P_deg, l1, l2]") from None
     if X.ndim == 1:
         X = X[None, :]
     if X.ndim != 2 or X.shape[1] != 5:

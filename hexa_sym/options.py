@@ -1,4 +1,4 @@
-"""Model options (SPEC §§2, 3, 5): which IK branch, which arm planes, which inertia frame."""
+"""Model options: which IK branch, which arm planes, which inertia frame."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -34,7 +34,7 @@ class ModelOptions:
     inertia_frame: InertiaFrame = "RIRt"
 
     def __post_init__(self) -> None:
-        b = _BRANCH_ALIASES.get(str(self.branch).strip().lower())
+        b = None if isinstance(self.branch, bool) else _BRANCH_ALIASES.get(str(self.branch).strip().lower())
         if b is None:
             raise InvalidOptionError(f"branch must be 'out' (s=-1, default) or 'in' (s=+1), got {self.branch!r}")
         object.__setattr__(self, "branch", b)
@@ -52,7 +52,27 @@ class ModelOptions:
         return f"{self.branch}-{self.arm_planes}-{self.inertia_frame}"
 
 
+#: The model options ModelOptions accepts.
+OPTION_NAMES: tuple[str, ...] = ("branch", "arm_planes", "inertia_frame")
+
+
+def _check_names(names, where: str) -> None:
+    unknown = [k for k in names if k not in OPTION_NAMES]
+    if unknown:
+        raise InvalidOptionError(
+            f"unknown model option{'s' if len(unknown) > 1 else ''} {', '.join(repr(k) for k in unknown)} in "
+            f"{where}; valid options are {', '.join(OPTION_NAMES)}")
+
+
 def as_options(options=None, **kwargs) -> ModelOptions:
+    """Model options from a :class:`ModelOptions`, a dict, or keyword arguments (which override).
+
+    Raises
+    ------
+    InvalidOptionError
+        (a ``ValueError``) for an unknown option name (listing the valid ones) or value.
+    """
+    _check_names(kwargs, "the keyword arguments")
     if options is None:
         return ModelOptions(**kwargs)
     if isinstance(options, ModelOptions):
@@ -61,5 +81,6 @@ def as_options(options=None, **kwargs) -> ModelOptions:
             return replace(options, **kwargs)
         return options
     if isinstance(options, dict):
+        _check_names(options, "options")
         return ModelOptions(**{**options, **kwargs})
     raise InvalidOptionError(f"options must be a ModelOptions or a dict, got {type(options).__name__}")

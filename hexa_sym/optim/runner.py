@@ -75,6 +75,7 @@ from ..paper import TABLE1
 from ..problem import HexaProblem
 from ..serialize import csv_text, ensure_output_dir, jsonable, package_versions
 from ..workspace import Grid, make_grid
+from .options import check_options
 from .result import OptimizeResult
 from .rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G, HISTORY, MANIFEST, SUMMARY, atomic_write_text, load_checkpoint,
                      checkpoint_key, read_manifest, remove_temp_files, run_lock, save_checkpoint,
@@ -243,8 +244,7 @@ def _resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
     if algo == "moba" and given.get("ngh_rel") is not None and "ngh" not in given:
         opts["ngh"] = None          # ngh_rel replaces the Table 1 radii
     opts.update(given)
-    if algo == "nsga2" and opts["front"] not in ("archive", "population"):
-        raise InvalidOptionError(f"nsga2 option front must be 'archive' or 'population', got {opts['front']!r}")
+    check_options(algo, opts)
     return _canon(opts)
 
 
