@@ -14,14 +14,10 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import HexaError
+from .errors import CliError, HexaError
 from .serialize import jsonable as _jsonable
 
 log = logging.getLogger("hexa_sym")
-
-
-class CliError(Exception):
-    """A user error reported on one line."""
 
 
 def _parse_pose(text: str) -> list[float]:

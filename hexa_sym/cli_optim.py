@@ -134,7 +134,6 @@ def cmd_optimize(args) -> int:
         if args.restart and args.trust:
             raise CliError("--restart (recompute, discarding the checkpoint) and --trust (load it anyway) "
                            "exclude each other; give one")
-        log.info("optimise: resuming the run in %s", args.resume)
         res = optimize(args.algo, resume=args.resume, restart=args.restart, trust=args.trust, **kw)
         out_dir = Path(args.resume)
     else:
@@ -144,11 +143,9 @@ def cmd_optimize(args) -> int:
             raise CliError("--algo is required (moba, nsga2 or eps-ipopt) unless --resume DIR is given")
         if args.out is not None:
             ensure_output_dir(args.out)
-        log.info("optimise: %s, budget %s, seed %s%s", args.algo, kw.get("budget", "default"),
-                 kw.get("seed", 0), "" if args.out is None else f", run directory {args.out}")
         res = optimize(args.algo, out=args.out, **kw)
         out_dir = None if args.out is None else Path(args.out)
-    log.info("optimise: done in %.1f s", res.wall_time)
+    log.info("optimise: %s done in %.1f s", res.algo, res.wall_time)
     print("\n".join(_summary_lines(res, out_dir)))
     return 0
 

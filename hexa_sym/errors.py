@@ -43,3 +43,7 @@ class CheckpointError(RunDirError):
 
 class CheckpointKeyError(HexaError, RuntimeError):
     """The per-user key that signs checkpoints cannot be created, read or trusted."""
+
+
+class CliError(HexaError, ValueError):
+    """A command-line usage error, reported by ``hexa`` on one line with exit status 2."""

@@ -66,9 +66,14 @@ KEY_FILE_ENV = "HEXA_SYM_KEY_FILE"
 _KEY_BYTES = 32
 
 #: What to do about a checkpoint that cannot be used (appended to every CheckpointError).
-_OFFER = ("rerun with --restart (Python: restart=True) to recompute the run from its manifest's settings, "
-          "discarding the checkpoint, or with --trust (trust=True) to load it anyway if you trust whoever "
-          "wrote it")
+_OFFER = ("run `hexa optimize --resume {d} --restart` (Python: restart=True) to recompute the run from its "
+          "manifest's settings, discarding the checkpoint, or add --trust instead (trust=True) to load it anyway "
+          "if you trust whoever wrote it")
+
+
+#: What to do about a damaged checkpoint (trusting it would not help).
+_RESTART = ("run `hexa optimize --resume {d} --restart` (Python: restart=True) to recompute the run from its "
+             "manifest's settings, discarding the checkpoint")
 
 
 # ------------------------------------------------------------------------------------------ atomic writes
@@ -201,48 +206,48 @@ def load_checkpoint(run_dir, trust: bool = False) -> dict | None:
     """
     run_dir = Path(run_dir)
     p = run_dir / CHECKPOINT
+    offer, redo = _OFFER.format(d=run_dir), _RESTART.format(d=run_dir)
     try:
         data = p.read_bytes()
     except FileNotFoundError:
         return None
     except OSError as exc:
-        raise CheckpointError(f"cannot read checkpoint {p} ({exc.strerror or exc}); {_OFFER}") from None
+        raise CheckpointError(f"cannot read checkpoint {p} ({exc.strerror or exc}); {offer}") from None
     if data[:1] == b"\x80" and not data.startswith(MAGIC):      # a bare pickle: hexa_sym before signing
         if not trust:
             raise CheckpointError(
                 f"checkpoint {p} is an unsigned checkpoint (format 1) written by {_writer_version(run_dir)}, "
-                f"before checkpoints were signed; {_OFFER}")
+                f"before checkpoints were signed; {offer}")
         log.warning("loading the unsigned checkpoint %s because it is trusted", p)
         return _unpickle(p, data)
     if len(data) < _HEADER.size or not data.startswith(MAGIC):
         raise CheckpointError(f"checkpoint {p} is not a hexa_sym checkpoint or is truncated "
-                              f"({len(data)} bytes); {_OFFER}")
+                              f"({len(data)} bytes); {redo}")
     magic, version, digest, sig = _HEADER.unpack_from(data)
     if version != CHECKPOINT_FORMAT:
         raise CheckpointError(f"checkpoint {p} has format version {version}, this hexa_sym reads "
-                              f"{CHECKPOINT_FORMAT} (written by {_writer_version(run_dir)}); {_OFFER}")
+                              f"{CHECKPOINT_FORMAT} (written by {_writer_version(run_dir)}); {offer}")
     payload = data[_HEADER.size:]
     if hashlib.sha256(payload).digest() != digest:
         raise CheckpointError(f"checkpoint {p} is damaged (its SHA-256 checksum does not match: truncated or "
-                              "modified); rerun with --restart (Python: restart=True) to recompute the run "
-                              "from its manifest's settings")
+                              f"modified); {redo}")
     if not hmac.compare_digest(sig, _signature(checkpoint_key(), version, digest)):
         if not trust:
             raise CheckpointError(f"checkpoint {p} is not signed with your key ({key_path()}): another user or "
-                                  f"machine wrote it, or it was altered; {_OFFER}")
+                                  f"machine wrote it, or it was altered; {offer}")
         log.warning("loading checkpoint %s, signed with another key, because it is trusted", p)
     return _unpickle(p, payload)
 
 
 def _unpickle(p: Path, payload: bytes) -> dict:
+    redo = _RESTART.format(d=p.parent)
     try:
         state = pickle.loads(payload)
     except Exception as exc:  # noqa: BLE001 - any unpickling failure means a damaged or foreign file
-        raise CheckpointError(f"checkpoint {p} cannot be unpickled ({type(exc).__name__}: {exc}); rerun with "
-                              "--restart (Python: restart=True) to recompute the run") from None
+        raise CheckpointError(f"checkpoint {p} cannot be unpickled ({type(exc).__name__}: {exc}); "
+                              f"{redo}") from None
     if not isinstance(state, dict):
-        raise CheckpointError(f"checkpoint {p} holds a {type(state).__name__}, not a run state; rerun with "
-                              "--restart (Python: restart=True)")
+        raise CheckpointError(f"checkpoint {p} holds a {type(state).__name__}, not a run state; {redo}")
     return state
 
 

@@ -270,7 +270,8 @@ def _load_checkpoint(run_dir: Path, trust: bool = False) -> dict | None:
     state = load_checkpoint(run_dir, trust=trust)
     if state is not None and state.get("format") != _FORMAT:
         raise CheckpointError(f"{Path(run_dir) / CHECKPOINT} holds run state format {state.get('format')!r}; "
-                              f"this hexa_sym writes {_FORMAT}; rerun with --restart (Python: restart=True)")
+                              f"this hexa_sym writes {_FORMAT}; rerun with --restart (Python: restart=True) to "
+                              "recompute the run from its manifest")
     return state
 
 
