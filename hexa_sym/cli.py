@@ -27,7 +27,7 @@ def _parse_pose(text: str) -> list[float]:
     try:
         v = [float(s) for s in parts]
     except ValueError:
-        raise CliError(f"--pose has a non-numeric value: {text!r}") from None
+        raise CliError(f"--pose has a non-numeric value: {text!r}; give 6 numbers x,y,z [m],rx,ry,rz [deg]") from None
     return v[:3] + [math.radians(a) for a in v[3:]]
 
 
@@ -262,11 +262,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     pipe, Ctrl-C) prints one line ``hexa: error: <what is wrong>; <what to do>`` on stderr and returns 2.
     Any other exception is a bug: one line saying so (the traceback with ``-v``), status 1.
     """
-    verbose = 0
+    verbose, command = 0, None
     try:
         ap = build_parser()
         args = ap.parse_args(argv)
-        verbose = args.verbose
+        verbose, command = args.verbose, args.command
         args.quiet = bool(getattr(args, "quiet", False) or args.global_quiet)
         _configure_logging(verbose, args.quiet)
         status = int(args.func(args) or 0)
@@ -286,7 +286,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (CliError, HexaError, ValueError) as exc:
         if verbose:
             log.debug("error details", exc_info=True)
-        print(f"hexa: error: {_one_line(exc)}", file=sys.stderr)
+        msg = _one_line(exc)
+        if "; " not in msg:       # every message says what to do: at least where the valid inputs are listed
+            msg += f"; see `hexa {command} --help`" if command else "; see `hexa --help`"
+        print(f"hexa: error: {msg}", file=sys.stderr)
         return 2
     except OSError as exc:
         if verbose:

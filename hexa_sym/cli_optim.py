@@ -36,7 +36,8 @@ def _parse_options(items, per_algo: bool = False) -> dict:
         key, sep, value = item.partition("=")
         key = key.strip()
         if not sep or not key:
-            raise CliError(f"--option needs {'ALGO.' if per_algo else ''}KEY=VALUE, got {item!r}")
+            raise CliError(f"--option needs {'ALGO.' if per_algo else ''}KEY=VALUE, got {item!r}; e.g. "
+                           f"-o {'nsga2.' if per_algo else ''}pop_size=50")
         if per_algo:
             algo, dot, k = key.partition(".")
             if not dot or algo not in ALGO_CHOICES or not k:
@@ -59,7 +60,7 @@ def _parse_seeds(text: str) -> list[int]:
         if t.isdigit():
             k = int(t)
             if k < 1:
-                raise CliError("--seeds K needs K >= 1 (seeds 0..K-1)")
+                raise CliError("--seeds K needs K >= 1; K runs use seeds 0..K-1")
             return list(range(k))
         seeds: list[int] = []
         for part in t.split(","):
@@ -69,7 +70,7 @@ def _parse_seeds(text: str) -> list[int]:
             if "-" in part[1:]:
                 a, b = (int(x) for x in part.split("-", 1))
                 if b < a:
-                    raise CliError(f"--seeds range {part!r} is empty (a-b needs a <= b)")
+                    raise CliError(f"--seeds range {part!r} is empty; a range a-b needs a <= b")
                 seeds.extend(range(a, b + 1))
             else:
                 seeds.append(int(part))
@@ -78,7 +79,7 @@ def _parse_seeds(text: str) -> list[int]:
     if not seeds:
         raise CliError(f"--seeds gave no seeds: {text!r}; give a count K, a list a,b,c or a range a-b")
     if min(seeds) < 0:
-        raise CliError(f"--seeds must be non-negative, got {min(seeds)}")
+        raise CliError(f"--seeds must be non-negative, got {min(seeds)}; give seeds >= 0")
     if len(set(seeds)) != len(seeds):
         raise CliError(f"--seeds lists a seed twice ({text!r}); give each seed once")
     return seeds
@@ -119,7 +120,7 @@ def cmd_optimize(args) -> int:
     opts = _parse_options(args.option)
     if args.n_nondominated is not None:
         if "n_nondominated" in opts:
-            raise CliError("give n_nondominated either as --n-nondominated or as --option, not both")
+            raise CliError("n_nondominated is given twice (--n-nondominated and --option); give it once")
         opts["n_nondominated"] = args.n_nondominated
     kw = dict(progress=_progress(args), n_threads=args.threads, **opts)
     for name, val in (("budget", args.budget), ("seed", args.seed), ("mode", args.mode),
@@ -138,9 +139,9 @@ def cmd_optimize(args) -> int:
         out_dir = Path(args.resume)
     else:
         if args.restart or args.trust:
-            raise CliError("--restart and --trust apply to a run directory: give them with --resume DIR")
+            raise CliError("--restart and --trust apply to an existing run directory; give them with --resume DIR")
         if args.algo is None:
-            raise CliError("--algo is required (moba, nsga2 or eps-ipopt) unless --resume DIR is given")
+            raise CliError("--algo is required unless --resume DIR is given; choose moba, nsga2 or eps-ipopt")
         if args.out is not None:
             ensure_output_dir(args.out)
         res = optimize(args.algo, out=args.out, **kw)
@@ -159,8 +160,11 @@ def cmd_compare(args) -> int:
     bad = [a for a in algos if a not in ALGO_CHOICES]
     if bad:
         raise CliError(f"unknown --algos {', '.join(bad)}; choose from {', '.join(ALGO_CHOICES)}")
+    from .optim.runner import resolve_options
     seeds = _parse_seeds(args.seeds)
     options = _parse_options(args.option, per_algo=True)
+    for algo, opts in options.items():           # refuse a bad option now, not after the other runs
+        resolve_options(algo, opts)
     ensure_output_dir(args.out)
     c = compare(budget=args.budget, seeds=seeds, algos=algos, out=args.out,
                 grid=_parse_grid(args.grid), mode=args.mode, n_threads=args.threads, backend=args.backend,

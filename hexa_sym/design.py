@@ -58,7 +58,7 @@ def _number(name: str, value) -> float:
     except (TypeError, ValueError):
         raise InvalidDesignError(f"{name} [{unit}] must be {what}, got {value!r}; give a number") from None
     if not math.isfinite(v):
-        raise InvalidDesignError(f"{name} [{unit}] must be {what} (finite), got {v}")
+        raise InvalidDesignError(f"{name} [{unit}] must be {what} (finite), got {v}; give a finite number")
     return v
 
 
@@ -66,7 +66,7 @@ def _check_length(name: str, value: float) -> float:
     v = _number(name, value)
     if v <= 0.0:
         what, unit = QUANTITIES[name]
-        raise InvalidDesignError(f"{name} [{unit}] must be {what}, got {v}")
+        raise InvalidDesignError(f"{name} [{unit}] must be {what}, got {v}; give a value > 0")
     return v
 
 
@@ -223,14 +223,14 @@ class Design:
         values: dict[str, float] = {}
         for item in filter(None, (s.strip() for s in re.split(r"[,;]", text))):
             if "=" not in item:
-                raise InvalidDesignError(f"design item {item!r} is not of the form name=value")
+                raise InvalidDesignError(f"design item {item!r} is not of the form name=value; e.g. r_B=0.19")
             key, val = (s.strip() for s in item.split("=", 1))
             if key in values:
                 raise InvalidDesignError(f"design parameter {key} is given twice; give each parameter once")
             try:
                 values[key] = float(val)
             except ValueError:
-                raise InvalidDesignError(f"design parameter {key} has a non-numeric value {val!r}") from None
+                raise InvalidDesignError(f"design parameter {key} has a non-numeric value {val!r}; give a number") from None
         return cls.from_mapping(values)
 
 

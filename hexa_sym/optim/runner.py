@@ -234,18 +234,29 @@ def _canon(obj):
     return json.loads(json.dumps(_jsonable(obj)))
 
 
-def _resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
+def resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
+    """Every option of ``algo``: its defaults updated with ``given``, checked (unknown names, values).
+
+    Raises
+    ------
+    InvalidOptionError
+        An unknown option (the message lists the accepted ones) or a value of the wrong type or range
+        (:func:`hexa_sym.optim.options.check_options`).
+    """
     opts = default_options(algo)
     unknown = sorted(set(given) - set(opts))
     if unknown:
         raise InvalidOptionError(
-            f"unknown option{'s' if len(unknown) > 1 else ''} for algo {algo!r}: {', '.join(unknown)} "
-            f"(accepted: {', '.join(sorted(opts))})")
+            f"unknown {algo} option{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; accepted: "
+            f"{', '.join(sorted(opts))}")
     if algo == "moba" and given.get("ngh_rel") is not None and "ngh" not in given:
         opts["ngh"] = None          # ngh_rel replaces the Table 1 radii
     opts.update(given)
     check_options(algo, opts)
     return _canon(opts)
+
+
+_resolve_options = resolve_options   # old private name
 
 
 def _now() -> str:
@@ -472,7 +483,7 @@ def _config(algo, budget, seed, grid, mode, backend, opts) -> dict:
         raise InvalidOptionError(f"grid must be a grid spec (str or int), got {grid!r}")
     return {"algo": algo, "budget": int(budget), "seed": None if seed is None else int(seed),
             "grid": grid, "grid_name": make_grid(grid).name, "mode": mode, "backend": backend,
-            "options": _resolve_options(algo, opts)}
+            "options": resolve_options(algo, opts)}
 
 
 def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
@@ -646,7 +657,7 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_th
                               f"reads {_FORMAT}; start a new run directory with --out")
     if algo_options:
         if given.get("algo", manifest["algo"]) == manifest["algo"]:
-            _resolve_options(manifest["algo"], algo_options)   # unknown options → error
+            resolve_options(manifest["algo"], algo_options)   # unknown options → error
         given["options"] = algo_options
     _check_resume(manifest, given, run_dir)
     remove_temp_files(run_dir)                # left behind by a killed atomic write
