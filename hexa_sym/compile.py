@@ -176,8 +176,8 @@ def build_shared_library(sources: Mapping[str, str], *, name: str,
 
 
 #: Compile speed used for the first-use estimate when no earlier build of the same library is recorded
-#: (GCC 12 -O2 on the generated Hexa sources, about 6 s for 0.4 MB on one core of the development machine).
-_BYTES_PER_SECOND = 7e4
+#: (GCC 12 -O2 on the generated Hexa sources: 191 kB in 5.6 s on the development machine, idle).
+_BYTES_PER_SECOND = 3.4e4
 
 
 def _expected_time(root: pathlib.Path, name: str, n_bytes: int) -> str:
@@ -190,7 +190,7 @@ def _expected_time(root: pathlib.Path, name: str, n_bytes: int) -> str:
         except (OSError, ValueError, KeyError, TypeError, AttributeError):
             continue
     est = max(seconds) if seconds else n_bytes / _BYTES_PER_SECOND
-    return f"takes about {max(1, round(est))} s"
+    return f"typically about {max(1, round(est))} s"
 
 
 def _run_compiler(argv: list[str], cwd: pathlib.Path, stem: str, what: str) -> str:

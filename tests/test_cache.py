@@ -128,7 +128,7 @@ def test_first_use_compile_says_what_and_how_long(tmp_path, monkeypatch, caplog)
     with caplog.at_level(logging.INFO, logger="hexa_sym.compile"):
         hc.build_shared_library({"fn.c": SOURCE}, name="hexa_cache_t")
     msgs = [r.getMessage() for r in caplog.records]
-    assert any("first use" in m and "takes about" in m for m in msgs)
+    assert any("first use" in m and "about" in m for m in msgs)
     assert any(m.startswith("compiled hexa_cache_t") and " s " in m for m in msgs)
 
 

@@ -36,7 +36,8 @@ def _png_size(path):
 def test_every_file_is_written(study):
     out, s = study
     expected = [f"{stem}.{ext}" for stem in FIGURES for ext in ("png", "pdf")]
-    expected += ["table2.csv", "table2.md", "summary.json"]
+    expected += ["table2.csv", "table2.md", "summary.json", "front_moba.csv", "front_eps_ipopt.csv",
+                 "front_moba_realistic.csv", "front_eps_ipopt_realistic.csv", "table2_reevaluated.csv"]
     for name in expected:
         p = out / name
         assert p.is_file() and p.stat().st_size > 0, name
@@ -47,6 +48,32 @@ def test_every_file_is_written(study):
         w, h = _png_size(out / f"{stem}.png")
         assert 560 <= w <= 780, (stem, w)
         assert h < 700, (stem, h)
+
+
+@pytest.mark.slow
+def test_front_csvs_hold_what_the_model_says(study):
+    """The front CSVs are the plotted fronts: re-evaluating their designs gives their eta columns."""
+    import hexa_sym
+    out, s = study
+    for stem, key, mode in (("front_moba", "front", "paper"), ("front_eps_ipopt", "eps_front", "paper"),
+                            ("front_moba_realistic", None, "realistic")):
+        with open(out / f"{stem}.csv", newline="") as fh:
+            rows = list(csv.reader(fh))
+        assert rows[0] == ["r_B", "r_P", "theta_P_deg", "l1", "l2", "eta_J", "eta_M"]
+        A = np.array(rows[1:], float)
+        assert len(A) > 0 and np.all(np.diff(A[:, 6]) <= 0)              # decreasing eta_M, as plotted
+        g = hexa_sym.global_indices(A[:, :5], grid="paper", backend="casadi")
+        np.testing.assert_allclose(np.column_stack([g.eta_J, g.eta_M]), A[:, 5:], rtol=1e-9)
+        if key is not None:
+            assert len(A) == s[key]["n_points"]
+            np.testing.assert_allclose(A[0, 5:], [s[key]["first"]["eta_J"], s[key]["first"]["eta_M"]])
+    with open(out / "table2_reevaluated.csv", newline="") as fh:
+        t = list(csv.DictReader(fh))
+    assert [int(r["point"]) for r in t] == TABLE2[:, 0].astype(int).tolist()
+    np.testing.assert_array_equal([float(r["eta_J_printed"]) for r in t], TABLE2[:, 1])
+    g = hexa_sym.global_indices(np.array([[float(r[c]) for c in ("r_B", "r_P", "theta_P_deg", "l1", "l2")]
+                                          for r in t]), grid="paper", backend="casadi")
+    np.testing.assert_allclose([float(r["eta_M"]) for r in t], g.eta_M, rtol=1e-9)
 
 
 @pytest.mark.slow
