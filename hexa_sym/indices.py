@@ -8,7 +8,7 @@ import numpy as np
 from .design import Design, design_params_array
 from .errors import InvalidDesignError
 from .evaluator import Backend, get_evaluator
-from .options import ModelOptions, as_options
+from .options import ModelOptions, as_options, check_n_threads
 from .poses import as_poses
 from .workspace import Grid, make_grid
 
@@ -151,6 +151,7 @@ def global_indices(designs, grid="paper", *, options: ModelOptions | dict | None
     n_threads : int
         Threads for the compiled backend (designs are split between them).
     """
+    n_threads = check_n_threads(n_threads)
     P, valid = design_params_array(designs)
     g: Grid = make_grid(grid)
     ev = get_evaluator(as_options(options, **option_kwargs), backend)

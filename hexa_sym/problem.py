@@ -18,7 +18,7 @@ from .design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, design_params_
 from .errors import InvalidOptionError
 from .evaluator import Backend, get_evaluator
 from .indices import GlobalIndices
-from .options import as_options
+from .options import as_options, check_n_threads
 from .workspace import make_grid
 
 log = logging.getLogger(__name__)
@@ -47,7 +47,7 @@ class HexaProblem(Problem):
         self.limits = limits or ConstraintLimits()
         self.model_options = as_options(options)
         self.backend = backend
-        self.n_threads = int(n_threads)
+        self.n_threads = check_n_threads(n_threads)
         self.constraint_names = constraint_names(mode)
         self.evaluator = get_evaluator(self.model_options, backend)
         super().__init__(n_var=5, n_obj=2, n_ieq_constr=len(self.constraint_names),

@@ -71,6 +71,7 @@ from pymoo.core.termination import Termination as _Termination
 
 from ..constraints import constraint_names
 from ..errors import CheckpointError, InvalidOptionError, RunDirError
+from ..options import check_n_threads
 from ..paper import TABLE1
 from ..problem import HexaProblem
 from ..serialize import csv_text, ensure_output_dir, jsonable, package_versions
@@ -578,6 +579,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
         if _given(v):
             given[key] = v
     budget, seed, grid, mode, backend = _val(budget), _val(seed), _val(grid), _val(mode), _val(backend)
+    n_threads = check_n_threads(n_threads)
     if resume is not None:
         if restart and trust:
             raise InvalidOptionError("give restart (recompute, discarding the checkpoint) or trust (load the "
