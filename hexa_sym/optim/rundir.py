@@ -297,7 +297,8 @@ def read_manifest(run_dir) -> dict:
     """
     p = Path(run_dir) / MANIFEST
     if not Path(run_dir).is_dir():
-        raise RunDirError(f"{run_dir} is not a run directory (no such folder); give the folder an earlier "
+        what = "a file, not a folder" if Path(run_dir).exists() else "no such folder"
+        raise RunDirError(f"{run_dir} is not a run directory ({what}); give the folder an earlier "
                           "`hexa optimize --out` wrote")
     if not p.exists():
         raise RunDirError(f"{run_dir} is not a run directory (no {MANIFEST}); give the folder an earlier "
