@@ -46,7 +46,8 @@ from .errors import CompilerUnavailableError
 log = logging.getLogger(__name__)
 
 __all__ = ["CACHE_DIR_ENV", "CACHE_FORMAT", "CacheUnavailableError", "build_key", "build_lock", "cache_dir",
-           "check_file_name", "forget_cache_choice", "is_trusted", "remove_stale_temp_dirs", "sha256_file", "usable_cache_dir",
+           "check_file_name", "forget_cache_choice", "is_trusted", "remove_stale_temp_dirs", "sha256_file",
+           "usable_cache_dir",
            "verified_entry"]
 
 #: Environment variable overriding the cache directory.

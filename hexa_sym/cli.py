@@ -27,7 +27,8 @@ def _parse_pose(text: str) -> list[float]:
     try:
         v = [float(s) for s in parts]
     except ValueError:
-        raise CliError(f"--pose has a non-numeric value: {text!r}; give 6 numbers x,y,z [m],rx,ry,rz [deg]") from None
+        raise CliError(f"--pose has a non-numeric value: {text!r}; give 6 numbers x,y,z [m],rx,ry,rz "
+                       "[deg]") from None
     return v[:3] + [math.radians(a) for a in v[3:]]
 
 

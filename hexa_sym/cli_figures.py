@@ -46,7 +46,8 @@ def register(subparsers) -> None:
         "figures", help="reproduce the paper's Figs. 6-13 and Table 2 (plus Figs. 14-15) into a folder",
         description="Run the paper study: MOBA front (Table 1 sizes), eps-IPOPT reference front, Table 2, "
                     "parameter trends, workspace maps, grid refinement and the realistic-constraint front. "
-                    "Writes figNN_*.png/.pdf, table2.csv, table2.md and summary.json.")
+                    "Writes figNN_*.png/.pdf, table2.csv, table2.md, the plotted fronts as CSV (front_moba.csv, "
+                    "front_eps_ipopt.csv, their _realistic twins, table2_reevaluated.csv) and summary.json.")
     p.add_argument("--out", required=True, help="output folder (created; files in it are overwritten)")
     p.add_argument("--quick", action="store_true",
                    help="smaller budgets and coarser maps (about 20 s on two cores; the full study about 30 s)")

@@ -230,7 +230,8 @@ class Design:
             try:
                 values[key] = float(val)
             except ValueError:
-                raise InvalidDesignError(f"design parameter {key} has a non-numeric value {val!r}; give a number") from None
+                raise InvalidDesignError(f"design parameter {key} has a non-numeric value {val!r}; give a "
+                                         "number") from None
         return cls.from_mapping(values)
 
 

@@ -12,7 +12,8 @@ def as_poses(poses) -> np.ndarray:
     A single pose of shape (6,) is accepted and returned as (1, 6).
     """
     if np.asarray(poses).dtype == bool:
-        raise InvalidPoseError("poses must be numbers, got booleans: an (N, 6) array of x, y, z [m], rx, ry, rz [rad]")
+        raise InvalidPoseError("poses must be numbers, got booleans; give an (N, 6) array of x, y, z [m], rx, ry, "
+                               "rz [rad]")
     try:
         a = np.asarray(poses, dtype=float)
     except (TypeError, ValueError):

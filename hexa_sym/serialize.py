@@ -1,4 +1,5 @@
-"""Shared helpers for writing results: JSON-safe values, CSV text, package versions, atomic writes, output folders."""
+"""Shared helpers for writing results: JSON-safe values, CSV text, package versions, atomic writes and
+output folders."""
 from __future__ import annotations
 
 import contextlib

@@ -1,4 +1,5 @@
-"""The study's computations: optimiser runs, Table 2 re-evaluated, workspace maps, grid refinement, front metrics."""
+"""The study's computations: optimiser runs, Table 2 re-evaluated, workspace maps, grid refinement and front
+metrics."""
 from __future__ import annotations
 
 import math
