@@ -1,6 +1,6 @@
-"""Typed specifications of the optimisers' options: the one place option values are checked.
+"""Typed rules of the optimisers' options: the one place option values are checked.
 
-:data:`OPTION_SPECS` maps each optimiser to ``{option name: OptionSpec}``; :func:`check_options` checks a
+:data:`OPTION_RULES` maps each optimiser to ``{option name: OptionRule}``; :func:`check_options` checks a
 complete option dict (defaults merged with what the user gave) and raises
 :class:`~hexa_sym.errors.InvalidOptionError` naming the optimiser, the option, the expected type and the
 value, e.g. ``moba option n must be an integer >= 1, got 'abc'``. Options without a spec (eps-ipopt's
@@ -14,11 +14,11 @@ from typing import Any, Callable
 
 from ..errors import InvalidOptionError
 
-__all__ = ["OptionSpec", "OPTION_SPECS", "check_options", "check_value"]
+__all__ = ["OptionRule", "OPTION_RULES", "check_options", "check_value"]
 
 
 @dataclass(frozen=True)
-class OptionSpec:
+class OptionRule:
     """One option: what it must be (``expected``, for messages) and the test of a value.
 
     Parameters
@@ -44,45 +44,45 @@ def _is_real(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def int_at_least(lo: int, none_ok: bool = False) -> OptionSpec:
+def int_at_least(lo: int, none_ok: bool = False) -> OptionRule:
     """An integer >= ``lo`` (a float with an integer value, e.g. 30.0 from JSON, is accepted)."""
     def check(v):
         return (_is_int(v) or (_is_real(v) and float(v).is_integer())) and v >= lo
-    return OptionSpec(f"an integer >= {lo}" + (" or null" if none_ok else ""), check, none_ok)
+    return OptionRule(f"an integer >= {lo}" + (" or null" if none_ok else ""), check, none_ok)
 
 
-def real_in(lo: float, hi: float, lo_open=True, hi_open=False, none_ok: bool = False) -> OptionSpec:
+def real_in(lo: float, hi: float, lo_open=True, hi_open=False, none_ok: bool = False) -> OptionRule:
     """A finite number in the interval (lo, hi] (open/closed ends as given)."""
     def check(v):
         return _is_real(v) and (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
     text = f"a number in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
-    return OptionSpec(text + (" or null" if none_ok else ""), check, none_ok)
+    return OptionRule(text + (" or null" if none_ok else ""), check, none_ok)
 
 
-def positive_number_or_list(n: int, none_ok: bool = False) -> OptionSpec:
+def positive_number_or_list(n: int, none_ok: bool = False) -> OptionRule:
     """A positive finite number or a list of ``n`` of them (per design variable)."""
     def check(v):
         if _is_real(v):
             return v > 0
         return isinstance(v, (list, tuple)) and len(v) == n and all(_is_real(x) and x > 0 for x in v)
-    return OptionSpec(f"a positive number or a list of {n} positive numbers" + (" or null" if none_ok else ""),
+    return OptionRule(f"a positive number or a list of {n} positive numbers" + (" or null" if none_ok else ""),
                       check, none_ok)
 
 
-def one_of(*choices) -> OptionSpec:
-    return OptionSpec("one of " + ", ".join(repr(c) for c in choices), lambda v: v in choices)
+def one_of(*choices) -> OptionRule:
+    return OptionRule("one of " + ", ".join(repr(c) for c in choices), lambda v: v in choices)
 
 
-BOOL = OptionSpec("true or false", lambda v: isinstance(v, bool))
-DICT = OptionSpec("a JSON object (dict)", lambda v: isinstance(v, dict), none_ok=True)
+BOOL = OptionRule("true or false", lambda v: isinstance(v, bool))
+DICT = OptionRule("a JSON object (dict)", lambda v: isinstance(v, dict), none_ok=True)
 
 #: Specification of every checked option of each optimiser.
-OPTION_SPECS: dict[str, dict[str, OptionSpec]] = {
+OPTION_RULES: dict[str, dict[str, OptionRule]] = {
     "moba": {"n": int_at_least(1), "m": int_at_least(1), "nsp": int_at_least(1),
              "ngh": positive_number_or_list(5, none_ok=True), "ngh_rel": positive_number_or_list(5, none_ok=True),
              "shrink": real_in(0.0, 1.0, none_ok=True), "abandon": BOOL, "stlim": int_at_least(1),
              "archive_size": int_at_least(1, none_ok=True),
-             "centre_rule": OptionSpec("a centre rule name (a string)", lambda v: isinstance(v, str)),
+             "centre_rule": OptionRule("a centre rule name (a string)", lambda v: isinstance(v, str)),
              "n_nondominated": int_at_least(1, none_ok=True)},
     "nsga2": {"pop_size": int_at_least(2), "n_offsprings": int_at_least(1, none_ok=True),
               "front": one_of("archive", "population")},
@@ -96,7 +96,7 @@ OPTION_SPECS: dict[str, dict[str, OptionSpec]] = {
 
 def check_value(algo: str, name: str, value) -> None:
     """Raise :class:`InvalidOptionError` if ``value`` does not fit option ``name`` of ``algo``."""
-    spec = OPTION_SPECS.get(algo, {}).get(name)
+    spec = OPTION_RULES.get(algo, {}).get(name)
     if spec is None or (value is None and spec.none_ok):
         return
     try:

@@ -26,11 +26,11 @@ def check_claims(cfg, moba, eps, t2, stats, stats_ours, ref) -> list[dict]:
                     not dom.any(), "no Table 2 design (re-evaluated) dominated by the reference front",
                     int(dom.sum())))
     dJ, dM = t2["dev_J_pct"], t2["dev_M_pct"]
-    C.append(make_claim("table2-eta_J", "SPEC §9", "η_J within 0.02 % of Table 2 for rows 2–9, row 1 about 0.15 % low",
+    C.append(make_claim("table2-eta_J", "hexa_sym validation", "η_J within 0.02 % of Table 2 for rows 2–9, row 1 about 0.15 % low",
                     f"rows 2–9 max |Δ| {np.max(np.abs(dJ[1:])):.3f} %, row 1 {dJ[0]:+.3f} %",
                     bool(np.max(np.abs(dJ[1:])) <= 0.02 and abs(dJ[0]) <= 0.2),
                     "|Δ| ≤ 0.02 % rows 2–9, ≤ 0.2 % row 1", dJ))
-    C.append(make_claim("table2-eta_M", "SPEC §9", "η_M within 0.8 % of Table 2, trend +0.5 % (pt 1) to −0.8 % (pt 120)",
+    C.append(make_claim("table2-eta_M", "hexa_sym validation", "η_M within 0.8 % of Table 2, trend +0.5 % (pt 1) to −0.8 % (pt 120)",
                     f"max |Δ| {np.max(np.abs(dM)):.3f} %, pt 1 {dM[0]:+.3f} %, pt 120 {dM[-1]:+.3f} %",
                     bool(np.max(np.abs(dM)) <= 0.8 and dM[0] > 0 > dM[-1]),
                     "|Δ| ≤ 0.8 % and Δ(pt 1) > 0 > Δ(pt 120)", dM))
@@ -96,7 +96,7 @@ def check_claims(cfg, moba, eps, t2, stats, stats_ours, ref) -> list[dict]:
                         f"{st['n_per_axis']}² maps, {J['n_unreachable']} unreachable",
                         bool(J["global_min"] >= 0.2 and M["global_min"] >= 0.04 and J["n_unreachable"] == 0),
                         "on the fine maps"))
-    # grid convergence (SPEC §7), Table 2 point 60
+    # grid convergence, Table 2 point 60
     i60 = ref["points"].index(60)
     nodes = ref["nodes"]
     j3 = nodes["n"].index(3)
@@ -104,17 +104,17 @@ def check_claims(cfg, moba, eps, t2, stats, stats_ours, ref) -> list[dict]:
     if 11 in nodes["n"]:
         eJ11 = nodes["eta_J"][nodes["n"].index(11), i60]
         d11 = (eJ11 / eJ3 - 1) * 100
-        C.append(make_claim("grid-11", "SPEC §7", "η_J rises about 5 % from 3³ to 11³ nodes",
+        C.append(make_claim("grid-11", "hexa_sym grid study", "η_J rises about 5 % from 3³ to 11³ nodes",
                         f"pt 60: {eJ3:.4f} → {eJ11:.4f} ({d11:+.2f} %)", 3.5 <= d11 <= 6.5,
                         "+3.5 … +6.5 %", d11))
     dconv = (ref["reference"]["eta_J"][i60] / eJ3 - 1) * 100
-    C.append(make_claim("grid-converged", "SPEC §7", "η_J rises about 6–7 % from 3³ nodes to the continuous average",
+    C.append(make_claim("grid-converged", "hexa_sym grid study", "η_J rises about 6–7 % from 3³ nodes to the continuous average",
                     f"pt 60: {eJ3:.4f} → {ref['reference']['eta_J'][i60]:.4f} ({dconv:+.2f} %, "
                     f"{ref['reference_grid']})", 5.0 <= dconv <= 7.5, "+5 … +7.5 %", dconv))
     # realistic joints
     x60 = table2_point(60).params()[None, :]
     sp = float(joint_spacing(x60)[0])
-    C.append(make_claim("theta120-coincident", "SPEC §8", "at θ_P ≈ 120° the paper's optimum puts two platform joints "
+    C.append(make_claim("theta120-coincident", "hexa_sym geometry", "at θ_P ≈ 120° the paper's optimum puts two platform joints "
                     "in one place", f"Table 2 pt 60: nearest platform/base joints {sp * 1e3:.3f} mm apart",
                     sp < 1e-3, "< 1 mm", sp))
     return C
