@@ -193,6 +193,14 @@ def build_parser() -> argparse.ArgumentParser:
                 raise
             continue
         mod.register(sub)
+    for p in sub.choices.values():       # -v and -q also after the command name (hexa optimize -v ...)
+        p.add_argument("-v", "--verbose", dest="sub_verbose", action="count", default=0,
+                       help="as `hexa -v`: log more (-vv debug), tracebacks of internal errors")
+        try:
+            p.add_argument("-q", "--quiet", dest="quiet", action="store_true",
+                           help="no progress bars or progress lines (warnings and errors only)")
+        except argparse.ArgumentError:   # the command has its own --quiet: add the short form
+            p.add_argument("-q", dest="quiet", action="store_true", help=argparse.SUPPRESS)
     return ap
 
 
@@ -267,7 +275,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         ap = build_parser()
         args = ap.parse_args(argv)
-        verbose, command = args.verbose, args.command
+        verbose, command = args.verbose + getattr(args, "sub_verbose", 0), args.command
         args.quiet = bool(getattr(args, "quiet", False) or args.global_quiet)
         _configure_logging(verbose, args.quiet)
         status = int(args.func(args) or 0)

@@ -76,6 +76,10 @@ def test_key_created_private_and_refused_when_exposed(key):
     key.write_bytes(b"short")
     with pytest.raises(CheckpointKeyError, match="damaged"):
         rundir.checkpoint_key()
+    key.unlink()
+    key.mkdir()
+    with pytest.raises(CheckpointKeyError, match="is a folder"):
+        rundir.checkpoint_key()
 
 
 def test_key_file_env_override_and_default(tmp_path, monkeypatch):
@@ -149,6 +153,9 @@ def test_foreign_key_refused_then_trust_or_restart(run, tmp_path, monkeypatch, c
         assert main(["optimize", "--resume", str(d), "--quiet"]) == 2
     err = _err(capsys)
     assert "--restart" in err and "--trust" in err
+    with pytest.raises(CheckpointError, match="not signed with your key"):
+        load_run(d)
+    assert np.array_equal(load_run(d, trust=True).F, res.F)
     assert np.array_equal(optimize(resume=d, trust=True).F, res.F)           # loads the stored result
     again = optimize(resume=d, restart=True)                                 # recomputed from the manifest
     assert np.array_equal(again.F, res.F) and again.n_evals == res.n_evals

@@ -134,6 +134,9 @@ def checkpoint_key() -> bytes:
         or it is too short.
     """
     p = key_path()
+    if p.is_dir():
+        raise CheckpointKeyError(f"the checkpoint signing key {p} is a folder; set {KEY_FILE_ENV} to a file path "
+                                 "(it is created if missing)")
     if not p.exists():
         _create_key(p)
     try:

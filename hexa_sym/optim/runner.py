@@ -287,15 +287,22 @@ def _load_checkpoint(run_dir: Path, trust: bool = False) -> dict | None:
     return state
 
 
-def load_run(run_dir) -> OptimizeResult:
+def load_run(run_dir, trust: bool = False) -> OptimizeResult:
     """The final result of a finished run directory.
+
+    Parameters
+    ----------
+    run_dir : path-like
+    trust : bool, default False
+        Load a checkpoint not signed with this user's key (see :mod:`hexa_sym.optim.rundir`).
 
     Raises
     ------
     RunDirError
         If the directory holds no finished run (resume it with ``optimize(resume=run_dir)``).
     """
-    state = _load_checkpoint(Path(run_dir))
+    read_manifest(run_dir)
+    state = _load_checkpoint(Path(run_dir), trust=trust)
     if state is None or not state.get("done"):
         raise RunDirError(f"{run_dir} holds no finished run; continue it with resume")
     return state["result"]
