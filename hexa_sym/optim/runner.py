@@ -666,7 +666,7 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_th
                               f"reads {_FORMAT}; start a new run directory with --out")
     if algo_options:
         if given.get("algo", manifest["algo"]) == manifest["algo"]:
-            resolve_options(manifest["algo"], algo_options)   # unknown options → error
+            resolve_options(manifest["algo"], {**manifest["options"], **algo_options})   # unknown or bad → error
         given["options"] = algo_options
     _check_resume(manifest, given, run_dir)
     remove_temp_files(run_dir)                # left behind by a killed atomic write
