@@ -94,6 +94,13 @@ OPTION_RULES: dict[str, dict[str, OptionRule]] = {
 }
 
 
+# the same rules for the variants and peers of the algorithm registry (options they do not have are never
+# looked up: the registry's defaults decide which names exist)
+OPTION_RULES["moba-paper"] = OPTION_RULES["moba"]
+for _peer in ("sms-emoa", "age-moea2", "moead"):
+    OPTION_RULES[_peer] = {k: OPTION_RULES["nsga2"][k] for k in ("pop_size", "n_offsprings")}
+
+
 def check_value(algo: str, name: str, value) -> None:
     """Raise :class:`InvalidOptionError` if ``value`` does not fit option ``name`` of ``algo``."""
     spec = OPTION_RULES.get(algo, {}).get(name)
@@ -118,7 +125,7 @@ def check_options(algo: str, opts: dict) -> None:
     """
     for name, value in opts.items():
         check_value(algo, name, value)
-    if algo == "moba":
+    if algo in ("moba", "moba-paper"):
         if opts.get("m") is not None and opts.get("n") is not None and opts["m"] > opts["n"]:
             raise InvalidOptionError(f"moba option m (selected sites, {opts['m']}) must not exceed n (scout "
                                      f"bees, {opts['n']}); lower m or raise n")
