@@ -177,6 +177,15 @@ def test_old_unsigned_checkpoint_names_the_writing_version(run, capsys):
     assert np.array_equal(optimize(resume=d, trust=True).F, res.F)
 
 
+def test_checkpoint_of_another_run_refused(run, tmp_path):
+    d, _ = run
+    other = tmp_path / "other"
+    optimize("moba", budget=100, out=other, backend=BACKEND, n=30, m=10, nsp=5)
+    (d / rundir.CHECKPOINT).write_bytes((other / rundir.CHECKPOINT).read_bytes())   # validly signed, wrong run
+    with pytest.raises(CheckpointError, match="another run"):
+        optimize(resume=d)
+
+
 def test_restart_and_trust_rules(run, capsys):
     d, _ = run
     with pytest.raises(ValueError, match="not both"):

@@ -686,6 +686,10 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_th
         state = None
     else:
         state = _load_checkpoint(run_dir, trust=trust)
+        if state is not None and state.get("algo") != cfg["algo"]:
+            raise CheckpointError(f"checkpoint {run_dir / CHECKPOINT} holds a {state.get('algo')!r} run but the "
+                                  f"manifest says {cfg['algo']!r} (copied from another run?); rerun with --restart "
+                                  "(Python: restart=True) to recompute the run from its manifest")
         if state is not None and state.get("done"):
             log.info("%s: run already finished; returning the stored result", run_dir)
             return state["result"]
