@@ -79,14 +79,14 @@ def run_paper_study(out, quick: bool = False, seed: int = 0, n_threads: int = 2,
     t2 = table2_reevaluated(n_threads, backend)
     stage("table2")
     moba = run_moba(cfg, budget=cfg.budget, seed=seed, mode="paper", n_threads=n_threads, progress=progress,
-                 backend=backend)
+                    backend=backend)
     stage("moba_paper")
     if len(moba.F) == 0:
         raise RuntimeError(f"the MOBA run found no feasible design in {moba.n_evals} evaluations; raise the budget")
     eps = run_eps(cfg.eps_levels, "paper", cfg.eps_sweep, progress=progress, backend=backend)
     stage("eps_paper")
     real = run_moba(cfg, budget=cfg.realistic_budget, seed=seed, mode="realistic", n_threads=n_threads,
-                 progress=progress, backend=backend)
+                    progress=progress, backend=backend)
     stage("moba_realistic")
     real_eps = run_eps(cfg.realistic_eps_levels, "realistic", "eta_M", progress=progress, backend=backend)
     stage("eps_realistic")
