@@ -256,9 +256,10 @@ def _unpickle(p: Path, payload: bytes) -> dict:
 
 # ------------------------------------------------------------------------------------------ manifest
 #: Keys every manifest has, with the types their values must have.
+#: mode is None for a problem of another robot than the Hexa (hexa_sym.problems).
 MANIFEST_KEYS: dict[str, tuple[type, ...]] = {
     "format": (int,), "algo": (str,), "budget": (int,), "seed": (int, type(None)), "grid": (str, int),
-    "grid_name": (str,), "mode": (str,), "backend": (str,), "options": (dict,)}
+    "grid_name": (str,), "mode": (str, type(None)), "backend": (str,), "options": (dict,)}
 
 
 def validate_manifest(manifest, path) -> dict:
