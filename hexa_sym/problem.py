@@ -55,6 +55,8 @@ class HexaProblem(Problem):
                          xu=BOUNDS_UPPER.copy() if xu is None else np.asarray(xu, float),
                          vtype=float)
         self.var_names = DESIGN_VARIABLES
+        #: Number of design rows this problem has evaluated through pymoo (the true evaluation count).
+        self.n_evaluated = 0
 
     def __getstate__(self):
         state = self.__dict__.copy()
@@ -78,6 +80,7 @@ class HexaProblem(Problem):
 
     def _evaluate(self, X, out, *args, **kwargs):
         F, G, _ = self.evaluate_designs(X)
+        self.n_evaluated += len(F)
         out["F"] = F
         out["G"] = G
 

@@ -1,28 +1,23 @@
 """Run one optimiser on the Hexa design problem: budgets, run directories, checkpoints, resume (SPEC §9).
 
-:func:`optimize` is the single entry point for the three optimisers:
-
-``"moba"``
-    :class:`hexa_sym.optim.moba.MOBA` with the paper's Table 1 parameters (n = 150, m = 70, nsp = 30,
-    ngh = 0.02 m on the lengths and 2° on θ_P) unless overridden. The front is MOBA's own Pareto archive
-    (every feasible non-dominated point evaluated).
-``"nsga2"``
-    pymoo's :class:`~pymoo.algorithms.moo.nsga2.NSGA2` (pop_size 100, pymoo's default operators) on the
-    same :class:`~hexa_sym.problem.HexaProblem`. By default (``front="archive"``) the front is the
-    non-dominated feasible set of *every* point NSGA-II evaluated, kept by the runner, so that MOBA and
-    NSGA-II are judged on the same footing (everything they paid for); ``front="population"`` reports
-    pymoo's own result (the non-dominated feasible members of the final population) instead.
-``"eps-ipopt"``
-    :func:`hexa_sym.optim.eps_ipopt.eps_constraint_front`, deterministic; the budget is informational and
-    the evaluation count it reports is recorded.
+:func:`optimize` is the single entry point for every optimiser of the registry
+:data:`hexa_sym.optim.algorithms.ALGORITHMS` ("moba", "moba-paper", "nsga2", "sms-emoa", "age-moea2",
+"moead", "eps-ipopt"; see that module). The front of a population-based run is the non-dominated feasible
+set of *every* design it evaluated (its archive), so all algorithms are judged on the same footing
+(everything they paid for); ``front="population"`` makes "nsga2" report pymoo's final population instead.
 
 Budget
 ------
-A run never spends more than ``budget`` design evaluations. The population-based optimisers evaluate in
-whole generations (MOBA: ``n`` first, then ``m*nsp + n - m`` per iteration; NSGA-II: ``pop_size`` first,
-then at most ``n_offsprings`` per generation), and a generation is started only if it fits in what is left
-(:class:`BudgetTermination`). With Table 1 and budget 20,000 MOBA runs 10 iterations, 150 + 9·2180 =
-19,770 evaluations; NSGA-II (100) runs 200 generations, exactly 20,000.
+A population-based run spends *exactly* ``budget`` design evaluations. The runner's ask/tell loop cuts the
+infill population returned by ``alg.ask()`` to what is left of the budget before evaluating it and tells
+the algorithm the cut population, so the last generation is partial (every algorithm of the registry
+accepts that). ``res.n_evals`` is the number of rows the problem itself evaluated
+(:attr:`hexa_sym.problem.HexaProblem.n_evaluated`), checked against pymoo's count after every generation.
+A budget smaller than the first generation is an :class:`~hexa_sym.errors.InvalidOptionError`. Because
+the cut does not change what an algorithm asks for, the first ``b`` evaluations of a run with a larger
+budget are exactly the run with budget ``b``; ``snapshots=[b, ...]`` records the archive front after the
+first ``b`` evaluations of a run (``res.info["snapshots"]``) without changing the run.
+"eps-ipopt" spends at most its budget (see :mod:`hexa_sym.optim.eps_ipopt`).
 
 Hypervolume
 -----------
@@ -70,10 +65,11 @@ from pymoo.core.termination import Termination as _Termination
 
 from ..constraints import constraint_names
 from ..errors import InvalidOptionError
-from ..paper import TABLE1
 from ..problem import HexaProblem
 from ..serialize import csv_text, jsonable, package_versions
 from ..workspace import Grid, make_grid
+from .algorithms import (ALGOS, TABLE1_NGH, PenalisedProblem, check_algo, default_options, first_generation,
+                         make_algorithm)
 from .result import OptimizeResult
 
 __all__ = ["optimize", "load_run", "read_manifest", "default_options", "hypervolume", "front_history_record", "BudgetTermination",
@@ -85,43 +81,11 @@ log = logging.getLogger(__name__)
 #: Fixed hypervolume reference point in pymoo's minimised objectives (−η_J, −η_M); see the module docstring.
 REF_POINT = np.array([-0.40, -0.060])
 
-#: The optimisers :func:`optimize` runs.
-ALGOS = ("moba", "nsga2", "eps-ipopt")
-
 DEFAULT_BUDGET = 20000
 
-#: Table 1 neighbourhood radii per variable [r_B, r_P, θ_P (deg), l1, l2].
-TABLE1_NGH = [TABLE1["ngh_length"], TABLE1["ngh_length"], TABLE1["ngh_angle_deg"], TABLE1["ngh_length"],
-              TABLE1["ngh_length"]]
-
-#: Every option each optimiser accepts, with its default (anything else is an error).
-ALGO_OPTIONS: dict[str, dict[str, Any]] = {
-    "moba": {"n": TABLE1["n"], "m": TABLE1["m"], "nsp": TABLE1["nsp"], "ngh": TABLE1_NGH, "ngh_rel": None,
-             "shrink": None, "abandon": False, "stlim": 10, "archive_size": None,
-             "centre_rule": "dominating-random", "n_nondominated": None},
-    "nsga2": {"pop_size": 100, "n_offsprings": None, "front": "archive"},
-}
-
-#: Arguments of :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front` the runner sets itself (or that
-#: cannot be recorded in a manifest); every other keyword argument of it is an "eps-ipopt" option.
-_EPS_RESERVED = ("grid", "mode", "progress", "backend", "limits", "options")
-
-
-def default_options(algo: str) -> dict[str, Any]:
-    """Every option ``algo`` accepts, with its default.
-
-    "moba" and "nsga2": :data:`ALGO_OPTIONS`. "eps-ipopt": the keyword arguments of
-    :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front` (n_levels, sweep, ipopt_options, x0, n_starts,
-    ...) except grid, mode, progress, backend, limits and options, with that function's defaults.
-    """
-    if algo == "eps-ipopt":
-        import inspect
-
-        from .eps_ipopt import eps_constraint_front
-        return {k: p.default for k, p in inspect.signature(eps_constraint_front).parameters.items()
-                if k not in _EPS_RESERVED and p.default is not inspect.Parameter.empty
-                and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
-    return copy.deepcopy(ALGO_OPTIONS[algo])
+#: Every option of "moba-paper" and "nsga2", with its default (kept for callers of earlier versions; the
+#: registry :data:`hexa_sym.optim.algorithms.ALGORITHMS` holds the options of every algorithm).
+ALGO_OPTIONS: dict[str, dict[str, Any]] = {"moba": default_options("moba-paper"), "nsga2": default_options("nsga2")}
 
 FRONT_COLUMNS = ("r_B", "r_P", "theta_P_deg", "l1", "l2", "eta_J", "eta_M")
 HISTORY_COLUMNS = ("gen", "n_evals", "n_front", "hypervolume", "best_eta_J", "best_eta_M", "elapsed")
@@ -182,29 +146,18 @@ def front_history_record(F_eta: np.ndarray, n_evals: int, gen: int, elapsed: flo
 
 
 # ------------------------------------------------------------------------------------------ termination
-def _next_cost(algorithm) -> int:
-    """Evaluations the algorithm's next generation will spend at most."""
-    if not getattr(algorithm, "is_initialized", False):
-        return int(getattr(algorithm, "n", None) or algorithm.pop_size)
-    per = getattr(algorithm, "n_evals_per_iteration", None)
-    if per is not None:
-        return int(per)
-    return int(algorithm.n_offsprings)
-
-
 class BudgetTermination(_Termination):
-    """Stop before a generation that would take the evaluation count beyond ``budget``.
+    """Stop once ``budget`` design evaluations have been spent.
 
     Parameters
     ----------
     budget : int
-        Maximum number of design evaluations (``algorithm.evaluator.n_eval``).
+        Number of design evaluations (``algorithm.evaluator.n_eval``).
 
     Notes
     -----
-    The next generation's cost is MOBA's ``n_evals_per_iteration`` (``m*nsp + n - m``) or a genetic
-    algorithm's ``n_offsprings`` (an upper bound: pymoo may generate fewer after duplicate elimination),
-    so the final count never exceeds the budget.
+    The runner cuts every infill population to what is left of the budget, so the count reaches the
+    budget exactly and never exceeds it.
     """
 
     def __init__(self, budget: int):
@@ -213,9 +166,7 @@ class BudgetTermination(_Termination):
 
     def _update(self, algorithm) -> float:
         n = int(algorithm.evaluator.n_eval)
-        if n + _next_cost(algorithm) > self.budget:
-            return 1.0
-        return n / self.budget
+        return 1.0 if n >= self.budget else n / self.budget
 
 
 # ------------------------------------------------------------------------------------------ options
@@ -240,7 +191,7 @@ def _resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
         raise InvalidOptionError(
             f"unknown option{'s' if len(unknown) > 1 else ''} for algo {algo!r}: {', '.join(unknown)} "
             f"(accepted: {', '.join(sorted(opts))})")
-    if algo == "moba" and given.get("ngh_rel") is not None and "ngh" not in given:
+    if "ngh_rel" in opts and given.get("ngh_rel") is not None and "ngh" not in given:
         opts["ngh"] = None          # ngh_rel replaces the Table 1 radii
     opts.update(given)
     if algo == "nsga2" and opts["front"] not in ("archive", "population"):
@@ -346,34 +297,37 @@ def _write_outputs(run_dir: Path, res: OptimizeResult, names) -> None:
 def _make_algorithm(algo: str, opts: dict, seed: int, budget: int):
     from pymoo.core.termination import TerminateIfAny
 
-    from .moba import MOBA, NonDominatedTermination
-    if algo == "moba":
-        kw = {k: opts[k] for k in ("n", "m", "nsp", "ngh", "ngh_rel", "shrink", "abandon", "stlim",
-                                   "archive_size", "centre_rule")}
-        alg = MOBA(**kw)
-        first = alg.n
-    else:
-        from pymoo.algorithms.moo.nsga2 import NSGA2
-        kw = {"pop_size": int(opts["pop_size"])}
-        if opts["n_offsprings"] is not None:
-            kw["n_offsprings"] = int(opts["n_offsprings"])
-        alg = NSGA2(**kw)
-        first = alg.pop_size
+    from .moba import NonDominatedTermination
+    alg = make_algorithm(algo, opts)
+    first = first_generation(alg)
     if budget < first:
         raise InvalidOptionError(f"budget {budget} is smaller than the first generation of {algo} "
-                                 f"({first} evaluations)")
+                                 f"({first} evaluations); raise the budget or shrink the population")
     term = BudgetTermination(budget)
     if opts.get("n_nondominated") is not None:
         term = TerminateIfAny(term, NonDominatedTermination(int(opts["n_nondominated"])))
     return alg, term
 
 
+def hexa_problem(problem) -> HexaProblem:
+    """The :class:`HexaProblem` behind an algorithm's problem (itself, or the one a penalty wraps)."""
+    return problem.inner if isinstance(problem, PenalisedProblem) else problem
+
+
+def _true_arrays(pop):
+    """(X, F minimised, G) of an evaluated Population on the real problem (not a penalised view)."""
+    X = np.asarray(pop.get("X"), float)
+    if pop[0].get("F_raw") is not None:
+        return X, np.asarray(pop.get("F_raw"), float), np.asarray(pop.get("G_raw"), float)
+    return X, np.asarray(pop.get("F"), float), np.asarray(pop.get("G"), float)
+
+
 def _pop_front(pop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(X, F minimised, G) of the feasible non-dominated distinct members of a pymoo Population."""
     if pop is None or len(pop) == 0:
         return np.zeros((0, 5)), np.zeros((0, 2)), None
-    X, F, G, CV = (np.asarray(a, float) for a in pop.get("X", "F", "G", "CV"))
-    feas = CV.reshape(-1) <= 0.0
+    X, F, G = _true_arrays(pop)
+    feas = (G <= 0.0).all(axis=1)
     X, F, G = X[feas], F[feas], G[feas]
     if len(F):
         keep = moocore.is_nondominated(F, keep_weakly=False)
@@ -397,41 +351,60 @@ def _merge_archive(archive, pop):
 
 
 def _current_front(algo: str, opts: dict, alg, archive):
-    if algo == "moba":
-        return _pop_front(alg.pareto_archive)
-    if opts["front"] == "archive":
+    if algo.startswith("moba") and hasattr(alg, "pareto_archive"):
+        return _pop_front(alg.pareto_archive)     # MOBA's own archive (equal to the runner's unless capped)
+    if opts.get("front", "archive") == "archive":
         return archive if archive is not None else _pop_front(None)
     return _pop_front(alg.opt)
+
+
+def _check_count(algo: str, alg, budget: int) -> int:
+    """The true evaluation count (rows the problem evaluated); a mismatch or overrun is a bug."""
+    n_true = int(hexa_problem(alg.problem).n_evaluated)
+    if n_true != int(alg.evaluator.n_eval):
+        raise RuntimeError(f"{algo}: the problem evaluated {n_true} designs but pymoo counted "
+                           f"{alg.evaluator.n_eval}")
+    if n_true > budget:
+        raise RuntimeError(f"{algo} spent {n_true} evaluations, budget {budget}")
+    return n_true
 
 
 def _run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_threads: int) -> OptimizeResult:
     from tqdm.auto import tqdm
     algo, opts, budget = cfg["algo"], cfg["options"], cfg["budget"]
+    snaps = sorted(int(b) for b in cfg.get("snapshots") or [])
+    state.setdefault("snapshots", {})
     alg = state["algorithm"]
-    alg.problem.n_threads = int(n_threads)     # threads do not change results; may differ on resume
+    hexa_problem(alg.problem).n_threads = int(n_threads)   # threads do not change results; may differ on resume
     t_start = time.perf_counter() - state["elapsed"]
     bar = tqdm(total=budget, initial=int(alg.evaluator.n_eval), unit="eval", file=sys.stderr,
                disable=not progress, desc=f"{algo} seed {cfg['seed']}", dynamic_ncols=True, leave=True)
     try:
         while alg.has_next():
-            n0 = alg.evaluator.n_eval
+            n0 = int(alg.evaluator.n_eval)
             infills = alg.ask()
+            if infills is None or len(infills) == 0:     # a GA that could not mate anything new
+                break
+            if len(infills) > budget - n0:
+                infills = infills[:budget - n0]           # the partial last generation
             alg.evaluator.eval(alg.problem, infills, algorithm=alg)
+            n1 = _check_count(algo, alg, budget)
+            for b in snaps:                                # fronts after the first b evaluations
+                if n0 < b <= n1 and str(b) not in state["snapshots"]:
+                    Xs, Fs, _ = _merge_archive(state["archive"], infills[:b - n0])
+                    state["snapshots"][str(b)] = {"X": Xs, "F": -Fs}
             alg.tell(infills=infills)
             alg.off = None   # pymoo's copy of the last infills, never read again: 80 % of a MOBA checkpoint
-            if algo == "nsga2":
-                state["archive"] = _merge_archive(state["archive"], infills)
+            state["archive"] = _merge_archive(state["archive"], infills)
             X, F, G = _current_front(algo, opts, alg, state["archive"])
             elapsed = time.perf_counter() - t_start
-            rec = front_history_record(-F, alg.evaluator.n_eval, len(state["history"]) + 1, elapsed)
+            rec = front_history_record(-F, n1, len(state["history"]) + 1, elapsed)
             state["history"].append(rec)
             state["elapsed"] = elapsed
-            if alg.evaluator.n_eval > budget:  # cannot happen (BudgetTermination); never let it pass silently
-                raise RuntimeError(f"{algo} spent {alg.evaluator.n_eval} evaluations, budget {budget}")
             if run_dir is not None:
                 _save_checkpoint(run_dir, state)
                 _write_history(run_dir, state["history"])
-            bar.update(alg.evaluator.n_eval - n0)
+            bar.update(n1 - n0)
             bar.set_postfix(front=rec["n_front"], eta_J=f"{rec['best_eta_J']:.4f}",
                             eta_M=f"{rec['best_eta_M']:.4f}", refresh=False)
             log.info("%s gen %d: %d evals, front %d, HV %.6g", algo, rec["gen"], rec["n_evals"],
@@ -439,16 +412,18 @@ def _run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_t
     finally:
         bar.close()
     X, F, G = _current_front(algo, opts, alg, state["archive"])
-    stop = "budget"
+    n_evals = _check_count(algo, alg, budget)
+    stop = "budget" if n_evals >= budget else "no new offspring"
     crit = getattr(alg.termination, "criteria", None)
     if crit is not None and len(crit) > 1 and crit[1].has_terminated():
         stop = "n_nondominated"
     info = {"n_gen": len(state["history"]), "budget": budget, "options": opts, "stop_reason": stop,
-            "ref_point": REF_POINT.tolist(), "backend": alg.problem.evaluator.backend,
-            "run_dir": None if run_dir is None else str(run_dir)}
+            "ref_point": REF_POINT.tolist(), "backend": hexa_problem(alg.problem).evaluator.backend,
+            "run_dir": None if run_dir is None else str(run_dir), "penalised": check_algo(algo).penalised,
+            "snapshots": dict(state["snapshots"])}
     if algo == "nsga2":
         info["n_final_population_front"] = len(_pop_front(alg.opt)[1])
-    res = OptimizeResult(X, -F, G, int(alg.evaluator.n_eval), float(state["elapsed"]), algo, cfg["seed"],
+    res = OptimizeResult(X, -F, G, n_evals, float(state["elapsed"]), algo, cfg["seed"],
                          list(state["history"]), info).sorted()
     return res
 
@@ -494,9 +469,8 @@ def _run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
 
 
 # ------------------------------------------------------------------------------------------ entry point
-def _config(algo, budget, seed, grid, mode, backend, opts) -> dict:
-    if algo not in ALGOS:
-        raise InvalidOptionError(f"unknown algo {algo!r}; choose one of {', '.join(ALGOS)}")
+def _config(algo, budget, seed, grid, mode, backend, opts, snapshots=None) -> dict:
+    check_algo(algo)
     if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or int(budget) < 1:
         raise InvalidOptionError(f"budget must be a positive integer, got {budget!r}")
     if algo == "eps-ipopt":
@@ -509,9 +483,13 @@ def _config(algo, budget, seed, grid, mode, backend, opts) -> dict:
         raise InvalidOptionError(f"backend must be 'compiled' or 'casadi', got {backend!r}")
     if not isinstance(grid, (str, int, Grid)) or isinstance(grid, bool):
         raise InvalidOptionError(f"grid must be a grid spec (str or int), got {grid!r}")
+    snaps = [] if snapshots is None else list(snapshots)
+    if any(isinstance(b, bool) or not isinstance(b, (int, np.integer)) or not 0 < int(b) <= int(budget)
+           for b in snaps):
+        raise InvalidOptionError(f"snapshots must be evaluation counts in [1, budget={budget}], got {snaps!r}")
     return {"algo": algo, "budget": int(budget), "seed": None if seed is None else int(seed),
             "grid": grid, "grid_name": make_grid(grid).name, "mode": mode, "backend": backend,
-            "options": _resolve_options(algo, opts)}
+            "options": _resolve_options(algo, opts), "snapshots": sorted(int(b) for b in snaps)}
 
 
 def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
@@ -537,16 +515,16 @@ def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
 def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), seed: int = _Default(0), *,
              grid=_Default("paper"), mode: str = _Default("paper"), out=None, resume=None,
              progress: bool = False, n_threads: int = 1, backend: str = _Default("compiled"),
-             **algo_options) -> OptimizeResult:
+             snapshots=None, **algo_options) -> OptimizeResult:
     """Run one optimiser on :class:`~hexa_sym.problem.HexaProblem` within an evaluation budget.
 
     Parameters
     ----------
-    algo : {"moba", "nsga2", "eps-ipopt"}
-        Optimiser (see the module docstring). May be omitted with ``resume``.
+    algo : {"moba", "moba-paper", "nsga2", "sms-emoa", "age-moea2", "moead", "eps-ipopt"}
+        Optimiser (:data:`hexa_sym.optim.algorithms.ALGORITHMS`). May be omitted with ``resume``.
     budget : int, default 20000
-        Maximum number of design evaluations (each a full workspace grid); never exceeded by "moba" and
-        "nsga2", which run whole generations while the next one fits. Informational for "eps-ipopt".
+        Design evaluations (each a full workspace grid): spent exactly by the population-based
+        optimisers (the last generation is cut to fit), at most by "eps-ipopt".
     seed : int, default 0
         Seed of the algorithm's random generator (ignored by the deterministic "eps-ipopt").
     grid : str or int, default "paper"
@@ -565,13 +543,18 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
         Threads of the compiled evaluator (results do not depend on it).
     backend : {"compiled", "casadi"}
         Evaluator backend of :class:`HexaProblem`.
+    snapshots : sequence of int, optional
+        Evaluation counts b at which to record the archive front of the first b evaluations
+        (``res.info["snapshots"][str(b)]``: ``X`` (k, 5), ``F`` (k, 2) positive); does not change the run.
     **algo_options
-        Options of the optimiser, all listed with their defaults in :data:`ALGO_OPTIONS`:
-        "moba": n, m, nsp, ngh, ngh_rel, shrink, abandon, stlim, archive_size, centre_rule (see
-        :class:`~hexa_sym.optim.moba.MOBA`) and n_nondominated (also stop once the Pareto archive
-        holds that many points, the paper's rule); "nsga2": pop_size, n_offsprings, front
-        ("archive" or "population"); "eps-ipopt": n_levels, sweep, ipopt_options, x0, n_starts,
-        reach_margin (see :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front`).
+        Options of the optimiser, each listed with its default by
+        :func:`hexa_sym.optim.algorithms.default_options`: "moba"/"moba-paper": n, m, nsp, ngh, ngh_rel,
+        shrink, abandon, stlim, archive_size, centre_rule (see :class:`~hexa_sym.optim.moba.MOBA`) and
+        n_nondominated (also stop once the Pareto archive holds that many points, the paper's rule);
+        "nsga2": pop_size, n_offsprings, front ("archive" or "population"); "sms-emoa", "age-moea2":
+        pop_size, n_offsprings; "moead": pop_size, n_neighbors, prob_neighbor_mating, penalty;
+        "eps-ipopt": n_levels, sweep, ipopt_options, x0, n_starts, reach_margin (see
+        :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front`).
 
     Returns
     -------
@@ -600,8 +583,8 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
     if resume is not None:
         return _resume(Path(resume), given, algo_options, out, progress, n_threads)
     if algo is None:
-        raise InvalidOptionError("optimize needs algo (one of moba, nsga2, eps-ipopt) unless resume is given")
-    cfg = _config(algo, budget, seed, grid, mode, backend, algo_options)
+        raise InvalidOptionError(f"optimize needs algo (one of {', '.join(ALGOS)}) unless resume is given")
+    cfg = _config(algo, budget, seed, grid, mode, backend, algo_options, snapshots)
     run_dir = None
     if out is not None:
         if isinstance(grid, Grid):
@@ -624,6 +607,8 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
 def _fresh_state(cfg: dict, n_threads: int) -> dict:
     problem = HexaProblem(grid=cfg["grid"], mode=cfg["mode"], backend=cfg["backend"], n_threads=n_threads)
     alg, term = _make_algorithm(cfg["algo"], cfg["options"], cfg["seed"], cfg["budget"])
+    if check_algo(cfg["algo"]).penalised:
+        problem = PenalisedProblem(problem, cfg["options"]["penalty"])
     alg.setup(problem, termination=term, seed=cfg["seed"], verbose=False)
     return {"format": _FORMAT, "algo": cfg["algo"], "algorithm": alg, "archive": None, "history": [],
             "elapsed": 0.0, "done": False, "result": None}
@@ -639,7 +624,7 @@ def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool
             if run_dir is not None:
                 _save_checkpoint(run_dir, state)
         res = _run_pymoo(cfg, state, run_dir, progress, n_threads)
-        names = state["algorithm"].problem.constraint_names
+        names = hexa_problem(state["algorithm"].problem).constraint_names
     res.info["constraint_names"] = list(names)
     if run_dir is not None:
         _write_outputs(run_dir, res, names)
@@ -673,6 +658,7 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, out, progress: bool,
         log.info("%s: run already finished; returning the stored result", run_dir)
         return state["result"]
     cfg = {k: manifest[k] for k in ("algo", "budget", "seed", "grid", "grid_name", "mode", "backend", "options")}
+    cfg["snapshots"] = manifest.get("snapshots", [])
     manifest.setdefault("resumed", []).append(_now())
     _write_json(run_dir / MANIFEST, manifest)
     if state is not None and state.get("algorithm") is None:
