@@ -13,7 +13,7 @@
 ``summary.json``              key numbers, timings, and every checked claim (stated, measured, holds)
 
 each figure as PNG (200 dpi) and PDF, column width (3.5 in), one style (:data:`STYLE`). Everything goes
-through the public API: :func:`hexa_sym.optim.optimize` ("moba" and "eps-ipopt"),
+through the public API: :func:`hexa_sym.optim.optimize` ("moba-paper" and "eps-ipopt"),
 :func:`hexa_sym.global_indices`, :func:`hexa_sym.local_indices`.
 
 Two configurations, :data:`FULL` (the paper's MOBA: Table 1 sizes until 120 non-dominated designs, capped) and
@@ -39,6 +39,7 @@ from .constraints import ConstraintLimits, joint_spacing
 from .design import BOUNDS_LOWER, BOUNDS_UPPER, Design
 from .errors import InvalidOptionError
 from .paper import TABLE2, table2_designs, table2_point
+from .plotstyle import TABLE2_PRINTED, TABLE2_REEVALUATED
 from .serialize import jsonable, package_versions
 
 log = logging.getLogger(__name__)
@@ -224,7 +225,7 @@ def _spearman(a: np.ndarray, b: np.ndarray) -> float:
 # ============================================================================================ computations
 def _moba(cfg: "StudyConfig", *, budget: int, seed: int, mode: str, n_threads: int, progress, backend):
     from .optim import optimize
-    return optimize("moba", budget=budget, seed=seed, grid="paper", mode=mode, progress=progress,
+    return optimize("moba-paper", budget=budget, seed=seed, grid="paper", mode=mode, progress=progress,
                     n_threads=n_threads, backend=backend, n_nondominated=cfg.n_nondominated,
                     **cfg.moba).sorted()
 
@@ -327,10 +328,8 @@ def _plot_front_layers(ax, moba, eps, t2, *, label_points=True):
                 label=f"ε-IPOPT reference ({len(Fe)} pts)")
     ax.plot(moba.F[:, 0], moba.F[:, 1], "o", color=_C["moba"], ms=2.2, mew=0, alpha=0.85, zorder=3,
             label=f"MOBA, this work ({len(moba.F)} pts)")
-    ax.plot(t2["eta_J_printed"], t2["eta_M_printed"], "s", mfc="none", mec=_C["paper"], ms=3.6, mew=0.7,
-            zorder=4, label="Table 2, printed")
-    ax.plot(t2["eta_J"], t2["eta_M"], "x", color=_C["reeval"], ms=3.6, mew=0.7, zorder=5,
-            label="Table 2, re-evaluated")
+    ax.plot(t2["eta_J_printed"], t2["eta_M_printed"], **TABLE2_PRINTED, zorder=4, label="Table 2, printed")
+    ax.plot(t2["eta_J"], t2["eta_M"], **TABLE2_REEVALUATED, zorder=5, label="Table 2, re-evaluated")
     if label_points:
         for p, ej, em in zip(t2["point"], t2["eta_J_printed"], t2["eta_M_printed"]):
             off = {1: (1, -10), 60: (5, 2), 120: (5, 2)}.get(int(p))

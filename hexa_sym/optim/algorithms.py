@@ -115,9 +115,20 @@ def _nsga2(opts: dict):
     return NSGA2(**_ga_kw(opts))
 
 
+def sms_tournament(pop, P, *args, **kwargs):
+    """pymoo's SMS-EMOA tournament (``cv_and_dom_tournament``) under a name pickle can find.
+
+    pymoo's own function is wrapped by a decorator without ``functools.wraps``, so an SMS-EMOA holding it
+    cannot be pickled into a checkpoint; this module-level function calls it and pickles by reference.
+    """
+    from pymoo.algorithms.moo.sms import cv_and_dom_tournament
+    return cv_and_dom_tournament(pop, P, *args, **kwargs)
+
+
 def _sms_emoa(opts: dict):
     from pymoo.algorithms.moo.sms import SMSEMOA
-    return SMSEMOA(**_ga_kw(opts))
+    from pymoo.operators.selection.tournament import TournamentSelection
+    return SMSEMOA(selection=TournamentSelection(func_comp=sms_tournament), **_ga_kw(opts))
 
 
 def _age_moea2(opts: dict):

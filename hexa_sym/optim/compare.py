@@ -1,26 +1,34 @@
-"""Compare the optimisers at equal evaluation budgets over seeds (hypervolume, IGD+, evaluations, time).
+"""Compare the optimisers at equal evaluation budgets over seeds, with density-fair metrics.
 
 :func:`compare` runs every optimiser of ``algos`` for every seed through :func:`hexa_sym.optim.runner.optimize`
 (each run in its own resumable run directory ``out/runs/<algo>-seed<seed>``; the deterministic "eps-ipopt"
-runs once, in ``out/runs/eps-ipopt``), then scores every final front against the *union reference front*,
-the non-dominated union of all final fronts of this comparison.
+runs once, in ``out/runs/eps-ipopt``), then scores every front against a reference front.
 
-Indicators (both from moocore, in pymoo's minimised objectives f = (−η_J, −η_M))
-------------------------------------------------------------------------------
-* **Hypervolume** ``hv``: :func:`moocore.hypervolume` of the raw objectives with the fixed reference point
-  :data:`hexa_sym.optim.runner.REF_POINT` (−0.40, −0.060), the same as in every run's history, so the numbers
-  are comparable across comparisons and with the Table 2 row. ``hv_rel`` = hv / hv(union reference front).
-  (A per-objective affine normalisation would multiply all hypervolumes by one constant, so the ratios do not
-  depend on it.)
-* **IGD+** ``igd_plus``: :func:`moocore.igd_plus` after normalising every objective by the union reference
-  front's range, z = (f − ideal) / (nadir − ideal), ideal and nadir taken over the union reference front
-  (an objective of zero range is left unscaled). IGD+ = 0 means the front weakly dominates the whole reference
-  front; 1 is of the order of the front's extent.
+Budgets
+-------
+Every population-based run spends exactly ``budget`` evaluations (the runner cuts the last generation);
+:func:`check_budgets` refuses, with :class:`~hexa_sym.errors.InvalidOptionError`, to rank runs whose
+counts differ (a run stopped early by ``n_nondominated``, say). "eps-ipopt" is reported beside the
+heuristics and is accepted when it spends *at most* the budget.
 
-Outputs in ``out``: ``compare.csv`` (one row per algo × seed), ``compare.md`` (mean ± std per algo, plus the
-paper's Table 2 points re-evaluated by our model and the union reference front as reference rows, and the
-targets of the comparison), ``reference_front.csv``, ``fronts.png`` (fronts overlaid with the Table 2 points)
-and ``hv_vs_evals.png`` (hypervolume against evaluations, median and min–max band over the seeds).
+Reference front
+---------------
+:func:`load_reference_front` gives the problem's reference front (``hexa_sym.reference_front``) for the
+paper problem (grid "paper", mode "paper") when this hexa_sym has one; otherwise the non-dominated union of
+every front of the comparison is used, and every output says so.
+
+Metrics (:mod:`hexa_sym.optim.metrics`; moocore; per run)
+---------------------------------------------------------
+``hv`` archive hypervolume with the fixed :data:`~hexa_sym.optim.runner.REF_POINT`, ``hv_rel`` = hv / HV of
+the reference front; ``hv_subset`` / ``hv_subset_rel`` the same for the best ``subset_k``-point subset
+(default 100); ``igd_plus`` against the reference front, normalised by its range; ``evals_to_99`` and
+``evals_to_999``: evaluations until the history's hypervolume first reaches 99 % / 99.9 % of the reference
+front's (NaN if never). Per algorithm: median, quartiles, best and worst over the seeds; between every
+pair of algorithms with several seeds: the two-sided Mann–Whitney U p-value of hv, hv_subset and igd_plus.
+
+Outputs in ``out``: ``compare.csv`` (one row per run), ``summary.csv`` (one row per algorithm and metric),
+``rank_tests.csv``, ``compare.md``, ``reference_front.csv``, ``fronts.png`` and ``anytime.png``
+(:mod:`hexa_sym.optim.compare_plots`).
 """
 from __future__ import annotations
 
@@ -28,27 +36,31 @@ import logging
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any, Mapping
 
-import moocore
 import numpy as np
 
-from ..serialize import csv_text
 from ..errors import InvalidOptionError
 from ..paper import TABLE2
 from ..problem import HexaProblem
+from .algorithms import ALGOS, algo_label, check_algo
+from .metrics import (DEFAULT_SUBSET_K, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread,
+                      union_front)
 from .result import OptimizeResult
-from .runner import ALGOS, DEFAULT_BUDGET, MANIFEST, REF_POINT, _atomic_write_text, hypervolume, optimize
+from .runner import DEFAULT_BUDGET, MANIFEST, optimize
 
-__all__ = ["compare", "CompareResult", "igd_plus", "union_front", "COMPARE_COLUMNS"]
+__all__ = ["compare", "CompareResult", "check_budgets", "load_reference_front", "anytime_grid", "igd_plus",
+           "union_front", "COMPARE_COLUMNS", "METRICS"]
 
 log = logging.getLogger(__name__)
 
-COMPARE_COLUMNS = ("algo", "seed", "n_evals", "wall_time", "n_gen", "n_front", "hv", "hv_rel", "igd_plus",
-                   "best_eta_J", "best_eta_M", "run_dir")
+COMPARE_COLUMNS = ("algo", "label", "seed", "n_evals", "budget", "wall_time", "n_gen", "n_front", "hv", "hv_rel",
+                   "hv_subset", "hv_subset_rel", "igd_plus", "evals_to_99", "evals_to_999", "best_eta_J",
+                   "best_eta_M", "run_dir")
 
-_LABELS = {"moba": "MOBA", "nsga2": "NSGA-II", "eps-ipopt": "ε-IPOPT"}
-_COLORS = {"moba": "tab:blue", "nsga2": "tab:orange", "eps-ipopt": "tab:green"}
+#: Metric name → higher is better (the direction of "best" and "worst").
+METRICS = {"hv_rel": True, "hv_subset_rel": True, "igd_plus": False, "evals_to_99": False,
+           "evals_to_999": False, "n_front": True, "wall_time": False, "hv": True, "hv_subset": True}
 
 
 @dataclass
@@ -57,55 +69,89 @@ class CompareResult:
 
     Attributes
     ----------
-    rows : one dict per algo × seed (keys :data:`COMPARE_COLUMNS`)
-    summary : one dict per algo: n_runs and mean/std/min/max of n_evals, wall_time, n_front, hv, hv_rel,
-        igd_plus
-    reference_front : (k, 2) union reference front as positive (η_J, η_M), sorted by decreasing η_M
-    table2 : the paper's Table 2 points re-evaluated by our model: ``F`` (9, 2) positive, ``feasible`` (9,),
-        ``hv``, ``hv_rel``, ``igd_plus``
-    union_hv : hypervolume of the union reference front
-    normalisation : ``ideal`` and ``nadir`` (minimised objectives) used for IGD+
+    rows : one dict per run (keys :data:`COMPARE_COLUMNS`)
+    summary : one dict per algo: ``algo``, ``label``, ``n_runs`` and :func:`~hexa_sym.optim.metrics.spread`
+        of every metric of :data:`METRICS`
+    reference_front : (k, 2) positive (η_J, η_M), sorted by decreasing η_M
+    reference_label : where the reference front comes from (true reference or the union fallback)
+    reference_hv : its hypervolume
+    table2 : the paper's Table 2 points re-evaluated: ``F`` (9, 2), ``feasible`` (9,), ``hv``, ``hv_rel``,
+        ``igd_plus``
+    rank_tests : one dict per algorithm pair: ``a``, ``b`` and the p-value of each tested metric
+    budget : the evaluation budget
     results : {(algo, seed): OptimizeResult}
     files : {name: path} of the files written
+    fallback : True when the reference front is the union fallback
+    union : (u, 2) non-dominated union of every front of the comparison
     """
 
     rows: list[dict[str, Any]]
     summary: list[dict[str, Any]]
     reference_front: np.ndarray
+    reference_label: str
+    reference_hv: float
     table2: dict[str, Any]
-    union_hv: float
-    normalisation: dict[str, np.ndarray]
+    rank_tests: list[dict[str, Any]]
+    budget: int
     results: dict[tuple[str, int | None], OptimizeResult] = field(repr=False, default_factory=dict)
     files: dict[str, Path] = field(default_factory=dict)
+    fallback: bool = False
+    union: np.ndarray | None = None
 
 
-def union_front(fronts: Iterable[np.ndarray]) -> np.ndarray:
-    """Non-dominated distinct union of fronts given as positive (η_J, η_M), sorted by decreasing η_M."""
-    F = [np.asarray(f, float).reshape(-1, 2) for f in fronts]
-    F = np.vstack(F) if F else np.zeros((0, 2))
-    if len(F) == 0:
-        return F
-    F = F[moocore.is_nondominated(-F, keep_weakly=False)]
-    return F[np.lexsort((F[:, 0], -F[:, 1]))]
+def load_reference_front(grid="paper", mode="paper") -> tuple[np.ndarray, str] | None:
+    """The problem's reference front as positive (η_J, η_M) with a label, or None if there is none.
+
+    Only the paper problem (grid "paper", mode "paper", i.e. ``problem="hexa-paper"``) has one, from
+    ``hexa_sym.reference_front`` when this version of hexa_sym provides it.
+    """
+    if grid != "paper" or mode != "paper":
+        return None
+    try:
+        from .. import reference_front
+    except ImportError:
+        return None
+    ref = reference_front(problem="hexa-paper")
+    F = _eta_columns(ref)
+    return F, "reference front (hexa_sym.reference_front, problem 'hexa-paper')"
 
 
-def _normaliser(ref_front_eta: np.ndarray):
-    f = -np.asarray(ref_front_eta, float).reshape(-1, 2)
-    ideal, nadir = f.min(axis=0), f.max(axis=0)
-    span = np.where(nadir - ideal > 0, nadir - ideal, 1.0)
-    return ideal, nadir, span
+def _eta_columns(ref) -> np.ndarray:
+    for getter in (lambda r: r.F, lambda r: np.column_stack([r["eta_J"], r["eta_M"]]),
+                   lambda r: np.column_stack([r.eta_J, r.eta_M])):
+        try:
+            return np.asarray(getter(ref), float).reshape(-1, 2)
+        except (AttributeError, KeyError, TypeError, ValueError, IndexError):
+            continue
+    return np.asarray(ref, float)[:, :2]
 
 
-def igd_plus(front_eta: np.ndarray, ref_front_eta: np.ndarray) -> float:
-    """IGD+ (moocore) of a front against a reference front, both positive (η_J, η_M), normalised as stated
-    in the module docstring (by the reference front's ideal–nadir range). ``inf`` for an empty front."""
-    front = np.asarray(front_eta, float).reshape(-1, 2)
-    if len(front) == 0:
-        return math.inf
-    ideal, _, span = _normaliser(ref_front_eta)
-    z = (-front - ideal) / span
-    zr = (-np.asarray(ref_front_eta, float).reshape(-1, 2) - ideal) / span
-    return float(moocore.igd_plus(z, ref=zr))
+def anytime_grid(budget: int) -> list[int]:
+    """Evaluation counts at which compare records archive fronts (geometric, from 100 to the budget)."""
+    b = int(budget)
+    pts = np.round(np.geomspace(min(100, b), b, 13)).astype(int)
+    return sorted(set(int(p) for p in pts if 0 < p <= b) | {b})
+
+
+def check_budgets(results: Mapping[tuple[str, Any], OptimizeResult], budget: int) -> None:
+    """Refuse (InvalidOptionError) runs that did not spend exactly ``budget`` (eps-ipopt: at most).
+
+    Parameters
+    ----------
+    results : {(algo, seed): OptimizeResult}
+    budget : int
+    """
+    bad = []
+    for (algo, seed), r in results.items():
+        pop = check_algo(algo).population
+        if (pop and r.n_evals != budget) or (not pop and r.n_evals > budget):
+            name = algo if seed is None else f"{algo} seed {seed}"
+            bad.append(f"{name} spent {r.n_evals}")
+    if bad:
+        raise InvalidOptionError(
+            f"cannot rank runs whose evaluation counts differ from the budget {budget} (eps-ipopt may spend "
+            f"less): {'; '.join(bad)}. Remove options that stop a run early (e.g. n_nondominated) or the "
+            "stale run directories, and compare again")
 
 
 def _seeds(seeds) -> list[int]:
@@ -119,49 +165,113 @@ def _seeds(seeds) -> list[int]:
     return out
 
 
-def _stats(v) -> dict[str, float]:
-    a = np.asarray([x for x in v if x is not None and np.isfinite(x)], float)
-    if a.size == 0:
-        return {"mean": math.nan, "std": math.nan, "min": math.nan, "max": math.nan, "median": math.nan}
-    return {"mean": float(a.mean()), "std": float(a.std(ddof=1)) if a.size > 1 else 0.0,
-            "min": float(a.min()), "max": float(a.max()), "median": float(np.median(a))}
+def _run_all(algos, seed_list, budget, runs_dir: Path, options, **kw) -> dict:
+    results = {}
+    snaps = anytime_grid(budget)
+    for algo in algos:
+        for seed in ([None] if algo == "eps-ipopt" else seed_list):
+            name = "eps-ipopt" if seed is None else f"{algo}-seed{seed}"
+            rd = runs_dir / name
+            args = dict(kw, **options.get(algo, {}))
+            if seed is not None:
+                args.update(seed=seed, snapshots=snaps)
+            if (rd / MANIFEST).exists():
+                log.info("compare: %s exists, resuming (returns at once if finished)", rd)
+                args.pop("snapshots", None)
+                res = optimize(algo, budget, resume=rd, **args)
+            else:
+                log.info("compare: running %s", name)
+                res = optimize(algo, budget, out=rd, **args)
+            results[(algo, seed)] = res
+            log.info("compare: %s: front %d, %d evals, HV %.6g, %.1f s", name, len(res.F), res.n_evals,
+                     hypervolume(res.F), res.wall_time)
+    return results
+
+
+def score_run(r: OptimizeResult, ref_front: np.ndarray, ref_hv: float, subset_k: int) -> dict[str, Any]:
+    """Every metric of one run against a reference front (see the module docstring)."""
+    hv = hypervolume(r.F)
+    hs, _ = hv_subset(r.F, subset_k)
+    rel = (lambda v: v / ref_hv) if ref_hv > 0 else (lambda v: math.nan)
+    return {"algo": r.algo, "label": algo_label(r.algo), "seed": "" if r.seed is None else r.seed,
+            "n_evals": r.n_evals, "budget": r.info.get("budget"), "wall_time": r.wall_time,
+            "n_gen": r.info.get("n_gen", len(r.history)), "n_front": len(r.F), "hv": hv, "hv_rel": rel(hv),
+            "hv_subset": hs, "hv_subset_rel": rel(hs), "igd_plus": igd_plus(r.F, ref_front),
+            "evals_to_99": evals_to_reach(r.history, 0.99 * ref_hv),
+            "evals_to_999": evals_to_reach(r.history, 0.999 * ref_hv),
+            "best_eta_J": float(r.F[:, 0].max()) if len(r.F) else math.nan,
+            "best_eta_M": float(r.F[:, 1].max()) if len(r.F) else math.nan,
+            "run_dir": r.info.get("run_dir") or ""}
+
+
+def summarise(rows: list[dict], algos) -> tuple[list[dict], list[dict]]:
+    """(summary per algo, rank tests per algo pair) of scored rows."""
+    summary = []
+    for algo in algos:
+        rs = [row for row in rows if row["algo"] == algo]
+        s = {"algo": algo, "label": algo_label(algo), "n_runs": len(rs)}
+        for k, hi in METRICS.items():
+            s[k] = spread([row[k] for row in rs], higher_is_better=hi)
+        summary.append(s)
+    tests = []
+    multi = [a for a in algos if sum(row["algo"] == a for row in rows) >= 2]
+    for i, a in enumerate(multi):
+        for b in multi[i + 1:]:
+            t = {"a": a, "b": b}
+            for k in ("hv", "hv_subset", "igd_plus"):
+                t[k] = rank_test([r[k] for r in rows if r["algo"] == a], [r[k] for r in rows if r["algo"] == b])
+            tests.append(t)
+    return summary, tests
 
 
 def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="compare", grid="paper",
             mode="paper", n_threads: int = 1, backend: str = "compiled",
             options: Mapping[str, Mapping[str, Any]] | None = None, progress: bool = False,
-            plots: bool = True) -> CompareResult:
+            plots: bool = True, subset_k: int = DEFAULT_SUBSET_K, reference=None) -> CompareResult:
     """Run ``algos`` × ``seeds`` at an equal evaluation budget and score them (see module docstring).
 
     Parameters
     ----------
     budget : int
-        Evaluation budget of every run ("eps-ipopt" records its own count).
+        Evaluations of every run (eps-ipopt: at most).
     seeds : int or iterable of int
         Seeds of the stochastic optimisers (an int K means ``range(K)``).
-    algos : sequence of {"moba", "nsga2", "eps-ipopt"}
+    algos : sequence of names of :data:`hexa_sym.optim.algorithms.ALGOS` (default: all)
     out : path
         Output folder; run directories go to ``out/runs/``. Re-running with the same ``out`` skips finished
         runs and resumes interrupted ones (a run whose manifest disagrees with the arguments is an error).
     grid, mode, n_threads, backend
         As in :func:`hexa_sym.optim.runner.optimize`.
     options : {algo: {option: value}}, optional
-        Per-optimiser options passed to :func:`optimize` (e.g. ``{"moba": {"n_nondominated": 120}}``).
+        Per-optimiser options passed to :func:`optimize` (e.g. ``{"nsga2": {"pop_size": 50}}``).
     progress : bool
         Progress bars (stderr).
     plots : bool
-        Write ``fronts.png`` and ``hv_vs_evals.png``.
+        Write ``fronts.png`` and ``anytime.png``.
+    subset_k : int
+        Size of the hypervolume subset (default 100).
+    reference : (r, 2) array of positive (η_J, η_M), optional
+        Reference front to score against instead of :func:`load_reference_front`.
 
     Returns
     -------
     CompareResult
+
+    Raises
+    ------
+    InvalidOptionError
+        Unknown or duplicate algos or seeds, options for algos not compared, runs whose evaluation counts
+        differ (:func:`check_budgets`).
     """
     algos = tuple(algos)
-    bad = [a for a in algos if a not in ALGOS]
-    if bad or not algos:
-        raise InvalidOptionError(f"unknown algo(s) {bad} for compare; choose from {', '.join(ALGOS)}")
+    if not algos:
+        raise InvalidOptionError(f"compare needs at least one algo; choose from {', '.join(ALGOS)}")
+    for a in algos:
+        check_algo(a)
     if len(set(algos)) != len(algos):
         raise InvalidOptionError(f"duplicate algos in {algos}")
+    if isinstance(subset_k, bool) or not isinstance(subset_k, (int, np.integer)) or subset_k < 1:
+        raise InvalidOptionError(f"subset_k must be a positive integer, got {subset_k!r}")
     options = {k: dict(v) for k, v in (options or {}).items()}
     extra = sorted(set(options) - set(algos))
     if extra:
@@ -173,227 +283,44 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
 
-    results: dict[tuple[str, int | None], OptimizeResult] = {}
-    for algo in algos:
-        for seed in ([None] if algo == "eps-ipopt" else seed_list):
-            name = "eps-ipopt" if seed is None else f"{algo}-seed{seed}"
-            rd = runs_dir / name
-            kw = dict(grid=grid, mode=mode, backend=backend, n_threads=n_threads, progress=progress,
-                      **options.get(algo, {}))
-            if seed is not None:
-                kw["seed"] = seed
-            if (rd / MANIFEST).exists():
-                log.info("compare: %s exists, resuming (returns at once if finished)", rd)
-                res = optimize(algo, budget, resume=rd, **kw)
-            else:
-                log.info("compare: running %s", name)
-                res = optimize(algo, budget, out=rd, **kw)
-            results[(algo, seed)] = res
-            log.info("compare: %s: front %d, %d evals, HV %.6g, %.1f s", name, len(res.F), res.n_evals,
-                     hypervolume(res.F), res.wall_time)
+    results = _run_all(algos, seed_list, budget, runs_dir, options, grid=grid, mode=mode, backend=backend,
+                       n_threads=n_threads, progress=progress)
+    check_budgets(results, budget)
 
-    # ------------------------------------------------------------------ reference and indicators
-    ref_front = union_front(r.F for r in results.values())
-    union_hv = hypervolume(ref_front)
-    ideal, nadir, _ = _normaliser(ref_front) if len(ref_front) else (np.full(2, np.nan),) * 3
+    union = union_front(r.F for r in results.values())
+    fallback = False
+    if reference is not None:
+        ref_front, ref_label = union_front([reference]), "reference front given to compare"
+    else:
+        loaded = load_reference_front(grid, mode)
+        if loaded is None:
+            fallback = True
+            ref_front = union
+            ref_label = ("FALLBACK reference: the non-dominated union of every front of this comparison "
+                         "(no reference front available for this problem)")
+        else:
+            ref_front, ref_label = union_front([loaded[0]]), loaded[1]
+    if len(ref_front) == 0:
+        raise InvalidOptionError("no run found a feasible design: there is no front to score; raise the budget")
+    ref_hv = hypervolume(ref_front)
+
     problem = HexaProblem(grid=grid, mode=mode, backend=backend, n_threads=n_threads)
     F2, G2, _ = problem.evaluate_designs(TABLE2[:, 3:])
     F2 = -F2
     feas2 = (G2 <= 0).all(axis=1)
-    t2 = {"F": F2, "feasible": feas2, "hv": hypervolume(F2[feas2]),
-          "igd_plus": igd_plus(F2[feas2], ref_front) if len(ref_front) else math.nan}
-    t2["hv_rel"] = t2["hv"] / union_hv if union_hv > 0 else math.nan
+    t2 = {"F": F2, "feasible": feas2, "hv": hypervolume(F2[feas2]), "igd_plus": igd_plus(F2[feas2], ref_front)}
+    t2["hv_rel"] = t2["hv"] / ref_hv
     if not feas2.all():
         log.warning("compare: Table 2 points %s are infeasible in mode %r; left out of their HV/IGD+",
                     TABLE2[~feas2, 0].astype(int).tolist(), mode)
 
-    rows = []
-    for (algo, seed), r in results.items():
-        hv = hypervolume(r.F)
-        rows.append({"algo": algo, "seed": "" if seed is None else seed, "n_evals": r.n_evals,
-                     "wall_time": r.wall_time, "n_gen": r.info.get("n_gen", len(r.history)),
-                     "n_front": len(r.F), "hv": hv, "hv_rel": hv / union_hv if union_hv > 0 else math.nan,
-                     "igd_plus": igd_plus(r.F, ref_front) if len(ref_front) else math.nan,
-                     "best_eta_J": float(r.F[:, 0].max()) if len(r.F) else math.nan,
-                     "best_eta_M": float(r.F[:, 1].max()) if len(r.F) else math.nan,
-                     "run_dir": r.info.get("run_dir", "")})
-    summary = []
-    for algo in algos:
-        rs = [row for row in rows if row["algo"] == algo]
-        s = {"algo": algo, "n_runs": len(rs)}
-        for k in ("n_evals", "wall_time", "n_front", "hv", "hv_rel", "igd_plus"):
-            s[k] = _stats([row[k] for row in rs])
-        summary.append(s)
-
-    cres = CompareResult(rows, summary, ref_front, t2, union_hv, {"ideal": ideal, "nadir": nadir}, results)
-    cres.files["compare.csv"] = _writecsv_text(out / "compare.csv", rows)
-    cres.files["reference_front.csv"] = out / "reference_front.csv"
-    _atomic_write_text(out / "reference_front.csv", csv_text(("eta_J", "eta_M"), ref_front.tolist()))
-    cres.files["compare.md"] = out / "compare.md"
-    _atomic_write_text(out / "compare.md", _markdown(cres, budget, seed_list, grid, mode))
-    if plots:
-        cres.files["fronts.png"] = _plot_fronts(out / "fronts.png", cres, algos)
-        cres.files["hv_vs_evals.png"] = _plot_hv(out / "hv_vs_evals.png", cres, algos, budget)
+    rows = [score_run(r, ref_front, ref_hv, int(subset_k)) for r in results.values()]
+    summary, tests = summarise(rows, algos)
+    cres = CompareResult(rows, summary, ref_front, ref_label, ref_hv, t2, tests, int(budget), results,
+                         fallback=fallback, union=union)
+    from .compare_report import write_outputs
+    write_outputs(cres, out, seed_list, grid, mode, int(subset_k), plots)
     return cres
 
 
-# ------------------------------------------------------------------------------------------ writing
-def _writecsv_text(path: Path, rows: list[dict]) -> Path:
-    _atomic_write_text(path, csv_text(COMPARE_COLUMNS, [[r[k] for k in COMPARE_COLUMNS] for r in rows]))
-    return path
-
-
-def _pm(s: dict, fmt: str) -> str:
-    if not np.isfinite(s["mean"]):
-        return "–"
-    return f"{s['mean']:{fmt}} ± {s['std']:{fmt}}"
-
-
-def _markdown(c: CompareResult, budget: int, seeds: list[int], grid, mode) -> str:
-    ref = REF_POINT
-    lines = [
-        f"# Optimiser comparison (budget {budget} evaluations, grid {grid!r}, mode {mode!r})",
-        "",
-        f"Seeds: {', '.join(map(str, seeds))} (ε-IPOPT is deterministic and runs once). Hypervolume (moocore) "
-        f"in minimised objectives (−η_J, −η_M) with the fixed reference point ({ref[0]:g}, {ref[1]:g}), i.e. "
-        f"the area dominated above η_J = {-ref[0]:g}, η_M = {-ref[1]:g}; HV/HV_ref is relative to the union "
-        "reference front (the non-dominated union of all final fronts below). IGD+ (moocore) against the "
-        "union reference front after normalising each objective by that front's ideal–nadir range. "
-        "Mean ± sample std over the runs; wall time in seconds.",
-        "",
-        "| optimiser | runs | evaluations | wall time [s] | front size | hypervolume | HV / HV_ref | IGD+ |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for s in c.summary:
-        lines.append(f"| {_LABELS.get(s['algo'], s['algo'])} | {s['n_runs']} | {_pm(s['n_evals'], '.0f')} | "
-                     f"{_pm(s['wall_time'], '.1f')} | {_pm(s['n_front'], '.1f')} | {_pm(s['hv'], '.5e')} | "
-                     f"{_pm(s['hv_rel'], '.4f')} | {_pm(s['igd_plus'], '.4f')} |")
-    t2 = c.table2
-    nfeas = int(np.count_nonzero(t2["feasible"]))
-    lines.append(f"| Table 2 (paper's 9 points, re-evaluated; {nfeas} feasible) | – | – | – | {nfeas} | "
-                 f"{t2['hv']:.5e} | {t2['hv_rel']:.4f} | {t2['igd_plus']:.4f} |")
-    lines.append(f"| union reference front | – | – | – | {len(c.reference_front)} | {c.union_hv:.5e} | "
-                 f"1.0000 | 0.0000 |")
-    lines += ["", "## Targets", ""]
-    hv = {s["algo"]: s["hv"] for s in c.summary}
-    if "moba" in hv:
-        m = hv["moba"]
-        mhv = np.array([r["hv"] for r in c.rows if r["algo"] == "moba"])
-        if t2["hv"] > 0:
-            k = int(np.count_nonzero(mhv >= t2["hv"]))
-            lines.append(f"* MOBA hypervolume ≥ the Table 2 points' ({t2['hv']:.5e}): {k} of {mhv.size} seeds "
-                         f"({'met' if k == mhv.size else 'NOT met'}); ratio min {m['min'] / t2['hv']:.4f}, "
-                         f"median {m['median'] / t2['hv']:.4f}.")
-        else:
-            lines.append("* Table 2 hypervolume is zero (no feasible point beyond the reference point).")
-        if "eps-ipopt" in hv and hv["eps-ipopt"]["mean"] > 0:
-            e = hv["eps-ipopt"]["mean"]
-            k = int(np.count_nonzero(mhv >= 0.99 * e))
-            lines.append(f"* MOBA hypervolume ≥ 99 % of ε-IPOPT's ({e:.5e}): {k} of {mhv.size} seeds "
-                         f"({'met' if k == mhv.size else 'NOT met'}); ratio min {m['min'] / e:.4f}, "
-                         f"median {m['median'] / e:.4f}.")
-    if "nsga2" in hv:
-        n = hv["nsga2"]
-        lines.append(f"* NSGA-II beside it: hypervolume median {n['median']:.5e} (min {n['min']:.5e}, "
-                     f"max {n['max']:.5e})"
-                     + (f"; ratio to ε-IPOPT median {n['median'] / hv['eps-ipopt']['mean']:.4f}."
-                        if "eps-ipopt" in hv and hv["eps-ipopt"]["mean"] > 0 else "."))
-    lines += ["", "## Runs", "", "| optimiser | seed | evaluations | wall time [s] | front | hypervolume | "
-              "HV / HV_ref | IGD+ |", "|---|---|---|---|---|---|---|---|"]
-    for r in c.rows:
-        lines.append(f"| {_LABELS.get(r['algo'], r['algo'])} | {r['seed']} | {r['n_evals']} | "
-                     f"{r['wall_time']:.1f} | {r['n_front']} | {r['hv']:.5e} | {r['hv_rel']:.4f} | "
-                     f"{r['igd_plus']:.4f} |")
-    return "\n".join(lines) + "\n"
-
-
-# ------------------------------------------------------------------------------------------ plots
-def _figure(size=(7.0, 5.0)):
-    from matplotlib.figure import Figure
-    fig = Figure(figsize=size, layout="constrained")
-    return fig, fig.add_subplot()
-
-
-def _median_run(c: CompareResult, algo: str):
-    rs = [(hypervolume(r.F), s) for (a, s), r in c.results.items() if a == algo]
-    rs.sort(key=lambda t: (t[0], -1 if t[1] is None else t[1]))
-    return rs[(len(rs) - 1) // 2][1] if rs else None
-
-
-def _plot_fronts(path: Path, c: CompareResult, algos) -> Path:
-    fig, ax = _figure()
-    for algo in algos:
-        col = _COLORS.get(algo)
-        lab = _LABELS.get(algo, algo)
-        runs = [(s, r) for (a, s), r in c.results.items() if a == algo]
-        med = _median_run(c, algo)
-        for s, r in runs:
-            if s != med and len(r.F):
-                ax.scatter(r.F[:, 0], r.F[:, 1], s=5, color=col, alpha=0.25, linewidths=0)
-        r = c.results[(algo, med)]
-        if len(r.F):
-            F = r.F[np.argsort(r.F[:, 0])]
-            ax.plot(F[:, 0], F[:, 1], "o-", ms=3, lw=0.8, color=col,
-                    label=f"{lab} ({'median-HV seed ' + str(med) if med is not None else 'deterministic'}, "
-                          f"{len(F)} pts)" + (", other seeds faint" if len(runs) > 1 else ""))
-    if len(c.reference_front):
-        R = c.reference_front[np.argsort(c.reference_front[:, 0])]
-        ax.plot(R[:, 0], R[:, 1], "-", color="0.5", lw=2.5, alpha=0.4, zorder=0,
-                label=f"union reference front ({len(R)} pts)")
-    T = c.table2["F"]
-    feas = c.table2["feasible"]
-    ax.scatter(T[feas, 0], T[feas, 1], marker="*", s=90, color="k", zorder=5,
-               label="paper Table 2, re-evaluated by our model")
-    if (~feas).any():
-        ax.scatter(T[~feas, 0], T[~feas, 1], marker="*", s=90, facecolor="none", edgecolor="k", zorder=5,
-                   label="Table 2, infeasible here")
-    ax.scatter(TABLE2[:, 1], TABLE2[:, 2], marker="x", s=30, color="tab:red", zorder=4,
-               label="paper Table 2, printed values")
-    ax.set_xlabel("η_J")
-    ax.set_ylabel("η_M")
-    ax.set_title("Final Pareto fronts")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left")
-    fig.savefig(path, dpi=150)
-    return path
-
-
-def _step_values(hist: list[dict], grid: np.ndarray) -> np.ndarray:
-    e = np.array([h["n_evals"] for h in hist], float)
-    v = np.array([h["hypervolume"] for h in hist], float)
-    idx = np.searchsorted(e, grid, side="right") - 1
-    out = np.where(idx >= 0, v[np.clip(idx, 0, None)], np.nan)
-    return out
-
-
-def _plot_hv(path: Path, c: CompareResult, algos, budget: int) -> Path:
-    fig, ax = _figure()
-    for algo in algos:
-        col = _COLORS.get(algo)
-        lab = _LABELS.get(algo, algo)
-        hists = [r.history for (a, _), r in c.results.items() if a == algo and r.history]
-        if not hists:
-            continue
-        grid = np.unique(np.concatenate([[h["n_evals"] for h in hh] for hh in hists]).astype(float))
-        V = np.vstack([_step_values(h, grid) for h in hists])
-        if len(hists) == 1:
-            ax.step(grid, V[0], where="post", color=col, label=lab)
-            continue
-        ok = np.isfinite(V).any(axis=0)
-        g, V = grid[ok], V[:, ok]
-        with np.errstate(all="ignore"):
-            med, lo, hi = np.nanmedian(V, 0), np.nanmin(V, 0), np.nanmax(V, 0)
-        ax.step(g, med, where="post", color=col, label=f"{lab} (median of {len(hists)} seeds)")
-        ax.fill_between(g, lo, hi, step="post", color=col, alpha=0.2, lw=0, label=f"{lab} min–max")
-    if c.table2["hv"] > 0:
-        ax.axhline(c.table2["hv"], color="k", ls="--", lw=1, label="paper Table 2 points (re-evaluated)")
-    if c.union_hv > 0:
-        ax.axhline(c.union_hv, color="0.5", ls=":", lw=1, label="union reference front")
-    ax.set_xlim(0, max(budget, max((r.n_evals for r in c.results.values()), default=budget)))
-    ax.set_xlabel("design evaluations")
-    ax.set_ylabel(f"hypervolume (ref. η_J = {-REF_POINT[0]:g}, η_M = {-REF_POINT[1]:g})")
-    ax.set_title("Hypervolume against evaluations")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="lower right")
-    fig.savefig(path, dpi=150)
-    return path
+__all__ += ["score_run", "summarise"]

@@ -1,0 +1,176 @@
+"""Density-fair quality indicators of fronts and runs (moocore), and their statistics over seeds.
+
+Every front here is an array of positive objectives (η_J, η_M), shape (k, 2), both maximised; the
+indicators work in pymoo's minimised objectives f = (−η_J, −η_M).
+
+* :func:`hypervolume` (from :mod:`hexa_sym.optim.runner`): :func:`moocore.hypervolume` with the fixed
+  reference point :data:`~hexa_sym.optim.runner.REF_POINT`.
+* :func:`igd_plus`: :func:`moocore.igd_plus` against a reference front after normalising each objective
+  by that front's ideal–nadir range.
+* :func:`hv_subset`: hypervolume of the best ``k``-point subset of a front (hypervolume subset selection),
+  so a 1,000-point archive and a 100-point front are compared on equal terms. The subset is chosen
+  greedily backwards: drop the point of least exclusive contribution (:func:`moocore.hv_contributions`),
+  recompute, repeat until ``k`` are left — the rule of SMS-EMOA's survival. It is exact for ``k`` at least
+  the front size and a lower bound on the optimal subset's hypervolume otherwise.
+* :func:`evals_to_reach`: the first evaluation count of a run's history at which its hypervolume reaches
+  a target (e.g. 99 % of the reference front's).
+* :func:`spread` (median, quartiles, best, worst over seeds) and :func:`rank_test` (two-sided
+  Mann–Whitney U test of scipy).
+"""
+from __future__ import annotations
+
+import math
+from typing import Iterable, Sequence
+
+import moocore
+import numpy as np
+
+from .runner import REF_POINT, hypervolume
+
+__all__ = ["hypervolume", "igd_plus", "hv_subset", "evals_to_reach", "union_front", "spread", "rank_test",
+           "normaliser", "DEFAULT_SUBSET_K"]
+
+#: Default size of the hypervolume subset (issue contract: k = 100).
+DEFAULT_SUBSET_K = 100
+
+
+def _as_front(F_eta) -> np.ndarray:
+    return np.asarray(F_eta, float).reshape(-1, 2)
+
+
+def union_front(fronts: Iterable[np.ndarray]) -> np.ndarray:
+    """Non-dominated union of several positive (η_J, η_M) fronts, distinct points, by decreasing η_M.
+
+    Parameters
+    ----------
+    fronts : iterable of (k_i, 2) arrays
+
+    Returns
+    -------
+    (k, 2) array
+    """
+    P = [_as_front(F) for F in fronts]
+    P = np.vstack(P) if P else np.zeros((0, 2))
+    if len(P) == 0:
+        return P
+    P = P[moocore.is_nondominated(-P, keep_weakly=False)]
+    return P[np.lexsort((P[:, 0], -P[:, 1]))]
+
+
+def normaliser(ref_front_eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ideal, nadir, span) of a reference front in minimised objectives (span 1 where the range is 0)."""
+    R = -_as_front(ref_front_eta)
+    ideal, nadir = R.min(axis=0), R.max(axis=0)
+    span = np.where(nadir - ideal > 0, nadir - ideal, 1.0)
+    return ideal, nadir, span
+
+
+def igd_plus(F_eta: np.ndarray, ref_front_eta: np.ndarray) -> float:
+    """IGD+ (moocore) of a front against a reference front, objectives normalised by the reference's range.
+
+    Parameters
+    ----------
+    F_eta : (k, 2) positive (η_J, η_M)
+    ref_front_eta : (r, 2) positive reference front, r ≥ 1
+
+    Returns
+    -------
+    float
+        0 when the front weakly dominates every reference point; ``inf`` for an empty front. Dimensionless
+        (units of the reference front's extent).
+    """
+    F = _as_front(F_eta)
+    R = _as_front(ref_front_eta)
+    if len(R) == 0:
+        raise ValueError("igd_plus needs a non-empty reference front")
+    if len(F) == 0:
+        return math.inf
+    ideal, _, span = normaliser(R)
+    return float(moocore.igd_plus((-F - ideal) / span, ref=(-R - ideal) / span))
+
+
+def hv_subset(F_eta: np.ndarray, k: int = DEFAULT_SUBSET_K, ref: np.ndarray = REF_POINT) -> tuple[float, np.ndarray]:
+    """Hypervolume of the best ``k``-point subset of a front (greedy backward subset selection).
+
+    Parameters
+    ----------
+    F_eta : (n, 2) positive (η_J, η_M)
+    k : int ≥ 1
+        Subset size; with n ≤ k the whole front is kept.
+    ref : reference point in minimised objectives, default :data:`REF_POINT`
+
+    Returns
+    -------
+    hv : float
+        Hypervolume of the subset (≤ :func:`hypervolume` of the whole front, equal when n ≤ k).
+    index : (min(n', k),) int array
+        Rows of ``F_eta`` in the subset, where n' counts the points that dominate ``ref``.
+    """
+    if int(k) < 1:
+        raise ValueError(f"subset size k must be >= 1, got {k!r}")
+    F = -_as_front(F_eta)
+    ref = np.asarray(ref, float)
+    idx = np.flatnonzero((F < ref).all(axis=1))          # points beyond the reference point contribute 0
+    if len(idx):
+        idx = idx[moocore.is_nondominated(F[idx], keep_weakly=False)]
+    while len(idx) > int(k):
+        c = moocore.hv_contributions(F[idx], ref=ref)
+        idx = np.delete(idx, int(np.argmin(c)))
+    hv = float(moocore.hypervolume(F[idx], ref=ref)) if len(idx) else 0.0
+    return hv, idx
+
+
+def evals_to_reach(history: Sequence[dict], target_hv: float) -> float:
+    """First ``n_evals`` of a run's history whose ``hypervolume`` reaches ``target_hv`` (NaN if never).
+
+    Parameters
+    ----------
+    history : per-generation records with keys ``n_evals`` and ``hypervolume`` (runner history)
+    target_hv : float
+
+    Returns
+    -------
+    float
+        Evaluation count (an integer value), resolved to the generation; ``nan`` if not reached.
+    """
+    for h in history:
+        if h["hypervolume"] >= target_hv:
+            return float(h["n_evals"])
+    return math.nan
+
+
+def spread(values, higher_is_better: bool = True) -> dict[str, float]:
+    """Median, quartiles, IQR, best and worst of the finite values (NaN where none).
+
+    Parameters
+    ----------
+    values : iterable of float (None and non-finite values ignored; ``n_missing`` counts them)
+    higher_is_better : decides which end is ``best`` and ``worst``
+    """
+    raw = list(values)
+    a = np.asarray([x for x in raw if x is not None and np.isfinite(x)], float)
+    out = {"n": int(a.size), "n_missing": len(raw) - int(a.size)}
+    if a.size == 0:
+        return dict(out, median=math.nan, q1=math.nan, q3=math.nan, iqr=math.nan, best=math.nan,
+                    worst=math.nan, mean=math.nan)
+    q1, med, q3 = (float(v) for v in np.percentile(a, [25, 50, 75]))
+    best, worst = (a.max(), a.min()) if higher_is_better else (a.min(), a.max())
+    return dict(out, median=med, q1=q1, q3=q3, iqr=q3 - q1, best=float(best), worst=float(worst),
+                mean=float(a.mean()))
+
+
+def rank_test(a, b) -> float:
+    """Two-sided Mann–Whitney U test p-value of two samples (scipy); NaN with fewer than 2 values each.
+
+    Parameters
+    ----------
+    a, b : iterables of float (non-finite values ignored)
+    """
+    from scipy.stats import mannwhitneyu
+    x = np.asarray([v for v in a if v is not None and np.isfinite(v)], float)
+    y = np.asarray([v for v in b if v is not None and np.isfinite(v)], float)
+    if x.size < 2 or y.size < 2:
+        return math.nan
+    if np.ptp(np.concatenate([x, y])) == 0:
+        return 1.0
+    return float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
