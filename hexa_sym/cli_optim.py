@@ -12,7 +12,7 @@ from pathlib import Path
 
 from .cli import CliError, _parse_grid
 
-ALGO_CHOICES = ("moba", "nsga2", "eps-ipopt")
+from .optim.algorithms import ALGOS as ALGO_CHOICES
 
 
 def _parse_value(text: str):
@@ -117,7 +117,7 @@ def cmd_optimize(args) -> int:
         out_dir = Path(args.resume)
     else:
         if args.algo is None:
-            raise CliError("--algo is required (moba, nsga2 or eps-ipopt) unless --resume DIR is given")
+            raise CliError(f"--algo is required ({', '.join(ALGO_CHOICES)}) unless --resume DIR is given")
         res = optimize(args.algo, out=args.out, **kw)
         out_dir = None if args.out is None else Path(args.out)
     print("\n".join(_summary_lines(res, out_dir)))
@@ -135,17 +135,19 @@ def cmd_compare(args) -> int:
     c = compare(budget=args.budget, seeds=_parse_seeds(args.seeds), algos=algos, out=args.out,
                 grid=_parse_grid(args.grid), mode=args.mode, n_threads=args.threads, backend=args.backend,
                 options=_parse_options(args.option, per_algo=True), progress=_progress(args),
-                plots=not args.no_plots)
-    print(f"{'optimiser':10s} {'runs':>4s} {'evals':>8s} {'time [s]':>9s} {'front':>6s} "
-          f"{'hypervolume':>22s} {'HV/HV_ref':>9s} {'IGD+':>8s}")
+                plots=not args.no_plots, subset_k=args.subset_k)
+    print(f"{'optimiser':22s} {'runs':>4s} {'evals':>7s} {'HV/HV_ref':>9s} {'worst':>9s} "
+          f"{'HV' + str(args.subset_k) + '/ref':>10s} {'IGD+':>9s} {'to 99 %':>8s} {'time [s]':>8s}")
     for s in c.summary:
-        print(f"{s['algo']:10s} {s['n_runs']:4d} {s['n_evals']['mean']:8.0f} {s['wall_time']['mean']:9.1f} "
-              f"{s['n_front']['mean']:6.1f} {s['hv']['mean']:.5e} ± {s['hv']['std']:.1e} "
-              f"{s['hv_rel']['mean']:9.4f} {s['igd_plus']['mean']:8.4f}")
+        ev = sorted({r["n_evals"] for r in c.rows if r["algo"] == s["algo"]})
+        print(f"{s['label']:22s} {s['n_runs']:4d} {'/'.join(map(str, ev)):>7s} {s['hv_rel']['median']:9.5f} "
+              f"{s['hv_rel']['worst']:9.5f} {s['hv_subset_rel']['median']:10.5f} {s['igd_plus']['median']:9.2e} "
+              f"{_fmt(s['evals_to_99']['median'], 0):>8s} {s['wall_time']['median']:8.1f}")
     t2 = c.table2
-    print(f"{'table2':10s} {'':4s} {'':8s} {'':9s} {int(t2['feasible'].sum()):6d} {t2['hv']:.5e}"
-          f"{'':10s} {t2['hv_rel']:9.4f} {t2['igd_plus']:8.4f}")
-    print(f"union reference front: {len(c.reference_front)} points, hypervolume {c.union_hv:.5e}")
+    print(f"{'Table 2 (re-evaluated)':22s} {'':4s} {'':7s} {t2['hv_rel']:9.5f} {'':9s} {'':10s} "
+          f"{t2['igd_plus']:9.2e}")
+    print(f"medians over seeds; {c.reference_label}: {len(c.reference_front)} points, "
+          f"hypervolume {c.reference_hv:.5e}")
     print(f"files in {args.out}: " + ", ".join(sorted(c.files)) + " (runs in runs/)")
     return 0
 
@@ -153,13 +155,15 @@ def cmd_compare(args) -> int:
 def register(subparsers) -> None:
     """Add the ``optimize`` and ``compare`` sub-commands to the ``hexa`` parser."""
     p = subparsers.add_parser(
-        "optimize", help="run one optimiser (MOBA, NSGA-II or eps-constraint IPOPT) within a budget",
+        "optimize", help="run one optimiser (MOBA, pymoo's NSGA-II/SMS-EMOA/AGE-MOEA2/MOEA-D, eps-IPOPT) "
+                         "within a budget",
         description="Run one optimiser on the Hexa design problem. With --out the run directory gets a "
                     "manifest, a checkpoint after every generation, the history and the final front; "
                     "--resume DIR continues a killed run (the other settings then come from its manifest "
                     "and, if given, must match it).")
     p.add_argument("--algo", choices=ALGO_CHOICES, default=None)
-    p.add_argument("--budget", type=int, default=None, help="design evaluations (default 20000)")
+    p.add_argument("--budget", type=int, default=None,
+                   help="design evaluations (default 20000; spent exactly, eps-ipopt at most)")
     p.add_argument("--seed", type=int, default=None, help="random seed (default 0; eps-ipopt ignores it)")
     p.add_argument("--out", default=None, metavar="DIR", help="run directory to create")
     p.add_argument("--resume", default=None, metavar="DIR", help="continue (or return) the run in DIR")
@@ -177,21 +181,25 @@ def register(subparsers) -> None:
     p.set_defaults(func=cmd_optimize)
 
     p = subparsers.add_parser(
-        "compare", help="compare the optimisers over seeds at an equal budget (HV, IGD+, plots)",
-        description="Run every optimiser for every seed at the same evaluation budget (eps-ipopt once), "
-                    "then write compare.csv, compare.md, reference_front.csv, fronts.png and hv_vs_evals.png "
-                    "to --out. Runs live in OUT/runs/ and are resumed or skipped when compare is re-run.")
+        "compare", help="compare the optimisers over seeds at an equal budget (HV, HV subset, IGD+, plots)",
+        description="Run every optimiser for every seed at exactly the same evaluation budget (eps-ipopt "
+                    "once, at most the budget), score them against the reference front, then write "
+                    "compare.csv, summary.csv, rank_tests.csv, compare.md, reference_front.csv, fronts.png "
+                    "and anytime.png to --out. Runs live in OUT/runs/ and are resumed or skipped when compare "
+                    "is re-run.")
     p.add_argument("--budget", type=int, default=20000)
     p.add_argument("--seeds", default="10", help="K (seeds 0..K-1), a list a,b,c or a range a-b (default 10)")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--algos", nargs="+", default=None, metavar="ALGO",
-                   help="subset of moba nsga2 eps-ipopt (space- or comma-separated; default all)")
+                   help=f"subset of {','.join(ALGO_CHOICES)} (space- or comma-separated; default all)")
+    p.add_argument("--subset-k", type=int, default=100, metavar="K",
+                   help="size of the best-hypervolume subset scored beside the archive (default 100)")
     p.add_argument("--grid", default="paper")
     p.add_argument("--mode", default="paper", choices=["paper", "realistic"])
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
     p.add_argument("--option", "-o", action="append", metavar="ALGO.KEY=VALUE",
                    help="optimiser option, repeatable, e.g. -o moba.n_nondominated=120 -o nsga2.pop_size=50")
-    p.add_argument("--no-plots", action="store_true", help="skip fronts.png and hv_vs_evals.png")
+    p.add_argument("--no-plots", action="store_true", help="skip fronts.png and anytime.png")
     p.add_argument("--quiet", action="store_true", help="no progress bars (shown only when stderr is a terminal)")
     p.set_defaults(func=cmd_compare)

@@ -59,8 +59,8 @@ def test_moba_seeded_determinism_and_budget():
     c = optimize("moba", budget=600, seed=2, backend=BACKEND, **SMALL_MOBA)
     assert np.array_equal(a.X, b.X) and np.array_equal(a.F, b.F)
     assert not (a.F.shape == c.F.shape and np.array_equal(a.F, c.F))
-    assert a.n_evals == 30 + 8 * 70 == 590                     # whole iterations, never beyond 600
-    assert [h["n_evals"] for h in a.history] == [30 + 70 * k for k in range(9)]
+    assert a.n_evals == 600                                    # exactly the budget: 30 + 8*70, then 10 more
+    assert [h["n_evals"] for h in a.history] == [30 + 70 * k for k in range(9)] + [600]
     assert a.algo == "moba" and a.seed == 1 and a.wall_time > 0
     assert set(HISTORY_COLUMNS) <= set(a.history[0])
     assert a.history[-1]["hypervolume"] == pytest.approx(hypervolume(a.F))
@@ -73,7 +73,8 @@ def test_moba_defaults_are_table1():
     alg, _ = runner._make_algorithm("moba", runner._resolve_options("moba", {}), 0, 20000)
     assert isinstance(alg, MOBA) and (alg.n, alg.m, alg.nsp) == (150, 70, 30)
     assert alg.ngh == [0.02, 0.02, 2.0, 0.02, 0.02]
-    assert 150 + 9 * alg.n_evals_per_iteration <= 20000 < 150 + 10 * alg.n_evals_per_iteration
+    paper, _ = runner._make_algorithm("moba-paper", runner._resolve_options("moba-paper", {}), 0, 20000)
+    assert (paper.n, paper.m, paper.nsp, paper.ngh) == (150, 70, 30, [0.02, 0.02, 2.0, 0.02, 0.02])
 
 
 def test_nsga2_seeded_determinism_and_budget():
@@ -82,7 +83,7 @@ def test_nsga2_seeded_determinism_and_budget():
     c = optimize("nsga2", budget=410, seed=4, backend=BACKEND, **SMALL_NSGA)
     assert np.array_equal(a.X, b.X) and np.array_equal(a.F, b.F)
     assert not (a.F.shape == c.F.shape and np.array_equal(a.F, c.F))
-    assert a.n_evals <= 410 and a.n_evals == 400                 # 20 + 19*20; one more would exceed
+    assert a.n_evals == 410                                     # 20 + 19*20, then half a generation
     _check_front(a)
     p = optimize("nsga2", budget=410, seed=3, backend=BACKEND, front="population", **SMALL_NSGA)
     assert len(p.F) <= 20 and hypervolume(p.F) <= hypervolume(a.F)   # archive ⊇ final population
@@ -238,38 +239,39 @@ def test_kill_subprocess_and_resume(tmp_path):
     ref = optimize("moba", budget=4000, seed=5, out=full, backend=BACKEND, **SMALL_MOBA)
     assert (cut / "front.csv").read_bytes() == (full / "front.csv").read_bytes()
     res = load_run(cut)
-    assert np.array_equal(res.F, ref.F) and res.n_evals == ref.n_evals == 30 + 56 * 70
+    assert np.array_equal(res.F, ref.F) and res.n_evals == ref.n_evals == 4000          # exactly the budget
     assert [h["n_evals"] for h in res.history] == [h["n_evals"] for h in ref.history]
     assert len(json.loads((cut / "manifest.json").read_text())["resumed"]) == 1
 
 
 # ------------------------------------------------------------------------------ compare
 def test_tiny_compare_writes_everything_and_resumes(tmp_path, capsys):
-    opts = {"moba": SMALL_MOBA, "nsga2": SMALL_NSGA, "eps-ipopt": SMALL_EPS}
+    opts = {"moba": SMALL_MOBA, "nsga2": SMALL_NSGA}
     out = tmp_path / "cmp"
-    c = compare(budget=300, seeds=[0, 1], out=out, backend=BACKEND, options=opts)
-    for name in ("compare.csv", "compare.md", "fronts.png", "hv_vs_evals.png", "reference_front.csv"):
+    c = compare(budget=300, seeds=[0, 1], algos=["moba", "nsga2"], out=out, backend=BACKEND, options=opts)
+    for name in ("compare.csv", "summary.csv", "rank_tests.csv", "compare.md", "fronts.png", "anytime.png",
+                 "reference_front.csv"):
         assert (out / name).is_file() and (out / name).stat().st_size > 0, name
     head, rows = _read_csv(out / "compare.csv")
-    assert len(rows) == 5 and {r[0] for r in rows} == {"moba", "nsga2", "eps-ipopt"}
+    assert len(rows) == 4 and {r[0] for r in rows} == {"moba", "nsga2"}
     rec = [dict(zip(head, r)) for r in rows]
     for r in rec:
-        assert 0 <= float(r["hv_rel"]) <= 1 + 1e-12 and float(r["igd_plus"]) >= 0
-        if r["algo"] != "eps-ipopt":
-            assert int(r["n_evals"]) <= 300
+        assert 0 <= float(r["hv_subset_rel"]) <= float(r["hv_rel"]) <= 1 + 1e-12 and float(r["igd_plus"]) >= 0
+        assert int(r["n_evals"]) == 300
     md = (out / "compare.md").read_text()
-    assert "Table 2" in md and "MOBA" in md and "NSGA-II" in md and "IGD+" in md
+    assert "Table 2" in md and "MOBA" in md and "NSGA-II" in md and "IGD+" in md and "FALLBACK" in md
     assert c.table2["feasible"].all() and c.table2["hv"] > 0
-    assert len(c.reference_front) > 0 and c.union_hv >= max(r["hv"] for r in c.rows)
+    assert c.fallback and np.array_equal(c.reference_front, c.union)
+    assert c.reference_hv >= max(r["hv"] for r in c.rows)
     assert sorted(p.name for p in (out / "runs").iterdir()) == [
-        "eps-ipopt", "moba-seed0", "moba-seed1", "nsga2-seed0", "nsga2-seed1"]
+        "moba-seed0", "moba-seed1", "nsga2-seed0", "nsga2-seed1"]
     # re-running (here through the CLI) skips the finished runs: same numbers, checkpoints untouched
     mtimes = {p: p.stat().st_mtime_ns for p in (out / "runs").glob("*/checkpoint.pkl")}
     argv = ["compare", "--budget", "300", "--seeds", "0,1", "--out", str(out), "--backend", BACKEND,
             "--quiet", "--no-plots", "-o", "moba.n=30", "-o", "moba.m=10", "-o", "moba.nsp=5",
-            "-o", "nsga2.pop_size=20", "-o", "eps-ipopt.n_levels=2", "-o", "eps-ipopt.n_starts=8"]
+            "-o", "nsga2.pop_size=20", "--algos", "moba,nsga2"]
     assert main(argv) == 0
-    assert "table2" in capsys.readouterr().out
+    assert "Table 2" in capsys.readouterr().out
     assert mtimes == {p: p.stat().st_mtime_ns for p in (out / "runs").glob("*/checkpoint.pkl")}
     _, rows2 = _read_csv(out / "compare.csv")
     assert rows2 == rows

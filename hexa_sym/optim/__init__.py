@@ -1,6 +1,27 @@
-"""Optimisers: multi-objective Bees Algorithm, NSGA-II, epsilon-constraint IPOPT."""
-from .compare import CompareResult, compare
-from .result import OptimizeResult
-from .runner import REF_POINT, load_run, optimize
+"""Optimisers: multi-objective Bees Algorithm, pymoo's peers, epsilon-constraint IPOPT; their comparison.
+
+The names below load on first use, so that ``hexa_sym.optim.algorithms`` (the registry of algorithm names,
+used to build the command line) imports without pymoo.
+"""
+import importlib
+
+_LAZY = {
+    "optimize": "runner", "load_run": "runner", "REF_POINT": "runner",
+    "compare": "compare", "CompareResult": "compare",
+    "OptimizeResult": "result",
+}
 
 __all__ = ["optimize", "compare", "load_run", "OptimizeResult", "CompareResult", "REF_POINT"]
+
+
+def __getattr__(name):
+    mod = _LAZY.get(name)
+    if mod is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{mod}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

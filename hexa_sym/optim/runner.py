@@ -68,8 +68,8 @@ from ..errors import InvalidOptionError
 from ..problem import HexaProblem
 from ..serialize import csv_text, jsonable, package_versions
 from ..workspace import Grid, make_grid
-from .algorithms import (ALGOS, TABLE1_NGH, PenalisedProblem, check_algo, default_options, first_generation,
-                         make_algorithm)
+from .algorithms import ALGOS, TABLE1_NGH, check_algo, default_options, first_generation, make_algorithm
+from .peers import PenalisedProblem
 from .result import OptimizeResult
 
 __all__ = ["optimize", "load_run", "read_manifest", "default_options", "hypervolume", "front_history_record", "BudgetTermination",
