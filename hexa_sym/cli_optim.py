@@ -12,7 +12,7 @@ from pathlib import Path
 
 from .cli import CliError, _parse_grid
 
-ALGO_CHOICES = ("moba", "nsga2", "eps-ipopt")
+ALGO_CHOICES = ("moba", "moba-paper", "nsga2", "eps-ipopt")
 
 
 def _parse_value(text: str):
@@ -127,7 +127,7 @@ def cmd_optimize(args) -> int:
 def cmd_compare(args) -> int:
     from .optim.compare import compare
     algos = []
-    for a in args.algos or list(ALGO_CHOICES):
+    for a in args.algos or ["moba", "nsga2", "eps-ipopt"]:
         algos.extend(x for x in a.split(",") if x)
     bad = [a for a in algos if a not in ALGO_CHOICES]
     if bad:

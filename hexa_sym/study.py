@@ -13,7 +13,7 @@
 ``summary.json``              key numbers, timings, and every checked claim (stated, measured, holds)
 
 each figure as PNG (200 dpi) and PDF, column width (3.5 in), one style (:data:`STYLE`). Everything goes
-through the public API: :func:`hexa_sym.optim.optimize` ("moba" and "eps-ipopt"),
+through the public API: :func:`hexa_sym.optim.optimize` ("moba-paper" and "eps-ipopt"),
 :func:`hexa_sym.global_indices`, :func:`hexa_sym.local_indices`.
 
 Two configurations, :data:`FULL` (the paper's MOBA: Table 1 sizes until 120 non-dominated designs, capped) and
@@ -224,7 +224,7 @@ def _spearman(a: np.ndarray, b: np.ndarray) -> float:
 # ============================================================================================ computations
 def _moba(cfg: "StudyConfig", *, budget: int, seed: int, mode: str, n_threads: int, progress, backend):
     from .optim import optimize
-    return optimize("moba", budget=budget, seed=seed, grid="paper", mode=mode, progress=progress,
+    return optimize("moba-paper", budget=budget, seed=seed, grid="paper", mode=mode, progress=progress,
                     n_threads=n_threads, backend=backend, n_nondominated=cfg.n_nondominated,
                     **cfg.moba).sorted()
 

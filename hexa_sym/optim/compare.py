@@ -127,7 +127,7 @@ def _stats(v) -> dict[str, float]:
             "min": float(a.min()), "max": float(a.max()), "median": float(np.median(a))}
 
 
-def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="compare", grid="paper",
+def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=("moba", "nsga2", "eps-ipopt"), out="compare", grid="paper",
             mode="paper", n_threads: int = 1, backend: str = "compiled",
             options: Mapping[str, Mapping[str, Any]] | None = None, progress: bool = False,
             plots: bool = True) -> CompareResult:

@@ -70,10 +70,10 @@ from pymoo.core.termination import Termination as _Termination
 
 from ..constraints import constraint_names
 from ..errors import InvalidOptionError
-from ..paper import TABLE1
 from ..problem import HexaProblem
 from ..serialize import csv_text, jsonable, package_versions
 from ..workspace import Grid, make_grid
+from .moba import MOBA_VARIANTS, make_moba
 from .result import OptimizeResult
 
 __all__ = ["optimize", "load_run", "read_manifest", "default_options", "hypervolume", "front_history_record", "BudgetTermination",
@@ -86,19 +86,13 @@ log = logging.getLogger(__name__)
 REF_POINT = np.array([-0.40, -0.060])
 
 #: The optimisers :func:`optimize` runs.
-ALGOS = ("moba", "nsga2", "eps-ipopt")
+ALGOS = ("moba", "moba-paper", "nsga2", "eps-ipopt")
 
 DEFAULT_BUDGET = 20000
 
-#: Table 1 neighbourhood radii per variable [r_B, r_P, θ_P (deg), l1, l2].
-TABLE1_NGH = [TABLE1["ngh_length"], TABLE1["ngh_length"], TABLE1["ngh_angle_deg"], TABLE1["ngh_length"],
-              TABLE1["ngh_length"]]
-
 #: Every option each optimiser accepts, with its default (anything else is an error).
 ALGO_OPTIONS: dict[str, dict[str, Any]] = {
-    "moba": {"n": TABLE1["n"], "m": TABLE1["m"], "nsp": TABLE1["nsp"], "ngh": TABLE1_NGH, "ngh_rel": None,
-             "shrink": None, "abandon": False, "stlim": 10, "archive_size": None,
-             "centre_rule": "dominating-random", "n_nondominated": None},
+    **{name: dict(copy.deepcopy(d), n_nondominated=None) for name, d in MOBA_VARIANTS.items()},
     "nsga2": {"pop_size": 100, "n_offsprings": None, "front": "archive"},
 }
 
@@ -240,7 +234,7 @@ def _resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
         raise InvalidOptionError(
             f"unknown option{'s' if len(unknown) > 1 else ''} for algo {algo!r}: {', '.join(unknown)} "
             f"(accepted: {', '.join(sorted(opts))})")
-    if algo == "moba" and given.get("ngh_rel") is not None and "ngh" not in given:
+    if algo in MOBA_VARIANTS and given.get("ngh_rel") is not None and "ngh" not in given:
         opts["ngh"] = None          # ngh_rel replaces the Table 1 radii
     opts.update(given)
     if algo == "nsga2" and opts["front"] not in ("archive", "population"):
@@ -346,11 +340,9 @@ def _write_outputs(run_dir: Path, res: OptimizeResult, names) -> None:
 def _make_algorithm(algo: str, opts: dict, seed: int, budget: int):
     from pymoo.core.termination import TerminateIfAny
 
-    from .moba import MOBA, NonDominatedTermination
-    if algo == "moba":
-        kw = {k: opts[k] for k in ("n", "m", "nsp", "ngh", "ngh_rel", "shrink", "abandon", "stlim",
-                                   "archive_size", "centre_rule")}
-        alg = MOBA(**kw)
+    from .moba import NonDominatedTermination
+    if algo in MOBA_VARIANTS:
+        alg = make_moba(algo, {k: v for k, v in opts.items() if k != "n_nondominated"}, budget)
         first = alg.n
     else:
         from pymoo.algorithms.moo.nsga2 import NSGA2
@@ -397,7 +389,7 @@ def _merge_archive(archive, pop):
 
 
 def _current_front(algo: str, opts: dict, alg, archive):
-    if algo == "moba":
+    if algo in MOBA_VARIANTS:
         return _pop_front(alg.pareto_archive)
     if opts["front"] == "archive":
         return archive if archive is not None else _pop_front(None)

@@ -1,7 +1,6 @@
-"""Multi-objective Bees Algorithm (Pham & Ghanbarzadeh 2007) as a generic pymoo algorithm.
+"""The multi-objective Bees Algorithm as the paper describes it (Pham & Ghanbarzadeh 2007), for pymoo.
 
-The algorithm follows the steps printed in SPEC section 9 (the description used by
-Mirshekari et al. 2016 for the Hexa robot):
+The algorithm follows the steps printed by Mirshekari et al. (2016) for the Hexa robot:
 
 1. ``n`` scout bees are placed uniformly at random in the box bounds and evaluated.
 2. The population is sorted by Pareto dominance (non-dominated sorting, ties broken
@@ -14,7 +13,8 @@ Mirshekari et al. 2016 for the Hexa robot):
 7. The global Pareto archive is updated with every evaluated bee.
 8. The remaining ``n - m`` bees scout at random.
 9. Steps 2-8 repeat until the termination criterion is met (the paper: until the
-   archive holds 120 non-dominated solutions, see :class:`NonDominatedTermination`).
+   archive holds 120 non-dominated solutions, see
+   :class:`~hexa_sym.optim.moba.termination.NonDominatedTermination`).
 
 Nothing in this module knows about the Hexa robot: :class:`MOBA` works on any pymoo
 :class:`~pymoo.core.problem.Problem` with real variables and finite box bounds.  For the
@@ -35,30 +35,18 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-from moocore import is_nondominated, pareto_rank
+from moocore import is_nondominated
 from pymoo.core.algorithm import Algorithm
 from pymoo.core.initialization import Initialization
 from pymoo.core.population import Population
-from pymoo.core.termination import TerminateIfAny, Termination
 from pymoo.operators.sampling.rnd import FloatRandomSampling
-from pymoo.operators.survival.rank_and_crowding.metrics import (
-    calc_crowding_distance,
-    get_crowding_function,
-)
-from pymoo.termination.max_eval import MaximumFunctionCallTermination
-from pymoo.termination.max_gen import MaximumGenerationTermination
-from pymoo.termination.max_time import TimeBasedTermination
+from pymoo.operators.survival.rank_and_crowding.metrics import get_crowding_function
 from pymoo.util.display.multi import MultiObjectiveOutput
 from pymoo.util.display.single import SingleObjectiveOutput
 
-__all__ = [
-    "MOBA",
-    "NonDominatedTermination",
-    "moba_termination",
-    "constrained_sort",
-    "constrained_nondominated",
-    "constrained_dominates",
-]
+from .sorting import constrained_dominates, constrained_nondominated, constrained_sort, crowding_distance
+
+__all__ = ["MOBA", "DEFAULT_NGH_REL", "CENTRE_RULES"]
 
 logger = logging.getLogger(__name__)
 
@@ -67,130 +55,7 @@ logger = logging.getLogger(__name__)
 #: corresponds to 2 %-40 % of the ranges, 14 % on average.)
 DEFAULT_NGH_REL = 0.1
 
-_CENTRE_RULES = ("dominating-random", "dominating-crowding")
-
-
-# ---------------------------------------------------------------------------------------
-# Constrained domination helpers (feasibility first, Deb 2000)
-# ---------------------------------------------------------------------------------------
-
-
-def _crowding(F: np.ndarray) -> np.ndarray:
-    """NSGA-II crowding distance of one front (``inf`` for fronts of <= 2 points)."""
-    if len(F) <= 2:
-        return np.full(len(F), np.inf)
-    return calc_crowding_distance(np.asarray(F, dtype=float))
-
-
-def constrained_dominates(Fa: np.ndarray, cva: np.ndarray, Fb: np.ndarray, cvb: float) -> np.ndarray:
-    """Whether each row ``a`` constrained-dominates the single point ``b``.
-
-    Feasibility first (Deb's constrained domination): a feasible point (``CV <= 0``)
-    dominates an infeasible one; of two infeasible points the one with the smaller total
-    constraint violation ``CV`` dominates; two feasible points compare by Pareto
-    dominance of their objective vectors (minimisation).
-
-    Parameters
-    ----------
-    Fa : ndarray, shape (k, n_obj)
-        Objective vectors of the candidates.
-    cva : ndarray, shape (k,)
-        Their total constraint violations.
-    Fb : ndarray, shape (n_obj,)
-        Objective vector of the reference point.
-    cvb : float
-        Its total constraint violation.
-
-    Returns
-    -------
-    ndarray of bool, shape (k,)
-    """
-    Fa = np.atleast_2d(np.asarray(Fa, dtype=float))
-    cva = np.asarray(cva, dtype=float).reshape(-1)
-    fa, fb = cva <= 0.0, cvb <= 0.0
-    if not fb:
-        return fa | (cva < cvb)
-    pareto = np.all(Fa <= Fb, axis=1) & np.any(Fa < Fb, axis=1)
-    return fa & pareto
-
-
-def constrained_nondominated(F: np.ndarray, CV: np.ndarray) -> np.ndarray:
-    """Mask of the members not constrained-dominated by any other member.
-
-    If any member is feasible the result is the Pareto non-dominated subset of the
-    feasible members (duplicates of a non-dominated objective vector are all kept);
-    otherwise it is the set of members with the smallest constraint violation.
-
-    Parameters
-    ----------
-    F : ndarray, shape (k, n_obj)
-    CV : ndarray, shape (k,)
-
-    Returns
-    -------
-    ndarray of bool, shape (k,)
-    """
-    F = np.asarray(F, dtype=float)
-    CV = np.asarray(CV, dtype=float).reshape(-1)
-    feas = CV <= 0.0
-    mask = np.zeros(len(F), dtype=bool)
-    if feas.any():
-        idx = np.flatnonzero(feas)
-        mask[idx[is_nondominated(F[idx], keep_weakly=True)]] = True
-    elif len(F):
-        mask = CV == CV.min()
-    return mask
-
-
-def constrained_sort(F: np.ndarray, CV: np.ndarray, random_state: np.random.Generator):
-    """Sort by constrained non-dominated rank, ties broken by crowding distance.
-
-    Feasible members come first, ranked by non-dominated sorting of ``F``; the
-    infeasible ones follow, ranked by ascending ``CV`` (members with equal ``CV`` share
-    a rank).  This is the front structure of non-dominated sorting under Deb's
-    constrained domination.  Within a rank, members with the larger crowding distance
-    (computed in objective space within that rank) come first; remaining ties
-    (e.g. several boundary points with infinite crowding) are broken at random with
-    ``random_state``.
-
-    Parameters
-    ----------
-    F : ndarray, shape (k, n_obj)
-    CV : ndarray, shape (k,)
-    random_state : numpy.random.Generator
-
-    Returns
-    -------
-    order : ndarray of int, shape (k,)
-        Indices of the members, best first.
-    rank : ndarray of int, shape (k,)
-    crowding : ndarray of float, shape (k,)
-    """
-    F = np.asarray(F, dtype=float)
-    CV = np.asarray(CV, dtype=float).reshape(-1)
-    k = len(F)
-    rank = np.zeros(k, dtype=int)
-    feas = CV <= 0.0
-    fi, ii = np.flatnonzero(feas), np.flatnonzero(~feas)
-    base = 0
-    if fi.size:
-        rank[fi] = pareto_rank(F[fi])
-        base = int(rank[fi].max()) + 1
-    if ii.size:
-        _, inv = np.unique(CV[ii], return_inverse=True)
-        rank[ii] = base + inv.reshape(-1)
-    crowd = np.zeros(k)
-    for r in np.unique(rank):
-        idx = np.flatnonzero(rank == r)
-        crowd[idx] = _crowding(F[idx])
-    tiebreak = random_state.random(k)
-    order = np.lexsort((tiebreak, -crowd, rank))
-    return order, rank, crowd
-
-
-# ---------------------------------------------------------------------------------------
-# The algorithm
-# ---------------------------------------------------------------------------------------
+CENTRE_RULES = ("dominating-random", "dominating-crowding")
 
 
 class MOBA(Algorithm):
@@ -346,8 +211,8 @@ class MOBA(Algorithm):
             raise ValueError(f"stlim must be >= 1, got {stlim}")
         if archive_size is not None and int(archive_size) < 1:
             raise ValueError(f"archive_size must be >= 1 or None, got {archive_size}")
-        if centre_rule not in _CENTRE_RULES:
-            raise ValueError(f"centre_rule must be one of {_CENTRE_RULES}, got {centre_rule!r}")
+        if centre_rule not in CENTRE_RULES:
+            raise ValueError(f"centre_rule must be one of {CENTRE_RULES}, got {centre_rule!r}")
         self.n, self.m, self.nsp = n, m, nsp
         self.ngh = ngh
         self.ngh_rel = ngh_rel
@@ -460,7 +325,7 @@ class MOBA(Algorithm):
         n_remove = len(pop) - size
         if size <= 2 * F.shape[1] or np.any(np.ptp(F, axis=0) == 0):
             # too few points for pruning-cd: plain crowding distance
-            d = _crowding(F)
+            d = crowding_distance(F)
         else:
             d = get_crowding_function("pcd").do(F, n_remove=n_remove)
         d = np.nan_to_num(d, nan=0.0, posinf=np.inf)
@@ -485,7 +350,7 @@ class MOBA(Algorithm):
         rng = self._rng()
         if self.centre_rule == "dominating-crowding" and cand.size > 1:
             nd_idx = np.flatnonzero(nd)
-            cd = dict(zip(nd_idx.tolist(), _crowding(Fb[nd_idx]).tolist()))
+            cd = dict(zip(nd_idx.tolist(), crowding_distance(Fb[nd_idx]).tolist()))
             c = np.array([cd.get(int(i), 0.0) for i in cand])
             best = cand[c == c.max()]
             j = int(best[rng.integers(best.size)])
@@ -573,89 +438,4 @@ class MOBA(Algorithm):
             self.opt = self.pareto_archive
         else:
             self.opt = self.least_infeasible
-
-
-# ---------------------------------------------------------------------------------------
-# Termination
-# ---------------------------------------------------------------------------------------
-
-
-def _count_nondominated(algorithm) -> int:
-    arch = getattr(algorithm, "pareto_archive", None)
-    if arch is not None:
-        return len(arch)
-    opt = getattr(algorithm, "opt", None)
-    if opt is None or len(opt) == 0:
-        return 0
-    feas = opt[opt.get("feas")]
-    if len(feas) == 0:
-        return 0
-    return int(np.count_nonzero(is_nondominated(feas.get("F").astype(float), keep_weakly=False)))
-
-
-class NonDominatedTermination(Termination):
-    """Stop once the Pareto archive holds at least ``n_nondominated`` solutions.
-
-    The paper's stopping rule ("until the Pareto set holds 120 non-dominated
-    solutions").  For :class:`MOBA` it counts :attr:`MOBA.pareto_archive` (feasible,
-    mutually non-dominated, distinct objective vectors); for other pymoo algorithms it
-    counts the distinct feasible non-dominated members of ``algorithm.opt``.  Combine
-    it with an evaluation cap through :func:`moba_termination` (or pymoo's
-    :class:`~pymoo.core.termination.TerminateIfAny`).
-
-    Parameters
-    ----------
-    n_nondominated : int, default 120
-    """
-
-    def __init__(self, n_nondominated: int = 120) -> None:
-        super().__init__()
-        if int(n_nondominated) < 1:
-            raise ValueError("n_nondominated must be >= 1")
-        self.n_nondominated = int(n_nondominated)
-
-    def _update(self, algorithm) -> float:
-        cap = getattr(algorithm, "archive_size", None)
-        if cap is not None and cap < self.n_nondominated:
-            raise ValueError(
-                f"archive_size={cap} < n_nondominated={self.n_nondominated}: the termination can never trigger"
-            )
-        return _count_nondominated(algorithm) / self.n_nondominated
-
-
-def moba_termination(
-    n_nondominated: int | None = None,
-    n_max_evals: int | None = None,
-    n_max_gen: int | None = None,
-    max_time: float | str | None = None,
-) -> Termination:
-    """Stop as soon as any of the given criteria is met.
-
-    Parameters
-    ----------
-    n_nondominated : int, optional
-        Archive size to reach (:class:`NonDominatedTermination`; the paper uses 120).
-    n_max_evals : int, optional
-        Evaluation cap (checked after each iteration; see :class:`MOBA`).
-    n_max_gen : int, optional
-        Iteration cap (the initial scouting is iteration 1).
-    max_time : float or str, optional
-        Wall-time cap in seconds or pymoo's ``"hh:mm:ss"``.
-
-    Returns
-    -------
-    pymoo.core.termination.TerminateIfAny
-    """
-    crit: list[Termination] = []
-    if n_nondominated is not None:
-        crit.append(NonDominatedTermination(n_nondominated))
-    if n_max_evals is not None:
-        crit.append(MaximumFunctionCallTermination(n_max_evals))
-    if n_max_gen is not None:
-        crit.append(MaximumGenerationTermination(n_max_gen))
-    if max_time is not None:
-        crit.append(TimeBasedTermination(max_time))
-    if not crit:
-        raise ValueError("give at least one stopping criterion")
-    return TerminateIfAny(*crit)
 
