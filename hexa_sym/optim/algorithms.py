@@ -4,12 +4,9 @@ Each entry (:class:`AlgoSpec`) gives the name (a contract of the API and the CLI
 plots, the default options, whether the algorithm sees a penalised problem instead of the constrained one,
 and a factory that builds the pymoo algorithm from resolved options.
 
-``"moba-paper"``
-    :class:`~hexa_sym.optim.moba.MOBA` with the paper's Table 1 parameters (n = 150, m = 70, nsp = 30,
-    ngh = 0.02 m on the lengths and 2° on θ_P).
-``"moba"``
-    The project's own Bees Algorithm variant (until its options are defined by the moba module it is the
-    same algorithm as "moba-paper").
+``"moba-paper"``, ``"moba"``
+    The Bees Algorithm variants of :mod:`hexa_sym.optim.moba` (``MOBA_VARIANTS``, ``make_moba``):
+    the paper's Table 1 algorithm and the project's own, whose sizes follow the budget.
 ``"nsga2"``, ``"sms-emoa"``, ``"age-moea2"``
     pymoo's NSGA-II, SMS-EMOA and AGE-MOEA2 with pymoo's default operators (population 100, as many
     offspring per generation). AGE-MOEA2 needs numba (``pip install "hexa_sym[peers]"``).
@@ -34,20 +31,16 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import InvalidOptionError
-from ..paper import TABLE1
 
 __all__ = ["AlgoSpec", "ALGORITHMS", "ALGOS", "check_algo", "algo_label", "make_algorithm", "first_generation",
-           "default_options", "TABLE1_NGH", "MOBA_PAPER_OPTIONS"]
+           "default_options"]
 
-#: Table 1 neighbourhood radii per variable [r_B, r_P, θ_P (deg), l1, l2].
-TABLE1_NGH = [TABLE1["ngh_length"], TABLE1["ngh_length"], TABLE1["ngh_angle_deg"], TABLE1["ngh_length"],
-              TABLE1["ngh_length"]]
+def _moba_defaults(variant: str) -> dict[str, Any]:
+    """Options of a Bees Algorithm variant (the moba package's MOBA_VARIANTS) plus the runner's
+    ``n_nondominated`` stopping rule."""
+    from .moba.variants import MOBA_VARIANTS
+    return dict(copy.deepcopy(MOBA_VARIANTS[variant]), n_nondominated=None)
 
-#: Options of "moba-paper" (the paper's Table 1) and their defaults.
-MOBA_PAPER_OPTIONS: dict[str, Any] = {
-    "n": TABLE1["n"], "m": TABLE1["m"], "nsp": TABLE1["nsp"], "ngh": TABLE1_NGH, "ngh_rel": None,
-    "shrink": None, "abandon": False, "stlim": 10, "archive_size": None, "centre_rule": "dominating-random",
-    "n_nondominated": None}
 
 _GA = {"pop_size": 100, "n_offsprings": None}
 
@@ -95,8 +88,9 @@ def _eps_defaults() -> dict:
 
 #: Every registered optimiser, by name (the order is the order of tables and plots).
 ALGORITHMS: dict[str, AlgoSpec] = {
-    "moba": AlgoSpec("moba", "MOBA", MOBA_PAPER_OPTIONS, _factory("make_moba_paper")),
-    "moba-paper": AlgoSpec("moba-paper", "MOBA (paper, Table 1)", MOBA_PAPER_OPTIONS, _factory("make_moba_paper")),
+    "moba": AlgoSpec("moba", "MOBA", _moba_defaults("moba"), _factory("make_moba_variant")),
+    "moba-paper": AlgoSpec("moba-paper", "MOBA (paper, Table 1)", _moba_defaults("moba-paper"),
+                           _factory("make_moba_variant")),
     "nsga2": AlgoSpec("nsga2", "NSGA-II", dict(_GA, front="archive"), _factory("make_nsga2")),
     "sms-emoa": AlgoSpec("sms-emoa", "SMS-EMOA", dict(_GA), _factory("make_sms_emoa")),
     "age-moea2": AlgoSpec("age-moea2", "AGE-MOEA2", dict(_GA), _factory("make_age_moea2")),
@@ -132,12 +126,15 @@ def default_options(name: str) -> dict[str, Any]:
     return copy.deepcopy(spec.defaults)
 
 
-def make_algorithm(name: str, opts: dict):
-    """The pymoo algorithm ``name`` built from resolved options ``opts`` (see :data:`ALGORITHMS`)."""
+def make_algorithm(name: str, opts: dict, budget: int | None = None):
+    """The pymoo algorithm ``name`` built from resolved options ``opts`` (see :data:`ALGORITHMS`).
+
+    ``budget`` is passed to the Bees Algorithm variants ("moba" sizes itself from it).
+    """
     spec = check_algo(name)
     if spec.factory is None:
         raise InvalidOptionError(f"algo {name!r} is not population based; it has no pymoo algorithm")
-    return spec.factory(opts)
+    return spec.factory(dict(opts, _algo=name, _budget=budget))
 
 
 def first_generation(alg) -> int:

@@ -17,28 +17,48 @@ from pymoo.core.problem import Problem
 from ..errors import InvalidOptionError
 from .moba import MOBA
 
-__all__ = ["BudgetMOBA", "BudgetMOEAD", "PenalisedProblem", "sms_tournament", "make_moba_paper", "make_nsga2",
+__all__ = ["BudgetMOBA", "BudgetMOEAD", "PenalisedProblem", "sms_tournament", "make_moba_variant", "make_nsga2",
            "make_sms_emoa", "make_age_moea2", "make_moead"]
 
 
 class BudgetMOBA(MOBA):
-    """The paper's MOBA that also accepts a truncated last iteration (its bees enter the archive)."""
+    """A Bees Algorithm that also accepts a truncated last iteration.
+
+    When MOBA itself refuses an iteration cut short by the budget (a ``ValueError`` raised before it
+    changes any state), the evaluated bees still enter the Pareto archive; nothing follows that
+    iteration. Where MOBA accepts a cut iteration natively, its own handling is used.
+    """
 
     def _advance(self, infills=None, **kwargs):
-        if infills is not None and self._sites is not None and len(infills) < self.n_evals_per_iteration:
-            self._update_archive(infills)      # the budget's last, partial iteration: nothing follows it
+        try:
+            return super()._advance(infills=infills, **kwargs)
+        except ValueError:
+            if infills is None or self._sites is None or len(infills) >= self.n_evals_per_iteration:
+                raise
+            self._update_archive(infills)      # the budget's last, partial iteration
             self._sites = None
             return None
-        return super()._advance(infills=infills, **kwargs)
 
 
-def make_moba_paper(opts: dict):
-    kw = {k: opts[k] for k in ("n", "m", "nsp", "ngh", "ngh_rel", "shrink", "abandon", "stlim",
-                               "archive_size", "centre_rule")}
-    return BudgetMOBA(**kw)
+def _plain(opts: dict) -> dict:
+    return {k: v for k, v in opts.items() if not k.startswith("_")}
+
+
+def make_moba_variant(opts: dict):
+    """The Bees Algorithm variant ``opts["_algo"]`` ("moba" or "moba-paper") for budget ``opts["_budget"]``."""
+    from .moba import make_moba
+    kw = {k: v for k, v in _plain(opts).items() if k != "n_nondominated"}
+    try:
+        alg = make_moba(opts["_algo"], kw, opts["_budget"])
+    except ValueError as exc:
+        raise InvalidOptionError(str(exc)) from None
+    if type(alg) is MOBA:
+        alg.__class__ = BudgetMOBA          # same state, plus the cut last iteration
+    return alg
 
 
 def _ga_kw(opts: dict) -> dict:
+    opts = _plain(opts)
     pop = opts["pop_size"]
     if isinstance(pop, bool) or not isinstance(pop, int) or pop < 2:
         raise InvalidOptionError(f"pop_size must be an integer >= 2, got {pop!r}")

@@ -68,7 +68,7 @@ from ..errors import InvalidOptionError
 from ..problem import HexaProblem
 from ..serialize import csv_text, jsonable, package_versions
 from ..workspace import Grid, make_grid
-from .algorithms import ALGOS, TABLE1_NGH, check_algo, default_options, first_generation, make_algorithm
+from .algorithms import ALGOS, check_algo, default_options, first_generation, make_algorithm
 from .peers import PenalisedProblem
 from .result import OptimizeResult
 
@@ -83,9 +83,9 @@ REF_POINT = np.array([-0.40, -0.060])
 
 DEFAULT_BUDGET = 20000
 
-#: Every option of "moba-paper" and "nsga2", with its default (kept for callers of earlier versions; the
-#: registry :data:`hexa_sym.optim.algorithms.ALGORITHMS` holds the options of every algorithm).
-ALGO_OPTIONS: dict[str, dict[str, Any]] = {"moba": default_options("moba-paper"), "nsga2": default_options("nsga2")}
+#: Every option of each population-based optimiser, with its default (from the registry
+#: :data:`hexa_sym.optim.algorithms.ALGORITHMS`).
+ALGO_OPTIONS: dict[str, dict[str, Any]] = {a: default_options(a) for a in ALGOS if a != "eps-ipopt"}
 
 FRONT_COLUMNS = ("r_B", "r_P", "theta_P_deg", "l1", "l2", "eta_J", "eta_M")
 HISTORY_COLUMNS = ("gen", "n_evals", "n_front", "hypervolume", "best_eta_J", "best_eta_M", "elapsed")
@@ -298,7 +298,7 @@ def _make_algorithm(algo: str, opts: dict, seed: int, budget: int):
     from pymoo.core.termination import TerminateIfAny
 
     from .moba import NonDominatedTermination
-    alg = make_algorithm(algo, opts)
+    alg = make_algorithm(algo, opts, budget)
     first = first_generation(alg)
     if budget < first:
         raise InvalidOptionError(f"budget {budget} is smaller than the first generation of {algo} "
