@@ -58,7 +58,8 @@ def test_budget_below_first_generation_is_refused():
         optimize("moead", budget=39, backend=BACKEND, pop_size=40, n_neighbors=10)
 
 
-@pytest.mark.parametrize("algo", ["nsga2", "moead", "moba-paper"])
+@pytest.mark.parametrize("algo", ["nsga2", "sms-emoa", "moead", "moba-paper",
+                                  pytest.param("age-moea2", marks=pytest.mark.slow)])
 def test_cut_run_is_the_prefix_of_a_longer_run(algo):
     """The front after the first b evaluations of a long run is the run with budget b (snapshots are exact)."""
     short = optimize(algo, budget=BUDGET, seed=1, backend=BACKEND, **SMALL[algo])

@@ -1,0 +1,247 @@
+"""The optimiser benchmark of hexa_sym: every algorithm at equal budgets, against the reference front.
+
+    python studies/optimisers/run.py [--quick] [--jobs J] [--work DIR]
+
+Writes ``README.md`` and ``figures/`` next to this script: the benchmark table (median and worst of every
+metric at each budget, 10 seeds; ``--quick``: 3 seeds, budgets 5k and 10k), wall times, anytime
+hypervolume-gap and IGD+ curves with seed bands, the fronts at 5k and 20k over the reference front, and
+the ablation of the moba helper's script when it is there. Runs are cached in ``--work`` (default
+``.runs/`` next to this script, not committed), so an interrupted study continues where it stopped.
+
+Algorithms whose behaviour does not depend on the budget (pymoo's peers and the paper's MOBA: fixed
+sizes) run once at the largest budget with ``snapshots`` at the smaller ones: the front after the first b
+evaluations of a longer run *is* the run with budget b, because the runner cuts the last generation
+without changing what the algorithm asks for (proved by
+``tests/test_benchmark.py::test_cut_run_is_the_prefix_of_a_longer_run``). "moba" sizes itself from the
+budget, so it runs once per budget. eps-ipopt is deterministic and runs once.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import logging
+import os
+import pickle
+import platform
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from hexa_sym.optim import optimize
+from hexa_sym.optim.algorithms import algo_label, default_options
+from hexa_sym.optim.compare import CompareResult, anytime_grid, check_budgets, load_reference_front, score_run, summarise
+from hexa_sym.optim.compare_plots import plot_anytime, plot_fronts
+from hexa_sym.optim.metrics import hypervolume, igd_plus, union_front
+from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.paper import TABLE2
+from hexa_sym.problem import HexaProblem
+from hexa_sym.serialize import package_versions
+
+HERE = Path(__file__).resolve().parent
+HEURISTICS = ("moba", "moba-paper", "nsga2", "sms-emoa", "age-moea2", "moead")
+PER_BUDGET = ("moba",)                      # sizes follow the budget: one run per budget
+FULL = {"budgets": (5000, 10000, 20000, 50000), "seeds": tuple(range(10))}
+QUICK = {"budgets": (5000, 10000), "seeds": (0, 1, 2)}
+FRONT_BUDGETS = (5000, 20000)
+ABLATION = HERE / "ablation.py"
+log = logging.getLogger("optimisers")
+
+
+def _task(args) -> tuple:
+    algo, seed, budget, snaps, path = args
+    path = Path(path)
+    if path.exists():
+        with open(path, "rb") as fh:
+            return pickle.load(fh)
+    t0 = time.perf_counter()
+    res = optimize(algo, budget=budget, seed=0 if seed is None else seed, snapshots=snaps or None)
+    log.info("%s seed %s budget %d: %.1f s", algo, seed, budget, time.perf_counter() - t0)
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "wb") as fh:
+        pickle.dump((algo, seed, budget, res), fh)
+    os.replace(tmp, path)
+    return algo, seed, budget, res
+
+
+def _key(algo: str) -> str:
+    """Short digest of an algorithm's default options: a cached run of other defaults is not reused."""
+    return hashlib.sha1(json.dumps(default_options(algo), sort_keys=True, default=repr).encode()).hexdigest()[:8]
+
+
+def _tasks(cfg, work: Path) -> list:
+    top = max(cfg["budgets"])
+    out = []
+    for algo in HEURISTICS:
+        for seed in cfg["seeds"]:
+            for b in (cfg["budgets"] if algo in PER_BUDGET else (top,)):
+                snaps = sorted(set(anytime_grid(b)) | {x for x in cfg["budgets"] if x <= b})
+                out.append((algo, seed, b, snaps, str(work / f"{algo}-{_key(algo)}-s{seed}-b{b}.pkl")))
+    out.append(("eps-ipopt", None, top, [], str(work / f"eps-ipopt-{_key('eps-ipopt')}-b{top}.pkl")))
+    return out
+
+
+def _at_budget(res: OptimizeResult, b: int) -> OptimizeResult:
+    """The run with budget ``b`` recovered from a longer run's snapshot and history (see module docstring)."""
+    if res.info["budget"] == b or res.algo == "eps-ipopt":
+        return res
+    snap = res.info["snapshots"][str(b)]
+    hist = [h for h in res.history if h["n_evals"] <= b]
+    wall = next(h["elapsed"] for h in res.history if h["n_evals"] >= b)   # to the generation containing b
+    info = dict(res.info, budget=b, n_gen=len(hist) + (hist[-1]["n_evals"] < b if hist else 1))
+    F = np.asarray(snap["F"], float)
+    if not hist or hist[-1]["n_evals"] < b:
+        hist = hist + [dict(res.history[len(hist)], n_evals=b, hypervolume=hypervolume(F))]
+    return OptimizeResult(snap["X"], F, None, b, wall, res.algo, res.seed, hist, info).sorted()
+
+
+def _table2(ref_front):
+    F2, G2, _ = HexaProblem().evaluate_designs(TABLE2[:, 3:])
+    F2, feas = -F2, (G2 <= 0).all(axis=1)
+    return {"F": F2, "feasible": feas, "hv": hypervolume(F2[feas]), "igd_plus": igd_plus(F2[feas], ref_front),
+            "hv_rel": hypervolume(F2[feas]) / hypervolume(ref_front)}
+
+
+def _cmp(results: dict, b: int, ref, label, fallback, union, t2) -> CompareResult:
+    check_budgets(results, b)
+    rows = [score_run(r, ref, hypervolume(ref), 100) for r in results.values()]
+    algos = [a for a in HEURISTICS + ("eps-ipopt",) if any(k[0] == a for k in results)]
+    summary, tests = summarise(rows, algos)
+    return CompareResult(rows, summary, ref, label, hypervolume(ref), t2, tests, b, results, fallback=fallback,
+                         union=union)
+
+
+def _fmt(s: dict, fmt: str) -> str:
+    if s["n"] == 0:
+        return "never" if s["n_missing"] else "–"
+    worst = f" ({s['worst']:{fmt}})" if s["n"] > 1 else ""
+    miss = f" [{s['n_missing']}× never]" if s["n_missing"] else ""
+    return f"{s['median']:{fmt}}{worst}{miss}"
+
+
+_METRIC_ROWS = (("hv_rel", "HV / HV_ref (archive)", ".5f"), ("hv_subset_rel", "HV of the best 100 / HV_ref", ".5f"),
+                ("igd_plus", "IGD+ (normalised)", ".2e"), ("evals_to_99", "evaluations to 99 % of HV_ref", ".0f"),
+                ("evals_to_999", "evaluations to 99.9 % of HV_ref", ".0f"), ("n_front", "front size", ".0f"),
+                ("wall_time", "wall time [s]", ".1f"))
+
+
+def _readme(cfg, cmps: dict, meta: dict, figs: list[str]) -> str:
+    budgets = cfg["budgets"]
+    c0 = cmps[budgets[0]]
+    L = ["# Optimiser benchmark", "",
+         f"Regenerate with `python studies/optimisers/run.py{' --quick' if meta['quick'] else ''}` "
+         f"({'quick: ' if meta['quick'] else ''}{len(cfg['seeds'])} seeds, budgets "
+         f"{', '.join(f'{b:,}' for b in budgets)} evaluations; this run took {meta['wall']:.0f} s with "
+         f"{meta['jobs']} processes).", "",
+         f"Machine: {meta['machine']}; Python {meta['python']}; "
+         + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if v) + ".", "",
+         f"Seeds: {', '.join(map(str, cfg['seeds']))}. Problem: paper grid (3×3×3 poses), paper constraints. "
+         "HV reference point (η_J, η_M) = (0.40, 0.060).", "",
+         f"Reference front: {c0.reference_label}; {len(c0.reference_front)} points, HV {c0.reference_hv:.6e}.", "",
+         "Every population-based run spent exactly its budget (checked, `check_budgets`). ε-IPOPT is reported "
+         "beside them: it is deterministic, runs once, and is only required to spend *at most* the budget. "
+         "Fixed-size algorithms ran once at the largest budget; their values at smaller budgets are the "
+         "exact fronts of their first b evaluations (see the docstring of `run.py`), and their wall time at "
+         "b is the time to the generation containing b. \"moba\" ran once per budget.", "",
+         "Metrics (`hexa_sym.optim.metrics`, see `docs/optimisers/benchmark.md`): cells are the **median "
+         "(worst)** over the seeds.", ""]
+    for key, name, fmt in _METRIC_ROWS:
+        L += [f"### {name}", "", "| algorithm | " + " | ".join(f"{b:,}" for b in budgets) + " |",
+              "|---|" + "---|" * len(budgets)]
+        for s in c0.summary:
+            cells = []
+            for b in budgets:
+                ss = next((x for x in cmps[b].summary if x["algo"] == s["algo"]), None)
+                cells.append(_fmt(ss[key], fmt) if ss else "–")
+            L.append(f"| {s['label']} | " + " | ".join(cells) + " |")
+        t2 = c0.table2
+        if key in ("hv_rel", "igd_plus"):
+            L.append(f"| Table 2 designs (re-evaluated) | {t2[key]:{fmt}} | " + " | ".join([""] * (len(budgets) - 1))
+                     + " |")
+        L.append("")
+    L += ["### wall time relative to NSGA-II (median over seeds, same run)", "",
+          "| algorithm | " + " | ".join(f"{b:,}" for b in budgets) + " |", "|---|" + "---|" * len(budgets)]
+    for s in c0.summary:
+        cells = []
+        for b in budgets:
+            ss = {x["algo"]: x for x in cmps[b].summary}
+            ok = s["algo"] in ss and "nsga2" in ss and ss["nsga2"]["wall_time"]["median"] > 0
+            cells.append(f"{ss[s['algo']]['wall_time']['median'] / ss['nsga2']['wall_time']['median']:.2f}"
+                         if ok else "–")
+        L.append(f"| {s['label']} | " + " | ".join(cells) + " |")
+    L += ["", "Wall times are measured on a machine shared with other work, so they carry noise; AGE-MOEA2's "
+          "include numba's one-time compilation (about 15 s per process).", ""]
+    bt = budgets[min(2, len(budgets) - 1)]
+    L += [f"### Rank tests at {bt:,} evaluations", "",
+          "Two-sided Mann–Whitney U p-values over the seeds (p < 0.05: the two differ).", "",
+          "| A | B | HV | HV best 100 | IGD+ |", "|---|---|---|---|---|"]
+    for t in cmps[bt].rank_tests:
+        L.append(f"| {algo_label(t['a'])} | {algo_label(t['b'])} | {t['hv']:.3g} | {t['hv_subset']:.3g} | "
+                 f"{t['igd_plus']:.3g} |")
+    L += ["", "## Figures", ""] + [f"![{f}](figures/{f})" for f in figs] + ["", "## Ablation of the Bees Algorithm", ""]
+    abl = HERE / "ablation.md"
+    if abl.exists():
+        L.append(abl.read_text())
+    else:
+        L.append("Placeholder: the ablation table and figure come from the moba helper's script "
+                 f"`studies/optimisers/{ABLATION.name}` (not there yet), which writes `ablation.md` next to this "
+                 "README; re-run `run.py` to include it.")
+    return "\n".join(L) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="3 seeds, budgets 5k and 10k")
+    ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
+    ap.add_argument("--work", default=None, help="run cache folder (default .runs/ next to this script)")
+    args = ap.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    logging.getLogger("fontTools").setLevel(logging.WARNING)
+    cfg = QUICK if args.quick else FULL
+    work = Path(args.work) if args.work else HERE / ".runs" / ("quick" if args.quick else "full")
+    work.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    tasks = _tasks(cfg, work)
+    if args.jobs > 1:
+        with ProcessPoolExecutor(args.jobs) as ex:
+            done = list(ex.map(_task, tasks))
+    else:
+        done = [_task(t) for t in tasks]
+    budgets = cfg["budgets"]
+    per_b = {b: {} for b in budgets}
+    for algo, seed, b_run, res in done:
+        for b in budgets:
+            if algo in PER_BUDGET and b_run != b:
+                continue
+            per_b[b][(algo, seed)] = _at_budget(res, b)
+    union = union_front(r.F for d in per_b.values() for r in d.values())
+    loaded = load_reference_front()
+    ref, label, fallback = (union_front([loaded[0]]), loaded[1], False) if loaded else (
+        union, "FALLBACK: the non-dominated union of every front of this study (no reference front available)",
+        True)
+    t2 = _table2(ref)
+    cmps = {b: _cmp(per_b[b], b, ref, label, fallback, union, t2) for b in budgets}
+    figs_dir = HERE / "figures"
+    figs_dir.mkdir(exist_ok=True)
+    figs = []
+    top = cmps[max(budgets)]
+    plot_anytime(figs_dir / "anytime.png", top)
+    figs.append("anytime.png")
+    for b in FRONT_BUDGETS:
+        if b in cmps:
+            plot_fronts(figs_dir / f"fronts_{b // 1000}k.png", cmps[b],
+                        title=f"Fronts at {b:,} evaluations (median-HV seed)\nover the reference front")
+            figs.append(f"fronts_{b // 1000}k.png")
+    meta = {"quick": args.quick, "wall": time.perf_counter() - t0, "jobs": args.jobs,
+            "machine": f"{platform.platform()}, {platform.machine()}, {os.cpu_count()} logical CPUs",
+            "python": platform.python_version(), "versions": package_versions()}
+    (HERE / "README.md").write_text(_readme(cfg, cmps, meta, figs), encoding="utf-8")
+    print(f"wrote {HERE / 'README.md'} and {len(figs)} figures in {meta['wall']:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
