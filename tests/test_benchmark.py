@@ -164,3 +164,20 @@ def test_evals_to_reach_spread_and_rank_test():
     # fully separated samples of 5: exact two-sided p = 2 / C(10, 5) = 2/252
     assert rank_test([1, 2, 3, 4, 5], [6, 7, 8, 9, 10]) == pytest.approx(2 / 252, rel=1e-9)
     assert math.isnan(rank_test([1.0], [2.0, 3.0]))
+
+
+def test_age_moea2_without_numba_names_the_extra(monkeypatch):
+    import sys
+    monkeypatch.setitem(sys.modules, "numba", None)          # import numba -> ImportError
+    with pytest.raises(InvalidOptionError, match=r"hexa_sym\[peers\]"):
+        optimize("age-moea2", budget=200, backend=BACKEND)
+
+
+def test_cli_accepts_every_name_and_refuses_others(tmp_path, capsys):
+    from hexa_sym.cli import main
+    assert main(["compare", "--algos", "moba,pso", "--out", str(tmp_path), "--quiet"]) == 2
+    assert "pso" in capsys.readouterr().err
+    assert main(["optimize", "--algo", "moead", "--budget", "150", "-o", "pop_size=50", "-o", "n_neighbors=10",
+                 "--quiet", "--backend", BACKEND]) == 0
+    out = capsys.readouterr().out
+    assert "moead" in out and "150 evaluations" in out

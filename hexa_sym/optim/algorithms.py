@@ -32,7 +32,7 @@ import numpy as np
 
 from ..errors import InvalidOptionError
 
-__all__ = ["AlgoSpec", "ALGORITHMS", "ALGOS", "check_algo", "algo_label", "make_algorithm", "first_generation",
+__all__ = ["AlgoSpec", "ALGORITHMS", "ALGOS", "check_algo", "check_available", "algo_label", "make_algorithm", "first_generation",
            "default_options"]
 
 def _moba_defaults(variant: str) -> dict[str, Any]:
@@ -57,6 +57,7 @@ class AlgoSpec:
     factory : ``factory(options) -> pymoo Algorithm`` (None for "eps-ipopt")
     penalised : the algorithm sees :class:`PenalisedProblem` (objectives + penalty × violation)
     population : population based (spends exactly the budget); False for the ε-constraint sweep
+    requires : ``(module, extra)`` of an optional dependency, e.g. ``("numba", "peers")``
     """
 
     name: str
@@ -65,6 +66,7 @@ class AlgoSpec:
     factory: Callable[[dict], Any] | None = None
     penalised: bool = False
     population: bool = True
+    requires: tuple[str, str] | None = None
 
 
 # ------------------------------------------------------------------------------------------ factories
@@ -93,7 +95,8 @@ ALGORITHMS: dict[str, AlgoSpec] = {
                            _factory("make_moba_variant")),
     "nsga2": AlgoSpec("nsga2", "NSGA-II", dict(_GA, front="archive"), _factory("make_nsga2")),
     "sms-emoa": AlgoSpec("sms-emoa", "SMS-EMOA", dict(_GA), _factory("make_sms_emoa")),
-    "age-moea2": AlgoSpec("age-moea2", "AGE-MOEA2", dict(_GA), _factory("make_age_moea2")),
+    "age-moea2": AlgoSpec("age-moea2", "AGE-MOEA2", dict(_GA), _factory("make_age_moea2"),
+                          requires=("numba", "peers")),
     "moead": AlgoSpec("moead", "MOEA/D (penalised)",
                       {"pop_size": 100, "n_neighbors": 20, "prob_neighbor_mating": 0.9, "penalty": 1000.0},
                       _factory("make_moead"), penalised=True),
@@ -109,6 +112,26 @@ def check_algo(name) -> AlgoSpec:
     spec = ALGORITHMS.get(name) if isinstance(name, str) else None
     if spec is None:
         raise InvalidOptionError(f"unknown algo {name!r}; choose one of {', '.join(ALGOS)}")
+    return spec
+
+
+def check_available(name) -> AlgoSpec:
+    """:func:`check_algo`, and the optional dependency the algorithm needs is installed.
+
+    Raises
+    ------
+    InvalidOptionError
+        Naming the missing module and the extra that installs it.
+    """
+    spec = check_algo(name)
+    if spec.requires is not None:
+        import importlib
+        module, extra = spec.requires
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            raise InvalidOptionError(f'algo "{name}" needs {module}: pip install "hexa_sym[{extra}]" '
+                                     f"(or pip install {module})") from None
     return spec
 
 
@@ -131,7 +154,7 @@ def make_algorithm(name: str, opts: dict, budget: int | None = None):
 
     ``budget`` is passed to the Bees Algorithm variants ("moba" sizes itself from it).
     """
-    spec = check_algo(name)
+    spec = check_available(name)
     if spec.factory is None:
         raise InvalidOptionError(f"algo {name!r} is not population based; it has no pymoo algorithm")
     return spec.factory(dict(opts, _algo=name, _budget=budget))

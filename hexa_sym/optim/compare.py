@@ -43,7 +43,7 @@ import numpy as np
 from ..errors import InvalidOptionError
 from ..paper import TABLE2
 from ..problem import HexaProblem
-from .algorithms import ALGOS, algo_label, check_algo
+from .algorithms import ALGOS, algo_label, check_algo, check_available
 from .metrics import (DEFAULT_SUBSET_K, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread,
                       union_front)
 from .result import OptimizeResult
@@ -267,7 +267,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     if not algos:
         raise InvalidOptionError(f"compare needs at least one algo; choose from {', '.join(ALGOS)}")
     for a in algos:
-        check_algo(a)
+        check_available(a)                       # before any run: a missing extra is named at once
     if len(set(algos)) != len(algos):
         raise InvalidOptionError(f"duplicate algos in {algos}")
     if isinstance(subset_k, bool) or not isinstance(subset_k, (int, np.integer)) or subset_k < 1:

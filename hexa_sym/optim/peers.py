@@ -95,12 +95,7 @@ def make_sms_emoa(opts: dict):
 
 
 def make_age_moea2(opts: dict):
-    try:
-        import numba  # noqa: F401 - pymoo's AGE-MOEA2 jit-compiles its survival with numba
-    except ImportError:
-        raise InvalidOptionError('algo "age-moea2" needs numba: pip install "hexa_sym[peers]" '
-                                 "(or pip install numba)") from None
-    from pymoo.algorithms.moo.age2 import AGEMOEA2
+    from pymoo.algorithms.moo.age2 import AGEMOEA2      # needs numba (checked by the registry first)
     return AGEMOEA2(**_ga_kw(opts))
 
 
