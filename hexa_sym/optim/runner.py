@@ -390,7 +390,7 @@ def _merge_archive(archive, pop):
 
 def _current_front(algo: str, opts: dict, alg, archive):
     if algo in MOBA_VARIANTS:
-        return _pop_front(alg.pareto_archive)
+        return alg.archive_arrays()     # the feasible non-dominated archive, without a pass over its members
     if opts["front"] == "archive":
         return archive if archive is not None else _pop_front(None)
     return _pop_front(alg.opt)

@@ -40,11 +40,16 @@ from pymoo.core.algorithm import Algorithm
 from pymoo.core.initialization import Initialization
 from pymoo.core.population import Population
 from pymoo.operators.sampling.rnd import FloatRandomSampling
-from pymoo.operators.survival.rank_and_crowding.metrics import get_crowding_function
 from pymoo.util.display.multi import MultiObjectiveOutput
 from pymoo.util.display.single import SingleObjectiveOutput
 
-from .sorting import constrained_dominates, constrained_nondominated, constrained_sort, crowding_distance
+from .sorting import (
+    constrained_dominates,
+    constrained_nondominated,
+    constrained_sort,
+    crowding_distance,
+    prune_crowding,
+)
 
 __all__ = ["MOBA", "DEFAULT_NGH_REL", "CENTRE_RULES"]
 
@@ -126,7 +131,9 @@ class MOBA(Algorithm):
     :class:`NonDominatedTermination`, :func:`moba_termination`).  pymoo checks it after
     each completed iteration, so with ``("n_eval", B)`` the final count is
     ``n_eval < B + m * nsp + (n - m)`` (at most one iteration of overshoot; the
-    initial ``n`` scouts are always evaluated).
+    initial ``n`` scouts are always evaluated).  An exact budget is kept by evaluating only a
+    prefix of the last :meth:`ask` population and telling that: the sites whose bees were
+    cut off are carried over unsearched, the archive takes every evaluated bee.
 
     Parameters
     ----------
@@ -226,6 +233,7 @@ class MOBA(Algorithm):
 
         # run state (set in _setup / during the run; everything here is picklable)
         self.pareto_archive: Population = Population.empty()
+        self._archive_arrays: tuple | None = None   # (X, F, G) of pareto_archive, kept in step
         self.least_infeasible: Population | None = None
         self.ngh0: np.ndarray | None = None
         self.xl: np.ndarray | None = None
@@ -272,6 +280,7 @@ class MOBA(Algorithm):
             raise ValueError("neighbourhood radii must be >= 0 and not all zero")
         self.ngh0 = ngh
         self.pareto_archive = Population.empty()
+        self._archive_arrays = None
         self.least_infeasible = None
         self._sites = None
         logger.debug(
@@ -313,26 +322,34 @@ class MOBA(Algorithm):
                 self.least_infeasible = Population.create(pop[i])
         if not feas.any():
             return
-        merged = Population.merge(self.pareto_archive, pop[feas])
-        F = merged.get("F").astype(float)
-        merged = merged[is_nondominated(F, keep_weakly=False)]
+        new = pop[feas]
+        X, F, G = (np.asarray(a, dtype=float).reshape(len(new), -1) for a in new.get("X", "F", "G"))
+        if len(self.pareto_archive):
+            X, F, G = (np.vstack([a, b]) for a, b in zip(self._archive_arrays, (X, F, G)))
+        merged = Population.merge(self.pareto_archive, new)
+        keep = is_nondominated(F, keep_weakly=False)
+        merged, X, F, G = merged[keep], X[keep], F[keep], G[keep]
         if self.archive_size is not None and len(merged) > self.archive_size:
-            merged = self._truncate(merged, self.archive_size)
+            keep = prune_crowding(F, self.archive_size)
+            merged, X, F, G = merged[keep], X[keep], F[keep], G[keep]
         self.pareto_archive = merged
+        self._archive_arrays = (X, F, G)
 
-    def _truncate(self, pop: Population, size: int) -> Population:
-        F = pop.get("F").astype(float)
-        n_remove = len(pop) - size
-        if size <= 2 * F.shape[1] or np.any(np.ptp(F, axis=0) == 0):
-            # too few points for pruning-cd: plain crowding distance
-            d = crowding_distance(F)
-        else:
-            d = get_crowding_function("pcd").do(F, n_remove=n_remove)
-        d = np.nan_to_num(d, nan=0.0, posinf=np.inf)
-        # no RNG here: the cap must not perturb the search (ties keep the older member)
-        order = np.argsort(-d, kind="stable")
-        keep = np.sort(order[:size])
-        return pop[keep]
+    def archive_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The Pareto archive as arrays, without a pass over its members.
+
+        Returns
+        -------
+        X : ndarray, shape (k, n_var)
+        F : ndarray, shape (k, n_obj)
+            Minimised objectives.
+        G : ndarray, shape (k, n_ieq_constr)
+        """
+        if len(self.pareto_archive) == 0:
+            nv, no = (0, 0) if self.problem is None else (self.problem.n_var, self.problem.n_obj)
+            ng = 0 if self.problem is None else self.problem.n_ieq_constr
+            return np.zeros((0, nv)), np.zeros((0, no)), np.zeros((0, ng))
+        return tuple(a.copy() for a in self._archive_arrays)
 
     def _select_centre(self, centre, bees: Population):
         """Return (new_centre, improved) for one neighbourhood (step 6)."""
@@ -397,14 +414,18 @@ class MOBA(Algorithm):
         if infills is None or self._sites is None:
             raise RuntimeError("MOBA.tell() must receive the evaluated population returned by ask()")
         n_bees = self.m * self.nsp
-        if len(infills) != n_bees + self.n - self.m:
-            raise ValueError(f"expected {n_bees + self.n - self.m} evaluated bees, got {len(infills)}")
+        if len(infills) > n_bees + self.n - self.m:
+            raise ValueError(f"expected at most {n_bees + self.n - self.m} evaluated bees, got {len(infills)}")
         sites = self._sites
         bees, scouts = infills[:n_bees], infills[n_bees:]
         self._fresh(scouts)
         centres, n_improved = [], 0
         for j, centre in enumerate(sites):  # steps 5-6
-            new, improved = self._select_centre(centre, bees[j * self.nsp:(j + 1) * self.nsp])
+            site_bees = bees[j * self.nsp:(j + 1) * self.nsp]
+            if len(site_bees) == 0:   # truncated last infill: this site was not searched
+                centres.append(centre)
+                continue
+            new, improved = self._select_centre(centre, site_bees)
             r = np.asarray(centre.get("ngh"), dtype=float)
             if improved:
                 n_improved += 1

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 from moocore import is_nondominated, pareto_rank
-from pymoo.operators.survival.rank_and_crowding.metrics import calc_crowding_distance
+from pymoo.operators.survival.rank_and_crowding.metrics import calc_crowding_distance, get_crowding_function
 
-__all__ = ["crowding_distance", "constrained_dominates", "constrained_nondominated", "constrained_sort"]
+__all__ = ["crowding_distance", "prune_crowding", "constrained_dominates", "constrained_nondominated", "constrained_sort"]
 
 
 def crowding_distance(F: np.ndarray) -> np.ndarray:
@@ -130,3 +130,35 @@ def constrained_sort(F: np.ndarray, CV: np.ndarray, random_state: np.random.Gene
     order = np.lexsort((tiebreak, -crowd, rank))
     return order, rank, crowd
 
+
+
+def prune_crowding(F: np.ndarray, size: int) -> np.ndarray:
+    """Mask of ``size`` well-spread members: iteratively drop the most crowded one (pymoo's ``"pcd"``).
+
+    Boundary points are kept; ties keep the earlier member; no random numbers are used.  Below
+    ``2 * n_obj + 1`` kept points, or when an objective is constant, plain crowding distance ranks them.
+
+    Parameters
+    ----------
+    F : ndarray, shape (k, n_obj)
+        A mutually non-dominated set.
+    size : int
+        Members to keep (all of them if ``size >= k``).
+
+    Returns
+    -------
+    ndarray of bool, shape (k,)
+    """
+    F = np.asarray(F, dtype=float)
+    k = len(F)
+    if size >= k:
+        return np.ones(k, dtype=bool)
+    if size <= 2 * F.shape[1] or np.any(np.ptp(F, axis=0) == 0):
+        d = crowding_distance(F)
+    else:
+        d = get_crowding_function("pcd").do(F, n_remove=k - size)
+    d = np.nan_to_num(d, nan=0.0, posinf=np.inf)
+    order = np.argsort(-d, kind="stable")
+    mask = np.zeros(k, dtype=bool)
+    mask[order[:size]] = True
+    return mask

@@ -9,6 +9,7 @@ import copy
 from typing import Any
 
 from ...paper import TABLE1
+from .adaptive import AdaptiveMOBA
 from .core import MOBA
 
 __all__ = ["MOBA_VARIANTS", "TABLE1_NGH", "make_moba"]
@@ -25,7 +26,9 @@ _PAPER = {"n": TABLE1["n"], "m": TABLE1["m"], "nsp": TABLE1["nsp"], "ngh": TABLE
 #: options (such as the paper's archive-size rule) are not algorithm options and are not listed here.
 MOBA_VARIANTS: dict[str, dict[str, Any]] = {
     "moba-paper": dict(_PAPER),
-    "moba": dict(_PAPER),
+    "moba": {"n": None, "m": None, "e": None, "nep": None, "nsp": None, "n_scouts": None, "ngh": None,
+             "ngh_rel": 0.1, "shrink": 0.8, "grow": 1.5, "stlim": 5, "abandon": True, "adapt": True,
+             "site_selection": "hv", "recruitment": "quality", "archive_size": None},
 }
 
 
@@ -61,5 +64,9 @@ def make_moba(variant: str, options: dict[str, Any] | None = None, budget: int |
                          f"(valid: {', '.join(sorted(opts))})")
     if given.get("ngh_rel") is not None and "ngh" not in given:
         opts["ngh"] = None
+    if given.get("ngh") is not None and "ngh_rel" not in given:
+        opts["ngh_rel"] = None
     opts.update(given)
+    if variant == "moba":
+        return AdaptiveMOBA(**opts, budget=budget)
     return MOBA(**opts)

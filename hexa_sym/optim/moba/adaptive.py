@@ -1,0 +1,300 @@
+"""hexa_sym's own multi-objective Bees Algorithm (the ``"moba"`` variant), for any pymoo problem.
+
+It keeps the Bees Algorithm's structure (scouts, selected sites, neighbourhood search, shrinking,
+abandonment) and changes the four places where the paper's version is weak at a fixed budget:
+
+- **site selection along the front** (``site_selection``): the sites are picked from the Pareto
+  archive by hypervolume contribution (``"hv"``) or by spread (``"crowding"``, pruning crowding
+  distance), not by rank among the last scouts (``"population"``, the paper's rule);
+- **recruitment by site quality** (``recruitment="quality"``): the ``e`` sites of largest
+  hypervolume contribution get ``nep`` bees each, the others ``nsp``; ``"equal"`` spreads the same
+  number of bees evenly;
+- **neighbourhoods that adapt per site** (``adapt=True``): every archive member carries its own radius;
+  a site whose bees add nothing to the archive shrinks its radius, the bees that enter the archive
+  inherit their site's radius (times ``grow``); a site that fails ``stlim`` times in a row is abandoned
+  (``abandon=True``);
+- **sizes that follow the budget** (:func:`sizes_for_budget`): the number of initial scouts, sites and
+  bees is chosen so that a run of any budget performs enough iterations.
+"""
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+from moocore import hv_contributions
+from pymoo.core.population import Population
+
+from .core import MOBA
+from .sorting import constrained_dominates, constrained_nondominated, constrained_sort, crowding_distance
+
+__all__ = ["AdaptiveMOBA", "sizes_for_budget", "SITE_SELECTIONS", "RECRUITMENTS", "hv_quality"]
+
+logger = logging.getLogger(__name__)
+
+SITE_SELECTIONS = ("hv", "crowding", "population")
+RECRUITMENTS = ("quality", "equal")
+
+#: Budget the sizes are chosen for when none is given.
+DEFAULT_SIZING_BUDGET = 20000
+
+
+def sizes_for_budget(budget: int | None) -> dict[str, int]:
+    """Population sizes of :class:`AdaptiveMOBA` for an evaluation budget.
+
+    Parameters
+    ----------
+    budget : int or None
+        Evaluation budget of the run (``None``: sizes for 20,000 evaluations).
+
+    Returns
+    -------
+    dict
+        ``n`` (initial scouts), ``m`` (selected sites), ``e`` (elite sites), ``nep`` (bees per elite
+        site), ``nsp`` (bees per other site), ``n_scouts`` (random scouts per iteration).  The cost of an
+        iteration, ``e*nep + (m-e)*nsp + n_scouts``, grows with the square root of the budget, so the
+        number of iterations does too (about 25 at 5,000 evaluations, 50 at 20,000).
+    """
+    b = DEFAULT_SIZING_BUDGET if budget is None else max(int(budget), 1)
+    n = int(np.clip(round(0.02 * b), 20, 400))
+    m = int(np.clip(round(0.1 * np.sqrt(b) + 3), 4, 60))
+    e = max(1, m // 4)
+    nsp = 2
+    nep = 4
+    n_scouts = 2
+    return {"n": n, "m": m, "e": e, "nep": nep, "nsp": nsp, "n_scouts": n_scouts}
+
+
+def hv_quality(F: np.ndarray) -> np.ndarray:
+    """Exclusive hypervolume contribution of each point of a mutually non-dominated set (minimisation).
+
+    The reference point is the set's nadir pushed out by 10 % of its range in every objective (by 1 where
+    the range is zero), so the extreme points get a finite, comparable contribution.
+
+    Parameters
+    ----------
+    F : ndarray, shape (k, n_obj)
+
+    Returns
+    -------
+    ndarray, shape (k,)
+        Contributions, >= 0 (duplicates share nothing and get 0).
+    """
+    F = np.asarray(F, dtype=float)
+    if len(F) == 0:
+        return np.zeros(0)
+    lo, hi = F.min(axis=0), F.max(axis=0)
+    span = np.where(hi > lo, hi - lo, 1.0)
+    ref = hi + 0.1 * span
+    return np.asarray(hv_contributions((F - lo) / span, ref=(ref - lo) / span), dtype=float)
+
+
+class AdaptiveMOBA(MOBA):
+    r"""hexa_sym's multi-objective Bees Algorithm (see the module docstring for the ideas).
+
+    **Iteration.**  (1) Select ``m`` sites: from the non-abandoned archive members by ``site_selection``
+    (while the archive holds fewer, the best of the last population by constrained rank fill up).
+    (2) Order them by quality (hypervolume contribution in the archive; constrained rank for infeasible
+    sites) and recruit ``nep`` bees to each of the first ``e``, ``nsp`` to the others
+    (``recruitment="quality"``), or the same total evenly (``"equal"``).  (3) Place every bee uniformly in
+    its site's box ``c ± r`` (clipped to the bounds), plus ``n_scouts`` uniform random scouts.
+    (4) Update the archive with every evaluated point.  (5) A site *succeeds* when one of its bees enters
+    the archive: the entering bees inherit its radius times ``grow``, the site keeps its radius.  A site
+    that fails shrinks its radius by ``shrink`` and counts one more failure; after ``stlim`` failures in
+    a row it is abandoned (no longer selected; it stays in the archive).  With ``adapt=False`` every
+    search uses the initial radius.  A site also moves, as in the paper, to a bee that
+    constrained-dominates it (this is what the ``"population"`` selection follows).
+
+    Each iteration evaluates ``n_evals_per_iteration = e*nep + (m-e)*nsp + n_scouts`` points; a truncated
+    last infill (a prefix of :meth:`ask`'s population) is processed as far as it goes.
+
+    Parameters
+    ----------
+    n, m, e, nep, nsp, n_scouts : int, optional
+        Initial scouts, selected sites, elite sites, bees per elite site, bees per other site, random
+        scouts per iteration.  Each one not given comes from :func:`sizes_for_budget` (``budget``).
+    budget : int, optional
+        Evaluation budget the sizes are chosen for (default 20,000).
+    ngh, ngh_rel : optional
+        Initial neighbourhood radius, absolute per variable or as a fraction of each range (default 0.1).
+    shrink : float, default 0.7
+        Radius factor after a failed search, in (0, 1].
+    grow : float, default 1.0
+        Radius factor inherited by a bee that enters the archive, >= 1... or any positive value.
+    stlim : int, default 5
+        Failures in a row after which a site is abandoned.
+    abandon : bool, default True
+        Abandon stagnating sites.
+    adapt : bool, default True
+        Per-site radii (off: every search uses the initial radius, nothing shrinks).
+    site_selection : {"hv", "crowding", "population"}
+    recruitment : {"quality", "equal"}
+    archive_size, sampling, output, **kwargs
+        As in :class:`~hexa_sym.optim.moba.core.MOBA`.
+    """
+
+    def __init__(self, n: int | None = None, m: int | None = None, e: int | None = None,
+                 nep: int | None = None, nsp: int | None = None, n_scouts: int | None = None,
+                 budget: int | None = None, ngh=None, ngh_rel=None, shrink: float = 0.8, grow: float = 1.5,
+                 stlim: int = 5, abandon: bool = True, adapt: bool = True, site_selection: str = "hv",
+                 recruitment: str = "quality", archive_size: int | None = None, sampling=None, output=None,
+                 **kwargs):
+        sizes = sizes_for_budget(budget)
+        given = {"n": n, "m": m, "e": e, "nep": nep, "nsp": nsp, "n_scouts": n_scouts}
+        sizes.update({k: int(v) for k, v in given.items() if v is not None})
+        if given["e"] is None:
+            sizes["e"] = max(1, sizes["m"] // 4) if sizes["m"] > 1 else 1
+        sizes["e"] = min(sizes["e"], sizes["m"])
+        n, m, e, nep, nsp, n_scouts = (sizes[k] for k in ("n", "m", "e", "nep", "nsp", "n_scouts"))
+        if nep < 1 or n_scouts < 0 or e < 0:
+            raise ValueError(f"AdaptiveMOBA needs nep >= 1, e >= 0, n_scouts >= 0 (got {sizes})")
+        if site_selection not in SITE_SELECTIONS:
+            raise ValueError(f"site_selection must be one of {SITE_SELECTIONS}, got {site_selection!r}")
+        if recruitment not in RECRUITMENTS:
+            raise ValueError(f"recruitment must be one of {RECRUITMENTS}, got {recruitment!r}")
+        if not float(grow) > 0:
+            raise ValueError(f"grow must be > 0, got {grow}")
+        super().__init__(n=n, m=m, nsp=nsp, ngh=ngh, ngh_rel=ngh_rel, shrink=shrink, abandon=abandon,
+                         stlim=stlim, archive_size=archive_size, sampling=sampling, output=output, **kwargs)
+        self.e, self.nep, self.n_scouts = e, nep, n_scouts
+        self.budget = budget
+        self.grow = float(grow)
+        self.adapt = bool(adapt)
+        self.site_selection = site_selection
+        self.recruitment = recruitment
+        self._counts: np.ndarray | None = None
+
+    @property
+    def n_bees(self) -> int:
+        """Bees recruited per iteration, ``e*nep + (m-e)*nsp``."""
+        return self.e * self.nep + (self.m - self.e) * self.nsp
+
+    @property
+    def n_evals_per_iteration(self) -> int:
+        """Evaluations of every iteration after the first: ``e*nep + (m-e)*nsp + n_scouts``."""
+        return self.n_bees + self.n_scouts
+
+    # ------------------------------------------------------------------ site selection
+    def _eligible_archive(self) -> np.ndarray:
+        """Indices of the archive members that may be selected (not abandoned)."""
+        arch = self.pareto_archive
+        if not self.abandon or len(arch) == 0:
+            return np.arange(len(arch))
+        stag = np.fromiter((ind.data["stag"] for ind in arch), dtype=int, count=len(arch))
+        ok = stag < self.stlim
+        if np.count_nonzero(ok) < self.m:       # everything is exhausted: restart the stalest searches
+            for i in np.flatnonzero(~ok)[np.argsort(-stag[~ok], kind="stable")][: self.m - np.count_nonzero(ok)]:
+                arch[i].set("ngh", self.ngh0.copy())
+                arch[i].set("stag", 0)
+                ok[i] = True
+        return np.flatnonzero(ok)
+
+    def select_sites(self) -> tuple[Population, np.ndarray]:
+        """The ``m`` sites of the next iteration, best first, and their quality (larger is better).
+
+        Returns
+        -------
+        sites : Population of at most ``m`` evaluated members
+        quality : ndarray, shape (len(sites),)
+        """
+        rng = self._rng()
+        if self.site_selection != "population":
+            cand = self._eligible_archive()
+            if len(cand) >= self.m:
+                F = self._archive_arrays[1][cand]
+                q = hv_quality(F)
+                if self.site_selection == "hv":
+                    tie = rng.random(len(cand))
+                    idx = np.lexsort((tie, -q))[: self.m]
+                else:   # NSGA-II's crowding distance, largest first (extremes are infinite)
+                    tie = rng.random(len(cand))
+                    idx = np.lexsort((tie, -crowding_distance(F)))[: self.m]
+                    idx = idx[np.argsort(-q[idx], kind="stable")]
+                return self.pareto_archive[cand[idx]], q[idx]
+        pop = self.pop
+        if self.site_selection != "population" and len(self.pareto_archive):
+            ids = {id(ind) for ind in self.pareto_archive}
+            pop = Population.merge(self.pareto_archive, pop[[id(ind) not in ids for ind in pop]])
+        order, _, _ = constrained_sort(pop.get("F").astype(float), pop.get("CV").reshape(-1), rng)
+        sites = pop[order[: self.m]]
+        return sites, -np.arange(len(sites), dtype=float)
+
+    def recruit(self, quality: np.ndarray) -> np.ndarray:
+        """Bees per site (sites ordered best first): ``nep`` for the first ``e``, ``nsp`` for the rest.
+
+        With ``recruitment="equal"`` the same total is spread evenly.  Returns int array, shape (len(quality),).
+        """
+        k = len(quality)
+        total = self.n_bees
+        if self.recruitment == "equal" or k < self.m:
+            counts = np.full(k, total // max(k, 1))
+            counts[: total - counts.sum()] += 1
+            return counts
+        counts = np.full(k, self.nsp)
+        counts[: self.e] = self.nep
+        return counts
+
+    # ------------------------------------------------------------------ pymoo hooks
+    def _infill(self):
+        sites, quality = self.select_sites()
+        counts = self.recruit(quality)
+        self._sites, self._counts = sites, counts
+        rng = self._rng()
+        nv = self.problem.n_var
+        Xc = sites.get("X").astype(float)
+        R = np.vstack([ind.get("ngh") if self.adapt else self.ngh0 for ind in sites])
+        rep = np.repeat(np.arange(len(sites)), counts)
+        U = rng.uniform(-1.0, 1.0, size=(len(rep), nv))
+        Xb = np.clip(Xc[rep] + U * R[rep], self.xl, self.xu)
+        Xs = self._random_scouts(self.n_scouts)
+        return Population.new(X=np.vstack([Xb, Xs]))
+
+    def _advance(self, infills=None, **kwargs):
+        if infills is None or self._sites is None:
+            raise RuntimeError("AdaptiveMOBA.tell() must receive the evaluated population returned by ask()")
+        sites, counts = self._sites, self._counts
+        n_bees = int(counts.sum())
+        if len(infills) > n_bees + self.n_scouts:
+            raise ValueError(f"expected at most {n_bees + self.n_scouts} evaluated bees, got {len(infills)}")
+        bees, scouts = infills[:n_bees], infills[n_bees:]
+        self._fresh(scouts)
+        bounds = np.concatenate([[0], np.cumsum(counts)])
+        for j, site in enumerate(sites):
+            r = np.asarray(site.get("ngh"), dtype=float)
+            for ind in bees[bounds[j]:bounds[j + 1]]:
+                ind.set("ngh", r * self.grow)
+                ind.set("stag", 0)
+        self._update_archive(infills)
+        in_arch = {id(ind) for ind in self.pareto_archive}
+        successors, n_success = [], 0
+        for j, site in enumerate(sites):
+            own = bees[bounds[j]:bounds[j + 1]]
+            if len(own) == 0:                  # truncated last infill: not searched
+                successors.append(site)
+                continue
+            r = np.asarray(site.get("ngh"), dtype=float)
+            if any(id(ind) in in_arch for ind in own):
+                n_success += 1
+                site.set("stag", 0)
+            else:
+                site.set("stag", int(site.get("stag")) + 1)
+                if self.adapt and self.shrink is not None:
+                    site.set("ngh", r * self.shrink)
+            successors.append(self._successor(site, own))
+        self.pop = Population.merge(Population.create(*successors), scouts)
+        self._sites = self._counts = None
+        logger.debug("AdaptiveMOBA iter %s: n_eval=%d, %d/%d sites succeeded, archive %d", self.n_iter,
+                     self.evaluator.n_eval, n_success, len(sites), len(self.pareto_archive))
+
+    def _successor(self, site, bees: Population):
+        """The site itself, or (the paper's move) a non-dominated bee that constrained-dominates it."""
+        Fb = bees.get("F").astype(float)
+        cvb = bees.get("CV").reshape(-1).astype(float)
+        dom = constrained_dominates(Fb, cvb, np.asarray(site.F, dtype=float), float(site.CV[0]))
+        if not dom.any():
+            return site
+        F = np.vstack([np.asarray(site.F, dtype=float)[None, :], Fb])
+        CV = np.concatenate([[float(site.CV[0])], cvb])
+        cand = np.flatnonzero(constrained_nondominated(F, CV)[1:] & dom)
+        if cand.size == 0:
+            cand = np.flatnonzero(dom)
+        return bees[int(cand[self._rng().integers(cand.size)])]
