@@ -202,6 +202,7 @@ class AdaptiveMOBA(MOBA):
             if len(cand) >= self.m:
                 F = self._archive_arrays[1][cand]
                 q = hv_quality(F)
+                q[np.argmin(F, axis=0)] = np.inf          # the extremes of the front are always sites
                 if self.site_selection == "hv":
                     tie = rng.random(len(cand))
                     idx = np.lexsort((tie, -q))[: self.m]

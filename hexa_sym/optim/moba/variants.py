@@ -6,6 +6,7 @@ algorithm from a name, option overrides and (for ``"moba"``) the evaluation budg
 from __future__ import annotations
 
 import copy
+import inspect
 from typing import Any
 
 from ...paper import TABLE1
@@ -22,13 +23,19 @@ _PAPER = {"n": TABLE1["n"], "m": TABLE1["m"], "nsp": TABLE1["nsp"], "ngh": TABLE
           "shrink": None, "abandon": False, "stlim": 10, "archive_size": None,
           "centre_rule": "dominating-random"}
 
+
+def _signature_defaults(cls, exclude=()) -> dict[str, Any]:
+    """Keyword arguments of ``cls`` with their defaults (the defaults have one home: the signature)."""
+    params = inspect.signature(cls.__init__).parameters.values()
+    return {p.name: p.default for p in params
+            if p.name != "self" and p.name not in exclude and p.default is not inspect.Parameter.empty}
+
+
 #: Every option of each named variant, with its default (option name -> default value). Termination
 #: options (such as the paper's archive-size rule) are not algorithm options and are not listed here.
 MOBA_VARIANTS: dict[str, dict[str, Any]] = {
     "moba-paper": dict(_PAPER),
-    "moba": {"n": None, "m": None, "e": None, "nep": None, "nsp": None, "n_scouts": None, "ngh": None,
-             "ngh_rel": 0.1, "shrink": 0.8, "grow": 1.5, "stlim": 5, "abandon": True, "adapt": True,
-             "site_selection": "hv", "recruitment": "quality", "archive_size": None},
+    "moba": _signature_defaults(AdaptiveMOBA, exclude=("budget", "sampling", "output")),
 }
 
 
