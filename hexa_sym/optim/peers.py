@@ -2,9 +2,9 @@
 
 Each ``make_*`` function builds one algorithm from resolved options. The adaptations, all small:
 
-* :class:`BudgetMOBA` and :class:`BudgetMOEAD` accept a truncated last generation (the runner cuts the
-  last infill population to what is left of the budget); NSGA-II, SMS-EMOA and AGE-MOEA2 already do (their
-  survival merges the population with however many offspring there are).
+* :class:`BudgetMOEAD` accepts a truncated last generation (the runner cuts the last infill population
+  to what is left of the budget); the Bees Algorithms, NSGA-II, SMS-EMOA and AGE-MOEA2 already do (the
+  GAs' survival merges the population with however many offspring there are).
 * :func:`sms_tournament` makes SMS-EMOA picklable (checkpoints).
 * :class:`PenalisedProblem` is the unconstrained view MOEA/D needs.
 """
@@ -15,29 +15,9 @@ from pymoo.algorithms.moo.moead import ParallelMOEAD
 from pymoo.core.problem import Problem
 
 from ..errors import InvalidOptionError
-from .moba import MOBA
 
-__all__ = ["BudgetMOBA", "BudgetMOEAD", "PenalisedProblem", "sms_tournament", "make_moba_variant", "make_nsga2",
+__all__ = ["BudgetMOEAD", "PenalisedProblem", "sms_tournament", "make_moba_variant", "make_nsga2",
            "make_sms_emoa", "make_age_moea2", "make_moead"]
-
-
-class BudgetMOBA(MOBA):
-    """A Bees Algorithm that also accepts a truncated last iteration.
-
-    When MOBA itself refuses an iteration cut short by the budget (a ``ValueError`` raised before it
-    changes any state), the evaluated bees still enter the Pareto archive; nothing follows that
-    iteration. Where MOBA accepts a cut iteration natively, its own handling is used.
-    """
-
-    def _advance(self, infills=None, **kwargs):
-        try:
-            return super()._advance(infills=infills, **kwargs)
-        except ValueError:
-            if infills is None or self._sites is None or len(infills) >= self.n_evals_per_iteration:
-                raise
-            self._update_archive(infills)      # the budget's last, partial iteration
-            self._sites = None
-            return None
 
 
 def _plain(opts: dict) -> dict:
@@ -52,9 +32,7 @@ def make_moba_variant(opts: dict):
         alg = make_moba(opts["_algo"], kw, opts["_budget"])
     except ValueError as exc:
         raise InvalidOptionError(str(exc)) from None
-    if type(alg) is MOBA:
-        alg.__class__ = BudgetMOBA          # same state, plus the cut last iteration
-    return alg
+    return alg                              # MOBA accepts an iteration cut short by the budget
 
 
 def _ga_kw(opts: dict) -> dict:

@@ -351,8 +351,8 @@ def _merge_archive(archive, pop):
 
 
 def _current_front(algo: str, opts: dict, alg, archive):
-    if algo.startswith("moba") and hasattr(alg, "pareto_archive"):
-        return _pop_front(alg.pareto_archive)     # MOBA's own archive (equal to the runner's unless capped)
+    if hasattr(alg, "archive_arrays"):          # MOBA's own archive (the runner's, unless capped)
+        return alg.archive_arrays()
     if opts.get("front", "archive") == "archive":
         return archive if archive is not None else _pop_front(None)
     return _pop_front(alg.opt)

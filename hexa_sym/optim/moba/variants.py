@@ -6,9 +6,11 @@ algorithm from a name, option overrides and (for ``"moba"``) the evaluation budg
 from __future__ import annotations
 
 import copy
+import inspect
 from typing import Any
 
 from ...paper import TABLE1
+from .adaptive import AdaptiveMOBA
 from .core import MOBA
 
 __all__ = ["MOBA_VARIANTS", "TABLE1_NGH", "make_moba"]
@@ -21,11 +23,19 @@ _PAPER = {"n": TABLE1["n"], "m": TABLE1["m"], "nsp": TABLE1["nsp"], "ngh": TABLE
           "shrink": None, "abandon": False, "stlim": 10, "archive_size": None,
           "centre_rule": "dominating-random"}
 
+
+def _signature_defaults(cls, exclude=()) -> dict[str, Any]:
+    """Keyword arguments of ``cls`` with their defaults (the defaults have one home: the signature)."""
+    params = inspect.signature(cls.__init__).parameters.values()
+    return {p.name: p.default for p in params
+            if p.name != "self" and p.name not in exclude and p.default is not inspect.Parameter.empty}
+
+
 #: Every option of each named variant, with its default (option name -> default value). Termination
 #: options (such as the paper's archive-size rule) are not algorithm options and are not listed here.
 MOBA_VARIANTS: dict[str, dict[str, Any]] = {
     "moba-paper": dict(_PAPER),
-    "moba": dict(_PAPER),
+    "moba": _signature_defaults(AdaptiveMOBA, exclude=("budget", "sampling", "output")),
 }
 
 
@@ -61,5 +71,9 @@ def make_moba(variant: str, options: dict[str, Any] | None = None, budget: int |
                          f"(valid: {', '.join(sorted(opts))})")
     if given.get("ngh_rel") is not None and "ngh" not in given:
         opts["ngh"] = None
+    if given.get("ngh") is not None and "ngh_rel" not in given:
+        opts["ngh_rel"] = None
     opts.update(given)
+    if variant == "moba":
+        return AdaptiveMOBA(**opts, budget=budget)
     return MOBA(**opts)
