@@ -1,7 +1,8 @@
 """hexa_sym: symbolic model, generated-C evaluator and design optimisation of the 6-RUS Hexa robot.
 
 The model and the indices import eagerly; the optimisers (which pull in pymoo) load on first use of
-``hexa_sym.optimize``, ``hexa_sym.compare``, ``hexa_sym.HexaProblem`` or ``hexa_sym.constraint_values``.
+``hexa_sym.optimize``, ``hexa_sym.compare``, ``hexa_sym.reference_front``, ``hexa_sym.HexaProblem`` or
+``hexa_sym.constraint_values``.
 """
 from .design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, Design
 from .errors import (CompilerUnavailableError, HexaError, InvalidDesignError, InvalidOptionError,
@@ -22,6 +23,7 @@ _LAZY = {
     "ConstraintLimits": ("hexa_sym.constraints", "ConstraintLimits"),
     "MOBA": ("hexa_sym.optim.moba", "MOBA"),
     "eps_constraint_front": ("hexa_sym.optim.eps_ipopt", "eps_constraint_front"),
+    "reference_front": ("hexa_sym.optim.reference", "reference_front"),
     "run_paper_study": ("hexa_sym.study", "run_paper_study"),
 }
 

@@ -164,7 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 # modules that add sub-commands: each has register(subparsers); their commands' functions return an exit code
-_EXTRA_COMMANDS = ("cli_optim", "cli_figures")
+_EXTRA_COMMANDS = ("cli_optim", "cli_figures", "cli_reference")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

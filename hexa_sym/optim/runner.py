@@ -13,8 +13,8 @@
     NSGA-II are judged on the same footing (everything they paid for); ``front="population"`` reports
     pymoo's own result (the non-dominated feasible members of the final population) instead.
 ``"eps-ipopt"``
-    :func:`hexa_sym.optim.eps_ipopt.eps_constraint_front`, deterministic; the budget is informational and
-    the evaluation count it reports is recorded.
+    :func:`hexa_sym.optim.eps_ipopt.eps_constraint_front`, deterministic; it spends at most the budget
+    (distributed over its end points and levels, ``info["budget_exhausted"]`` when it ran out).
 
 Budget
 ------
@@ -104,7 +104,7 @@ ALGO_OPTIONS: dict[str, dict[str, Any]] = {
 
 #: Arguments of :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front` the runner sets itself (or that
 #: cannot be recorded in a manifest); every other keyword argument of it is an "eps-ipopt" option.
-_EPS_RESERVED = ("grid", "mode", "progress", "backend", "limits", "options")
+_EPS_RESERVED = ("grid", "mode", "progress", "backend", "limits", "options", "budget")
 
 
 def default_options(algo: str) -> dict[str, Any]:
@@ -467,7 +467,7 @@ def _run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
             stamps.append(time.perf_counter() - t0)
             bar.update(1)
             bar.set_postfix(eta_J=f"{rec['eta_J']:.4f}", eta_M=f"{rec['eta_M']:.4f}", refresh=False)
-        kw = dict(o, grid=cfg["grid"], mode=cfg["mode"], progress=cb, backend=cfg["backend"])
+        kw = dict(o, grid=cfg["grid"], mode=cfg["mode"], progress=cb, backend=cfg["backend"], budget=cfg["budget"])
         t0 = time.perf_counter()
         raw = eps_constraint_front(**kw)
         wall = time.perf_counter() - t0
@@ -483,7 +483,7 @@ def _run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
             P = P[moocore.is_nondominated(-P, keep_weakly=False)]
         hist.append(front_history_record(P, h["n_evals"], k + 1, stamps[k] if k < len(stamps) else wall))
     info = dict(raw.info)
-    info.update({"n_gen": len(hist), "budget": cfg["budget"], "options": o, "stop_reason": "sweep done",
+    info.update({"n_gen": len(hist), "budget": cfg["budget"], "options": o, "stop_reason": raw.info["stop_reason"],
                  "ref_point": REF_POINT.tolist(), "run_dir": None if run_dir is None else str(run_dir),
                  "eps_history": raw.history})
     X, F, G = raw.X, raw.F, raw.G
@@ -546,7 +546,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
         Optimiser (see the module docstring). May be omitted with ``resume``.
     budget : int, default 20000
         Maximum number of design evaluations (each a full workspace grid); never exceeded by "moba" and
-        "nsga2", which run whole generations while the next one fits. Informational for "eps-ipopt".
+        "nsga2", which run whole generations while the next one fits. "eps-ipopt" spreads it over its levels.
     seed : int, default 0
         Seed of the algorithm's random generator (ignored by the deterministic "eps-ipopt").
     grid : str or int, default "paper"

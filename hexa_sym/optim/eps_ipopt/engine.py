@@ -1,0 +1,473 @@
+"""The ε-constraint NLPs' model evaluations: extreme singular values and smooth rows, with exact derivatives.
+
+:class:`IndexEngine` evaluates, at a scaled design u ∈ [0, 1]⁵, the matrices A = [J_d, M·J] and the smooth
+per-pose constraint quantities (reach, cos α1, cos α2 per leg) at every pose of a grid, with their
+Jacobians w.r.t. u, in one call of a CasADi SX function (design as input, poses ``map``-ped). By default
+that function is generated as C and compiled once into the hexa_sym cache (:mod:`hexa_sym.compile`); when
+no compiler works it runs in CasADi's virtual machine, with a warning. The SVDs are taken with numpy, and
+for a simple singular value dσ = uᵀ dA v.
+
+The poses are folded by the robot's mirror symmetry (:func:`hexa_sym.workspace.mirror_fold`): a pose and
+its mirror image have the same singular values and constraint quantities, so each pair is evaluated once
+with the summed weight.
+
+Every design the engine computes is charged to an :class:`EvalCounter` (one evaluation per distinct
+design, with or without the Jacobian); that counter is the one place where an ε-constraint run's
+evaluation count and budget live.
+"""
+from __future__ import annotations
+
+import ctypes
+import functools
+import logging
+import math
+import os
+import tempfile
+import warnings
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from ...compile import build_shared_library, load_library
+from ...design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
+                       PAPER_PLATFORM_THICKNESS)
+from ...errors import CompilerUnavailableError
+from ...model import kinematics, mass_matrix_fast
+from ...options import as_options
+from ...workspace import mirror_fold
+
+__all__ = ["IndexEngine", "EvalCounter", "BudgetExhausted", "EngineCallback", "params_from_scaled",
+           "to_scaled", "from_scaled", "SPAN"]
+
+log = logging.getLogger(__name__)
+
+SPAN = BOUNDS_UPPER - BOUNDS_LOWER
+
+#: (σ₁ − σ₂)/2 relative to (σ₁ + σ₂)/2 below which a pair counts as exactly double (round-off).
+DOUBLE_TOL = 1e-12
+
+#: Entries per pose of the model function: vec(J_d) (36), vec(M J) (36), reach, cos α1, cos α2 (6 each).
+N_POSE_OUT = 90
+
+
+class BudgetExhausted(Exception):
+    """Raised by :meth:`EvalCounter.charge` when an evaluation would exceed the current cap."""
+
+
+class EvalCounter:
+    """Counts design evaluations (each on the full grid) by kind and enforces a cap.
+
+    Parameters
+    ----------
+    budget : int or None
+        Total number of design evaluations allowed (None: no limit).
+
+    Notes
+    -----
+    ``cap`` is the count at which :meth:`charge` refuses (the budget, or a lower per-solve cap set with
+    :meth:`set_cap`). ``by_kind`` holds the counts per kind ("fun": spectra values only, "jac": values
+    and Jacobian, "exact": the exact evaluator).
+    """
+
+    def __init__(self, budget: int | None = None):
+        self.budget = None if budget is None else int(budget)
+        self.n = 0
+        self.by_kind = {"fun": 0, "jac": 0, "exact": 0}
+        self._cap = self.budget
+        self.refused = 0
+
+    @property
+    def cap(self) -> int | None:
+        return self._cap
+
+    @property
+    def remaining(self) -> float:
+        return math.inf if self.budget is None else self.budget - self.n
+
+    def set_cap(self, cap: int | None) -> None:
+        """Refuse evaluations beyond ``cap`` (clipped to the budget); None: the budget only."""
+        if cap is None:
+            self._cap = self.budget
+        else:
+            self._cap = int(cap) if self.budget is None else min(int(cap), self.budget)
+
+    def allows(self, k: int = 1) -> bool:
+        """Whether ``k`` more evaluations fit under the cap (a refusal is counted in ``refused``)."""
+        if self._cap is not None and self.n + k > self._cap:
+            self.refused += 1
+            return False
+        return True
+
+    def charge(self, k: int = 1, kind: str = "fun") -> None:
+        """Count ``k`` evaluations of ``kind``, or raise :class:`BudgetExhausted` if they exceed the cap."""
+        if self._cap is not None and self.n + k > self._cap:
+            self.refused += 1
+            raise BudgetExhausted(f"{kind} evaluation refused: {self.n} + {k} > cap {self._cap}")
+        self.n += k
+        self.by_kind[kind] += k
+
+
+def params_from_scaled(u):
+    """Symbolic parameter vector (:data:`hexa_sym.design.PARAM_NAMES`) and x from scaled u ∈ [0,1]⁵."""
+    x = [BOUNDS_LOWER[k] + u[k] * SPAN[k] for k in range(5)]
+    return ca.vertcat(x[0], x[1], x[2] * (math.pi / 180.0), x[3], x[4],
+                      ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS), x
+
+
+def to_scaled(X: np.ndarray) -> np.ndarray:
+    """Designs [r_B, r_P, theta_P_deg, l1, l2] (..., 5) → scaled u ∈ [0, 1]⁵ (within the bounds)."""
+    return (np.asarray(X, float) - BOUNDS_LOWER) / SPAN
+
+
+def from_scaled(U: np.ndarray) -> np.ndarray:
+    """Scaled u (..., 5) → designs [r_B, r_P, theta_P_deg, l1, l2]."""
+    return BOUNDS_LOWER + np.asarray(U, float) * SPAN
+
+
+@functools.lru_cache(maxsize=None)
+def _model_functions(options, n_poses: int):
+    """(values, values+Jacobian) CasADi Functions of (poses (6, K), u (5)), poses mapped."""
+    q = ca.SX.sym("q", 6)
+    u = ca.SX.sym("u", 5)
+    p, _ = params_from_scaled(u)
+    e = kinematics(q, p, options)
+    _, MJ = mass_matrix_fast(e)
+    out = ca.densify(ca.vertcat(ca.vec(e.J_d), ca.vec(MJ), e.reach, e.cos_alpha1, e.cos_alpha2))
+    dout = ca.densify(ca.jacobian(out, u))
+    f_val = ca.Function("hexa_eps_val1", [q, u], [out], {"cse": True})
+    f_jac = ca.Function("hexa_eps_jac1", [q, u], [out, dout], {"cse": True})
+    return (f_val.map("hexa_eps_val", "serial", n_poses, [1], []),
+            f_jac.map("hexa_eps_jac", "serial", n_poses, [1], []))
+
+
+class _CompiledPair:
+    """The two model functions as generated C in one cached shared library, called through ctypes."""
+
+    def __init__(self, funcs, tag: str):
+        with tempfile.TemporaryDirectory() as tmp:
+            cg = ca.CodeGenerator("hexa_eps_gen", {"with_header": False})
+            for f in funcs:
+                cg.add(f)
+            cg.generate(tmp + os.sep)
+            src = {"hexa_eps_gen.c": Path(tmp, "hexa_eps_gen.c").read_text()}
+        # generated straight-line code: -O1 compiles several times faster than -O2 and runs as fast
+        path = build_shared_library(src, name=f"hexa_eps_{tag}", file_cflags={"hexa_eps_gen.c": ["-O1"]})
+        self._lib = load_library(path)
+        dpp = ctypes.POINTER(ctypes.POINTER(ctypes.c_double))
+        self._calls = []
+        for f in funcs:
+            fn = getattr(self._lib, f.name())
+            fn.argtypes = [dpp, dpp, ctypes.POINTER(ctypes.c_longlong), ctypes.POINTER(ctypes.c_double),
+                           ctypes.c_int]
+            fn.restype = ctypes.c_int
+            work = ((ctypes.POINTER(ctypes.c_double) * max(1, f.sz_arg()))(),
+                    (ctypes.POINTER(ctypes.c_double) * max(1, f.sz_res()))(),
+                    (ctypes.c_longlong * max(1, f.sz_iw()))(), (ctypes.c_double * max(1, f.sz_w()))())
+            shapes = [(f.size1_out(i), f.size2_out(i)) for i in range(f.n_out())]
+            self._calls.append((fn, work, shapes))
+
+    def __call__(self, which: int, Q: np.ndarray, u: np.ndarray) -> list[np.ndarray]:
+        fn, (arg, res, iw, w), shapes = self._calls[which]
+        dp = ctypes.POINTER(ctypes.c_double)
+        arg[0], arg[1] = Q.ctypes.data_as(dp), u.ctypes.data_as(dp)
+        outs = [np.empty(s[0] * s[1]) for s in shapes]
+        for i, o in enumerate(outs):
+            res[i] = o.ctypes.data_as(dp)
+        if fn(arg, res, iw, w, 0) != 0:
+            raise RuntimeError(f"generated function {fn.__name__} failed")
+        return [o.reshape(s, order="F") for o, s in zip(outs, shapes)]
+
+
+@functools.lru_cache(maxsize=None)
+def _compiled(options, n_poses: int) -> _CompiledPair | None:
+    try:
+        return _CompiledPair(_model_functions(options, n_poses), f"{options.key()}_{n_poses}")
+    except CompilerUnavailableError as exc:
+        warnings.warn(f"hexa_sym eps-ipopt: no working C compiler ({exc}); the NLP derivatives run in "
+                      f"CasADi's virtual machine, several times slower", RuntimeWarning, stacklevel=3)
+        return None
+
+
+class IndexEngine:
+    """Smoothed extreme singular values of J_d and M·J and the smooth rows over a grid, with Jacobians.
+
+    Parameters
+    ----------
+    poses : ndarray (N, 6)
+        Grid poses.
+    weights : ndarray (N,), optional
+        Grid weights (default equal, summing to 1); folded with the poses.
+    options : ModelOptions or dict, optional
+        Model options.
+    smoothing : float
+        κ of the smooth bounds σ̃_max ≥ σ_max and σ̃_min ≤ σ_min (see :mod:`hexa_sym.optim.eps_ipopt`); 0
+        gives the exact extreme singular values. May be changed between solves (:meth:`set_smoothing`).
+    counter : EvalCounter, optional
+        Where evaluations are charged (a private unlimited one by default).
+    backend : {"compiled", "casadi"}
+        Generated C (default, falls back to CasADi's VM with a warning) or CasADi's VM.
+    fold : bool
+        Evaluate mirror pairs of poses once (default True).
+
+    Notes
+    -----
+    ``K`` poses after folding, ``weights`` (K,) their weights. Output (``n_out = 2 + 20 K``, sliced by
+    :data:`ETA`, :data:`RATIOS` and :data:`ROWS`): [η_J, η_M, 1/k_J at each pose (K), 1/k_M at each pose (K),
+    then per pose the 18 rows reach (6 legs), cos α1 (6), cos α2 (6)], where 1/k = σ̃_min/σ̃_max (the exact
+    ratio for κ = 0, a lower bound of it otherwise) and η = Σ w 1/k. Derivatives are w.r.t. the *scaled*
+    design u. The last design of each kind is cached, so IPOPT's separate requests for f and g (and the
+    three callbacks' slices) cost one evaluation.
+    """
+
+    def __init__(self, poses: np.ndarray, weights: np.ndarray | None = None, options=None,
+                 smoothing: float = 0.0, counter: EvalCounter | None = None, backend: str = "compiled",
+                 fold: bool = True):
+        poses = np.ascontiguousarray(poses, float).reshape(-1, 6)
+        w = np.full(len(poses), 1.0 / len(poses)) if weights is None else np.asarray(weights, float)
+        if fold:
+            poses, w, _ = mirror_fold(poses, w)
+        self.poses = np.ascontiguousarray(poses)
+        self.weights = np.asarray(w, float)
+        self.K = len(self.poses)
+        self.n_out = 2 + 20 * self.K
+        self.counter = counter if counter is not None else EvalCounter()
+        self.smoothing = float(smoothing)
+        self._options = as_options(options)
+        self._Q = np.asfortranarray(self.poses.T).ravel(order="F")
+        self._compiled = _compiled(self._options, self.K) if backend == "compiled" else None
+        self._vm = None if self._compiled is not None else _model_functions(self._options, self.K)
+        self.backend = "compiled" if self._compiled is not None else "casadi"
+        self._cache_val: tuple | None = None
+        self._cache_jac: tuple | None = None
+        self._last_kink = math.inf
+
+    @property
+    def n_fun(self) -> int:
+        return self.counter.by_kind["fun"]
+
+    @property
+    def n_jac(self) -> int:
+        return self.counter.by_kind["jac"]
+
+    def set_smoothing(self, kappa: float) -> None:
+        """Change κ (clears the cached values, which depend on it)."""
+        if float(kappa) != self.smoothing:
+            self.smoothing = float(kappa)
+            self._cache_jac = self._cache_val = None
+
+    def _model(self, u: np.ndarray, with_jac: bool):
+        """(out (90, K), dout (90, 5, K) or None) from the model function."""
+        K = self.K
+        if self._compiled is not None:
+            res = self._compiled(1 if with_jac else 0, self._Q, u)
+        else:
+            f = self._vm[1 if with_jac else 0]
+            res = [np.asarray(r) for r in f(ca.DM(self.poses.T), ca.DM(u))]
+            res = res if with_jac else res[:1]
+        out = res[0].reshape(N_POSE_OUT, K, order="F")
+        dout = res[1].reshape(N_POSE_OUT, 5, K, order="F") if with_jac else None
+        return out, dout
+
+    def _compute(self, u: np.ndarray, with_jac: bool):
+        out, dout = self._model(u, with_jac)
+        K = self.K
+        # both matrix stacks in one SVD call: [J_d at every pose, then M J at every pose]
+        A = out[:72].reshape(6, 6, 2, K, order="F").transpose(2, 3, 0, 1).reshape(2 * K, 6, 6)
+        dA = None if dout is None else \
+            dout[:72].reshape(6, 6, 2, 5, K, order="F").transpose(2, 4, 3, 0, 1).reshape(2 * K, 5, 6, 6)
+        val, grad, self._last_kink = smooth_extremes(A, dA, self.smoothing)
+        smax, smin = val[:, 0].reshape(2, K), val[:, 1].reshape(2, K)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ik = smin / smax                                     # (2, K): 1/k_J, 1/k_M (smoothed)
+        v = np.concatenate([ik @ self.weights, ik.ravel(), out[72:].T.ravel()])
+        if not with_jac:
+            return v, None
+        dmax, dmin = grad[:, 0].reshape(2, K, 5), grad[:, 1].reshape(2, K, 5)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            dik = dmin / smax[..., None] - (smin / smax ** 2)[..., None] * dmax      # (2, K, 5)
+        J = np.vstack([np.einsum("k,ikj->ij", self.weights, dik), dik.reshape(-1, 5),
+                       dout[72:].transpose(2, 0, 1).reshape(-1, 5)])
+        return v, J
+
+    def values(self, u: np.ndarray) -> np.ndarray:
+        """The output (class notes) at scaled design u, (n_out,)."""
+        u = np.ascontiguousarray(u, float).ravel()
+        key = u.tobytes()
+        if self._cache_jac is not None and self._cache_jac[0] == key:
+            return self._cache_jac[1]
+        if self._cache_val is not None and self._cache_val[0] == key:
+            return self._cache_val[1]
+        if not self.counter.allows(1):
+            return np.full(self.n_out, np.nan)          # refused: IPOPT backs off, then stops (nlp.py)
+        self.counter.charge(1, "fun")
+        v, _ = self._compute(u, False)
+        self._cache_val = (key, v, self._last_kink)
+        return v
+
+    def values_and_jacobian(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(output (n_out,), its Jacobian w.r.t. the scaled design (n_out, 5))."""
+        u = np.ascontiguousarray(u, float).ravel()
+        key = u.tobytes()
+        if self._cache_jac is not None and self._cache_jac[0] == key:
+            return self._cache_jac[1], self._cache_jac[2]
+        if not self.counter.allows(1):
+            return np.full(self.n_out, np.nan), np.full((self.n_out, 5), np.nan)
+        self.counter.charge(1, "jac")
+        v, J = self._compute(u, True)
+        self._cache_jac = (key, v, J, self._last_kink)
+        return v, J
+
+    def kink(self, u: np.ndarray) -> float | None:
+        """:func:`smooth_extremes`' kink measure at u if u is the cached design (no evaluation), else None."""
+        key = np.ascontiguousarray(u, float).ravel().tobytes()
+        for c in (self._cache_jac, self._cache_val):
+            if c is not None and c[0] == key:
+                return c[-1]
+        return None
+
+    def slices(self) -> dict[str, slice]:
+        """Output slices: "eta" (2), "ratios" (2 K: 1/k_J then 1/k_M per pose), "rows" (18 K, per pose)."""
+        K = self.K
+        return {"eta": slice(0, 2), "ratios": slice(2, 2 + 2 * K), "rows": slice(2 + 2 * K, 2 + 20 * K)}
+
+    def inv_cond(self, u: np.ndarray) -> np.ndarray:
+        """σ̃_min/σ̃_max of J_d (row 0) and M J (row 1), (2, K), at u (the exact 1/k with smoothing 0)."""
+        return self.values(u)[self.slices()["ratios"]].reshape(2, self.K)
+
+
+def smooth_extremes(A: np.ndarray, dA: np.ndarray | None, kappa: float):
+    """Smooth bounds of σ_max and σ_min of a stack of 6×6 matrices and their derivatives.
+
+    Parameters
+    ----------
+    A : ndarray (N, 6, 6)
+    dA : ndarray (N, 5, 6, 6) or None
+        Derivatives of A w.r.t. 5 variables.
+    kappa : float
+        Smoothing κ (0: the exact σ_max, σ_min).
+
+    Returns
+    -------
+    values : ndarray (N, 2)
+        [σ̃_max, σ̃_min] (NaN where A is not finite).
+    grad : ndarray (N, 2, 5) or None
+    kink : float
+        The smallest |half-gap|/δ of a smoothed pair (b/δ, e/δ'), ∞ if none or κ = 0: where it is large
+        (≳ 18) the smoothing changes nothing at double precision, and a smaller κ would give the same.
+    """
+    N = len(A)
+    val = np.full((N, 2), np.nan)
+    grad = np.full((N, 2, 5), np.nan) if dA is not None else None
+    ok = np.isfinite(A).all(axis=(1, 2))
+    if dA is not None:
+        ok &= np.isfinite(dA).all(axis=(1, 2, 3))
+    kink = math.inf
+    if not ok.any():
+        return val, grad, kink
+    if dA is None:
+        s, ds = np.linalg.svd(A[ok], compute_uv=False), None
+    else:
+        Uu, s, Vh = np.linalg.svd(A[ok])
+        idx = [0, 1, 4, 5]
+        # dσ_i = u_iᵀ dA v_i for σ₁, σ₂, σ₅, σ₆: (n, 5, 4)
+        ds = np.einsum("nia,njik,nak->nja", Uu[:, :, idx], dA[ok], Vh[:, idx, :])
+    s0, s1, s4, s5 = s[:, 0], s[:, 1], s[:, 4], s[:, 5]
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        if kappa > 0:
+            a, b, c, e = (s0 + s1) / 2, (s0 - s1) / 2, (s4 + s5) / 2, (s4 - s5) / 2
+            # soft |·|: δ L(b/δ) with L(t) = log(2 cosh t) = |t| + log(1 + exp(−2|t|)), even in b (so
+            # smooth in b²); a pair that symmetry keeps exactly double has no kink and is not smoothed
+            on_t, on_b = b > DOUBLE_TOL * a, e > DOUBLE_TOL * c
+            dt = np.where(on_t, kappa * a, 1.0)
+            db_ = np.where(on_b, kappa * s4 * s5 / c, 1.0)
+            xt, xb = np.where(on_t, b / dt, 0.0), np.where(on_b, e / db_, 0.0)
+            lt = np.where(on_t, xt + np.log1p(np.exp(-2 * xt)), 0.0)
+            lb = np.where(on_b, xb + np.log1p(np.exp(-2 * xb)), 0.0)
+            smax, smin = a + dt * lt, c - db_ * lb
+            xs = np.concatenate([xt[on_t], xb[on_b]])
+            kink = float(xs.min()) if xs.size else math.inf
+        else:
+            smax, smin = s0, s5
+        val[ok] = np.column_stack([smax, smin])
+        if ds is None:
+            return val, grad, kink
+        d0, d1, d4, d5 = (ds[:, :, k] for k in range(4))
+        if kappa > 0:
+            # at an exact double value only the (basis-invariant) sum d0 + d1 enters
+            da, dbb = (d0 + d1) / 2, (d0 - d1) / 2
+            dc, de = (d4 + d5) / 2, (d4 - d5) / 2
+            ddt = kappa * da * on_t[:, None]
+            ddb = kappa * ((d4 * s5[:, None] + s4[:, None] * d5) / c[:, None]
+                           - (s4 * s5 / c ** 2)[:, None] * dc) * on_b[:, None]
+            # d[δ L(b/δ)] = L'(x) db + (L − x L'(x)) dδ with L' = tanh
+            tt, tb = np.tanh(xt), np.tanh(xb)
+            dsmax = da + tt[:, None] * dbb + (lt - xt * tt)[:, None] * ddt
+            dsmin = dc - tb[:, None] * de - (lb - xb * tb)[:, None] * ddb
+        else:
+            dsmax, dsmin = d0, d5
+        grad[ok] = np.stack([dsmax, dsmin], axis=1)
+    return val, grad, kink
+
+
+class _JacobianCallback(ca.Callback):
+    """Jacobian of :class:`EngineCallback`: inputs (u, nominal output), output (size × 5)."""
+
+    def __init__(self, name: str, parent: "EngineCallback", opts: dict):
+        ca.Callback.__init__(self)
+        self.parent = parent
+        self.construct(name, opts)
+
+    def get_n_in(self):
+        return 2
+
+    def get_n_out(self):
+        return 1
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(5, 1) if i == 0 else ca.Sparsity(self.parent.size, 1)
+
+    def get_sparsity_out(self, i):
+        return ca.Sparsity.dense(self.parent.size, 5)
+
+    def eval(self, arg):
+        _, J = self.parent.engine.values_and_jacobian(np.asarray(arg[0]).ravel())
+        return [ca.DM(J[self.parent.part])]
+
+
+class EngineCallback(ca.Callback):
+    """u (5) → one slice of the engine's output (:meth:`IndexEngine.slices`), with an exact Jacobian.
+
+    The NLP uses one callback per slice, so that CasADi converts (and IPOPT sees) only what a solve
+    needs: the η slice alone when no per-pose row is imposed.
+    """
+
+    def __init__(self, name: str, engine: IndexEngine, part: str = "eta", opts: dict | None = None):
+        ca.Callback.__init__(self)
+        self.engine = engine
+        self.part = engine.slices()[part]
+        self.size = self.part.stop - self.part.start
+        self._jac = None          # keep the Jacobian callback alive as long as this one
+        self.construct(name, opts or {})
+
+    def get_n_in(self):
+        return 1
+
+    def get_n_out(self):
+        return 1
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(5, 1)
+
+    def get_sparsity_out(self, i):
+        return ca.Sparsity.dense(self.size, 1)
+
+    def eval(self, arg):
+        return [ca.DM(self.engine.values(np.asarray(arg[0]).ravel())[self.part])]
+
+    def has_jacobian(self):
+        return True
+
+    def get_jacobian(self, name, inames, onames, opts):
+        self._jac = _JacobianCallback(name, self, opts)
+        return self._jac

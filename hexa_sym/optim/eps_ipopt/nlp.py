@@ -1,0 +1,219 @@
+"""The two parametric ε-constraint NLPs, solved by IPOPT through CasADi's ``nlpsol``.
+
+``"J"``: max η_J s.t. η_M ≥ ε; ``"M"``: max η_M s.t. η_J ≥ ε (ε the NLP parameter; ε = None drops the
+row). Variables u ∈ [0, 1]⁵ (x = x_l + u (x_u − x_l), θ_P in degrees in x). Rows, each normalised to O(1)
+and imposed ≥ ``margin``:
+
+* the ε row, (η − ε)/scale;
+* 1/k_J ≥ limit and 1/k_M ≥ limit at every pose (smoothed ratios, lower bounds of the exact ones);
+* reach = 1 − c²/(a²+b²) ≥ reach_margin, cos α1 ≥ cos α1_max, cos α2 ≤ cos α2_min per leg and pose;
+* design existence r_P sin(θ_P/2) ≤ r_B, and in the realistic mode the four joint-spacing chords
+  2 r_P sin(θ_P/2), 2 r_P sin((120° − θ_P)/2), 2 r_B sin(θ_B/2), 2 r_B sin((120° − θ_B)/2) ≥ limit (the
+  absolute value of :func:`hexa_sym.constraints.joint_spacing` is inactive within the bounds).
+
+Rod–rod clearance is non-smooth and is checked afterwards by the exact evaluator only.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import casadi as ca
+import numpy as np
+
+from ...constraints import ConstraintLimits
+from .engine import EngineCallback, IndexEngine, params_from_scaled
+
+__all__ = ["EpsNLP", "SUCCESS_STATUSES", "BUDGET_STATUS", "DEFAULT_IPOPT", "WARM_IPOPT"]
+
+#: IPOPT return statuses accepted as a solved point.
+SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+#: Status of a solve stopped because its share of the evaluation budget ran out.
+BUDGET_STATUS = "Budget_Exhausted"
+
+DEFAULT_IPOPT = {
+    "hessian_approximation": "limited-memory",
+    "limited_memory_max_history": 10,
+    "tol": 1e-8,
+    "acceptable_tol": 1e-6,
+    "acceptable_iter": 10,
+    "constr_viol_tol": 1e-8,
+    "max_iter": 150,
+    "mu_strategy": "adaptive",
+    "print_level": 0,
+    "sb": "yes",
+}
+
+#: Added for the warm-started ε levels (multipliers of the previous level passed in).
+WARM_IPOPT = {
+    "warm_start_init_point": "yes",
+    "mu_init": 1e-4,
+    "warm_start_bound_push": 1e-6,
+    "warm_start_mult_bound_push": 1e-6,
+    "warm_start_slack_bound_push": 1e-6,
+}
+
+
+def design_rows(mode: str, lim: ConstraintLimits) -> ca.Function:
+    """u ↦ design rows (≥ 0 feasible): existence, and the joint-spacing chords in the realistic mode."""
+    u = ca.SX.sym("u", 5)
+    _, x = params_from_scaled(u)
+    r_B, r_P, th_P = x[0], x[1], x[2] * (math.pi / 180.0)
+    ratio = r_P * ca.sin(th_P / 2) / r_B
+    rows = [1 - ratio]                                   # r_P sin(θ_P/2) ≤ r_B
+    if mode == "realistic":
+        s = lim.min_joint_spacing
+        third = 2 * math.pi / 3
+        th_B = 2 * ca.asin(ca.fmin(ratio, 1))
+        rows += [2 * r_P * ca.sin(th_P / 2) / s - 1,
+                 2 * r_P * ca.sin((third - th_P) / 2) / s - 1,
+                 2 * r_B * ca.sin(th_B / 2) / s - 1,
+                 2 * r_B * ca.sin((third - th_B) / 2) / s - 1]
+    return ca.Function("hexa_design_rows", [u], [ca.vertcat(*rows)])
+
+
+class EpsNLP:
+    """Both ε-constraint NLPs of one run on one :class:`IndexEngine` (its κ can change between solves).
+
+    Parameters
+    ----------
+    engine : IndexEngine
+    mode : {"paper", "realistic"}
+    limits : ConstraintLimits
+    ipopt_options : dict
+        IPOPT options (:data:`DEFAULT_IPOPT` merged with the caller's).
+    scale : (float, float)
+        Objective scales (η_J, η_M): the objectives and ε rows are divided by them.
+    reach_margin : float
+        Lower limit of reach on every leg and pose.
+    margin : float
+        Every row is imposed ≥ this margin, so that IPOPT's tolerances cannot leave an active constraint
+        violated by round-off for the exact evaluator.
+    """
+
+    def __init__(self, engine: IndexEngine, mode: str, limits: ConstraintLimits, ipopt_options: dict,
+                 scale: tuple[float, float], reach_margin: float, margin: float):
+        self.engine = engine
+        K = engine.K
+        self._cbs = {part: EngineCallback(f"hexa_eps_{part}_{K}", engine, part)
+                     for part in ("eta", "ratios", "rows")}
+        self.ipopt_options = dict(ipopt_options)
+        u = ca.MX.sym("u", 5)
+        eps = ca.MX.sym("eps")
+        eta = self._cbs["eta"](u)
+        eta_J, eta_M = eta[0], eta[1]
+        ik = self._cbs["ratios"](u)
+        rows = ca.reshape(self._cbs["rows"](u), 18, K)
+        c1, c2 = math.cos(math.radians(limits.alpha1_max_deg)), math.cos(math.radians(limits.alpha2_min_deg))
+        g_common = ca.vertcat(ik[:K] / limits.min_inv_kJ - 1, ik[K:] / limits.min_inv_kM - 1,
+                              ca.vec(rows[0:6, :]) - reach_margin, ca.vec(rows[6:12, :]) - c1,
+                              c2 - ca.vec(rows[12:18, :]), design_rows(mode, limits)(u))
+        self.n_g = 1 + int(g_common.numel())
+        self.margin = float(margin)
+        ref_J, ref_M = scale
+        self.eta = ca.Function("eta", [u], [eta_J, eta_M])
+        self.rows = ca.Function("rows", [u], [g_common])
+        self._u, self._eps, self._g_common = u, eps, g_common
+        # "J"/"M": the ε-constraint NLPs; "J+"/"M+": the weighted sums max η_k + p η_other (p a small weight,
+        # the ε row is then only a placeholder, never bounded), for the lexicographic end points
+        self._obj = {"J": (-eta_J / ref_J, (eta_M - eps) / ref_M), "M": (-eta_M / ref_M, (eta_J - eps) / ref_J),
+                     "J+": (-(eta_J / ref_J + eps * eta_M / ref_M), eta_M / ref_M),
+                     "M+": (-(eta_M / ref_M + eps * eta_J / ref_J), eta_J / ref_J)}
+        self._solvers: dict[tuple, ca.Function] = {}
+        self._refused0 = 0
+        self._stops: list[ca.Callback] = []      # keep the iteration callbacks alive
+
+    def _solver(self, which: str, warm: bool, rows: tuple[int, ...]) -> ca.Function:
+        key = (which, warm, rows)
+        if key not in self._solvers:
+            ip = dict(self.ipopt_options)
+            if warm:
+                ip = {**WARM_IPOPT, **ip}
+            f, eps_row = self._obj[which]
+            g = ca.vertcat(eps_row, self._g_common[list(rows)]) if rows else eps_row
+            stop = _StopCallback(f"hexa_eps_stop_{len(self._stops)}", self, int(g.numel()))
+            self._stops.append(stop)
+            opts = {"ipopt": ip, "print_time": False, "error_on_fail": False, "iteration_callback": stop,
+                    "show_eval_warnings": False}
+            self._solvers[key] = ca.nlpsol(f"eps_{which.replace('+', 'w')}{'_warm' if warm else ''}_{len(self._solvers)}",
+                                           "ipopt", {"x": self._u, "p": self._eps, "f": f, "g": g}, opts)
+        return self._solvers[key]
+
+    def screen_rows(self, u: np.ndarray, threshold: float) -> tuple[int, ...]:
+        """Indices of the rows (excluding the ε row) whose value at u is below ``threshold`` (or not finite)."""
+        r = np.asarray(self.rows(np.clip(u, 0, 1)), float).ravel()
+        return tuple(int(i) for i in np.flatnonzero(~(r >= threshold)))
+
+    def solve(self, which: str, eps: float | None, u0: np.ndarray, lam_g0=None, lam_x0=None,
+              smoothing: float | None = None, rows: tuple[int, ...] | None = None) -> dict:
+        """One NLP from design u0 (ε None: the ε row is dropped). Multipliers given → warm-start solver.
+
+        ``which``: "J" (max η_J s.t. η_M ≥ ε), "M" (max η_M s.t. η_J ≥ ε), or the weighted sums "J+"
+        (max η_J/s_J + ε η_M/s_M) and "M+", where ε is the weight.
+
+        ``rows``: the constraint rows imposed besides the ε row (all by default); ``lam_g0`` and the
+        returned ``lam_g`` are in the coordinates of all rows (ε row first), zero for rows left out.
+        Returns a dict: u (the solution, or the start if IPOPT returned non-finite values), status,
+        success, iterations, time, n_evals (engine evaluations of this solve), lam_g, lam_x, warm,
+        smoothing, rows. A solve whose evaluation cap ran out has status :data:`BUDGET_STATUS`.
+        """
+        eng = self.engine
+        if smoothing is not None:
+            eng.set_smoothing(smoothing)
+        rows = tuple(range(self.n_g - 1)) if rows is None else tuple(rows)
+        sel = np.array([0] + [r + 1 for r in rows], int)
+        warm = lam_g0 is not None and lam_x0 is not None
+        solver = self._solver(which, warm, rows)
+        u0 = np.clip(np.asarray(u0, float), 0, 1)
+        n0, refused0 = eng.counter.n, eng.counter.refused
+        self._refused0 = refused0
+        t0 = time.perf_counter()
+        weighted = which.endswith("+")
+        lbg = np.concatenate([[-np.inf if eps is None or weighted else 0.0], np.full(len(rows), self.margin)])
+        args = dict(x0=u0, p=0.0 if eps is None else eps, lbx=0.0, ubx=1.0, lbg=lbg, ubg=np.inf)
+        if warm:
+            args["lam_g0"], args["lam_x0"] = np.asarray(lam_g0, float)[sel], lam_x0
+        sol = solver(**args)
+        st = solver.stats()
+        status = str(st.get("return_status", "unknown"))
+        if eng.counter.refused > refused0:
+            status = BUDGET_STATUS
+        u = np.asarray(sol["x"], float).ravel()
+        lam_g = np.zeros(self.n_g)
+        lam_g[sel] = np.asarray(sol["lam_g"], float).ravel()
+        dt = time.perf_counter() - t0
+        ok = np.isfinite(u).all()
+        return dict(u=np.clip(u, 0, 1) if ok else u0, status=status, success=status in SUCCESS_STATUSES,
+                    iterations=int(st.get("iter_count", -1)), time=dt, n_evals=eng.counter.n - n0,
+                    lam_g=lam_g, lam_x=np.asarray(sol["lam_x"], float).ravel(), warm=warm,
+                    smoothing=eng.smoothing, rows=rows)
+
+
+class _StopCallback(ca.Callback):
+    """IPOPT's intermediate callback: stop (User_Requested_Stop) once the engine has refused an evaluation."""
+
+    def __init__(self, name: str, nlp: EpsNLP, n_g: int):
+        ca.Callback.__init__(self)
+        self.nlp = nlp
+        self._shapes = {"x": (5, 1), "f": (1, 1), "g": (n_g, 1), "lam_x": (5, 1), "lam_g": (n_g, 1),
+                        "lam_p": (1, 1)}
+        self.construct(name, {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(*self._shapes[ca.nlpsol_out(i)])
+
+    def eval(self, arg):
+        return [1 if self.nlp.engine.counter.refused > self.nlp._refused0 else 0]
