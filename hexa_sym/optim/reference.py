@@ -31,7 +31,8 @@ from ..errors import InvalidOptionError
 from ..options import as_options
 from ..serialize import atomic_write_text, csv_text, jsonable, package_versions
 from ..workspace import make_grid
-from .eps_ipopt import eps_constraint_front
+from ..problem import HexaProblem
+from .eps_ipopt import eps_constraint_front, nondominated
 from .result import OptimizeResult
 
 __all__ = ["reference_front", "write_reference", "PROBLEMS", "REFERENCE_SETTINGS", "FRONT_CSV_COLUMNS",
@@ -50,12 +51,15 @@ PROBLEMS: dict[str, dict[str, Any]] = {
 REFERENCE_SETTINGS: dict[str, Any] = {
     "n_levels": 150,
     "sweep": "both",
-    "smoothing": (1e-3, 1e-5, 1e-7),
+    "smoothing": (1e-3, 1e-5),
     "retries": 2,
     "n_starts": 64,
     "n_extreme_starts": 3,
     "lex_weights": (1e-3, 1e-5, 1e-7),
 }
+
+#: Designs interpolated between neighbouring front points (and evaluated exactly) per gap.
+DENSIFY = 7
 
 #: Columns of ``front.csv``.
 FRONT_CSV_COLUMNS = ("eta_J", "eta_M", "r_B", "r_P", "theta_P_deg", "l1", "l2")
@@ -107,7 +111,7 @@ def reference_key(description: dict) -> str:
 
 def reference_front(problem: str = "hexa-paper", *, options=None, limits: ConstraintLimits | None = None,
                     backend: str = "compiled", cache: bool = True, refresh: bool = False,
-                    progress: Callable[[dict], Any] | None = None, **settings) -> OptimizeResult:
+                    progress: Callable[[dict], Any] | None = None, workers: int = 2, **settings) -> OptimizeResult:
     """The reference Pareto front of a named problem, from the cache or computed (and then cached).
 
     Parameters
@@ -125,10 +129,13 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
         Recompute even if a cached front exists (and replace it).
     progress : callable, optional
         Called with each solve's record while computing.
+    workers : int
+        Processes for the two sweep directions (2 by default; the result does not depend on it).
     **settings
         Overrides of :data:`REFERENCE_SETTINGS` (any keyword argument of
         :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front` except grid, mode, options, limits,
-        backend, progress and budget); they are part of the cache key.
+        backend, progress, budget and workers) and ``densify`` (designs interpolated per gap between
+        neighbouring solved points, default :data:`DENSIFY`); they are part of the cache key.
 
     Returns
     -------
@@ -145,11 +152,11 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
         An unknown problem name (ValueError) or a setting that the sweep rejects.
     """
     spec = _problem(problem)
-    bad = sorted(set(settings) & {"grid", "mode", "options", "limits", "backend", "progress", "budget"})
+    bad = sorted(set(settings) & {"grid", "mode", "options", "limits", "backend", "progress", "budget", "workers"})
     if bad:
         raise InvalidOptionError(f"reference_front sets {', '.join(bad)} itself; pass a problem name, "
                                  f"options=, limits= or backend= instead")
-    full = dict(REFERENCE_SETTINGS, **settings)
+    full = {**REFERENCE_SETTINGS, "densify": DENSIFY, **settings}
     lim = limits or ConstraintLimits()
     desc = _description(problem, full, options, lim, backend)
     key = reference_key(desc)
@@ -159,19 +166,24 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
         if res is not None:
             return res
     t0 = time.perf_counter()
+    sweep_settings = {k: v for k, v in full.items() if k != "densify"}
     raw = eps_constraint_front(grid=spec["grid"], mode=spec["mode"], options=options, limits=lim,
-                               backend=backend, progress=progress, **full)
+                               backend=backend, progress=progress, workers=workers, **sweep_settings)
+    exact = HexaProblem(grid=spec["grid"], mode=spec["mode"], limits=lim, options=options, backend=backend)
+    X, F, G, n_dense, n_interp = densify(exact, raw.X, raw.F, int(full["densify"]))
     wall = time.perf_counter() - t0
     pts = raw.info["points"]
     info = {"problem": problem, "description": desc, "key": key, "settings": jsonable(full),
             "n_fun_evals": raw.info["n_fun_evals"], "n_jac_evals": raw.info["n_jac_evals"],
-            "n_exact_evals": raw.info["n_exact_evals"], "n_solves": len(pts), "n_failed": raw.info["n_failed"],
-            "n_front": len(raw.F), "end_points": raw.info["end_points"], "statuses": _count(raw.info["statuses"]),
+            "n_exact_evals": raw.info["n_exact_evals"], "n_densify_evals": n_dense, "n_solves": len(pts),
+            "n_failed": raw.info["n_failed"], "n_solved_points": len(raw.F),
+            "n_interpolated_points": n_interp,
+            "sweep_time": raw.wall_time, "end_points": raw.info["end_points"], "statuses": _count(raw.info["statuses"]),
             "constraint_names": list(raw.info["constraint_names"]), "engine_backend": raw.info["engine_backend"],
             "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
                         "python": platform.python_version()}, "versions": package_versions(),
             "computed_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
-    res = OptimizeResult(raw.X, raw.F, raw.G, raw.n_evals, wall, "reference", None, [], info)
+    res = OptimizeResult(X, F, G, raw.n_evals + n_dense, wall, "reference", None, [], info).sorted()
     log.info("reference front %s: %d points, %d solves, %d evaluations, %.1f s", problem, len(res.F), len(pts),
              res.n_evals, wall)
     if cache:
@@ -181,6 +193,43 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
         log.info("reference front cached in %s", path)
     res.info.update(cached=False, cache_file=str(path) if cache else None, load_time=None)
     return res
+
+
+def densify(problem: HexaProblem, X: np.ndarray, F: np.ndarray, k: int):
+    """Add k designs interpolated linearly between each pair of neighbouring front points, evaluated exactly.
+
+    Parameters
+    ----------
+    problem : HexaProblem
+        The exact evaluator.
+    X, F : ndarray (n, 5), (n, 2)
+        A front (exactly evaluated solutions), any order.
+    k : int
+        Designs per gap (0: none).
+
+    Returns
+    -------
+    X, F, G : ndarray
+        The feasible, mutually non-dominated union (the solved points re-evaluated too).
+    n_evaluated : int
+        Designs evaluated.
+    n_interpolated : int
+        Interpolated designs in the result.
+    """
+    order = np.argsort(-F[:, 1], kind="stable")
+    X, F = X[order], F[order]
+    parts = [X]
+    if k > 0 and len(X) > 1:
+        t = np.arange(1, k + 1) / (k + 1)
+        parts.append((X[:-1, None, :] * (1 - t)[None, :, None] + X[1:, None, :] * t[None, :, None]).reshape(-1, 5))
+    Xa = np.vstack(parts)
+    Fm, G, _ = problem.evaluate_designs(Xa)
+    n_new = len(Xa) - len(X)
+    feas = (G <= 0).all(axis=1)
+    solved = (np.arange(len(Xa)) < len(X))[feas]
+    Xa, Fa, G = Xa[feas], -Fm[feas], G[feas]
+    keep = nondominated(Fa)
+    return Xa[keep], Fa[keep], G[keep], int(n_new + len(X)), int((~solved[keep]).sum())
 
 
 def _count(statuses) -> dict[str, int]:

@@ -95,8 +95,7 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
                          n_starts: int = 64, n_extreme_starts: int = 3,
                          smoothing: float | Sequence[float] = 1e-3, retries: int = 2, reach_margin: float = 1e-4,
                          constraint_margin: float = 1e-6, lex_weights: Sequence[float] = (1e-3, 1e-5, 1e-7),
-                         row_screen: float = 0.25,
-                         backend: str = "compiled") -> OptimizeResult:
+                         row_screen: float = 0.25, backend: str = "compiled", workers: int = 1) -> OptimizeResult:
     """Pareto front by the ε-constraint method with IPOPT (see the package docstring).
 
     Parameters
@@ -142,6 +141,9 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
     backend : {"compiled", "casadi"}
         Backend of the exact evaluator and of the NLP model functions (generated C by default, with a
         warning and CasADi's virtual machine when no compiler works).
+    workers : int
+        2: with ``sweep="both"`` and no budget, the two sweeps run in two forked processes (POSIX); the
+        result is the same as with 1.
 
     Returns
     -------
@@ -181,4 +183,4 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
     problem = HexaProblem(grid=make_grid(grid), mode=mode, limits=limits or ConstraintLimits(),
                           options=options, backend=backend)
     ipopt = dict(DEFAULT_IPOPT, **(ipopt_options or {}))
-    return EpsSweep(problem, s, ipopt, starts, progress).run()
+    return EpsSweep(problem, s, ipopt, starts, progress).run(workers=int(workers))

@@ -290,18 +290,47 @@ class EpsSweep:
                 u_prev, warm = res["u"], (res["lam_g"], res["lam_x"])
 
     # ------------------------------------------------------------------ the whole run
-    def run(self) -> OptimizeResult:
+    def run(self, workers: int = 1) -> OptimizeResult:
+        """End points, then the sweep(s); ``workers=2`` runs the two sweeps in two forked processes."""
         ends = self.end_points()
         (rec_J, res_J), (rec_M, res_M) = ends["J"], ends["M"]
         both = self.s.sweep == "both"
         n_lev = self.sweep_levels(2 if both else 1)
-        warm_M = warm_J = None     # the end points solved other NLPs: their multipliers do not fit
-        # max η_J s.t. η_M ≥ ε from the η_M end (where the lexicographic step solved the same NLP) ...
-        self.run_sweep("J", "eta_M", rec_M["eta_M"], rec_J["eta_M"], res_M["u"], warm_M, n_lev,
-                       n_lev if both else 0)
-        if both:   # ... and max η_M s.t. η_J ≥ ε from the η_J end
-            self.run_sweep("M", "eta_J", rec_J["eta_J"], rec_M["eta_J"], res_J["u"], warm_J, n_lev, 0)
+        # the end points solved other NLPs (weighted sums): their multipliers do not fit, so cold first levels
+        jobs = [("J", "eta_M", rec_M["eta_M"], rec_J["eta_M"], res_M["u"], None, n_lev, n_lev if both else 0)]
+        if both:
+            jobs.append(("M", "eta_J", rec_J["eta_J"], rec_M["eta_J"], res_J["u"], None, n_lev, 0))
+        if workers >= 2 and both and self.counter.budget is None and _can_fork():
+            self._run_forked(jobs)
+        else:
+            for job in jobs:
+                self.run_sweep(*job)
         return self.result(rec_J, rec_M)
+
+    def _run_forked(self, jobs) -> None:
+        """Each sweep in its own forked process (it inherits this state); records and counts merged in order."""
+        import multiprocessing as mp
+        global _FORKED
+        _FORKED = self
+        try:
+            with mp.get_context("fork").Pool(len(jobs)) as pool:
+                outs = pool.map(_forked_sweep, jobs)
+        finally:
+            _FORKED = None
+        base = self.counter.n
+        for points, history, by_kind, n in outs:
+            off = len(self.points)
+            for h in history:
+                h["point"] += off
+                h["n_evals"] = self.counter.n + (h["n_evals"] - base)
+            self.counter.n += n - base
+            for k, v in by_kind.items():
+                self.counter.by_kind[k] += v
+            self.points += points
+            self.history += history
+            if self.progress is not None:
+                for rec in points:
+                    self.progress(rec)
 
     def result(self, rec_J, rec_M) -> OptimizeResult:
         pts = self.points
@@ -340,6 +369,26 @@ class EpsSweep:
         log.info("eps-ipopt: %d front points from %d solves (%d failed or infeasible), %d evaluations, %.1f s",
                  len(res.X), len(pts), info["n_failed"], res.n_evals, res.wall_time)
         return res
+
+
+_FORKED: EpsSweep | None = None
+
+
+def _can_fork() -> bool:
+    import multiprocessing as mp
+    return "fork" in mp.get_all_start_methods()
+
+
+def _forked_sweep(job):
+    """In a forked worker: run one sweep on the inherited state; return its records and counts."""
+    sw = _FORKED
+    n0, k0, p0 = sw.counter.n, dict(sw.counter.by_kind), len(sw.points)
+    h0 = len(sw.history)
+    sw.progress = None
+    sw.run_sweep(*job)
+    by_kind = {k: sw.counter.by_kind[k] - k0[k] for k in k0}
+    hist = [dict(h, point=h["point"] - p0) for h in sw.history[h0:]]
+    return sw.points[p0:], hist, by_kind, n0 + (sw.counter.n - n0)
 
 
 def halton(n: int, dim: int = 5) -> np.ndarray:
