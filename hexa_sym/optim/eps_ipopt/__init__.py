@@ -53,7 +53,8 @@ from ...errors import InvalidOptionError
 from ...problem import HexaProblem
 from ...workspace import make_grid
 from ..result import OptimizeResult
-from .engine import BudgetExhausted, EngineCallback, EvalCounter, IndexEngine, from_scaled, to_scaled
+from .callbacks import EngineCallback
+from .engine import BudgetExhausted, EvalCounter, IndexEngine, from_scaled, to_scaled
 from .nlp import BUDGET_STATUS, DEFAULT_IPOPT, SUCCESS_STATUSES, EpsNLP
 from .sweep import END_MIN_EVALS, LEVEL_MIN_EVALS, EpsSweep, SweepSettings, halton, nondominated
 

@@ -36,16 +36,14 @@ from ...errors import CompilerUnavailableError
 from ...model import kinematics, mass_matrix_fast
 from ...options import as_options
 from ...workspace import mirror_fold
+from .smoothing import smooth_extremes
 
-__all__ = ["IndexEngine", "EvalCounter", "BudgetExhausted", "EngineCallback", "params_from_scaled",
+__all__ = ["IndexEngine", "EvalCounter", "BudgetExhausted", "params_from_scaled",
            "to_scaled", "from_scaled", "SPAN"]
 
 log = logging.getLogger(__name__)
 
 SPAN = BOUNDS_UPPER - BOUNDS_LOWER
-
-#: (σ₁ − σ₂)/2 relative to (σ₁ + σ₂)/2 below which a pair counts as exactly double (round-off).
-DOUBLE_TOL = 1e-12
 
 #: Entries per pose of the model function: vec(J_d) (36), vec(M J) (36), reach, cos α1, cos α2 (6 each).
 N_POSE_OUT = 90
@@ -334,140 +332,3 @@ class IndexEngine:
     def inv_cond(self, u: np.ndarray) -> np.ndarray:
         """σ̃_min/σ̃_max of J_d (row 0) and M J (row 1), (2, K), at u (the exact 1/k with smoothing 0)."""
         return self.values(u)[self.slices()["ratios"]].reshape(2, self.K)
-
-
-def smooth_extremes(A: np.ndarray, dA: np.ndarray | None, kappa: float):
-    """Smooth bounds of σ_max and σ_min of a stack of 6×6 matrices and their derivatives.
-
-    Parameters
-    ----------
-    A : ndarray (N, 6, 6)
-    dA : ndarray (N, 5, 6, 6) or None
-        Derivatives of A w.r.t. 5 variables.
-    kappa : float
-        Smoothing κ (0: the exact σ_max, σ_min).
-
-    Returns
-    -------
-    values : ndarray (N, 2)
-        [σ̃_max, σ̃_min] (NaN where A is not finite).
-    grad : ndarray (N, 2, 5) or None
-    kink : float
-        The smallest |half-gap|/δ of a smoothed pair (b/δ, e/δ'), ∞ if none or κ = 0: where it is large
-        (≳ 18) the smoothing changes nothing at double precision, and a smaller κ would give the same.
-    """
-    N = len(A)
-    val = np.full((N, 2), np.nan)
-    grad = np.full((N, 2, 5), np.nan) if dA is not None else None
-    ok = np.isfinite(A).all(axis=(1, 2))
-    if dA is not None:
-        ok &= np.isfinite(dA).all(axis=(1, 2, 3))
-    kink = math.inf
-    if not ok.any():
-        return val, grad, kink
-    if dA is None:
-        s, ds = np.linalg.svd(A[ok], compute_uv=False), None
-    else:
-        Uu, s, Vh = np.linalg.svd(A[ok])
-        idx = [0, 1, 4, 5]
-        # dσ_i = u_iᵀ dA v_i for σ₁, σ₂, σ₅, σ₆: (n, 5, 4)
-        ds = np.einsum("nia,njik,nak->nja", Uu[:, :, idx], dA[ok], Vh[:, idx, :])
-    s0, s1, s4, s5 = s[:, 0], s[:, 1], s[:, 4], s[:, 5]
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        if kappa > 0:
-            a, b, c, e = (s0 + s1) / 2, (s0 - s1) / 2, (s4 + s5) / 2, (s4 - s5) / 2
-            # soft |·|: δ L(b/δ) with L(t) = log(2 cosh t) = |t| + log(1 + exp(−2|t|)), even in b (so
-            # smooth in b²); a pair that symmetry keeps exactly double has no kink and is not smoothed
-            on_t, on_b = b > DOUBLE_TOL * a, e > DOUBLE_TOL * c
-            dt = np.where(on_t, kappa * a, 1.0)
-            db_ = np.where(on_b, kappa * s4 * s5 / c, 1.0)
-            xt, xb = np.where(on_t, b / dt, 0.0), np.where(on_b, e / db_, 0.0)
-            lt = np.where(on_t, xt + np.log1p(np.exp(-2 * xt)), 0.0)
-            lb = np.where(on_b, xb + np.log1p(np.exp(-2 * xb)), 0.0)
-            smax, smin = a + dt * lt, c - db_ * lb
-            xs = np.concatenate([xt[on_t], xb[on_b]])
-            kink = float(xs.min()) if xs.size else math.inf
-        else:
-            smax, smin = s0, s5
-        val[ok] = np.column_stack([smax, smin])
-        if ds is None:
-            return val, grad, kink
-        d0, d1, d4, d5 = (ds[:, :, k] for k in range(4))
-        if kappa > 0:
-            # at an exact double value only the (basis-invariant) sum d0 + d1 enters
-            da, dbb = (d0 + d1) / 2, (d0 - d1) / 2
-            dc, de = (d4 + d5) / 2, (d4 - d5) / 2
-            ddt = kappa * da * on_t[:, None]
-            ddb = kappa * ((d4 * s5[:, None] + s4[:, None] * d5) / c[:, None]
-                           - (s4 * s5 / c ** 2)[:, None] * dc) * on_b[:, None]
-            # d[δ L(b/δ)] = L'(x) db + (L − x L'(x)) dδ with L' = tanh
-            tt, tb = np.tanh(xt), np.tanh(xb)
-            dsmax = da + tt[:, None] * dbb + (lt - xt * tt)[:, None] * ddt
-            dsmin = dc - tb[:, None] * de - (lb - xb * tb)[:, None] * ddb
-        else:
-            dsmax, dsmin = d0, d5
-        grad[ok] = np.stack([dsmax, dsmin], axis=1)
-    return val, grad, kink
-
-
-class _JacobianCallback(ca.Callback):
-    """Jacobian of :class:`EngineCallback`: inputs (u, nominal output), output (size × 5)."""
-
-    def __init__(self, name: str, parent: "EngineCallback", opts: dict):
-        ca.Callback.__init__(self)
-        self.parent = parent
-        self.construct(name, opts)
-
-    def get_n_in(self):
-        return 2
-
-    def get_n_out(self):
-        return 1
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(5, 1) if i == 0 else ca.Sparsity(self.parent.size, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(self.parent.size, 5)
-
-    def eval(self, arg):
-        _, J = self.parent.engine.values_and_jacobian(np.asarray(arg[0]).ravel())
-        return [ca.DM(J[self.parent.part])]
-
-
-class EngineCallback(ca.Callback):
-    """u (5) → one slice of the engine's output (:meth:`IndexEngine.slices`), with an exact Jacobian.
-
-    The NLP uses one callback per slice, so that CasADi converts (and IPOPT sees) only what a solve
-    needs: the η slice alone when no per-pose row is imposed.
-    """
-
-    def __init__(self, name: str, engine: IndexEngine, part: str = "eta", opts: dict | None = None):
-        ca.Callback.__init__(self)
-        self.engine = engine
-        self.part = engine.slices()[part]
-        self.size = self.part.stop - self.part.start
-        self._jac = None          # keep the Jacobian callback alive as long as this one
-        self.construct(name, opts or {})
-
-    def get_n_in(self):
-        return 1
-
-    def get_n_out(self):
-        return 1
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(5, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(self.size, 1)
-
-    def eval(self, arg):
-        return [ca.DM(self.engine.values(np.asarray(arg[0]).ravel())[self.part])]
-
-    def has_jacobian(self):
-        return True
-
-    def get_jacobian(self, name, inames, onames, opts):
-        self._jac = _JacobianCallback(name, self, opts)
-        return self._jac

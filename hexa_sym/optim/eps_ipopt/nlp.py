@@ -22,7 +22,8 @@ import casadi as ca
 import numpy as np
 
 from ...constraints import ConstraintLimits
-from .engine import EngineCallback, IndexEngine, params_from_scaled
+from .callbacks import EngineCallback
+from .engine import IndexEngine, params_from_scaled
 
 __all__ = ["EpsNLP", "SUCCESS_STATUSES", "BUDGET_STATUS", "DEFAULT_IPOPT", "WARM_IPOPT"]
 
