@@ -165,20 +165,21 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
         res = _load(path, key)
         if res is not None:
             return res
-    t0 = time.perf_counter()
+    t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
     sweep_settings = {k: v for k, v in full.items() if k != "densify"}
     raw = eps_constraint_front(grid=spec["grid"], mode=spec["mode"], options=options, limits=lim,
                                backend=backend, progress=progress, workers=workers, **sweep_settings)
     exact = HexaProblem(grid=spec["grid"], mode=spec["mode"], limits=lim, options=options, backend=backend)
     X, F, G, n_dense, n_interp = densify(exact, raw.X, raw.F, int(full["densify"]))
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0 + _children_cpu() - k0
     pts = raw.info["points"]
     info = {"problem": problem, "description": desc, "key": key, "settings": jsonable(full),
             "n_fun_evals": raw.info["n_fun_evals"], "n_jac_evals": raw.info["n_jac_evals"],
             "n_exact_evals": raw.info["n_exact_evals"], "n_densify_evals": n_dense, "n_solves": len(pts),
             "n_failed": raw.info["n_failed"], "n_solved_points": len(raw.F),
             "n_interpolated_points": n_interp,
-            "sweep_time": raw.wall_time, "end_points": raw.info["end_points"], "statuses": _count(raw.info["statuses"]),
+            "sweep_time": raw.wall_time, "cpu_time": cpu, "workers": int(workers), "end_points": raw.info["end_points"], "statuses": _count(raw.info["statuses"]),
             "constraint_names": list(raw.info["constraint_names"]), "engine_backend": raw.info["engine_backend"],
             "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
                         "python": platform.python_version()}, "versions": package_versions(),
@@ -230,6 +231,16 @@ def densify(problem: HexaProblem, X: np.ndarray, F: np.ndarray, k: int):
     Xa, Fa, G = Xa[feas], -Fm[feas], G[feas]
     keep = nondominated(Fa)
     return Xa[keep], Fa[keep], G[keep], int(n_new + len(X)), int((~solved[keep]).sum())
+
+
+def _children_cpu() -> float:
+    """CPU seconds of finished child processes (the forked sweep workers)."""
+    try:
+        import resource
+    except ImportError:          # pragma: no cover - not POSIX: no forked workers either
+        return 0.0
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def _count(statuses) -> dict[str, int]:
