@@ -243,7 +243,10 @@ def test_kill_subprocess_and_resume(tmp_path):
 
 
 # ------------------------------------------------------------------------------ compare
-def test_tiny_compare_writes_everything_and_resumes(tmp_path, capsys):
+def test_tiny_compare_writes_everything_and_resumes(tmp_path, capsys, monkeypatch):
+    import importlib
+    compare_mod = importlib.import_module("hexa_sym.optim.compare")
+    monkeypatch.setattr(compare_mod, "load_reference_front", lambda *a, **k: None)   # the union fallback
     opts = {"moba": SMALL_MOBA, "nsga2": SMALL_NSGA}
     out = tmp_path / "cmp"
     c = compare(budget=300, seeds=[0, 1], algos=["moba", "nsga2"], out=out, backend=BACKEND, options=opts)

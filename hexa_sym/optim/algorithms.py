@@ -53,7 +53,8 @@ class AlgoSpec:
     ----------
     name : the name :func:`~hexa_sym.optim.optimize` and ``hexa optimize --algo`` accept
     label : human-readable label used in every table and plot
-    defaults : every option the algorithm accepts, with its default (anything else is an error)
+    defaults : every option the algorithm accepts, with its default (anything else is an error), or a
+        function returning them (read through :func:`default_options`)
     factory : ``factory(options) -> pymoo Algorithm`` (None for "eps-ipopt")
     penalised : the algorithm sees :class:`PenalisedProblem` (objectives + penalty × violation)
     population : population based (spends exactly the budget); False for the ε-constraint sweep
@@ -62,7 +63,7 @@ class AlgoSpec:
 
     name: str
     label: str
-    defaults: dict[str, Any] = field(default_factory=dict)
+    defaults: dict[str, Any] | Callable[[], dict[str, Any]] = field(default_factory=dict)
     factory: Callable[[dict], Any] | None = None
     penalised: bool = False
     population: bool = True
@@ -82,7 +83,7 @@ def _eps_defaults() -> dict:
     import inspect
 
     from .eps_ipopt import eps_constraint_front
-    reserved = ("grid", "mode", "progress", "backend", "limits", "options")
+    reserved = ("grid", "mode", "progress", "backend", "limits", "options", "budget")
     return {k: p.default for k, p in inspect.signature(eps_constraint_front).parameters.items()
             if k not in reserved and p.default is not inspect.Parameter.empty
             and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
@@ -90,8 +91,8 @@ def _eps_defaults() -> dict:
 
 #: Every registered optimiser, by name (the order is the order of tables and plots).
 ALGORITHMS: dict[str, AlgoSpec] = {
-    "moba": AlgoSpec("moba", "MOBA", _moba_defaults("moba"), _factory("make_moba_variant")),
-    "moba-paper": AlgoSpec("moba-paper", "MOBA (paper, Table 1)", _moba_defaults("moba-paper"),
+    "moba": AlgoSpec("moba", "MOBA", lambda: _moba_defaults("moba"), _factory("make_moba_variant")),
+    "moba-paper": AlgoSpec("moba-paper", "MOBA (paper, Table 1)", lambda: _moba_defaults("moba-paper"),
                            _factory("make_moba_variant")),
     "nsga2": AlgoSpec("nsga2", "NSGA-II", dict(_GA, front="archive"), _factory("make_nsga2")),
     "sms-emoa": AlgoSpec("sms-emoa", "SMS-EMOA", dict(_GA), _factory("make_sms_emoa")),
@@ -146,7 +147,7 @@ def default_options(name: str) -> dict[str, Any]:
     spec = check_algo(name)
     if name == "eps-ipopt":
         return _eps_defaults()
-    return copy.deepcopy(spec.defaults)
+    return copy.deepcopy(spec.defaults() if callable(spec.defaults) else spec.defaults)
 
 
 def make_algorithm(name: str, opts: dict, budget: int | None = None):

@@ -99,31 +99,20 @@ class CompareResult:
     union: np.ndarray | None = None
 
 
-def load_reference_front(grid="paper", mode="paper") -> tuple[np.ndarray, str] | None:
+def load_reference_front(grid="paper", mode="paper", backend: str = "compiled") -> tuple[np.ndarray, str] | None:
     """The problem's reference front as positive (η_J, η_M) with a label, or None if there is none.
 
-    Only the paper problem (grid "paper", mode "paper", i.e. ``problem="hexa-paper"``) has one, from
-    ``hexa_sym.reference_front`` when this version of hexa_sym provides it.
+    The named problems of :data:`hexa_sym.optim.reference.PROBLEMS` ("hexa-paper": grid "paper", mode
+    "paper"; "hexa-realistic": mode "realistic") have one, :func:`hexa_sym.reference_front` (computed
+    once, then loaded from the cache).
     """
-    if grid != "paper" or mode != "paper":
+    from .reference import PROBLEMS, reference_front
+    name = next((k for k, v in PROBLEMS.items() if v["grid"] == grid and v["mode"] == mode), None)
+    if name is None:
         return None
-    try:
-        from .. import reference_front
-    except ImportError:
-        return None
-    ref = reference_front(problem="hexa-paper")
-    F = _eta_columns(ref)
-    return F, "reference front (hexa_sym.reference_front, problem 'hexa-paper')"
-
-
-def _eta_columns(ref) -> np.ndarray:
-    for getter in (lambda r: r.F, lambda r: np.column_stack([r["eta_J"], r["eta_M"]]),
-                   lambda r: np.column_stack([r.eta_J, r.eta_M])):
-        try:
-            return np.asarray(getter(ref), float).reshape(-1, 2)
-        except (AttributeError, KeyError, TypeError, ValueError, IndexError):
-            continue
-    return np.asarray(ref, float)[:, :2]
+    ref = reference_front(problem=name, backend=backend)
+    return (np.asarray(ref.F, float).reshape(-1, 2),
+            f"reference front (hexa_sym.reference_front, problem {name!r}, {ref.n_evals} evaluations)")
 
 
 def anytime_grid(budget: int) -> list[int]:
@@ -292,7 +281,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     if reference is not None:
         ref_front, ref_label = union_front([reference]), "reference front given to compare"
     else:
-        loaded = load_reference_front(grid, mode)
+        loaded = load_reference_front(grid, mode, backend)
         if loaded is None:
             fallback = True
             ref_front = union

@@ -17,7 +17,8 @@ A budget smaller than the first generation is an :class:`~hexa_sym.errors.Invali
 the cut does not change what an algorithm asks for, the first ``b`` evaluations of a run with a larger
 budget are exactly the run with budget ``b``; ``snapshots=[b, ...]`` records the archive front after the
 first ``b`` evaluations of a run (``res.info["snapshots"]``) without changing the run.
-"eps-ipopt" spends at most its budget (see :mod:`hexa_sym.optim.eps_ipopt`).
+"eps-ipopt" spends at most its budget, spread over its end points and levels (``info["budget_exhausted"]``
+when it ran out; see :mod:`hexa_sym.optim.eps_ipopt`).
 
 Hypervolume
 -----------
@@ -442,7 +443,7 @@ def _run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
             stamps.append(time.perf_counter() - t0)
             bar.update(1)
             bar.set_postfix(eta_J=f"{rec['eta_J']:.4f}", eta_M=f"{rec['eta_M']:.4f}", refresh=False)
-        kw = dict(o, grid=cfg["grid"], mode=cfg["mode"], progress=cb, backend=cfg["backend"])
+        kw = dict(o, grid=cfg["grid"], mode=cfg["mode"], progress=cb, backend=cfg["backend"], budget=cfg["budget"])
         t0 = time.perf_counter()
         raw = eps_constraint_front(**kw)
         wall = time.perf_counter() - t0
@@ -458,7 +459,7 @@ def _run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
             P = P[moocore.is_nondominated(-P, keep_weakly=False)]
         hist.append(front_history_record(P, h["n_evals"], k + 1, stamps[k] if k < len(stamps) else wall))
     info = dict(raw.info)
-    info.update({"n_gen": len(hist), "budget": cfg["budget"], "options": o, "stop_reason": "sweep done",
+    info.update({"n_gen": len(hist), "budget": cfg["budget"], "options": o, "stop_reason": raw.info["stop_reason"],
                  "ref_point": REF_POINT.tolist(), "run_dir": None if run_dir is None else str(run_dir),
                  "eps_history": raw.history})
     X, F, G = raw.X, raw.F, raw.G
