@@ -1,6 +1,6 @@
 """The optimiser benchmark of hexa_sym: every algorithm at equal budgets, against the reference front.
 
-    python studies/optimisers/run.py [--quick] [--jobs J] [--work DIR]
+    python studies/optimisers/run.py [--quick] [--jobs J] [--work DIR] [--seeds K]
 
 Writes ``README.md`` and ``figures/`` next to this script: the benchmark table (median and worst of every
 metric at each budget, 10 seeds; ``--quick``: 3 seeds, budgets 5k and 10k), wall times, anytime
@@ -53,6 +53,11 @@ log = logging.getLogger("optimisers")
 
 def _task(args) -> tuple:
     algo, seed, budget, snaps, path = args
+    if algo == "reference":
+        t0 = time.perf_counter()
+        loaded = load_reference_front()
+        log.info("reference front: %.1f s", time.perf_counter() - t0)
+        return algo, None, None, loaded
     path = Path(path)
     if path.exists():
         with open(path, "rb") as fh:
@@ -74,13 +79,13 @@ def _key(algo: str) -> str:
 
 def _tasks(cfg, work: Path) -> list:
     top = max(cfg["budgets"])
-    out = []
+    out = [("reference", None, None, None, None),
+           ("eps-ipopt", None, top, [], str(work / f"eps-ipopt-{_key('eps-ipopt')}-b{top}.pkl"))]
     for algo in HEURISTICS:
         for seed in cfg["seeds"]:
             for b in (cfg["budgets"] if algo in PER_BUDGET else (top,)):
                 snaps = sorted(set(anytime_grid(b)) | {x for x in cfg["budgets"] if x <= b})
                 out.append((algo, seed, b, snaps, str(work / f"{algo}-{_key(algo)}-s{seed}-b{b}.pkl")))
-    out.append(("eps-ipopt", None, top, [], str(work / f"eps-ipopt-{_key('eps-ipopt')}-b{top}.pkl")))
     return out
 
 
@@ -197,10 +202,13 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="3 seeds, budgets 5k and 10k")
     ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
     ap.add_argument("--work", default=None, help="run cache folder (default .runs/ next to this script)")
+    ap.add_argument("--seeds", type=int, default=None, help="use only the first K seeds (default 10; quick 3)")
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     logging.getLogger("fontTools").setLevel(logging.WARNING)
-    cfg = QUICK if args.quick else FULL
+    cfg = dict(QUICK if args.quick else FULL)
+    if args.seeds is not None:
+        cfg["seeds"] = tuple(range(args.seeds))
     work = Path(args.work) if args.work else HERE / ".runs" / ("quick" if args.quick else "full")
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -212,13 +220,15 @@ def main(argv=None) -> int:
         done = [_task(t) for t in tasks]
     budgets = cfg["budgets"]
     per_b = {b: {} for b in budgets}
+    loaded = next(r for a, _, _, r in done if a == "reference")
     for algo, seed, b_run, res in done:
+        if algo == "reference":
+            continue
         for b in budgets:
             if algo in PER_BUDGET and b_run != b:
                 continue
             per_b[b][(algo, seed)] = _at_budget(res, b)
     union = union_front(r.F for d in per_b.values() for r in d.values())
-    loaded = load_reference_front()
     ref, label, fallback = (union_front([loaded[0]]), loaded[1], False) if loaded else (
         union, "FALLBACK: the non-dominated union of every front of this study (no reference front available)",
         True)
