@@ -79,13 +79,13 @@ def _key(algo: str) -> str:
 
 def _tasks(cfg, work: Path) -> list:
     top = max(cfg["budgets"])
-    out = [("reference", None, None, None, None),
-           ("eps-ipopt", None, top, [], str(work / f"eps-ipopt-{_key('eps-ipopt')}-b{top}.pkl"))]
+    out = [("eps-ipopt", None, top, [], str(work / f"eps-ipopt-{_key('eps-ipopt')}-b{top}.pkl"))]
     for algo in HEURISTICS:
         for seed in cfg["seeds"]:
             for b in (cfg["budgets"] if algo in PER_BUDGET else (top,)):
                 snaps = sorted(set(anytime_grid(b)) | {x for x in cfg["budgets"] if x <= b})
                 out.append((algo, seed, b, snaps, str(work / f"{algo}-{_key(algo)}-s{seed}-b{b}.pkl")))
+    out.append(("reference", None, None, None, None))      # last: cached on disk once computed
     return out
 
 
