@@ -8,7 +8,7 @@ from .errors import (CompilerUnavailableError, HexaError, InvalidDesignError, In
                      InvalidPoseError)
 from .indices import GlobalIndices, LocalIndices, global_indices, local_indices
 from .options import ModelOptions
-from .workspace import Grid, make_grid
+from .workspace import Grid, make_grid, task_grid
 
 __version__ = "0.1.0"
 
@@ -25,7 +25,7 @@ _LAZY = {
     "run_paper_study": ("hexa_sym.study", "run_paper_study"),
 }
 
-__all__ = ["Design", "DESIGN_VARIABLES", "BOUNDS_LOWER", "BOUNDS_UPPER", "ModelOptions", "Grid", "make_grid",
+__all__ = ["Design", "DESIGN_VARIABLES", "BOUNDS_LOWER", "BOUNDS_UPPER", "ModelOptions", "Grid", "make_grid", "task_grid",
            "local_indices", "global_indices", "LocalIndices", "GlobalIndices", "HexaError",
            "InvalidDesignError", "InvalidPoseError", "InvalidOptionError", "CompilerUnavailableError",
            *_LAZY]

@@ -1,7 +1,9 @@
-"""Workspace grids for the global indices (SPEC §7).
+"""Workspace grids for the global indices.
 
-The workspace is the cube x, y ∈ [−0.05, 0.05], z ∈ [0.25, 0.35] m with R = I. A grid is a set of poses
-and quadrature weights summing to one; η is the weighted mean of the local index.
+The paper's workspace is the cube x, y ∈ [−0.05, 0.05], z ∈ [0.25, 0.35] m with R = I. A grid is a set of
+poses and quadrature weights summing to one; η is the weighted mean of the local index. With
+``orientations=`` every position is combined with an orientation set in tilt and torsion (a 6-D task
+workspace, :mod:`hexa_sym.orientation`); :func:`task_grid` names the task workspaces.
 
 Grid specifications
 -------------------
@@ -27,11 +29,23 @@ from .paper import WORKSPACE_CENTRE, WORKSPACE_HALF_SIDE
 
 @dataclass(frozen=True)
 class Grid:
-    """Poses (N, 6) [x, y, z, rx, ry, rz] and weights (N,) summing to 1."""
+    """Poses (N, 6) [x, y, z, rx, ry, rz] and weights (N,) summing to 1.
+
+    A grid with orientations lists its poses position-major: pose ``i * n_orientations + k`` is position
+    ``i`` with orientation ``k``; ``orientations`` names the set (``"level"`` for R = I) and ``angles``
+    holds its (n_orientations, 3) tilt, azimuth, torsion [rad].
+    """
 
     name: str
     poses: np.ndarray
     weights: np.ndarray
+    orientations: str = "level"
+    n_orientations: int = 1
+    angles: np.ndarray | None = None
+
+    @property
+    def n_positions(self) -> int:
+        return self.n // self.n_orientations
 
     @property
     def n(self) -> int:
@@ -81,10 +95,33 @@ def _parse(spec) -> tuple[str, int]:
     return kind, n
 
 
-def make_grid(spec="paper", *, centre=WORKSPACE_CENTRE, half_side: float = WORKSPACE_HALF_SIDE) -> Grid:
-    """Build the workspace grid ``spec`` (see module docstring) around ``centre``, orientation R = I."""
+def make_grid(spec="paper", *, orientations=None, orientation_rule: str = "gauss:2",
+              centre=WORKSPACE_CENTRE, half_side: float = WORKSPACE_HALF_SIDE) -> Grid:
+    """Build the workspace grid ``spec`` (see module docstring) around ``centre``.
+
+    Parameters
+    ----------
+    spec : "paper", int n, "nodes:n", "cells:n", "gauss:n", or a Grid (returned as it is)
+        Position grid in the cube of half side ``half_side`` [m].
+    orientations : str, optional
+        Orientation set ``"tilt=T,torsion=S"`` [deg] (:mod:`hexa_sym.orientation`); every position is
+        combined with every orientation of it. Default: R = I only.
+    orientation_rule : str
+        Quadrature of the orientation set: ``"gauss:n"`` (interior nodes, for averages), ``"lobatto:n"``
+        (boundary tilt and torsions on the grid) or ``"kind:nu,na,ns"``.
+
+    Returns
+    -------
+    Grid
+        Weights are the product of the position and orientation weights and sum to one.
+    """
     if isinstance(spec, Grid):
+        if orientations is not None:
+            raise InvalidOptionError("give orientations with a grid spec, not with a ready Grid")
         return spec
+    if orientations is not None:
+        return _with_orientations(make_grid(spec, centre=centre, half_side=half_side), orientations,
+                                  orientation_rule)
     kind, n = _parse(spec)
     t, w = _axis_nodes(kind, n)
     X, Y, Z = np.meshgrid(t, t, t, indexing="ij")
@@ -97,6 +134,37 @@ def make_grid(spec="paper", *, centre=WORKSPACE_CENTRE, half_side: float = WORKS
     weights = (WX * WY * WZ).ravel()
     name = "paper" if (isinstance(spec, str) and spec.strip().lower() == "paper") else f"{kind}:{n}"
     return Grid(name, poses, weights / weights.sum())
+
+
+def _with_orientations(pos: Grid, orientations, rule: str) -> Grid:
+    from .orientation import orientation_poses, orientation_set, parse_orientations
+    T, S = parse_orientations(orientations)
+    angles, w_o = orientation_set(orientations, rule)
+    K = len(w_o)
+    poses = np.repeat(pos.poses, K, axis=0)
+    poses[:, 3:] = np.tile(orientation_poses(angles), (pos.n, 1))
+    weights = np.outer(pos.weights, w_o).ravel()
+    label = f"tilt={T:g},torsion={S:g}"
+    return Grid(f"{pos.name}|{label}|{rule}", poses, weights / weights.sum(), label, K, angles)
+
+
+def task_grid(name: str = "hexa-6d") -> Grid:
+    """The named 6-D task workspaces of the problem suite.
+
+    ``"hexa-6d"``
+        The paper's 3×3×3 position nodes times tilt ≤ 10° in any azimuth and torsion ±15°
+        (``orientation_rule="lobatto:3,8,3"``: tilts 0°, ~7.1° and 10° on rings of 8 azimuths, torsions
+        −15°, 0°, 15°; 51 orientations, 1377 poses). The extremes are grid nodes, so every constraint is
+        checked at the largest tilt and torsion, as the paper's grid checks the faces of the cube.
+    ``"hexa-6d-avg"``
+        The same set with interior Gauss nodes (``"gauss:2"`` positions and orientations): a cheaper
+        grid for the averages η only.
+    """
+    if name == "hexa-6d":
+        return make_grid("paper", orientations="tilt=10,torsion=15", orientation_rule="lobatto:3,8,3")
+    if name == "hexa-6d-avg":
+        return make_grid("gauss:2", orientations="tilt=10,torsion=15", orientation_rule="gauss:2")
+    raise InvalidOptionError(f"unknown task workspace {name!r}; choose 'hexa-6d' or 'hexa-6d-avg'")
 
 
 def mirror_fold(poses: np.ndarray, weights: np.ndarray, tol: float = 1e-10
