@@ -36,7 +36,8 @@ Rules (``orientation_rule``)
     grid, so constraints are checked at the extreme orientations (as the paper's node grid includes the
     faces of the cube). Exact to degree 2n − 3.
 ``"gauss:nu,na,ns"`` / ``"lobatto:nu,na,ns"``
-    The same with explicit counts in u, azimuth and torsion.
+    The same with explicit counts in u, azimuth and torsion (a count for a factor of zero extent, such
+    as torsion with ``torsion=0``, is ignored).
 
 A zero tilt or zero torsion collapses that factor to a single node (θ = 0 or σ = 0) of weight one.
 """
@@ -50,7 +51,7 @@ from .errors import InvalidOptionError
 
 #: Largest tilt / torsion an orientation set may ask for [deg] (the Euler conversion is regular there).
 MAX_TILT_DEG = 60.0
-MAX_TORSION_DEG = 90.0
+MAX_TORSION_DEG = 180.0
 _MAX_ORIENTATIONS = 20000
 
 
@@ -129,10 +130,8 @@ def parse_rule(rule: str) -> tuple[str, int, int, int]:
                                  "'gauss:nu,na,ns' (nodes in cos tilt, azimuths, torsions)")
     kind, n = m.group(1), int(m.group(2))
     nu, na, ns = (n, 2 * n, n) if m.group(3) is None else (n, int(m.group(3)), int(m.group(4)))
-    low = 2 if kind == "lobatto" else 1
-    if nu < low or ns < low or na < 1:
-        raise InvalidOptionError(f"orientation_rule {rule!r}: a {kind} rule needs at least {low} nodes in "
-                                 "cos tilt and torsion and one azimuth")
+    if min(nu, na, ns) < 1:
+        raise InvalidOptionError(f"orientation_rule {rule!r}: every count must be at least 1")
     return kind, nu, na, ns
 
 
@@ -168,6 +167,9 @@ def orientation_set(orientations, rule: str = "gauss:2") -> tuple[np.ndarray, np
     """
     T, S = parse_orientations(orientations)
     kind, nu, na, ns = parse_rule(rule)
+    if kind == "lobatto" and ((T > 0 and nu < 2) or (S > 0 and ns < 2)):
+        raise InvalidOptionError(f"orientation_rule {rule!r}: a Lobatto rule needs at least 2 nodes in "
+                                 "cos tilt and in torsion (both ends)")
     if T > 0:
         u, wu = _nodes(kind, nu, np.cos(np.radians(T)), 1.0)
         az = 2 * np.pi * np.arange(na) / na
