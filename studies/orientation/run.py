@@ -2,6 +2,8 @@
 
     python studies/orientation/run.py [--only convergence,capability,tilt] [--out DIR] [--quick]
 
+(``--only tilt-replot`` redoes the tilt study's analysis and figure from ``DIR/summary_tilt.json``.)
+
 Writes the figures into ``studies/orientation/figures/`` (committed) and the numbers into
 ``DIR/summary_<stage>.json`` (default ``results/orientation``). See the README next to this script.
 """
@@ -115,9 +117,12 @@ def capability(quick: bool) -> dict:
                        "torsion_deg": {f"z={z:g}": {"min": float(np.nanmin(m.torsion_deg[k])),
                                                     "centre": float(m.torsion_deg[k][n // 2, n // 2])}
                                        for k, z in enumerate(zs)}}
+    for p in CAP_POINTS:      # which constraints end the tilt / torsion just past the edge
+        res[str(p)]["binding"] = _binding(table2_point(p), maps[p], n)
     plt = _mpl()
-    for key, stem, lab in (("tilt_deg", "capability_tilt", "largest tilt in every azimuth [deg]"),
-                           ("torsion_deg", "capability_torsion", "largest torsion range ± [deg] (level)")):
+    for key, stem, lab, levels in (
+            ("tilt_deg", "capability_tilt", "largest tilt in every azimuth [deg]", [15, 20, 25, 30]),
+            ("torsion_deg", "capability_torsion", "largest torsion range ± [deg] (level)", [70, 75, 80, 85])):
         vmax = max(float(np.nanmax(getattr(m, key))) for m in maps.values())
         fig, axes = plt.subplots(len(zs), len(CAP_POINTS), figsize=(9, 8.4), squeeze=False)
         for j, p in enumerate(CAP_POINTS):
@@ -127,7 +132,7 @@ def capability(quick: bool) -> dict:
                 ax.grid(False)
                 im = ax.imshow(getattr(m, key)[k].T, origin="lower", vmin=0, vmax=vmax, cmap="viridis",
                                extent=[m.x[0] * 1e3, m.x[-1] * 1e3, m.y[0] * 1e3, m.y[-1] * 1e3])
-                cs = ax.contour(m.x * 1e3, m.y * 1e3, getattr(m, key)[k].T, levels=[5, 10, 15, 20],
+                cs = ax.contour(m.x * 1e3, m.y * 1e3, getattr(m, key)[k].T, levels=levels,
                                 colors="w", linewidths=0.6)
                 ax.clabel(cs, fmt="%g°", fontsize=7)
                 ax.set_title(f"point {p}, z = {z:.2f} m", fontsize=8)
@@ -140,6 +145,27 @@ def capability(quick: bool) -> dict:
         fig.savefig(FIGS / f"{stem}.png")
         plt.close(fig)
     return res
+
+
+def _binding(design, m, n) -> dict:
+    """Constraint names violated 0.1° past the tilt edge (worst azimuth) and the torsion edge, at the
+    centre and at the corner (x, y) = (+h, +h) of each z plane."""
+    from hexa_sym.capability import pose_constraints
+    from hexa_sym.constraints import constraint_names
+    from hexa_sym.orientation import orientation_poses
+    names = constraint_names("paper")
+    out = {}
+    for k, z in enumerate(m.z):
+        for tag, (i, j) in (("centre", (n // 2, n // 2)), ("corner", (n - 1, n - 1))):
+            pos = [m.x[i], m.y[j], z]
+            az = 2 * np.pi * np.arange(36) / 36
+            t, s = np.radians(m.tilt_deg[k, i, j] + 0.1), np.radians(m.torsion_deg[k, i, j] + 0.1)
+            ang = np.vstack([np.column_stack([np.full(36, t), az, np.zeros(36)]), [[0, 0, s], [0, 0, -s]]])
+            G = pose_constraints(design, np.column_stack([np.tile(pos, (38, 1)), orientation_poses(ang)]))
+            out[f"z={z:g} {tag}"] = {
+                "tilt": sorted({names[c] for c in np.flatnonzero(G[:36].max(axis=0) > 0)}),
+                "torsion": sorted({names[c] for c in np.flatnonzero(G[36:].max(axis=0) > 0)})}
+    return out
 
 
 # ----------------------------------------------------------------------------------------- tilt study
@@ -181,24 +207,50 @@ def tilt_study(quick: bool, budget: int, seeds: int) -> dict:
             "table2_violated": {str(int(p)): [cv.names[i] for i in np.flatnonzero(cv.G[j] > 0)]
                                 for j, p in enumerate(TABLE2[:, 0])},
         }
+    return tilt_analysis(res)
+
+
+def tilt_analysis(res: dict) -> dict:
+    """Hypervolumes, the level front re-checked on every tilted grid, and the figure (from stored runs)."""
+    from pymoo.indicators.hv import HV
+    from hexa_sym.optim.runner import REF_POINT
+    hv = HV(ref_point=np.asarray(REF_POINT, float))
+    X0 = np.array(res["levels"]["0"]["front_X"])
+    for T in TILTS:
+        L = res["levels"][str(T)]
+        F = np.array(L["front_F"])
+        L["hypervolume"] = float(hv(-F))
+        g = hs.make_grid("paper", orientations=f"tilt={T}", orientation_rule=res["rule"])
+        cv = hs.constraint_values(X0, grid=g)
+        ok = cv.feasible
+        F0 = np.column_stack([cv.indices.eta_J, cv.indices.eta_M])[ok]
+        L["level_front_on_this_grid"] = {
+            "n": int(len(X0)), "n_feasible": int(ok.sum()),
+            "best_eta_J": float(F0[:, 0].max()) if ok.any() else None,
+            "best_eta_M": float(F0[:, 1].max()) if ok.any() else None,
+            "hypervolume": float(hv(-F0)) if ok.any() else 0.0,
+            "violated": sorted({cv.names[c] for c in np.flatnonzero((cv.G[~ok] > 0).any(axis=0))})}
     plt = _mpl()
-    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.8))
+    fig, axes = plt.subplots(2, 2, figsize=(9.5, 7.0))
     for T in TILTS:
         L = res["levels"][str(T)]
         F, X = np.array(L["front_F"]), np.array(L["front_X"])
-        axes[0].plot(F[:, 1], F[:, 0], ".", ms=3, label=f"tilt ≤ {T}°")
-        axes[1].plot(F[:, 1], X[:, 2], ".", ms=3, label=f"tilt ≤ {T}°")
-    axes[0].plot(TABLE2[:, 2], TABLE2[:, 1], "kx", ms=5, label="paper Table 2")
-    axes[0].set_xlabel(r"$\eta_M$")
-    axes[0].set_ylabel(r"$\eta_J$")
-    axes[0].set_title("Pareto fronts (union of seeds)")
-    axes[1].set_xlabel(r"$\eta_M$")
-    axes[1].set_ylabel(r"$\theta_P$ [deg]")
-    axes[1].set_title(r"platform joint angle $\theta_P$ along the front")
-    for ax in axes:
+        lab = f"tilt ≤ {T}°"
+        axes[0, 0].plot(F[:, 1], F[:, 0], ".", ms=3, label=lab)
+        for ax, j in ((axes[0, 1], 2), (axes[1, 0], 1), (axes[1, 1], 0)):
+            ax.plot(F[:, 1], X[:, j], ".", ms=3, label=lab)
+    axes[0, 0].plot(TABLE2[:, 2], TABLE2[:, 1], "kx", ms=5, label="paper Table 2 (level)")
+    axes[0, 0].set_ylabel(r"$\eta_J$")
+    axes[0, 0].set_title("Pareto fronts (union of seeds)")
+    for ax, lab in ((axes[0, 1], r"$\theta_P$ [deg]"), (axes[1, 0], r"$r_P$ [m]"), (axes[1, 1], r"$r_B$ [m]")):
+        ax.set_ylabel(lab)
+        ax.set_title(f"{lab} along the front")
+    for ax in axes.ravel():
+        ax.set_xlabel(r"$\eta_M$")
         ax.legend(fontsize=7)
-    fig.suptitle(f"NSGA-II, {budget} evaluations × {seeds} seeds, paper positions × tilt rule {STUDY_RULE}, "
-                 "torsion 0, paper mode", fontsize=9)
+    axes[0, 1].set_ylim(119.9, 120.01)
+    fig.suptitle(f"NSGA-II, {res['budget']} evaluations × {len(res['seeds'])} seeds per tilt, paper positions "
+                 f"× tilt rule {res['rule']}, torsion 0, paper mode", fontsize=9)
     fig.tight_layout()
     fig.savefig(FIGS / "tilt_fronts.png")
     plt.close(fig)
@@ -229,6 +281,9 @@ def main(argv=None) -> int:
             s = capability(args.quick)
         elif stage == "tilt":
             s = tilt_study(args.quick, budget, seeds)
+        elif stage == "tilt-replot":       # analysis and figure again from the stored runs
+            s = tilt_analysis(json.loads((out / "summary_tilt.json").read_text()))
+            stage = "tilt"
         else:
             raise SystemExit(f"unknown stage {stage!r}: use convergence, capability, tilt")
         s["seconds"] = time.perf_counter() - t
