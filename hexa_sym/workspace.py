@@ -16,6 +16,11 @@ Grid specifications
     centres of n×n×n equal cells (midpoint rule): converges to the continuous average as O(1/n²).
 ``"gauss:n"``
     n-point Gauss–Legendre rule per axis with product weights: fastest convergence for smooth indices.
+``"positions|tilt=T,torsion=S|rule"``
+    a 6-D grid (the same as ``make_grid("positions", orientations="tilt=T,torsion=S",
+    orientation_rule="rule")``); this is also the name of such a grid, so a name rebuilds its grid.
+``"hexa-6d"``, ``"hexa-6d-avg"``
+    the named task workspaces of :func:`task_grid`.
 """
 from __future__ import annotations
 
@@ -79,11 +84,13 @@ def _parse(spec) -> tuple[str, int]:
             kind, _, num = s.partition(":")
             if kind not in ("nodes", "cells", "gauss") or not num.strip().isdigit():
                 raise InvalidOptionError(
-                    f"grid {spec!r} not understood: use 'paper', an integer n, 'nodes:n', 'cells:n' or 'gauss:n'")
+                    f"grid {spec!r} not understood: use 'paper', an integer n, 'nodes:n', 'cells:n', 'gauss:n', "
+                    "'positions|tilt=T,torsion=S|rule' or a task workspace ('hexa-6d')")
             n = int(num)
         else:
             raise InvalidOptionError(
-                f"grid {spec!r} not understood: use 'paper', an integer n, 'nodes:n', 'cells:n' or 'gauss:n'")
+                f"grid {spec!r} not understood: use 'paper', an integer n, 'nodes:n', 'cells:n', 'gauss:n', "
+                    "'positions|tilt=T,torsion=S|rule' or a task workspace ('hexa-6d')")
     else:
         raise InvalidOptionError(f"grid must be 'paper', an integer or a string like 'cells:11', got {spec!r}")
     if kind == "nodes" and n < 2:
@@ -119,6 +126,18 @@ def make_grid(spec="paper", *, orientations=None, orientation_rule: str = "gauss
         if orientations is not None:
             raise InvalidOptionError("give orientations with a grid spec, not with a ready Grid")
         return spec
+    if isinstance(spec, str) and spec.strip().lower() in TASK_GRIDS:
+        if orientations is not None:
+            raise InvalidOptionError(f"the task workspace {spec!r} has its own orientations; give a position "
+                                     "grid spec with orientations=")
+        return task_grid(spec.strip().lower())
+    if isinstance(spec, str) and "|" in spec:      # a 6-D grid's name: "positions|tilt=T,torsion=S[|rule]"
+        parts = [p.strip() for p in spec.split("|")]
+        if orientations is not None or len(parts) > 3:
+            raise InvalidOptionError(f"grid {spec!r} not understood: write 'positions|tilt=T,torsion=S|rule' "
+                                     "or give orientations= separately, not both")
+        spec, orientations = parts[0], parts[1]
+        orientation_rule = parts[2] if len(parts) == 3 else orientation_rule
     if orientations is not None:
         return _with_orientations(make_grid(spec, centre=centre, half_side=half_side), orientations,
                                   orientation_rule)
@@ -145,7 +164,11 @@ def _with_orientations(pos: Grid, orientations, rule: str) -> Grid:
     poses[:, 3:] = np.tile(orientation_poses(angles), (pos.n, 1))
     weights = np.outer(pos.weights, w_o).ravel()
     label = f"tilt={T:g},torsion={S:g}"
+    rule = "".join(str(rule).lower().split())
     return Grid(f"{pos.name}|{label}|{rule}", poses, weights / weights.sum(), label, K, angles)
+
+
+TASK_GRIDS = ("hexa-6d", "hexa-6d-avg")
 
 
 def task_grid(name: str = "hexa-6d") -> Grid:
@@ -164,7 +187,7 @@ def task_grid(name: str = "hexa-6d") -> Grid:
         return make_grid("paper", orientations="tilt=10,torsion=15", orientation_rule="lobatto:3,8,3")
     if name == "hexa-6d-avg":
         return make_grid("gauss:2", orientations="tilt=10,torsion=15", orientation_rule="gauss:2")
-    raise InvalidOptionError(f"unknown task workspace {name!r}; choose 'hexa-6d' or 'hexa-6d-avg'")
+    raise InvalidOptionError(f"unknown task workspace {name!r}; choose one of {', '.join(TASK_GRIDS)}")
 
 
 def mirror_fold(poses: np.ndarray, weights: np.ndarray, tol: float = 1e-10

@@ -164,3 +164,22 @@ def test_orientation_poses_match_rotation_of_pose_convention():
     rxyz = orientation_poses(ang)
     R = rotation_matrix(rxyz[:, 0], rxyz[:, 1], rxyz[:, 2])
     np.testing.assert_allclose(R, tilt_torsion_matrix(ang[:, 0], ang[:, 1], ang[:, 2]), atol=1e-14)
+
+
+def test_a_6d_grid_name_and_task_name_rebuild_the_grid(tmp_path):
+    g = hs.make_grid("cells:2", orientations="tilt=10,torsion=15", orientation_rule="Lobatto:3, 8, 3")
+    again = hs.make_grid(g.name)
+    assert again.name == g.name == "cells:2|tilt=10,torsion=15|lobatto:3,8,3"
+    np.testing.assert_array_equal(again.poses, g.poses)
+    np.testing.assert_array_equal(again.weights, g.weights)
+    np.testing.assert_array_equal(hs.make_grid("hexa-6d").poses, hs.task_grid("hexa-6d").poses)
+    for bad in ("paper|tilt=10|gauss:2|x", "paper|tilt=x", "hexa-7d"):
+        with pytest.raises(InvalidOptionError):
+            hs.make_grid(bad)
+    with pytest.raises(InvalidOptionError):
+        hs.make_grid("hexa-6d", orientations="tilt=5")
+    # a run directory records the grid by its spec string, so a 6-D run resumes
+    from hexa_sym.optim import optimize
+    r = optimize("nsga2", budget=40, seed=1, grid="hexa-6d", out=tmp_path / "run", pop_size=20)
+    again = optimize(resume=tmp_path / "run")
+    np.testing.assert_array_equal(r.F, again.F)
