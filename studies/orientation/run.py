@@ -177,15 +177,15 @@ def _nondominated(F: np.ndarray) -> np.ndarray:
     return keep
 
 
-def tilt_study(quick: bool, budget: int, seeds: int) -> dict:
+def tilt_study(quick: bool, budget: int, seeds: int, mode: str = "paper") -> dict:
     from hexa_sym.optim import optimize
     res = {"algo": "nsga2", "budget": budget, "seeds": list(range(seeds)), "rule": STUDY_RULE,
-           "torsion_deg": 0, "positions": "paper", "levels": {}}
+           "torsion_deg": 0, "positions": "paper", "mode": mode, "levels": {}}
     for T in TILTS:
         g = hs.make_grid("paper", orientations=f"tilt={T}", orientation_rule=STUDY_RULE)
         Xs, Fs, times = [], [], []
         for s in range(seeds):
-            r = optimize("nsga2", budget=budget, seed=s, grid=g)
+            r = optimize("nsga2", budget=budget, seed=s, grid=g, mode=mode)
             log.info("tilt %g seed %d: %d points in %.0f s", T, s, len(r.F), r.wall_time)
             Xs.append(r.X)
             Fs.append(r.F)
@@ -195,7 +195,7 @@ def tilt_study(quick: bool, budget: int, seeds: int) -> dict:
         X, F = X[k], F[k]
         o = np.argsort(F[:, 1])
         X, F = X[o], F[o]
-        cv = hs.constraint_values(table2_designs(), grid=g)
+        cv = hs.constraint_values(table2_designs(), grid=g, mode=mode)
         res["levels"][str(T)] = {
             "n_orientations": g.n_orientations, "n_poses": g.n, "wall_time_s": times,
             "front_X": X.tolist(), "front_F": F.tolist(),
@@ -221,7 +221,7 @@ def tilt_analysis(res: dict) -> dict:
         F = np.array(L["front_F"])
         L["hypervolume"] = float(hv(-F))
         g = hs.make_grid("paper", orientations=f"tilt={T}", orientation_rule=res["rule"])
-        cv = hs.constraint_values(X0, grid=g)
+        cv = hs.constraint_values(X0, grid=g, mode=res["mode"])
         ok = cv.feasible
         F0 = np.column_stack([cv.indices.eta_J, cv.indices.eta_M])[ok]
         L["level_front_on_this_grid"] = {
@@ -239,7 +239,8 @@ def tilt_analysis(res: dict) -> dict:
         axes[0, 0].plot(F[:, 1], F[:, 0], ".", ms=3, label=lab)
         for ax, j in ((axes[0, 1], 2), (axes[1, 0], 1), (axes[1, 1], 0)):
             ax.plot(F[:, 1], X[:, j], ".", ms=3, label=lab)
-    axes[0, 0].plot(TABLE2[:, 2], TABLE2[:, 1], "kx", ms=5, label="paper Table 2 (level)")
+    if res["mode"] == "paper":
+        axes[0, 0].plot(TABLE2[:, 2], TABLE2[:, 1], "kx", ms=5, label="paper Table 2 (level)")
     axes[0, 0].set_ylabel(r"$\eta_J$")
     axes[0, 0].set_title("Pareto fronts (union of seeds)")
     for ax, lab in ((axes[0, 1], r"$\theta_P$ [deg]"), (axes[1, 0], r"$r_P$ [m]"), (axes[1, 1], r"$r_B$ [m]")):
@@ -248,11 +249,12 @@ def tilt_analysis(res: dict) -> dict:
     for ax in axes.ravel():
         ax.set_xlabel(r"$\eta_M$")
         ax.legend(fontsize=7)
-    axes[0, 1].set_ylim(119.9, 120.01)
+    if res["mode"] == "paper":
+        axes[0, 1].set_ylim(119.9, 120.01)
     fig.suptitle(f"NSGA-II, {res['budget']} evaluations × {len(res['seeds'])} seeds per tilt, paper positions "
-                 f"× tilt rule {res['rule']}, torsion 0, paper mode", fontsize=9)
+                 f"× tilt rule {res['rule']}, torsion 0, {res['mode']} mode", fontsize=9)
     fig.tight_layout()
-    fig.savefig(FIGS / "tilt_fronts.png")
+    fig.savefig(FIGS / ("tilt_fronts.png" if res["mode"] == "paper" else f"tilt_fronts_{res['mode']}.png"))
     plt.close(fig)
     return res
 
@@ -264,6 +266,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="coarser rules, maps and budgets (a minute or two)")
     ap.add_argument("--budget", type=int, default=None, help="evaluations per tilt-study run (10000)")
     ap.add_argument("--seeds", type=int, default=None, help="seeds per tilt level (3)")
+    ap.add_argument("--mode", default="paper", choices=["paper", "realistic"], help="constraint mode of the tilt study")
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     logging.getLogger("fontTools").setLevel(logging.WARNING)
@@ -273,6 +276,7 @@ def main(argv=None) -> int:
     FIGS.mkdir(exist_ok=True)
     budget = args.budget or (1000 if args.quick else 10000)
     seeds = args.seeds or (1 if args.quick else 3)
+    suffix = "" if args.mode == "paper" else f"_{args.mode}"
     for stage in args.only.split(","):
         t = time.perf_counter()
         if stage == "convergence":
@@ -280,16 +284,18 @@ def main(argv=None) -> int:
         elif stage == "capability":
             s = capability(args.quick)
         elif stage == "tilt":
-            s = tilt_study(args.quick, budget, seeds)
+            s = tilt_study(args.quick, budget, seeds, args.mode)
         elif stage == "tilt-replot":       # analysis and figure again from the stored runs
-            s = tilt_analysis(json.loads((out / "summary_tilt.json").read_text()))
             stage = "tilt"
+            s = tilt_analysis(json.loads((out / f"summary_{stage}{suffix}.json").read_text()))
+            t = time.perf_counter() - s["seconds"]      # keep the runs' time
         else:
             raise SystemExit(f"unknown stage {stage!r}: use convergence, capability, tilt")
         s["seconds"] = time.perf_counter() - t
         s["environment"] = _env()
-        (out / f"summary_{stage}.json").write_text(json.dumps(s, indent=1, ensure_ascii=False))
-        print(f"{stage}: {s['seconds']:.0f} s -> {out / f'summary_{stage}.json'}")
+        path = out / f"summary_{stage}{suffix if stage == 'tilt' else ''}.json"
+        path.write_text(json.dumps(s, indent=1, ensure_ascii=False))
+        print(f"{stage}: {s['seconds']:.0f} s -> {path}")
     return 0
 
 
