@@ -112,7 +112,7 @@ def test_bad_rule_is_a_clear_error(rule):
 
 
 def test_mirror_fold_is_exact_on_a_6d_grid():
-    g = hs.task_grid("hexa-6d")
+    g = hs.make_grid("nodes:2", orientations="tilt=10,torsion=15", orientation_rule="lobatto:3,8,3")
     P, _ = design_params_array(table2_designs()[::4])
     ev = get_evaluator()
     fold = ev.global_quantities(P, g.poses, g.weights, fold=True)

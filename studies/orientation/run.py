@@ -246,7 +246,9 @@ def tilt_analysis(res: dict) -> dict:
     for ax, lab in ((axes[0, 1], r"$\theta_P$ [deg]"), (axes[1, 0], r"$r_P$ [m]"), (axes[1, 1], r"$r_B$ [m]")):
         ax.set_ylabel(lab)
         ax.set_title(f"{lab} along the front")
+    from matplotlib.ticker import MaxNLocator
     for ax in axes.ravel():
+        ax.xaxis.set_major_locator(MaxNLocator(5))
         ax.set_xlabel(r"$\eta_M$")
         ax.legend(fontsize=7)
     if res["mode"] == "paper":
