@@ -1,9 +1,10 @@
-"""Workspace grids for the global indices.
+"""Workspace grids for the global indices (docs/robots/hexa.md#quadrature).
 
-The paper's workspace is the cube x, y ∈ [−0.05, 0.05], z ∈ [0.25, 0.35] m with R = I. A grid is a set of
-poses and quadrature weights summing to one; η is the weighted mean of the local index. With
-``orientations=`` every position is combined with an orientation set in tilt and torsion (a 6-D task
-workspace, :mod:`hexa_sym.orientation`); :func:`task_grid` names the task workspaces.
+The workspace is the cube x, y ∈ [−0.05, 0.05], z ∈ [0.25, 0.35] m with R = I. A grid is a set of poses
+and quadrature weights summing to one; η is the weighted mean of the local index.
+
+With ``orientations=`` every position is combined with an orientation set in tilt and torsion (a 6-D
+task workspace, :mod:`hexa_sym.orientation`); :func:`task_grid` names the task workspaces.
 
 Grid specifications
 -------------------
@@ -34,27 +35,27 @@ from .paper import WORKSPACE_CENTRE, WORKSPACE_HALF_SIDE
 
 @dataclass(frozen=True)
 class Grid:
-    """Poses (N, 6) [x, y, z, rx, ry, rz] and weights (N,) summing to 1.
-
-    A grid with orientations lists its poses position-major: pose ``i * n_orientations + k`` is position
-    ``i`` with orientation ``k``; ``orientations`` names the set (``"level"`` for R = I) and ``angles``
-    holds its (n_orientations, 3) tilt, azimuth, torsion [rad].
-    """
+    """Poses (N, 6) [x, y, z, rx, ry, rz] and weights (N,) summing to 1."""
 
     name: str
     poses: np.ndarray
     weights: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return len(self.weights)
+
+    # A grid with orientations lists its poses position-major: pose i * n_orientations + k is position i
+    # with orientation k; `orientations` names the set ("level" for R = I) and `angles` holds its
+    # (n_orientations, 3) tilt, azimuth, torsion [rad].
     orientations: str = "level"
     n_orientations: int = 1
     angles: np.ndarray | None = None
 
     @property
     def n_positions(self) -> int:
+        """Number of positions; each is combined with every one of the ``n_orientations`` orientations."""
         return self.n // self.n_orientations
-
-    @property
-    def n(self) -> int:
-        return len(self.weights)
 
 
 def _axis_nodes(kind: str, n: int) -> tuple[np.ndarray, np.ndarray]:
