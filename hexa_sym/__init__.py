@@ -9,7 +9,7 @@ from .errors import (CompilerUnavailableError, HexaError, InvalidDesignError, In
                      InvalidPoseError, PoseOutsideDomainError)
 from .indices import GlobalIndices, LocalIndices, global_indices, local_indices
 from .options import ModelOptions
-from .workspace import Grid, make_grid
+from .workspace import Grid, make_grid, task_grid
 
 __version__ = "0.1.0"
 
@@ -27,7 +27,7 @@ _LAZY = {
     "run_paper_study": ("hexa_sym.study", "run_paper_study"),
 }
 
-__all__ = ["Design", "DESIGN_VARIABLES", "BOUNDS_LOWER", "BOUNDS_UPPER", "ModelOptions", "Grid", "make_grid",
+__all__ = ["Design", "DESIGN_VARIABLES", "BOUNDS_LOWER", "BOUNDS_UPPER", "ModelOptions", "Grid", "make_grid", "task_grid",
            "local_indices", "global_indices", "LocalIndices", "GlobalIndices", "HexaError",
            "InvalidDesignError", "InvalidPoseError", "InvalidOptionError", "CompilerUnavailableError",
            "PoseOutsideDomainError", *_LAZY]
