@@ -79,6 +79,7 @@ nav:
   - Units and conventions: units.md
   - Tutorial: tutorial.md
   - The Hexa robot: robots/hexa.md
+  - Task workspaces with orientation: workspaces.md
   - Interpretation decisions: decisions.md
   - Optimisers:
       - optimisers/index.md
