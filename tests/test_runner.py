@@ -54,23 +54,23 @@ def _check_front(res):
 
 # ------------------------------------------------------------------------------ determinism and budgets
 def test_moba_seeded_determinism_and_budget():
-    a = optimize("moba", budget=600, seed=1, backend=BACKEND, **SMALL_MOBA)
-    b = optimize("moba", budget=600, seed=1, backend=BACKEND, **SMALL_MOBA)
-    c = optimize("moba", budget=600, seed=2, backend=BACKEND, **SMALL_MOBA)
+    a = optimize("moba-paper", budget=600, seed=1, backend=BACKEND, **SMALL_MOBA)
+    b = optimize("moba-paper", budget=600, seed=1, backend=BACKEND, **SMALL_MOBA)
+    c = optimize("moba-paper", budget=600, seed=2, backend=BACKEND, **SMALL_MOBA)
     assert np.array_equal(a.X, b.X) and np.array_equal(a.F, b.F)
     assert not (a.F.shape == c.F.shape and np.array_equal(a.F, c.F))
     assert a.n_evals == 30 + 8 * 70 == 590                     # whole iterations, never beyond 600
     assert [h["n_evals"] for h in a.history] == [30 + 70 * k for k in range(9)]
-    assert a.algo == "moba" and a.seed == 1 and a.wall_time > 0
+    assert a.algo == "moba-paper" and a.seed == 1 and a.wall_time > 0
     assert set(HISTORY_COLUMNS) <= set(a.history[0])
     assert a.history[-1]["hypervolume"] == pytest.approx(hypervolume(a.F))
     assert a.history[-1]["best_eta_J"] == a.F[:, 0].max()
     _check_front(a)
 
 
-def test_moba_defaults_are_table1():
+def test_moba_paper_defaults_are_table1():
     from hexa_sym.optim.moba import MOBA
-    alg, _ = runner._make_algorithm("moba", runner._resolve_options("moba", {}), 0, 20000)
+    alg, _ = runner._make_algorithm("moba-paper", runner._resolve_options("moba-paper", {}), 0, 20000)
     assert isinstance(alg, MOBA) and (alg.n, alg.m, alg.nsp) == (150, 70, 30)
     assert alg.ngh == [0.02, 0.02, 2.0, 0.02, 0.02]
     assert 150 + 9 * alg.n_evals_per_iteration <= 20000 < 150 + 10 * alg.n_evals_per_iteration
@@ -130,13 +130,13 @@ def _read_csv(path):
 
 def test_run_dir_files_and_resume_rules(tmp_path):
     d = tmp_path / "run"
-    r = optimize("moba", budget=300, seed=4, out=d, backend=BACKEND, **SMALL_MOBA)
+    r = optimize("moba-paper", budget=300, seed=4, out=d, backend=BACKEND, **SMALL_MOBA)
     for name in ("manifest.json", "front.csv", "front_constraints.csv", "history.csv", "checkpoint.pkl",
                  "summary.json"):
         assert (d / name).is_file(), name
     assert not list(d.glob(".*.tmp"))
     man = json.loads((d / "manifest.json").read_text())
-    assert man["algo"] == "moba" and man["budget"] == 300 and man["seed"] == 4 and man["grid"] == "paper"
+    assert man["algo"] == "moba-paper" and man["budget"] == 300 and man["seed"] == 4 and man["grid"] == "paper"
     assert man["mode"] == "paper" and man["options"]["n"] == 30 and man["options"]["nsp"] == 5
     assert man["options"]["ngh"] == [0.02, 0.02, 2.0, 0.02, 0.02]
     assert {"hexa_sym", "casadi", "numpy", "pymoo", "moocore"} <= set(man["versions"])
@@ -160,14 +160,14 @@ def test_run_dir_files_and_resume_rules(tmp_path):
     with pytest.raises(RunDirError, match="algo"):
         optimize("nsga2", resume=d)
     with pytest.raises(RunDirError, match="budget"):
-        optimize("moba", 400, resume=d)
+        optimize("moba-paper", 400, resume=d)
     with pytest.raises(RunDirError, match="option n="):
         optimize(resume=d, n=31)
     with pytest.raises(RunDirError, match="seed"):
         optimize(resume=d, seed=5)
-    assert np.array_equal(optimize("moba", 300, 4, resume=d, n=30, grid="paper").F, r.F)
+    assert np.array_equal(optimize("moba-paper", 300, 4, resume=d, n=30, grid="paper").F, r.F)
     with pytest.raises(RunDirError, match="already holds a run"):
-        optimize("moba", budget=300, out=d, backend=BACKEND, **SMALL_MOBA)
+        optimize("moba-paper", budget=300, out=d, backend=BACKEND, **SMALL_MOBA)
     with pytest.raises(RunDirError, match="not a run directory"):
         optimize(resume=tmp_path / "nothing")
     assert main(["optimize", "--resume", str(d), "--algo", "eps-ipopt", "--quiet"]) == 2
@@ -207,7 +207,7 @@ def _history_rows(path: Path) -> int:
 def test_kill_subprocess_and_resume(tmp_path):
     """kill -9 a running `hexa optimize` after >= 2 generations; --resume gives the identical front."""
     cut, full = tmp_path / "cut", tmp_path / "full"
-    args = ["--algo", "moba", "--budget", "4000", "--seed", "5", "--quiet", "--backend", BACKEND,
+    args = ["--algo", "moba-paper", "--budget", "4000", "--seed", "5", "--quiet", "--backend", BACKEND,
             "-o", "n=30", "-o", "m=10", "-o", "nsp=5"]
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     cmd = [sys.executable, "-m", "hexa_sym.cli", "optimize"]
@@ -235,7 +235,7 @@ def test_kill_subprocess_and_resume(tmp_path):
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "front" in out.stdout and "evaluations" in out.stdout
-    ref = optimize("moba", budget=4000, seed=5, out=full, backend=BACKEND, **SMALL_MOBA)
+    ref = optimize("moba-paper", budget=4000, seed=5, out=full, backend=BACKEND, **SMALL_MOBA)
     assert (cut / "front.csv").read_bytes() == (full / "front.csv").read_bytes()
     res = load_run(cut)
     assert np.array_equal(res.F, ref.F) and res.n_evals == ref.n_evals == 30 + 56 * 70

@@ -50,9 +50,11 @@ def sizes_for_budget(budget: int | None) -> dict[str, int]:
     -------
     dict
         ``n`` (initial scouts), ``m`` (selected sites), ``e`` (elite sites), ``nep`` (bees per elite
-        site), ``nsp`` (bees per other site), ``n_scouts`` (random scouts per iteration).  The cost of an
-        iteration, ``e*nep + (m-e)*nsp + n_scouts``, grows with the square root of the budget, so the
-        number of iterations does too (about 25 at 5,000 evaluations, 50 at 20,000).
+        site), ``nsp`` (bees per other site), ``n_scouts`` (random scouts per iteration).  The number of
+        sites, hence the cost of an iteration ``e*nep + (m-e)*nsp + n_scouts``, grows with the square root
+        of the budget, so the number of iterations does too: 100 scouts then 188 iterations of 26
+        evaluations at 5,000; 400 scouts then 445 iterations of 44 at 20,000.  Many short iterations
+        are what the per-site adaptation needs (the paper's sizes allow 2 iterations at 5,000).
     """
     b = DEFAULT_SIZING_BUDGET if budget is None else max(int(budget), 1)
     n = int(np.clip(round(0.02 * b), 20, 400))
@@ -116,11 +118,11 @@ class AdaptiveMOBA(MOBA):
         Evaluation budget the sizes are chosen for (default 20,000).
     ngh, ngh_rel : optional
         Initial neighbourhood radius, absolute per variable or as a fraction of each range (default 0.1).
-    shrink : float, default 0.7
+    shrink : float, default 0.8
         Radius factor after a failed search, in (0, 1].
-    grow : float, default 1.0
-        Radius factor inherited by a bee that enters the archive, >= 1... or any positive value.
-    stlim : int, default 5
+    grow : float, default 1.5
+        Radius factor inherited by a bee that enters the archive (> 0; 1 = no expansion).
+    stlim : int, default 8
         Failures in a row after which a site is abandoned.
     abandon : bool, default True
         Abandon stagnating sites.
@@ -135,7 +137,7 @@ class AdaptiveMOBA(MOBA):
     def __init__(self, n: int | None = None, m: int | None = None, e: int | None = None,
                  nep: int | None = None, nsp: int | None = None, n_scouts: int | None = None,
                  budget: int | None = None, ngh=None, ngh_rel=None, shrink: float = 0.8, grow: float = 1.5,
-                 stlim: int = 5, abandon: bool = True, adapt: bool = True, site_selection: str = "hv",
+                 stlim: int = 8, abandon: bool = True, adapt: bool = True, site_selection: str = "hv",
                  recruitment: str = "quality", archive_size: int | None = None, sampling=None, output=None,
                  **kwargs):
         sizes = sizes_for_budget(budget)
