@@ -117,7 +117,7 @@ def cmd_optimize(args) -> int:
         out_dir = Path(args.resume)
     else:
         if args.algo is None:
-            raise CliError("--algo is required (moba, nsga2 or eps-ipopt) unless --resume DIR is given")
+            raise CliError("--algo is required (moba, moba-paper, nsga2 or eps-ipopt) unless --resume DIR is given")
         res = optimize(args.algo, out=args.out, **kw)
         out_dir = None if args.out is None else Path(args.out)
     print("\n".join(_summary_lines(res, out_dir)))
@@ -169,7 +169,7 @@ def register(subparsers) -> None:
     p.add_argument("--backend", default=None, choices=["compiled", "casadi"],
                    help="evaluator backend (default compiled)")
     p.add_argument("--n-nondominated", type=int, default=None, metavar="K",
-                   help="moba: also stop once the Pareto archive holds K points (the paper: 120)")
+                   help="moba, moba-paper: also stop once the Pareto archive holds K points (the paper: 120)")
     p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE",
                    help="optimiser option, repeatable; VALUE is JSON if it parses (e.g. -o n=30 -o "
                         "ngh=[0.02,0.02,2,0.02,0.02], -o pop_size=50, -o n_levels=10)")

@@ -40,6 +40,7 @@ def with_archive(F, **kw):
     pop = evaluated(F)
     alg._fresh(pop)
     alg._update_archive(pop)
+    alg._arch_stag = np.zeros(len(alg.pareto_archive), dtype=int)
     alg.pop = pop
     alg.is_initialized, alg.n_iter = True, 2      # as if these had been the initial scouts
     return alg
@@ -84,9 +85,10 @@ def test_population_selection_ignores_the_archive():
 
 def test_abandoned_sites_are_not_selected():
     alg = with_archive(FRONT, m=3, e=1, stlim=2)
-    for ind in alg.pareto_archive:
+    for i, ind in enumerate(alg.pareto_archive):
         if ind.F[0] in (0.0, 1.0):
             ind.set("stag", 2)
+            alg._arch_stag[i] = 2                         # the failure counters, kept as an array
     chosen = {tuple(f) for f in alg.select_sites()[0].get("F")}
     assert (0.0, 1.0) not in chosen and (1.0, 0.0) not in chosen and ISOLATED in chosen
     alg.abandon = False

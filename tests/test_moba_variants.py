@@ -8,6 +8,7 @@ import pytest
 from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
+from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim.moba import MOBA, MOBA_VARIANTS, make_moba
 from hexa_sym.paper import TABLE1
 
@@ -47,10 +48,21 @@ def test_moba_paper_reproduces_the_old_code_on_hexa():
 
 
 def test_make_moba_validates_options():
-    with pytest.raises(ValueError, match=r"unknown option for 'moba-paper': bogus \(valid: .*nsp"):
+    with pytest.raises(InvalidOptionError, match=r"unknown option for 'moba-paper': bogus \(valid: .*nsp"):
         make_moba("moba-paper", {"bogus": 1})
-    with pytest.raises(ValueError, match="unknown Bees Algorithm variant 'bees'.*moba-paper"):
+    with pytest.raises(InvalidOptionError, match="unknown Bees Algorithm variant 'bees'.*moba-paper"):
         make_moba("bees", {})
     alg = make_moba("moba-paper", {"ngh_rel": 0.2})
     assert alg.ngh is None and alg.ngh_rel == 0.2
     assert isinstance(make_moba("moba", {}, budget=5000), MOBA)
+
+
+def test_runner_moba_sizes_itself_from_the_budget():
+    from hexa_sym.optim import optimize, runner
+    from hexa_sym.optim.moba import AdaptiveMOBA, sizes_for_budget
+    alg, _ = runner._make_algorithm("moba", runner._resolve_options("moba", {}), 0, 5000)
+    assert isinstance(alg, AdaptiveMOBA) and alg.n == sizes_for_budget(5000)["n"] == 100
+    assert set(runner.default_options("moba")) == set(MOBA_VARIANTS["moba"]) | {"n_nondominated"}
+    r = optimize("moba", budget=900, seed=0)
+    per = make_moba("moba", {}, budget=900).n_evals_per_iteration
+    assert 900 - per < r.n_evals <= 900 and len(r.F) > 5

@@ -3,9 +3,12 @@
 :func:`optimize` is the single entry point for the three optimisers:
 
 ``"moba"``
+    :class:`hexa_sym.optim.moba.AdaptiveMOBA`, hexa_sym's own Bees Algorithm (sites along the front by
+    hypervolume contribution, recruitment by site quality, per-site radii, sizes from the budget). The
+    front is its Pareto archive (every feasible non-dominated point evaluated).
+``"moba-paper"``
     :class:`hexa_sym.optim.moba.MOBA` with the paper's Table 1 parameters (n = 150, m = 70, nsp = 30,
-    ngh = 0.02 m on the lengths and 2° on θ_P) unless overridden. The front is MOBA's own Pareto archive
-    (every feasible non-dominated point evaluated).
+    ngh = 0.02 m on the lengths and 2° on θ_P) unless overridden; the front is its Pareto archive.
 ``"nsga2"``
     pymoo's :class:`~pymoo.algorithms.moo.nsga2.NSGA2` (pop_size 100, pymoo's default operators) on the
     same :class:`~hexa_sym.problem.HexaProblem`. By default (``front="archive"``) the front is the
@@ -534,7 +537,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
 
     Parameters
     ----------
-    algo : {"moba", "nsga2", "eps-ipopt"}
+    algo : {"moba", "moba-paper", "nsga2", "eps-ipopt"}
         Optimiser (see the module docstring). May be omitted with ``resume``.
     budget : int, default 20000
         Maximum number of design evaluations (each a full workspace grid); never exceeded by "moba" and
@@ -559,9 +562,11 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
         Evaluator backend of :class:`HexaProblem`.
     **algo_options
         Options of the optimiser, all listed with their defaults in :data:`ALGO_OPTIONS`:
-        "moba": n, m, nsp, ngh, ngh_rel, shrink, abandon, stlim, archive_size, centre_rule (see
+        "moba-paper": n, m, nsp, ngh, ngh_rel, shrink, abandon, stlim, archive_size, centre_rule (see
         :class:`~hexa_sym.optim.moba.MOBA`) and n_nondominated (also stop once the Pareto archive
-        holds that many points, the paper's rule); "nsga2": pop_size, n_offsprings, front
+        holds that many points, the paper's rule); "moba": those of
+        :class:`~hexa_sym.optim.moba.AdaptiveMOBA` (:data:`~hexa_sym.optim.moba.MOBA_VARIANTS`) and
+        n_nondominated; "nsga2": pop_size, n_offsprings, front
         ("archive" or "population"); "eps-ipopt": n_levels, sweep, ipopt_options, x0, n_starts,
         reach_margin (see :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front`).
 

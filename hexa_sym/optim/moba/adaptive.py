@@ -24,8 +24,9 @@ import numpy as np
 from moocore import hv_contributions
 from pymoo.core.population import Population
 
+from ...errors import InvalidOptionError
 from .core import MOBA
-from .sorting import constrained_dominates, constrained_nondominated, constrained_sort, crowding_distance
+from .sorting import constrained_nondominated, constrained_sort, crowding_distance
 
 __all__ = ["AdaptiveMOBA", "sizes_for_budget", "SITE_SELECTIONS", "RECRUITMENTS", "hv_quality"]
 
@@ -148,13 +149,13 @@ class AdaptiveMOBA(MOBA):
         sizes["e"] = min(sizes["e"], sizes["m"])
         n, m, e, nep, nsp, n_scouts = (sizes[k] for k in ("n", "m", "e", "nep", "nsp", "n_scouts"))
         if nep < 1 or n_scouts < 0 or e < 0:
-            raise ValueError(f"AdaptiveMOBA needs nep >= 1, e >= 0, n_scouts >= 0 (got {sizes})")
+            raise InvalidOptionError(f"AdaptiveMOBA needs nep >= 1, e >= 0, n_scouts >= 0 (got {sizes})")
         if site_selection not in SITE_SELECTIONS:
-            raise ValueError(f"site_selection must be one of {SITE_SELECTIONS}, got {site_selection!r}")
+            raise InvalidOptionError(f"site_selection must be one of {SITE_SELECTIONS}, got {site_selection!r}")
         if recruitment not in RECRUITMENTS:
-            raise ValueError(f"recruitment must be one of {RECRUITMENTS}, got {recruitment!r}")
+            raise InvalidOptionError(f"recruitment must be one of {RECRUITMENTS}, got {recruitment!r}")
         if not float(grow) > 0:
-            raise ValueError(f"grow must be > 0, got {grow}")
+            raise InvalidOptionError(f"grow must be > 0, got {grow}")
         super().__init__(n=n, m=m, nsp=nsp, ngh=ngh, ngh_rel=ngh_rel, shrink=shrink, abandon=abandon,
                          stlim=stlim, archive_size=archive_size, sampling=sampling, output=output, **kwargs)
         self.e, self.nep, self.n_scouts = e, nep, n_scouts
@@ -164,6 +165,8 @@ class AdaptiveMOBA(MOBA):
         self.site_selection = site_selection
         self.recruitment = recruitment
         self._counts: np.ndarray | None = None
+        self._site_idx: np.ndarray | None = None      # archive index of each site (-1: not in the archive)
+        self._arch_stag = np.zeros(0, dtype=int)      # failure counters of the archive members, in step
 
     @property
     def n_bees(self) -> int:
@@ -181,12 +184,13 @@ class AdaptiveMOBA(MOBA):
         arch = self.pareto_archive
         if not self.abandon or len(arch) == 0:
             return np.arange(len(arch))
-        stag = np.fromiter((ind.data["stag"] for ind in arch), dtype=int, count=len(arch))
+        stag = self._arch_stag
         ok = stag < self.stlim
         if np.count_nonzero(ok) < self.m:       # everything is exhausted: restart the stalest searches
             for i in np.flatnonzero(~ok)[np.argsort(-stag[~ok], kind="stable")][: self.m - np.count_nonzero(ok)]:
                 arch[i].set("ngh", self.ngh0.copy())
                 arch[i].set("stag", 0)
+                stag[i] = 0
                 ok[i] = True
         return np.flatnonzero(ok)
 
@@ -212,13 +216,15 @@ class AdaptiveMOBA(MOBA):
                     tie = rng.random(len(cand))
                     idx = np.lexsort((tie, -crowding_distance(F)))[: self.m]
                     idx = idx[np.argsort(-q[idx], kind="stable")]
+                self._site_idx = cand[idx]
                 return self.pareto_archive[cand[idx]], q[idx]
         pop = self.pop
+        where = {id(ind): i for i, ind in enumerate(self.pareto_archive)}
         if self.site_selection != "population" and len(self.pareto_archive):
-            ids = {id(ind) for ind in self.pareto_archive}
-            pop = Population.merge(self.pareto_archive, pop[[id(ind) not in ids for ind in pop]])
+            pop = Population.merge(self.pareto_archive, pop[[id(ind) not in where for ind in pop]])
         order, _, _ = constrained_sort(pop.get("F").astype(float), pop.get("CV").reshape(-1), rng)
         sites = pop[order[: self.m]]
+        self._site_idx = np.array([where.get(id(ind), -1) for ind in sites], dtype=int)
         return sites, -np.arange(len(sites), dtype=float)
 
     def recruit(self, quality: np.ndarray) -> np.ndarray:
@@ -251,53 +257,76 @@ class AdaptiveMOBA(MOBA):
         Xs = self._random_scouts(self.n_scouts)
         return Population.new(X=np.vstack([Xb, Xs]))
 
+    def _initialize_advance(self, infills=None, **kwargs):
+        super()._initialize_advance(infills, **kwargs)
+        self._arch_stag = np.zeros(len(self.pareto_archive), dtype=int)
+
     def _advance(self, infills=None, **kwargs):
         if infills is None or self._sites is None:
             raise RuntimeError("AdaptiveMOBA.tell() must receive the evaluated population returned by ask()")
-        sites, counts = self._sites, self._counts
+        sites, counts, site_idx = self._sites, self._counts, self._site_idx
         n_bees = int(counts.sum())
         if len(infills) > n_bees + self.n_scouts:
             raise ValueError(f"expected at most {n_bees + self.n_scouts} evaluated bees, got {len(infills)}")
         bees, scouts = infills[:n_bees], infills[n_bees:]
         self._fresh(scouts)
         bounds = np.concatenate([[0], np.cumsum(counts)])
-        for j, site in enumerate(sites):
-            r = np.asarray(site.get("ngh"), dtype=float)
+        radii = [np.asarray(site.get("ngh"), dtype=float) for site in sites]
+        for j in range(len(sites)):
             for ind in bees[bounds[j]:bounds[j + 1]]:
-                ind.set("ngh", r * self.grow)
+                ind.set("ngh", radii[j] * self.grow)
                 ind.set("stag", 0)
-        self._update_archive(infills)
-        in_arch = {id(ind) for ind in self.pareto_archive}
+        Fi, CVi = infills.get("F", "CV")
+        Fi, CVi = Fi.astype(float), CVi.reshape(-1).astype(float)
+        Fs, CVs = sites.get("F", "CV")
+        Fs, CVs = Fs.astype(float), CVs.reshape(-1).astype(float)
+        n_old = len(self.pareto_archive)
+        entered = self._update_archive(infills, CV=CVi)
+        src = self._archive_src
+        inv = np.full(n_old + int(np.count_nonzero(CVi <= 0.0)), -1)
+        inv[src] = np.arange(len(src))
+        stag_arr = np.concatenate([self._arch_stag, np.zeros(len(inv) - n_old, dtype=int)])[src]
+        n_bees_done = len(bees)
+        rep = np.repeat(np.arange(len(sites)), counts)[:n_bees_done]
+        dom = _dominates_rowwise(Fi[:n_bees_done], CVi[:n_bees_done], Fs[rep], CVs[rep])
         successors, n_success = [], 0
         for j, site in enumerate(sites):
-            own = bees[bounds[j]:bounds[j + 1]]
-            if len(own) == 0:                  # truncated last infill: not searched
+            b0, b1 = bounds[j], min(bounds[j + 1], n_bees_done)
+            if b1 <= b0:                        # truncated last infill: not searched
                 successors.append(site)
                 continue
-            r = np.asarray(site.get("ngh"), dtype=float)
-            if any(id(ind) in in_arch for ind in own):
+            if entered[b0:b1].any():
                 n_success += 1
-                site.set("stag", 0)
+                stag = 0
             else:
-                site.set("stag", int(site.get("stag")) + 1)
+                stag = int(site.get("stag")) + 1
                 if self.adapt and self.shrink is not None:
-                    site.set("ngh", r * self.shrink)
-            successors.append(self._successor(site, own))
+                    site.set("ngh", radii[j] * self.shrink)
+            site.set("stag", stag)
+            if site_idx[j] >= 0 and inv[site_idx[j]] >= 0:
+                stag_arr[inv[site_idx[j]]] = stag
+            successors.append(self._successor(site, bees, b0, b1, dom, Fi, CVi, Fs[j], CVs[j]))
+        self._arch_stag = stag_arr
         self.pop = Population.merge(Population.create(*successors), scouts)
-        self._sites = self._counts = None
+        self._sites = self._counts = self._site_idx = None
         logger.debug("AdaptiveMOBA iter %s: n_eval=%d, %d/%d sites succeeded, archive %d", self.n_iter,
                      self.evaluator.n_eval, n_success, len(sites), len(self.pareto_archive))
 
-    def _successor(self, site, bees: Population):
+    def _successor(self, site, bees: Population, b0: int, b1: int, dom, Fi, CVi, fs, cvs):
         """The site itself, or (the paper's move) a non-dominated bee that constrained-dominates it."""
-        Fb = bees.get("F").astype(float)
-        cvb = bees.get("CV").reshape(-1).astype(float)
-        dom = constrained_dominates(Fb, cvb, np.asarray(site.F, dtype=float), float(site.CV[0]))
-        if not dom.any():
+        d = dom[b0:b1]
+        if not d.any():
             return site
-        F = np.vstack([np.asarray(site.F, dtype=float)[None, :], Fb])
-        CV = np.concatenate([[float(site.CV[0])], cvb])
-        cand = np.flatnonzero(constrained_nondominated(F, CV)[1:] & dom)
+        F = np.vstack([fs[None, :], Fi[b0:b1]])
+        CV = np.concatenate([[cvs], CVi[b0:b1]])
+        cand = np.flatnonzero(constrained_nondominated(F, CV)[1:] & d)
         if cand.size == 0:
-            cand = np.flatnonzero(dom)
-        return bees[int(cand[self._rng().integers(cand.size)])]
+            cand = np.flatnonzero(d)
+        return bees[b0 + int(cand[self._rng().integers(cand.size)])]
+
+
+def _dominates_rowwise(Fa: np.ndarray, cva: np.ndarray, Fb: np.ndarray, cvb: np.ndarray) -> np.ndarray:
+    """Row i: does (Fa[i], cva[i]) constrained-dominate (Fb[i], cvb[i])?  Rule of :func:`constrained_dominates`."""
+    fa, fb = cva <= 0.0, cvb <= 0.0
+    pareto = np.all(Fa <= Fb, axis=1) & np.any(Fa < Fb, axis=1)
+    return np.where(fb, fa & pareto, fa | (cva < cvb))

@@ -43,6 +43,7 @@ from pymoo.operators.sampling.rnd import FloatRandomSampling
 from pymoo.util.display.multi import MultiObjectiveOutput
 from pymoo.util.display.single import SingleObjectiveOutput
 
+from ...errors import InvalidOptionError
 from .sorting import (
     constrained_dominates,
     constrained_nondominated,
@@ -209,17 +210,17 @@ class MOBA(Algorithm):
         super().__init__(output=output, **kwargs)
         n, m, nsp = int(n), int(m), int(nsp)
         if n < 1 or nsp < 1 or not 1 <= m <= n:
-            raise ValueError(f"MOBA needs n >= 1, 1 <= m <= n and nsp >= 1 (got n={n}, m={m}, nsp={nsp})")
+            raise InvalidOptionError(f"MOBA needs n >= 1, 1 <= m <= n and nsp >= 1 (got n={n}, m={m}, nsp={nsp})")
         if ngh is not None and ngh_rel is not None:
-            raise ValueError("give either ngh (absolute) or ngh_rel (fraction of range), not both")
+            raise InvalidOptionError("give either ngh (absolute) or ngh_rel (fraction of range), not both")
         if shrink is not None and not 0.0 < float(shrink) <= 1.0:
-            raise ValueError(f"shrink must be in (0, 1], got {shrink}")
+            raise InvalidOptionError(f"shrink must be in (0, 1], got {shrink}")
         if int(stlim) < 1:
-            raise ValueError(f"stlim must be >= 1, got {stlim}")
+            raise InvalidOptionError(f"stlim must be >= 1, got {stlim}")
         if archive_size is not None and int(archive_size) < 1:
-            raise ValueError(f"archive_size must be >= 1 or None, got {archive_size}")
+            raise InvalidOptionError(f"archive_size must be >= 1 or None, got {archive_size}")
         if centre_rule not in CENTRE_RULES:
-            raise ValueError(f"centre_rule must be one of {CENTRE_RULES}, got {centre_rule!r}")
+            raise InvalidOptionError(f"centre_rule must be one of {CENTRE_RULES}, got {centre_rule!r}")
         self.n, self.m, self.nsp = n, m, nsp
         self.ngh = ngh
         self.ngh_rel = ngh_rel
@@ -262,14 +263,14 @@ class MOBA(Algorithm):
 
     def _setup(self, problem, **kwargs):
         if getattr(problem, "vars", None) is not None:
-            raise ValueError("MOBA supports real-valued problems only (no mixed variables)")
+            raise InvalidOptionError("MOBA supports real-valued problems only (no mixed variables)")
         if not problem.has_bounds():
-            raise ValueError("MOBA needs finite box bounds xl, xu")
+            raise InvalidOptionError("MOBA needs finite box bounds xl, xu")
         xl, xu = (np.asarray(b, dtype=float) for b in problem.bounds())
         xl = np.broadcast_to(xl, (problem.n_var,)).copy()
         xu = np.broadcast_to(xu, (problem.n_var,)).copy()
         if not (np.all(np.isfinite(xl)) and np.all(np.isfinite(xu)) and np.all(xu >= xl)):
-            raise ValueError("MOBA needs finite box bounds with xl <= xu")
+            raise InvalidOptionError("MOBA needs finite box bounds with xl <= xu")
         self.xl, self.xu = xl, xu
         if self.ngh is not None:
             ngh = self._per_var(self.ngh, problem.n_var, "ngh")
@@ -277,7 +278,7 @@ class MOBA(Algorithm):
             rel = DEFAULT_NGH_REL if self.ngh_rel is None else self.ngh_rel
             ngh = self._per_var(rel, problem.n_var, "ngh_rel") * (xu - xl)
         if np.any(ngh < 0) or not np.any(ngh > 0):
-            raise ValueError("neighbourhood radii must be >= 0 and not all zero")
+            raise InvalidOptionError("neighbourhood radii must be >= 0 and not all zero")
         self.ngh0 = ngh
         self.pareto_archive = Population.empty()
         self._archive_arrays = None
@@ -294,7 +295,7 @@ class MOBA(Algorithm):
         if arr.ndim == 0:
             return np.full(n_var, float(arr))
         if arr.shape != (n_var,):
-            raise ValueError(f"{name} must be a scalar or have length n_var={n_var}, got shape {arr.shape}")
+            raise InvalidOptionError(f"{name} must be a scalar or have length n_var={n_var}, got shape {arr.shape}")
         return arr.copy()
 
     def _rng(self) -> np.random.Generator:
@@ -313,27 +314,35 @@ class MOBA(Algorithm):
             ind.set("ngh", self.ngh0.copy())
             ind.set("stag", 0)
 
-    def _update_archive(self, pop: Population) -> None:
-        CV = pop.get("CV").reshape(-1)
+    def _update_archive(self, pop: Population, CV: np.ndarray | None = None) -> np.ndarray:
+        """Merge the evaluated ``pop`` into the archive; return which members of ``pop`` entered it.
+
+        ``CV`` (k,) may be passed when the caller has it already.  Returns a bool array of shape (k,).
+        """
+        CV = pop.get("CV").reshape(-1) if CV is None else CV
         feas = CV <= 0.0
+        entered = np.zeros(len(pop), dtype=bool)
         if not feas.all() and len(self.pareto_archive) == 0:
             i = int(np.argmin(CV))
             if self.least_infeasible is None or CV[i] < self.least_infeasible[0].CV[0]:
                 self.least_infeasible = Population.create(pop[i])
+        n_old = len(self.pareto_archive)
         if not feas.any():
-            return
-        new = pop[feas]
+            self._archive_src = np.arange(n_old)
+            return entered
+        fi = np.flatnonzero(feas)
+        new = pop[fi]
         X, F, G = (np.asarray(a, dtype=float).reshape(len(new), -1) for a in new.get("X", "F", "G"))
-        if len(self.pareto_archive):
+        if n_old:
             X, F, G = (np.vstack([a, b]) for a, b in zip(self._archive_arrays, (X, F, G)))
-        merged = Population.merge(self.pareto_archive, new)
-        keep = is_nondominated(F, keep_weakly=False)
-        merged, X, F, G = merged[keep], X[keep], F[keep], G[keep]
-        if self.archive_size is not None and len(merged) > self.archive_size:
-            keep = prune_crowding(F, self.archive_size)
-            merged, X, F, G = merged[keep], X[keep], F[keep], G[keep]
-        self.pareto_archive = merged
-        self._archive_arrays = (X, F, G)
+        src = np.flatnonzero(is_nondominated(F, keep_weakly=False))
+        if self.archive_size is not None and len(src) > self.archive_size:
+            src = src[prune_crowding(F[src], self.archive_size)]
+        self.pareto_archive = Population.merge(self.pareto_archive, new)[src]
+        self._archive_arrays = (X[src], F[src], G[src])
+        self._archive_src = src          # positions in (old archive, new feasible members) of the new archive
+        entered[fi[src[src >= n_old] - n_old]] = True
+        return entered
 
     def archive_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The Pareto archive as arrays, without a pass over its members.

@@ -8,6 +8,8 @@ from pymoo.termination.max_eval import MaximumFunctionCallTermination
 from pymoo.termination.max_gen import MaximumGenerationTermination
 from pymoo.termination.max_time import TimeBasedTermination
 
+from ...errors import InvalidOptionError
+
 __all__ = ["NonDominatedTermination", "moba_termination"]
 
 
@@ -42,13 +44,13 @@ class NonDominatedTermination(Termination):
     def __init__(self, n_nondominated: int = 120) -> None:
         super().__init__()
         if int(n_nondominated) < 1:
-            raise ValueError("n_nondominated must be >= 1")
+            raise InvalidOptionError("n_nondominated must be >= 1")
         self.n_nondominated = int(n_nondominated)
 
     def _update(self, algorithm) -> float:
         cap = getattr(algorithm, "archive_size", None)
         if cap is not None and cap < self.n_nondominated:
-            raise ValueError(
+            raise InvalidOptionError(
                 f"archive_size={cap} < n_nondominated={self.n_nondominated}: the termination can never trigger"
             )
         return _count_nondominated(algorithm) / self.n_nondominated
@@ -87,6 +89,6 @@ def moba_termination(
     if max_time is not None:
         crit.append(TimeBasedTermination(max_time))
     if not crit:
-        raise ValueError("give at least one stopping criterion")
+        raise InvalidOptionError("give at least one stopping criterion")
     return TerminateIfAny(*crit)
 

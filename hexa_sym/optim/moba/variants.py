@@ -9,6 +9,7 @@ import copy
 import inspect
 from typing import Any
 
+from ...errors import InvalidOptionError
 from ...paper import TABLE1
 from .adaptive import AdaptiveMOBA
 from .core import MOBA
@@ -58,16 +59,16 @@ def make_moba(variant: str, options: dict[str, Any] | None = None, budget: int |
 
     Raises
     ------
-    ValueError
+    InvalidOptionError
         Unknown variant or option (the message lists the valid ones), or an invalid option value.
     """
     if variant not in MOBA_VARIANTS:
-        raise ValueError(f"unknown Bees Algorithm variant {variant!r}; choose one of {', '.join(MOBA_VARIANTS)}")
+        raise InvalidOptionError(f"unknown Bees Algorithm variant {variant!r}; choose one of {', '.join(MOBA_VARIANTS)}")
     given = dict(options or {})
     opts = copy.deepcopy(MOBA_VARIANTS[variant])
     unknown = sorted(set(given) - set(opts))
     if unknown:
-        raise ValueError(f"unknown option{'s' if len(unknown) > 1 else ''} for {variant!r}: {', '.join(unknown)} "
+        raise InvalidOptionError(f"unknown option{'s' if len(unknown) > 1 else ''} for {variant!r}: {', '.join(unknown)} "
                          f"(valid: {', '.join(sorted(opts))})")
     if given.get("ngh_rel") is not None and "ngh" not in given:
         opts["ngh"] = None
