@@ -13,7 +13,8 @@ from hexa_sym.optim import reference as ref_mod
 from hexa_sym.problem import HexaProblem
 
 #: a tiny reference (seconds): the cache and file logic do not depend on the density
-TINY = dict(n_levels=2, n_starts=8, n_extreme_starts=1, lex_weights=(1e-4,), smoothing=(1e-3,), densify=1)
+TINY = dict(n_levels=2, sweep="eta_M", n_starts=8, n_extreme_starts=1, lex_weights=(1e-4,), smoothing=(1e-3,),
+            densify=1)
 
 
 @pytest.fixture
@@ -32,6 +33,7 @@ def tiny_defaults(monkeypatch):
             monkeypatch.setitem(ref_mod.REFERENCE_SETTINGS, k, v)
 
 
+@pytest.mark.slow
 def test_second_call_loads_and_a_changed_setting_misses(cache):
     first = hexa_sym.reference_front("hexa-paper", workers=1, **TINY)
     assert first.info["cached"] is False and first.algo == "reference"
@@ -72,6 +74,7 @@ def test_unknown_problem_lists_the_valid_names(cache):
         hexa_sym.reference_front("hexa-paper", budget=100)
 
 
+@pytest.mark.slow
 def test_cli_writes_front_csv_and_json(cache, tiny_defaults, tmp_path, capsys):
     out = tmp_path / "ref"
     assert main(["reference", "--out", str(out), "--quiet", "--problem", "hexa-paper"]) == 0

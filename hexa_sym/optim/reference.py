@@ -49,7 +49,7 @@ PROBLEMS: dict[str, dict[str, Any]] = {
 
 #: Settings of the reference sweeps (any keyword argument of ``eps_constraint_front``).
 REFERENCE_SETTINGS: dict[str, Any] = {
-    "n_levels": 150,
+    "n_levels": 120,
     "sweep": "both",
     "smoothing": (1e-3, 1e-5),
     "retries": 2,
@@ -59,7 +59,7 @@ REFERENCE_SETTINGS: dict[str, Any] = {
 }
 
 #: Designs interpolated between neighbouring front points (and evaluated exactly) per gap.
-DENSIFY = 7
+DENSIFY = 9
 
 #: Columns of ``front.csv``.
 FRONT_CSV_COLUMNS = ("eta_J", "eta_M", "r_B", "r_P", "theta_P_deg", "l1", "l2")

@@ -34,7 +34,8 @@ Budget and evaluation count
 Every design evaluated is counted once where it is computed (:class:`~.engine.EvalCounter`): each
 distinct design at which an NLP callback computed the model (values, or values and Jacobian), and every
 exact evaluation (start screening and one check per solve). With ``budget`` the run never exceeds it: the
-end points get their share first (at least :data:`~.sweep.END_MIN_EVALS` per solve), the rest is divided
+end points get their share first (up to 30 % of the budget, at least :data:`~.sweep.END_MIN_EVALS` per
+solve; extra starts and lexicographic stages that do not fit are dropped), the rest is divided
 over the levels (a level gets an equal share of what is left, so unspent evaluations carry over), fewer
 levels are swept when the budget cannot pay for at least :data:`~.sweep.LEVEL_MIN_EVALS` each, and a solve
 that reaches its share is stopped (status ``Budget_Exhausted``). ``info["budget_exhausted"]`` and
@@ -84,9 +85,9 @@ def _settings(n_levels, sweep, smoothing, retries, n_starts, n_extreme_starts, r
                          None if budget is None else int(budget))
 
 
-def min_budget(n_starts: int = 64, n_extreme_starts: int = 3, n_lex: int = 3) -> int:
-    """Smallest ``budget`` of :func:`eps_constraint_front`: screened starts plus every end-point solve."""
-    return n_starts + 2 * (max(1, n_extreme_starts) + n_lex) * (END_MIN_EVALS + 1)
+def min_budget(n_starts: int = 64) -> int:
+    """Smallest ``budget`` of :func:`eps_constraint_front`: the screened starts and one solve per end point."""
+    return SweepSettings.min_budget(n_starts)
 
 
 def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
@@ -178,9 +179,8 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
     if s.budget is not None and s.budget < s.min_budget(len(starts)):
         raise InvalidOptionError(
             f"budget {s.budget} is too small for eps-ipopt: it needs at least {s.min_budget(len(starts))} "
-            f"evaluations ({len(starts)} screened starts and {s.n_end_solves} end-point solves of "
-            f"{END_MIN_EVALS} evaluations and one check each); raise the budget or lower n_starts / "
-            f"n_extreme_starts")
+            f"evaluations ({len(starts)} screened starts and, per end point, one solve of {END_MIN_EVALS} "
+            f"evaluations and its check); raise the budget or lower n_starts")
     problem = HexaProblem(grid=make_grid(grid), mode=mode, limits=limits or ConstraintLimits(),
                           options=options, backend=backend)
     ipopt = dict(DEFAULT_IPOPT, **(ipopt_options or {}))

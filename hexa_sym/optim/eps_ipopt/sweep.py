@@ -54,13 +54,10 @@ class SweepSettings:
     row_screen: float
     budget: int | None
 
-    @property
-    def n_end_solves(self) -> int:
-        return 2 * (max(1, self.n_extreme_starts) + len(self.lex_weights))
-
-    def min_budget(self, n_starts: int) -> int:
-        """Smallest budget that pays for the screened starts and every end-point solve."""
-        return n_starts + self.n_end_solves * (END_MIN_EVALS + 1)
+    @staticmethod
+    def min_budget(n_starts: int) -> int:
+        """Smallest budget: the screened starts and one end-point solve (and its check) per end."""
+        return n_starts + 2 * (END_MIN_EVALS + 1)
 
 
 class EpsSweep:
@@ -212,23 +209,43 @@ class EpsSweep:
         return rec["feasible"] and (rec["success"] or rec["status"] == BUDGET_STATUS)
 
     # ------------------------------------------------------------------ the end points
-    def _end_allot(self, n_left: int) -> int | None:
+    def end_plan(self) -> tuple[int, tuple[float, ...], int | None]:
+        """(starts per end, lexicographic weights, evaluations per end solve) that the budget pays for.
+
+        Without a budget: every start and stage, no cap. With one, the end points may use 30 % of what
+        the screening left (at least one solve of END_MIN_EVALS and a check per end); the optional solves
+        that do not fit are dropped, extra starts before lexicographic stages, later stages first.
+        """
+        n_ext, lex = max(1, int(self.s.n_extreme_starts)), tuple(self.s.lex_weights)
         if self.counter.budget is None:
+            return n_ext, lex, None
+        unit = END_MIN_EVALS + 1
+        phase = max(2 * unit, int(0.3 * (self.counter.budget - len(self.starts))))
+        fit = phase // unit - 2                                     # optional solves that fit
+        lex_k = min(len(lex), fit // 2)
+        n_ext = 1 + min(n_ext - 1, (fit - 2 * lex_k) // 2)
+        lex = lex[:lex_k]
+        return n_ext, lex, phase // (2 * (n_ext + len(lex)))
+
+    def _end_allot(self, share: int | None, n_left: int) -> int | None:
+        if share is None:
             return None
-        # an equal share of a quarter of what is left after the screening, at least END_MIN_EVALS + 1
-        share = max(END_MIN_EVALS + 1, int(0.25 * (self.counter.budget - len(self.starts)) /
-                                           self.s.n_end_solves))
-        left_for_rest = (n_left - 1) * (END_MIN_EVALS + 1)
-        return self.counter.n + max(END_MIN_EVALS + 1, min(share, int(self.counter.remaining) - left_for_rest))
+        unit = END_MIN_EVALS + 1
+        return self.counter.n + max(unit, min(share, int(self.counter.remaining) - (n_left - 1) * unit))
 
     def end_points(self) -> dict[str, tuple[dict, dict]]:
         """Both ends, lexicographically: max η_k; then the best other objective among its maximisers."""
         ends = {}
-        n_left = self.s.n_end_solves
+        n_ext, lex, share = self.end_plan()
+        if (n_ext, lex) != (max(1, self.s.n_extreme_starts), tuple(self.s.lex_weights)):
+            log.info("eps-ipopt: the budget pays for %d start(s) and %d lexicographic stage(s) per end point",
+                     n_ext, len(lex))
+        n_left = 2 * (n_ext + len(lex))
         for which, kind, k in (("J", "extreme_J", 0), ("M", "extreme_M", 1)):
             best = None
-            for s in self.ranked_starts(k):
-                rec, res = self.solve_point(which, kind, None, None, to_scaled(s), allot=self._end_allot(n_left))
+            for s in self.ranked_starts(k)[:n_ext]:
+                rec, res = self.solve_point(which, kind, None, None, to_scaled(s),
+                                            allot=self._end_allot(share, n_left))
                 n_left -= 1
                 key = (self.good(rec), rec[("eta_J", "eta_M")[k]])
                 if best is None or key > best[0]:
@@ -238,14 +255,14 @@ class EpsSweep:
                 # lexicographic: max of the other objective among the maximisers of this one, as weighted
                 # sums with decreasing weight w, each from the last (an ε row η_k ≥ (1 − tol) max is
                 # degenerate there: the maximisers form a ridge on which ∇η_k vanishes)
-                for w in self.s.lex_weights:
+                for w in lex:
                     rec2, res2 = self.solve_point(which + "+", kind + "_lex", None, w, res["u"],
-                                                  allot=self._end_allot(n_left))
+                                                  allot=self._end_allot(share, n_left))
                     n_left -= 1
                     if not self.good(rec2):
                         break
                     rec, res = rec2, res2
-            ends[which] = (rec, res)
+            n_left = n_ext + len(lex)              # the η_M end's solves (J's stages may have stopped early)
             ends[which] = (rec, res)
         (rec_J, _), (rec_M, _) = ends["J"], ends["M"]
         if not (self.good(rec_J) and self.good(rec_M)):
@@ -334,6 +351,10 @@ class EpsSweep:
 
     def result(self, rec_J, rec_M) -> OptimizeResult:
         pts = self.points
+        n_cut = sum(p["status"] == BUDGET_STATUS for p in pts)
+        if n_cut and not self.budget_exhausted:
+            self.budget_exhausted = True
+            self.stop_reason = f"budget: {n_cut} solve(s) stopped at their share of it"
         cand = [i for i, r in enumerate(pts) if self.usable(r)]
         front = []
         if cand:
