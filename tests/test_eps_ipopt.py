@@ -111,6 +111,7 @@ def test_compiled_engine_equals_virtual_machine(grid):
 
 
 # ----------------------------------------------------------------------------- the sweep
+@pytest.mark.slow
 def test_small_sweep_front(small_sweep, table2_F):
     res = small_sweep
     assert isinstance(res, OptimizeResult)
@@ -129,6 +130,7 @@ def test_small_sweep_front(small_sweep, table2_F):
     assert np.all(np.diff(res.F[:, 1]) <= 0)
 
 
+@pytest.mark.slow
 def test_statuses_and_records(small_sweep):
     res = small_sweep
     pts = res.info["points"]
@@ -144,6 +146,7 @@ def test_statuses_and_records(small_sweep):
     assert len(n_hist) == len(pts) and np.all(np.diff(n_hist) > 0) and n_hist[-1] == res.n_evals
 
 
+@pytest.mark.slow
 def test_deterministic(small_sweep):
     again = eps_constraint_front(n_levels=4, **QUICK)
     np.testing.assert_array_equal(again.X, small_sweep.X)
@@ -173,6 +176,7 @@ class _Tally:
         monkeypatch.setattr(HexaProblem, "evaluate_designs", counted_exact)
 
 
+@pytest.mark.slow
 def test_n_evals_counts_every_design_evaluated(monkeypatch):
     tally = _Tally(monkeypatch)
     res = eps_constraint_front(n_levels=3, **QUICK)
@@ -182,6 +186,7 @@ def test_n_evals_counts_every_design_evaluated(monkeypatch):
     assert res.info["budget_exhausted"] is False and res.info["stop_reason"] == "sweep done"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("budget", [min_budget(16), 600])
 def test_budget_is_never_exceeded_and_exhaustion_is_flagged(monkeypatch, budget):
     tally = _Tally(monkeypatch)
@@ -200,6 +205,7 @@ def test_budget_below_the_end_points_names_the_minimum():
         eps_constraint_front(budget=need - 1, **QUICK)
 
 
+@pytest.mark.slow
 def test_optimize_passes_the_budget():
     with pytest.raises(InvalidOptionError, match=f"at least {min_budget(64)}"):
         hexa_sym.optimize("eps-ipopt", budget=10)
@@ -207,6 +213,7 @@ def test_optimize_passes_the_budget():
     assert res.n_evals <= 500 and res.info["budget_exhausted"] is True
 
 
+@pytest.mark.slow
 def test_a_small_budget_drops_optional_end_solves():
     """Extra starts and lexicographic stages that the budget cannot pay for are not started."""
     res = eps_constraint_front(n_levels=2, budget=300, n_starts=8, n_extreme_starts=3)
@@ -267,6 +274,7 @@ def test_no_nsga2_point_dominates_a_reference_point():
 
 
 # ----------------------------------------------------------------------------- modes and failures
+@pytest.mark.slow
 def test_realistic_mode_and_mirror_sweep():
     """All 15 rod pairs and the joint spacing: θ_P is pushed off 120° and the front is exactly feasible."""
     res = eps_constraint_front(n_levels=2, mode="realistic", sweep="both", **QUICK)
