@@ -59,7 +59,7 @@ REFERENCE_SETTINGS: dict[str, Any] = {
 }
 
 #: Designs interpolated between neighbouring front points (and evaluated exactly) per gap.
-DENSIFY = 9
+DENSIFY = 19
 
 #: Columns of ``front.csv``.
 FRONT_CSV_COLUMNS = ("eta_J", "eta_M", "r_B", "r_P", "theta_P_deg", "l1", "l2")

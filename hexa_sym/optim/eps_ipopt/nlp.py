@@ -125,10 +125,12 @@ class EpsNLP:
         self._refused0 = 0
         self._stops: list[ca.Callback] = []      # keep the iteration callbacks alive
 
-    def _solver(self, which: str, warm: bool, rows: tuple[int, ...]) -> ca.Function:
-        key = (which, warm, rows)
+    def _solver(self, which: str, warm: bool, rows: tuple[int, ...], max_iter: int | None = None) -> ca.Function:
+        key = (which, warm, rows, max_iter)
         if key not in self._solvers:
             ip = dict(self.ipopt_options)
+            if max_iter is not None:
+                ip["max_iter"] = int(max_iter)
             if warm:
                 ip = {**WARM_IPOPT, **ip}
             f, eps_row = self._obj[which]
@@ -147,12 +149,14 @@ class EpsNLP:
         return tuple(int(i) for i in np.flatnonzero(~(r >= threshold)))
 
     def solve(self, which: str, eps: float | None, u0: np.ndarray, lam_g0=None, lam_x0=None,
-              smoothing: float | None = None, rows: tuple[int, ...] | None = None) -> dict:
+              smoothing: float | None = None, rows: tuple[int, ...] | None = None,
+              max_iter: int | None = None) -> dict:
         """One NLP from design u0 (ε None: the ε row is dropped). Multipliers given → warm-start solver.
 
         ``which``: "J" (max η_J s.t. η_M ≥ ε), "M" (max η_M s.t. η_J ≥ ε), or the weighted sums "J+"
         (max η_J/s_J + ε η_M/s_M) and "M+", where ε is the weight.
 
+        ``max_iter`` overrides IPOPT's for this solve.
         ``rows``: the constraint rows imposed besides the ε row (all by default); ``lam_g0`` and the
         returned ``lam_g`` are in the coordinates of all rows (ε row first), zero for rows left out.
         Returns a dict: u (the solution, or the start if IPOPT returned non-finite values), status,
@@ -165,7 +169,7 @@ class EpsNLP:
         rows = tuple(range(self.n_g - 1)) if rows is None else tuple(rows)
         sel = np.array([0] + [r + 1 for r in rows], int)
         warm = lam_g0 is not None and lam_x0 is not None
-        solver = self._solver(which, warm, rows)
+        solver = self._solver(which, warm, rows, max_iter)
         u0 = np.clip(np.asarray(u0, float), 0, 1)
         n0, refused0 = eng.counter.n, eng.counter.refused
         self._refused0 = refused0

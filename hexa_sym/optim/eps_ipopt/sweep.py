@@ -28,6 +28,9 @@ END_MIN_EVALS = 40
 #: Evaluations (solve and exact check) below which an ε level is not started.
 LEVEL_MIN_EVALS = 12
 
+#: IPOPT iterations of a sweep level's first attempt (warm-started from its neighbour).
+LEVEL_FIRST_MAX_ITER = 60
+
 #: Factor of the smoothing κ from one failed attempt of a point to the next.
 SMOOTHING_GROWTH = math.sqrt(10.0)
 
@@ -137,8 +140,11 @@ class EpsSweep:
                              res["status"], res["iterations"], k_r)
                     lam_g = lam_x = None
                 cnt.set_cap(allot)
+                # a sweep level's first attempt gets fewer iterations: one that does not converge from its
+                # neighbour's solution sits on a kink, and the retry with a larger κ is the cheaper way out
                 res = nlp.solve(which, eps, u_start if res is None else res["u"], lam_g, lam_x,
-                                smoothing=k_r, rows=rows)
+                                smoothing=k_r, rows=rows,
+                                max_iter=LEVEL_FIRST_MAX_ITER if (last_only and r == 0) else None)
                 attempts.append(res)
                 if res["success"] or res["status"] == BUDGET_STATUS:
                     break
