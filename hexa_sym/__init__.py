@@ -1,14 +1,15 @@
 """hexa_sym: symbolic model, generated-C evaluator and design optimisation of the 6-RUS Hexa robot.
 
 The model and the indices import eagerly; the optimisers (which pull in pymoo) load on first use of
-``hexa_sym.optimize``, ``hexa_sym.compare``, ``hexa_sym.HexaProblem`` or ``hexa_sym.constraint_values``.
+``hexa_sym.optimize``, ``hexa_sym.compare``, ``hexa_sym.reference_front``, ``hexa_sym.HexaProblem`` or
+``hexa_sym.constraint_values``.
 """
 from .design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, Design
 from .errors import (CompilerUnavailableError, HexaError, InvalidDesignError, InvalidOptionError,
                      InvalidPoseError, PoseOutsideDomainError)
 from .indices import GlobalIndices, LocalIndices, global_indices, local_indices
 from .options import ModelOptions
-from .workspace import Grid, make_grid
+from .workspace import Grid, make_grid, task_grid
 
 __version__ = "0.1.0"
 
@@ -22,10 +23,11 @@ _LAZY = {
     "ConstraintLimits": ("hexa_sym.constraints", "ConstraintLimits"),
     "MOBA": ("hexa_sym.optim.moba", "MOBA"),
     "eps_constraint_front": ("hexa_sym.optim.eps_ipopt", "eps_constraint_front"),
+    "reference_front": ("hexa_sym.optim.reference", "reference_front"),
     "run_paper_study": ("hexa_sym.study", "run_paper_study"),
 }
 
-__all__ = ["Design", "DESIGN_VARIABLES", "BOUNDS_LOWER", "BOUNDS_UPPER", "ModelOptions", "Grid", "make_grid",
+__all__ = ["Design", "DESIGN_VARIABLES", "BOUNDS_LOWER", "BOUNDS_UPPER", "ModelOptions", "Grid", "make_grid", "task_grid",
            "local_indices", "global_indices", "LocalIndices", "GlobalIndices", "HexaError",
            "InvalidDesignError", "InvalidPoseError", "InvalidOptionError", "CompilerUnavailableError",
            "PoseOutsideDomainError", *_LAZY]

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from .cli import CliError, _parse_grid, nonnegative_int, positive_int
 
-ALGO_CHOICES = ("moba", "nsga2", "eps-ipopt")
+from .optim.algorithms import ALGOS as ALGO_CHOICES
 
 log = logging.getLogger("hexa_sym.cli")
 
@@ -144,7 +144,7 @@ def cmd_optimize(args) -> int:
         if args.restart or args.trust:
             raise CliError("--restart and --trust apply to an existing run directory; give them with --resume DIR")
         if args.algo is None:
-            raise CliError("--algo is required unless --resume DIR is given; choose moba, nsga2 or eps-ipopt")
+            raise CliError(f"--algo is required unless --resume DIR is given; choose from {', '.join(ALGO_CHOICES)}")
         if args.out is not None:
             ensure_output_dir(args.out)
         res = optimize(args.algo, out=args.out, **kw)
@@ -174,17 +174,19 @@ def cmd_compare(args) -> int:
     c = compare(budget=args.budget, seeds=seeds, algos=algos, out=args.out,
                 grid=None if args.grid is None else _parse_grid(args.grid), mode=args.mode or "paper",
                 n_threads=args.threads, backend=args.backend, options=options, progress=_progress(args),
-                plots=not args.no_plots, problem=args.problem)
-    print(f"{'optimiser':10s} {'runs':>4s} {'evals':>8s} {'time [s]':>9s} {'front':>6s} "
-          f"{'hypervolume':>22s} {'HV/HV_ref':>9s} {'IGD+':>8s}")
+                plots=not args.no_plots, subset_k=args.subset_k, problem=args.problem)
+    print(f"{'optimiser':22s} {'runs':>4s} {'evals':>7s} {'HV/HV_ref':>9s} {'worst':>9s} "
+          f"{'HV' + str(args.subset_k) + '/ref':>10s} {'IGD+':>9s} {'to 99 %':>8s} {'time [s]':>8s}")
     for s in c.summary:
-        print(f"{s['algo']:10s} {s['n_runs']:4d} {s['n_evals']['mean']:8.0f} {s['wall_time']['mean']:9.1f} "
-              f"{s['n_front']['mean']:6.1f} {s['hv']['mean']:.5e} ± {s['hv']['std']:.1e} "
-              f"{s['hv_rel']['mean']:9.4f} {s['igd_plus']['mean']:8.4f}")
+        ev = sorted({r["n_evals"] for r in c.rows if r["algo"] == s["algo"]})
+        print(f"{s['label']:22s} {s['n_runs']:4d} {'/'.join(map(str, ev)):>7s} {s['hv_rel']['median']:9.5f} "
+              f"{s['hv_rel']['worst']:9.5f} {s['hv_subset_rel']['median']:10.5f} {s['igd_plus']['median']:9.2e} "
+              f"{_fmt(s['evals_to_99']['median'], 0):>8s} {s['wall_time']['median']:8.1f}")
     t2 = c.table2
-    print(f"{'table2':10s} {'':4s} {'':8s} {'':9s} {int(t2['feasible'].sum()):6d} {t2['hv']:.5e}"
-          f"{'':10s} {t2['hv_rel']:9.4f} {t2['igd_plus']:8.4f}")
-    print(f"union reference front: {len(c.reference_front)} points, hypervolume {c.union_hv:.5e}")
+    print(f"{'Table 2 (re-evaluated)':22s} {'':4s} {'':7s} {t2['hv_rel']:9.5f} {'':9s} {'':10s} "
+          f"{t2['igd_plus']:9.2e}")
+    print(f"medians over seeds; {c.reference_label}: {len(c.reference_front)} points, "
+          f"hypervolume {c.reference_hv:.5e}")
     print(f"files in {args.out}: " + ", ".join(sorted(c.files)) + " (runs in runs/)")
     return 0
 
@@ -199,13 +201,15 @@ def _add_problem_option(p) -> None:
 def register(subparsers) -> None:
     """Add the ``optimize`` and ``compare`` sub-commands to the ``hexa`` parser."""
     p = subparsers.add_parser(
-        "optimize", help="run one optimiser (MOBA, NSGA-II or eps-constraint IPOPT) within a budget",
+        "optimize", help="run one optimiser (MOBA, pymoo's NSGA-II/SMS-EMOA/AGE-MOEA2/MOEA-D, eps-IPOPT) "
+                         "within a budget",
         description="Run one optimiser on the Hexa design problem. With --out the run directory gets a "
                     "manifest, a checkpoint after every generation, the history and the final front; "
                     "--resume DIR continues a killed run (the other settings then come from its manifest "
                     "and, if given, must match it).")
     p.add_argument("--algo", choices=ALGO_CHOICES, default=None)
-    p.add_argument("--budget", type=positive_int, default=None, help="design evaluations (default 20000)")
+    p.add_argument("--budget", type=positive_int, default=None,
+                   help="design evaluations (default 20000; spent exactly, eps-ipopt at most)")
     p.add_argument("--seed", type=nonnegative_int, default=None, help="random seed (default 0; eps-ipopt ignores it)")
     p.add_argument("--out", default=None, metavar="DIR", help="run directory to create")
     p.add_argument("--resume", default=None, metavar="DIR", help="continue (or return) the run in DIR")
@@ -229,15 +233,19 @@ def register(subparsers) -> None:
     p.set_defaults(func=cmd_optimize)
 
     p = subparsers.add_parser(
-        "compare", help="compare the optimisers over seeds at an equal budget (HV, IGD+, plots)",
-        description="Run every optimiser for every seed at the same evaluation budget (eps-ipopt once), "
-                    "then write compare.csv, compare.md, reference_front.csv, fronts.png and hv_vs_evals.png "
-                    "to --out. Runs live in OUT/runs/ and are resumed or skipped when compare is re-run.")
+        "compare", help="compare the optimisers over seeds at an equal budget (HV, HV subset, IGD+, plots)",
+        description="Run every optimiser for every seed at exactly the same evaluation budget (eps-ipopt "
+                    "once, at most the budget), score them against the reference front, then write "
+                    "compare.csv, summary.csv, rank_tests.csv, compare.md, reference_front.csv, fronts.png "
+                    "and anytime.png to --out. Runs live in OUT/runs/ and are resumed or skipped when compare "
+                    "is re-run.")
     p.add_argument("--budget", type=positive_int, default=20000)
     p.add_argument("--seeds", default="10", help="K (seeds 0..K-1), a list a,b,c or a range a-b (default 10)")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--algos", nargs="+", default=None, metavar="ALGO",
-                   help="subset of moba nsga2 eps-ipopt (space- or comma-separated; default all)")
+                   help=f"subset of {','.join(ALGO_CHOICES)} (space- or comma-separated; default all)")
+    p.add_argument("--subset-k", type=positive_int, default=100, metavar="K",
+                   help="size of the best-hypervolume subset scored beside the archive (default 100)")
     p.add_argument("--grid", default=None, help="workspace grid (default paper, or the problem's own)")
     p.add_argument("--mode", default=None, choices=["paper", "realistic"], help="constraint mode (default paper)")
     _add_problem_option(p)
@@ -245,6 +253,6 @@ def register(subparsers) -> None:
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
     p.add_argument("--option", "-o", action="append", metavar="ALGO.KEY=VALUE",
                    help="optimiser option, repeatable, e.g. -o moba.n_nondominated=120 -o nsga2.pop_size=50")
-    p.add_argument("--no-plots", action="store_true", help="skip fronts.png and hv_vs_evals.png")
+    p.add_argument("--no-plots", action="store_true", help="skip fronts.png and anytime.png")
     p.add_argument("--quiet", action="store_true", help="no progress bars (shown only when stderr is a terminal)")
     p.set_defaults(func=cmd_compare)

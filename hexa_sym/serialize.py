@@ -118,6 +118,7 @@ def atomic_write_bytes(path, data: bytes, fsync: bool = True, mode: int = 0o644)
         Permissions of the new file (``mkstemp`` would leave 0600).
     """
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         os.chmod(tmp, mode)

@@ -15,6 +15,9 @@ from hexa_sym.workspace import make_grid
 
 def test_names_and_unknown():
     assert problems.NAMES[:3] == ("hexa-paper", "hexa-realistic", "gough-stewart")
+    if "hexa-6d" in problems.NAMES:      # the 6-D task: the cube with tilt <= 10 deg and torsion +-15 deg
+        assert problems.get("gough-stewart-6d").grid.name == problems.get("hexa-6d").grid.name == \
+            hs.make_grid("hexa-6d").name
     with pytest.raises(ValueError, match="unknown problem 'delta'; choose one of hexa-paper, hexa-realistic"):
         problems.get("delta")
 
@@ -24,9 +27,10 @@ def test_each_problem_is_named_documented_and_vectorised(name):
     p = problems.get(name)
     assert p.name == name and p.description and len(p.var_names) == p.n_var
     assert p.n_obj == 2 and len(p.constraint_names) == p.n_ieq_constr and p.ref_point.shape == (2,)
-    X = np.random.default_rng(1).uniform(p.xl, p.xu, (40, p.n_var))
+    n = 40 if p.grid.n < 100 else 8          # the 6-D grids have 1377 poses
+    X = np.random.default_rng(1).uniform(p.xl, p.xu, (n, p.n_var))
     out = p.evaluate(X, return_as_dictionary=True)
-    assert out["F"].shape == (40, 2) and np.isfinite(out["F"]).all() and np.isfinite(out["G"]).all()
+    assert out["F"].shape == (n, 2) and np.isfinite(out["F"]).all() and np.isfinite(out["G"]).all()
     q = pickle.loads(pickle.dumps(p))
     np.testing.assert_array_equal(q.evaluate_designs(X[:5])[0], p.evaluate_designs(X[:5])[0])
 

@@ -80,7 +80,7 @@ def spearman(a: np.ndarray, b: np.ndarray) -> float:
 # ============================================================================================ computations
 def run_moba(cfg: "StudyConfig", *, budget: int, seed: int, mode: str, n_threads: int, progress, backend):
     from ..optim import optimize
-    return optimize("moba", budget=budget, seed=seed, grid="paper", mode=mode, progress=progress,
+    return optimize("moba-paper", budget=budget, seed=seed, grid="paper", mode=mode, progress=progress,
                     n_threads=n_threads, backend=backend, n_nondominated=cfg.n_nondominated,
                     **cfg.moba).sorted()
 

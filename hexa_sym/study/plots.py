@@ -8,6 +8,7 @@ import numpy as np
 
 from ..constraints import ConstraintLimits
 from ..design import BOUNDS_LOWER, BOUNDS_UPPER
+from ..plotstyle import TABLE2_PRINTED, TABLE2_REEVALUATED
 from .config import COLORS, COLUMN_WIDTH, PARAMS, PLANES
 
 
@@ -33,10 +34,8 @@ def _plot_front_layers(ax, moba, eps, t2, *, label_points=True):
                 label=f"ε-IPOPT reference ({len(Fe)} pts)")
     ax.plot(moba.F[:, 0], moba.F[:, 1], "o", color=COLORS["moba"], ms=2.2, mew=0, alpha=0.85, zorder=3,
             label=f"MOBA, this work ({len(moba.F)} pts)")
-    ax.plot(t2["eta_J_printed"], t2["eta_M_printed"], "s", mfc="none", mec=COLORS["paper"], ms=3.6, mew=0.7,
-            zorder=4, label="Table 2, printed")
-    ax.plot(t2["eta_J"], t2["eta_M"], "x", color=COLORS["reeval"], ms=3.6, mew=0.7, zorder=5,
-            label="Table 2, re-evaluated")
+    ax.plot(t2["eta_J_printed"], t2["eta_M_printed"], **TABLE2_PRINTED, zorder=4, label="Table 2, printed")
+    ax.plot(t2["eta_J"], t2["eta_M"], **TABLE2_REEVALUATED, zorder=5, label="Table 2, re-evaluated")
     if label_points:
         for p, ej, em in zip(t2["point"], t2["eta_J_printed"], t2["eta_M_printed"]):
             off = {1: (1, -10), 60: (5, 2), 120: (5, 2)}.get(int(p))
@@ -66,8 +65,8 @@ def fig_params(out, moba, eps, t2, written):
                 ax.plot(eps.F[o, k], eps.X[o, j], "-D", color=COLORS["eps"], lw=0.7, ms=1.6, label="ε-IPOPT")
             ax.plot(moba.F[:, k], moba.X[:, j], "o", color=COLORS["moba"], ms=2.2, mew=0, alpha=0.85,
                     label="MOBA")
-            ax.plot(t2["eta_J_printed"] if k == 0 else t2["eta_M_printed"], t2["X"][:, j], "s", mfc="none",
-                    mec=COLORS["paper"], ms=3.6, mew=0.7, label="Table 2")
+            ax.plot(t2["eta_J_printed"] if k == 0 else t2["eta_M_printed"], t2["X"][:, j],
+                    **TABLE2_PRINTED, label="Table 2, printed")
             ax.axhline(BOUNDS_UPPER[j], color="0.4", lw=0.6, ls="--")
             ax.set_xlabel(xl)
             ax.tick_params(axis="x", labelrotation=0)
