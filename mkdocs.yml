@@ -81,6 +81,7 @@ nav:
   - Robots:
       - The Hexa robot: robots/hexa.md
       - The Gough–Stewart platform: robots/gough-stewart.md
+  - Problem suite: problems.md
   - Task workspaces with orientation: workspaces.md
   - Interpretation decisions: decisions.md
   - Optimisers:

@@ -20,7 +20,8 @@ from .serialize import jsonable as _jsonable
 log = logging.getLogger("hexa_sym")
 
 
-def _parse_pose(text: str) -> list[float]:
+def parse_pose(text: str) -> list[float]:
+    """``--pose x,y,z,rx,ry,rz`` (metres, degrees) -> [x, y, z, rx, ry, rz] in metres and radians."""
     parts = [s for s in text.replace(";", ",").split(",") if s.strip()]
     if len(parts) != 6:
         raise CliError(f"--pose needs 6 comma-separated numbers x,y,z [m],rx,ry,rz [deg]; got {text!r}")
@@ -32,11 +33,13 @@ def _parse_pose(text: str) -> list[float]:
     return v[:3] + [math.radians(a) for a in v[3:]]
 
 
-def _parse_grid(text: str):
+def parse_grid(text: str):
+    """``--grid`` text -> a grid spec for :func:`hexa_sym.make_grid` (a bare integer becomes an int)."""
     return int(text) if text.strip().isdigit() else text
 
 
-def _fmt(v, nd=6):
+def format_number(v, nd=6):
+    """``v`` with ``nd`` decimals, or "nan" for None and non-finite values (the CLI's tables)."""
     return "nan" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{nd}f}"
 
 
@@ -50,7 +53,7 @@ def cmd_evaluate(args) -> int:
     backend = args.backend
     opts = dict(branch=args.branch, arm_planes=args.arm_planes, inertia_frame=args.inertia_frame)
     if args.pose:
-        poses = np.array([_parse_pose(p) for p in args.pose])
+        poses = np.array([parse_pose(p) for p in args.pose])
         r = local_indices(design, poses, backend=backend, **opts)
         keys = ("theta", "J", "J_d", "M", "inv_kJ", "inv_kM", "reachable", "singular")
         if args.json:
@@ -63,9 +66,9 @@ def cmd_evaluate(args) -> int:
         for q, ok, sg, kj, km, th in zip(poses, r.reachable, r.singular, r.inv_kJ, r.inv_kM, r.theta):
             ths = " ".join(f"{math.degrees(t):7.3f}" if math.isfinite(t) else "    nan" for t in th)
             print(f"{q[0]:8.4f} {q[1]:8.4f} {q[2]:8.4f} {math.degrees(q[3]):7.2f} {math.degrees(q[4]):7.2f} "
-                  f"{math.degrees(q[5]):7.2f} {'yes' if ok else 'sing.' if sg else 'no':>6} {_fmt(kj):>10} {_fmt(km):>10}   {ths}")
+                  f"{math.degrees(q[5]):7.2f} {'yes' if ok else 'sing.' if sg else 'no':>6} {format_number(kj):>10} {format_number(km):>10}   {ths}")
         return 0
-    g = global_indices(design, grid=_parse_grid(args.grid), backend=backend, **opts)
+    g = global_indices(design, grid=parse_grid(args.grid), backend=backend, **opts)
     keys = ("eta_J", "eta_M", "min_inv_kJ", "min_inv_kM", "frac_reachable")
     vals = {k: float(g[k][0]) for k in keys}
     if args.json:
@@ -74,7 +77,7 @@ def cmd_evaluate(args) -> int:
     print(f"design  {_design_str(design)}")
     print(f"grid    {g.grid}")
     for k in keys:
-        print(f"{k:15s} {_fmt(vals[k])}")
+        print(f"{k:15s} {format_number(vals[k])}")
     return 0
 
 
@@ -92,7 +95,7 @@ def _design_str(d):
 def cmd_table2(args) -> int:
     from . import global_indices
     from .paper import TABLE2, table2_designs
-    g = global_indices(table2_designs(), grid=_parse_grid(args.grid), backend=args.backend)
+    g = global_indices(table2_designs(), grid=parse_grid(args.grid), backend=args.backend)
     rows = []
     for row, ej, em in zip(TABLE2, g.eta_J, g.eta_M):
         rows.append({"point": int(row[0]), "eta_J": ej, "eta_J_paper": row[1], "dev_J_pct": (ej / row[1] - 1) * 100,

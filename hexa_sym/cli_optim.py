@@ -11,7 +11,7 @@ import math
 import sys
 from pathlib import Path
 
-from .cli import CliError, _parse_grid, nonnegative_int, positive_int
+from .cli import CliError, parse_grid, nonnegative_int, positive_int
 
 from .optim.algorithms import ALGOS as ALGO_CHOICES
 
@@ -131,7 +131,7 @@ def cmd_optimize(args) -> int:
         if val is not None:
             kw[name] = val
     if args.grid is not None:
-        kw["grid"] = _parse_grid(args.grid)
+        kw["grid"] = parse_grid(args.grid)
     if args.resume:
         if args.out and Path(args.out).resolve() != Path(args.resume).resolve():
             raise CliError("--resume DIR continues the run in DIR; do not give a different --out")
@@ -172,7 +172,7 @@ def cmd_compare(args) -> int:
         resolve_options(algo, opts)
     ensure_output_dir(args.out)
     c = compare(budget=args.budget, seeds=seeds, algos=algos, out=args.out,
-                grid=None if args.grid is None else _parse_grid(args.grid), mode=args.mode or "paper",
+                grid=None if args.grid is None else parse_grid(args.grid), mode=args.mode or "paper",
                 n_threads=args.threads, backend=args.backend, options=options, progress=_progress(args),
                 plots=not args.no_plots, subset_k=args.subset_k, problem=args.problem)
     print(f"{'optimiser':22s} {'runs':>4s} {'evals':>7s} {'HV/HV_ref':>9s} {'worst':>9s} "

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .cli import CliError, _fmt, _parse_grid, _parse_pose
+from .cli import CliError, format_number, parse_grid, parse_pose
 from .serialize import jsonable
 
 _DEFAULT_MODEL_OPTIONS = {"branch": "out", "arm_planes": "pair", "inertia_frame": "RIRt"}
@@ -35,7 +35,7 @@ def evaluate_robot(args) -> int:
     names = [v.name for v in design.model.variables]
     ddict = dict(zip(names, design.as_array().tolist()))
     if args.pose:
-        poses = np.array([_parse_pose(p) for p in args.pose])
+        poses = np.array([parse_pose(p) for p in args.pose])
         r = local_indices(design, poses, backend=args.backend)
         if args.json:
             print(json.dumps(jsonable({"robot": args.robot, "design": ddict, "poses": poses,
@@ -49,9 +49,9 @@ def evaluate_robot(args) -> int:
         for q, ok, kj, km, th in zip(poses, r.reachable, r.inv_kJ, r.inv_kM, r.theta):
             ths = " ".join(f"{t:7.4f}" if math.isfinite(t) else "    nan" for t in th)
             print(f"{q[0]:8.4f} {q[1]:8.4f} {q[2]:8.4f} {math.degrees(q[3]):7.2f} {math.degrees(q[4]):7.2f} "
-                  f"{math.degrees(q[5]):7.2f} {'yes' if ok else 'no':>6} {_fmt(kj):>10} {_fmt(km):>10}   {ths}")
+                  f"{math.degrees(q[5]):7.2f} {'yes' if ok else 'no':>6} {format_number(kj):>10} {format_number(km):>10}   {ths}")
         return 0
-    g = global_indices(design, grid=_parse_grid(args.grid), backend=args.backend)
+    g = global_indices(design, grid=parse_grid(args.grid), backend=args.backend)
     keys = ("eta_J", "eta_M", "min_inv_kJ", "min_inv_kM", "frac_reachable")
     vals = {k: float(g[k][0]) for k in keys}
     vals.update({k: float(v[0]) for k, v in g.quantities.items()})
@@ -62,7 +62,7 @@ def evaluate_robot(args) -> int:
     print(f"design  {_design_text(design)}")
     print(f"grid    {g.grid}")
     for k, v in vals.items():
-        print(f"{k:18s} {_fmt(v)}")
+        print(f"{k:18s} {format_number(v)}")
     return 0
 
 

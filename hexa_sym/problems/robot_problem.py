@@ -52,6 +52,8 @@ class RobotProblem(Problem):
                          xl=lo.copy() if xl is None else np.asarray(xl, float),
                          xu=hi.copy() if xu is None else np.asarray(xu, float), vtype=float)
         self.var_names = tuple(v.name for v in self.model.variables)
+        #: Number of design rows this problem has evaluated through pymoo (the true evaluation count).
+        self.n_evaluated = 0
 
     def evaluate_designs(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, RobotGlobalIndices]:
         """(F (n, 2) as −η with infeasible/missing -> 0, G (n, k), the RobotGlobalIndices) for X (n, n_var)."""
@@ -65,5 +67,6 @@ class RobotProblem(Problem):
 
     def _evaluate(self, X, out, *args, **kwargs):
         F, G, _ = self.evaluate_designs(X)
+        self.n_evaluated += len(F)
         out["F"] = F
         out["G"] = G

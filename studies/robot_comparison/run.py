@@ -32,6 +32,7 @@ import moocore  # noqa: E402
 import numpy as np  # noqa: E402
 
 import hexa_sym as hs  # noqa: E402
+from hexa_sym.optim.metrics import hypervolume  # noqa: E402
 from hexa_sym.problems import get as get_problem  # noqa: E402
 from hexa_sym.serialize import package_versions  # noqa: E402
 
@@ -56,7 +57,9 @@ def optimise(problem: str, budget: int, seeds: int, runs: Path) -> tuple[np.ndar
         X.append(res.X)
         F.append(res.F)
         recs.append({"seed": seed, "n_evals": res.n_evals, "wall_time_s": round(res.wall_time, 1),
-                     "n_front": len(res.F)})
+                     "n_front": len(res.F), "best_eta_J": float(res.F[:, 0].max()),
+                     "best_eta_M": float(res.F[:, 1].max()),
+                     "hypervolume": hypervolume(res.F, get_problem(problem).ref_point)})
     X, F = np.vstack(X), np.vstack(F)
     keep = moocore.is_nondominated(-F, keep_weakly=False)
     return X[keep], recs
