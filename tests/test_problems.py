@@ -78,8 +78,18 @@ def test_optimize_and_resume_on_gough_stewart(tmp_path):
 def test_cli_optimize_and_compare_with_problem(tmp_path, capsys):
     assert main(["optimize", "--algo", "nsga2", "--budget", "200", "--problem", "gough-stewart", "--quiet"]) == 0
     assert "reference eta_J = 0.3, eta_M = 0.03" in capsys.readouterr().out
-    assert main(["compare", "--algos", "nsga2", "--budget", "200", "--seeds", "1", "--problem", "hexa-realistic",
+    assert main(["compare", "--algos", "nsga2", "--budget", "1500", "--seeds", "1", "--problem", "gough-stewart",
                  "--out", str(tmp_path / "cmp"), "--no-plots", "--quiet"]) == 0
+    assert "FALLBACK reference" in capsys.readouterr().out      # no eps-constraint reference for this robot
     man = (tmp_path / "cmp" / "runs" / "nsga2-seed0" / "manifest.json").read_text()
-    assert '"problem": "hexa-realistic"' in man and '"mode": "realistic"' in man
+    assert '"problem": "gough-stewart"' in man and '"grid": "paper"' in man
     assert main(["optimize", "--algo", "nsga2", "--problem", "nope"]) == 2
+
+
+def test_compare_api_on_a_hexa_problem(tmp_path):
+    ref = np.array([[0.46, 0.075], [0.44, 0.08]])           # given, so no reference sweep is computed
+    c = hs.compare(budget=200, seeds=[0], algos=["nsga2"], out=tmp_path / "c", problem="hexa-realistic",
+                   reference=ref, plots=False)
+    man = (tmp_path / "c" / "runs" / "nsga2-seed0" / "manifest.json").read_text()
+    assert '"problem": "hexa-realistic"' in man and '"mode": "realistic"' in man
+    assert c.table2["F"].shape == (9, 2)

@@ -130,6 +130,7 @@ def test_cli_evaluate_gough_stewart(design, capsys):
     assert "Hexa model option" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which(os.environ.get("CC", "cc")) is None or shutil.which("make") is None,
                     reason="needs a C compiler and make")
 def test_gough_stewart_bundle_builds_and_matches_numpy(tmp_path, design):

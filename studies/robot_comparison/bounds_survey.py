@@ -5,8 +5,9 @@ Run:  python studies/robot_comparison/bounds_survey.py [--n 60000] [--seed 3]
 Samples designs uniformly in a box wider than the optimisation box, evaluates them on the paper grid
 (the workspace cube x, y in ±0.05 m, z in [0.25, 0.35] m) with the compiled evaluator, and prints how
 many reach the whole cube, how many of those keep the joint-angle and leg-clearance limits, how many
-also meet the local index floors (1/k_J >= 0.2, 1/k_M >= 0.04), and the parameter ranges of each set.
-The ranges are what the bounds in hexa_sym/robots/gough_stewart.py are chosen around.
+also meet the local index floors (GOUGH_STEWART.index_floors: 1/k_J >= 0.2, 1/k_M >= 0.025; the bounds
+were chosen with the Hexa's 0.04 before floor_survey.py set the Gough-Stewart's own), and the parameter
+ranges of each set. The ranges are what the bounds in hexa_sym/robots/gough_stewart.py are chosen around.
 """
 from __future__ import annotations
 
