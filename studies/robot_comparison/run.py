@@ -1,10 +1,13 @@
 """Hexa or Gough–Stewart for this task? Both robots optimised on the same task and compared.
 
-    python studies/robot_comparison/run.py [--budget 10000] [--seeds 3] [--runs DIR] [--out DIR]
+    python studies/robot_comparison/run.py [--budget-hexa 10000] [--budget-gs 30000] [--seeds 3] [--runs DIR] [--out DIR]
 
 For each robot's problem of :mod:`hexa_sym.problems` ("hexa-paper" and "gough-stewart": the same
 workspace cube x, y in ±0.05 m, z in [0.25, 0.35] m, constraints checked on the paper grid), NSGA-II
-runs ``--seeds`` seeds of ``--budget`` evaluations; run directories go to ``--runs`` (default
+runs ``--seeds`` seeds of ``--budget-hexa`` / ``--budget-gs`` evaluations (the Gough–Stewart's feasible
+set is a far smaller share of its box, and its seeds still disagree at 10 000 evaluations; the budgets
+are per robot because the question is each robot's best front, not an optimiser race); run
+directories go to ``--runs`` (default
 ``results/robot_comparison/runs``; a re-run resumes or reuses them). The union of each robot's fronts is
 re-evaluated with the converged rule ``gauss:4`` (4³ Gauss–Legendre nodes; the convergence table is in
 ``summary.json``), and the script writes into ``--out`` (default: the folder of this script):
@@ -50,7 +53,7 @@ def optimise(problem: str, budget: int, seeds: int, runs: Path) -> tuple[np.ndar
     """Union of the NSGA-II fronts of ``seeds`` seeds: design rows X (k, n_var) and per-run records."""
     X, F, recs = [], [], []
     for seed in range(seeds):
-        rd = runs / f"{problem}-nsga2-seed{seed}"
+        rd = runs / f"{problem}-nsga2-b{budget}-seed{seed}"
         kw = dict(problem=problem, budget=budget, seed=seed)
         res = hs.optimize("nsga2", resume=rd, **kw) if (rd / "manifest.json").exists() else \
             hs.optimize("nsga2", out=rd, **kw)
@@ -130,7 +133,8 @@ def fronts_figure(fronts: dict, path: Path) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--budget", type=int, default=10000)
+    ap.add_argument("--budget-hexa", type=int, default=10000)
+    ap.add_argument("--budget-gs", type=int, default=30000)
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--runs", default="results/robot_comparison/runs")
     ap.add_argument("--out", default=str(HERE))
@@ -139,13 +143,14 @@ def main(argv=None) -> int:
     out, runs = Path(args.out), Path(args.runs)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    fronts, summary = {}, {"settings": {"algo": "nsga2", "budget": args.budget, "seeds": args.seeds,
+    budgets = {"hexa-paper": args.budget_hexa, "gough-stewart": args.budget_gs}
+    fronts, summary = {}, {"settings": {"algo": "nsga2", "budgets": budgets, "seeds": args.seeds,
                                         "constraint_grid": "paper", "front_grid": FINE, "z_plane": Z_PLANE},
                            "machine": {"platform": platform.platform(), "cpu_count": os.cpu_count(),
                                        "versions": package_versions()}, "robots": {}}
     rows, maps = [], []
     for problem in PROBLEMS:
-        X, recs = optimise(problem, args.budget, args.seeds, runs)
+        X, recs = optimise(problem, budgets[problem], args.seeds, runs)
         Xf, Fp, Ff = fine_front(problem, X)
         fronts[problem] = (Xf, Fp, Ff)
         names = get_problem(problem).var_names
