@@ -56,7 +56,7 @@ def test_version(capsys):
     (["optimize", "--algo", "nsga2", "-o", "pop_size=3", "-o", "pop_size=4"], ["pop_size", "twice"]),
     (["optimize", "--algo", "nsga2", "-o", "pop_size"], ["KEY=VALUE"]),
     (["optimize", "--algo", "nsga2", "-o", "bogus=3"], ["bogus", "accepted: "]),
-    (["optimize", "--algo", "moba", "-o", "m=200"], ["m", "must not exceed n"]),
+    (["optimize", "--algo", "moba-paper", "-o", "m=200"], ["m", "must not exceed n"]),
     (["optimize", "--algo", "eps-ipopt", "-o", "n_levels=0"], ["n_levels"]),
     (["optimize", "--algo", "moba", "-o", "n=NaN"], ["finite"]),
     (["compare", "--out", "x", "-o", "nsga2.pop_size=1"], ["pop_size"]),

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from ..errors import InvalidOptionError
+from .moba.adaptive import RECRUITMENTS, SITE_SELECTIONS
 
 __all__ = ["OptionRule", "OPTION_RULES", "check_options", "check_value"]
 
@@ -97,6 +98,14 @@ OPTION_RULES: dict[str, dict[str, OptionRule]] = {
 # the same rules for the variants and peers of the algorithm registry (options they do not have are never
 # looked up: the registry's defaults decide which names exist)
 OPTION_RULES["moba-paper"] = OPTION_RULES["moba"]
+# hexa_sym's own Bees Algorithm sizes itself from the budget: its sizes may be null ("follow the budget")
+OPTION_RULES["moba"] = {
+    **{k: int_at_least(1, none_ok=True) for k in ("n", "m", "e", "nep", "nsp", "n_scouts")},
+    "ngh": OPTION_RULES["moba-paper"]["ngh"], "ngh_rel": OPTION_RULES["moba-paper"]["ngh_rel"],
+    "shrink": real_in(0.0, 1.0), "grow": real_in(0.0, math.inf, hi_open=True), "stlim": int_at_least(1),
+    "abandon": BOOL, "adapt": BOOL, "site_selection": one_of(*SITE_SELECTIONS),
+    "recruitment": one_of(*RECRUITMENTS), "archive_size": int_at_least(1, none_ok=True),
+    "n_nondominated": int_at_least(1, none_ok=True)}
 for _peer in ("sms-emoa", "age-moea2", "moead"):
     OPTION_RULES[_peer] = {k: OPTION_RULES["nsga2"][k] for k in ("pop_size", "n_offsprings")}
 
