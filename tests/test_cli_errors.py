@@ -177,6 +177,7 @@ def test_ctrl_c_during_optimize_then_resume(tmp_path):
     assert p.returncode == 0, p.stderr
 
 
+@pytest.mark.slow
 def test_broken_pipe_is_one_line(tmp_path):
     """`hexa optimize ... | head -1`: the reader has gone before hexa writes."""
     proc = subprocess.Popen([*HEXA, "optimize", "--algo", "nsga2", "--budget", "40", "-o", "pop_size=20"],
