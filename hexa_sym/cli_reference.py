@@ -50,7 +50,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--problem", default="hexa-paper", help="hexa-paper (default) or hexa-realistic")
     p.add_argument("--levels", type=int, default=None, metavar="N",
-                   help="eps levels per sweep direction (default 150; part of the cache key)")
+                   help="eps levels per sweep direction (default 120; part of the cache key)")
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
     p.add_argument("--refresh", action="store_true", help="recompute and replace the cached front")
     p.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
