@@ -196,9 +196,10 @@ def write_md(path, configs, table, budgets, args, ref_text, hv_ref, load0, load1
         f"({-REF_POINT[0]:.2f}, {-REF_POINT[1]:.3f}).",
         f"- Machine: {platform.machine()}, {os.cpu_count()} CPUs, {platform.platform()}; Python "
         f"{platform.python_version()}; " + ", ".join(f"{k} {v}" for k, v in ver.items() if v) + ".",
-        f"- Load average (1, 5, 15 min) at start {tuple(round(x, 1) for x in load0)}, at end "
-        f"{tuple(round(x, 1) for x in load1)}: the machine was shared, so wall times are indicative only "
-        "(the HV ratios do not depend on the load).",
+        f"- Load average (1, 5, 15 min) of the last invocation at start {tuple(round(x, 1) for x in load0)}, "
+        f"at end {tuple(round(x, 1) for x in load1)} (runs computed by earlier invocations come from the "
+        "cache). The machine was shared, so wall times are indicative only; the HV ratios do not depend "
+        "on the load.",
         f"- Generated {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC in {elapsed / 60:.0f} min "
         "(cached runs are not recomputed).",
         "- Per-run numbers: `ablation.csv`.",
