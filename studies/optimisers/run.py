@@ -53,10 +53,16 @@ log = logging.getLogger("optimisers")
 
 def _task(args) -> tuple:
     algo, seed, budget, snaps, path = args
-    if algo == "reference":
+    if algo == "reference":                 # kept in the work folder: the study scores against one front
+        ref_path = Path(snaps)
+        if ref_path.exists():
+            with open(ref_path, "rb") as fh:
+                return algo, None, None, pickle.load(fh)
         t0 = time.perf_counter()
         loaded = load_reference_front()
         log.info("reference front: %.1f s", time.perf_counter() - t0)
+        with open(ref_path, "wb") as fh:
+            pickle.dump(loaded, fh)
         return algo, None, None, loaded
     path = Path(path)
     if path.exists():
@@ -85,7 +91,7 @@ def _tasks(cfg, work: Path) -> list:
             for b in (cfg["budgets"] if algo in PER_BUDGET else (top,)):
                 snaps = sorted(set(anytime_grid(b)) | {x for x in cfg["budgets"] if x <= b})
                 out.append((algo, seed, b, snaps, str(work / f"{algo}-{_key(algo)}-s{seed}-b{b}.pkl")))
-    out.append(("reference", None, None, None, None))      # last: cached on disk once computed
+    out.append(("reference", None, None, str(work / "reference.pkl"), None))   # last: cached on disk
     return out
 
 
@@ -190,10 +196,13 @@ def _readme(cfg, cmps: dict, meta: dict, figs: list[str]) -> str:
     abl = HERE / "ablation.md"
     if abl.exists():
         L.append(abl.read_text())
+        if (HERE / "ablation.png").exists():
+            L += ["", "![ablation](ablation.png)"]
     else:
-        L.append("Placeholder: the ablation table and figure come from the moba helper's script "
-                 f"`studies/optimisers/{ABLATION.name}` (not there yet), which writes `ablation.md` next to this "
-                 "README; re-run `run.py` to include it.")
+        L.append(f"Placeholder: the ablation table and figure come from `studies/optimisers/{ABLATION.name}` "
+                 "(the Bees Algorithm's own study: each idea switched off in turn), which writes "
+                 "`ablation.md` and `ablation.png` next to this README; run it, then re-run `run.py` to "
+                 "include them here.")
     return "\n".join(L) + "\n"
 
 
