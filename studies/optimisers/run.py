@@ -58,6 +58,8 @@ def _task(args) -> tuple:
         if ref_path.exists():
             with open(ref_path, "rb") as fh:
                 return algo, None, None, pickle.load(fh)
+        if os.environ.get("HEXA_STUDY_UNION_REFERENCE"):
+            return algo, None, None, None  # asked for the union fallback (the reference is not computed)
         t0 = time.perf_counter()
         loaded = load_reference_front()
         log.info("reference front: %.1f s", time.perf_counter() - t0)
