@@ -151,7 +151,9 @@ def _readme(cfg, cmps: dict, meta: dict, figs: list[str]) -> str:
          f"{meta['jobs']} processes).", "",
          f"Machine: {meta['machine']}; Python {meta['python']}; "
          + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if v) + ".", "",
-         f"Seeds: {', '.join(map(str, cfg['seeds']))}. Problem: paper grid (3×3×3 poses), paper constraints. "
+         (f"**Left out of this run** (CPU time; `run.py` covers them): "
+          f"{', '.join(algo_label(a) for a in meta['left_out'])}.\n\n" if meta["left_out"] else "")
+         + f"Seeds: {', '.join(map(str, cfg['seeds']))}. Problem: paper grid (3×3×3 poses), paper constraints. "
          "HV reference point (η_J, η_M) = (0.40, 0.060).", "",
          f"Reference front: {c0.reference_label}; {len(c0.reference_front)} points, HV {c0.reference_hv:.6e}.", "",
          "Every population-based run spent exactly its budget (checked, `check_budgets`). ε-IPOPT is reported "
@@ -214,12 +216,17 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
     ap.add_argument("--work", default=None, help="run cache folder (default .runs/ next to this script)")
     ap.add_argument("--seeds", type=int, default=None, help="use only the first K seeds (default 10; quick 3)")
+    ap.add_argument("--algos", default=None, help="comma-separated subset of the heuristics (default all)")
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     logging.getLogger("fontTools").setLevel(logging.WARNING)
     cfg = dict(QUICK if args.quick else FULL)
     if args.seeds is not None:
         cfg["seeds"] = tuple(range(args.seeds))
+    global HEURISTICS
+    if args.algos:
+        HEURISTICS = tuple(a for a in HEURISTICS if a in args.algos.split(","))
+    meta_left_out = [a for a in ("moba", "moba-paper", "nsga2", "sms-emoa", "age-moea2", "moead") if a not in HEURISTICS]
     work = Path(args.work) if args.work else HERE / ".runs" / ("quick" if args.quick else "full")
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -256,7 +263,7 @@ def main(argv=None) -> int:
             plot_fronts(figs_dir / f"fronts_{b // 1000}k.png", cmps[b],
                         title=f"Fronts at {b:,} evaluations (median-HV seed)\nover the reference front")
             figs.append(f"fronts_{b // 1000}k.png")
-    meta = {"quick": args.quick, "wall": time.perf_counter() - t0, "jobs": args.jobs,
+    meta = {"quick": args.quick, "wall": time.perf_counter() - t0, "jobs": args.jobs, "left_out": meta_left_out,
             "machine": f"{platform.platform()}, {platform.machine()}, {os.cpu_count()} logical CPUs",
             "python": platform.python_version(), "versions": package_versions()}
     (HERE / "README.md").write_text(_readme(cfg, cmps, meta, figs), encoding="utf-8")
