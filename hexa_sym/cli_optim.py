@@ -173,7 +173,7 @@ def register(subparsers) -> None:
     p.add_argument("--backend", default=None, choices=["compiled", "casadi"],
                    help="evaluator backend (default compiled)")
     p.add_argument("--n-nondominated", type=int, default=None, metavar="K",
-                   help="moba: also stop once the Pareto archive holds K points (the paper: 120)")
+                   help="moba, moba-paper: also stop once the Pareto archive holds K points (the paper: 120)")
     p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE",
                    help="optimiser option, repeatable; VALUE is JSON if it parses (e.g. -o n=30 -o "
                         "ngh=[0.02,0.02,2,0.02,0.02], -o pop_size=50, -o n_levels=10)")

@@ -68,7 +68,7 @@ def test_moba_seeded_determinism_and_budget():
     _check_front(a)
 
 
-def test_moba_defaults_are_table1():
+def test_moba_paper_defaults_are_table1():
     from hexa_sym.optim.moba import MOBA
     alg, _ = runner._make_algorithm("moba-paper", runner._resolve_options("moba-paper", {}), 0, 20000)
     assert isinstance(alg, MOBA) and (alg.n, alg.m, alg.nsp) == (150, 70, 30)
@@ -206,7 +206,7 @@ def _history_rows(path: Path) -> int:
 def test_kill_subprocess_and_resume(tmp_path):
     """kill -9 a running `hexa optimize` after >= 2 generations; --resume gives the identical front."""
     cut, full = tmp_path / "cut", tmp_path / "full"
-    args = ["--algo", "moba", "--budget", "4000", "--seed", "5", "--quiet", "--backend", BACKEND,
+    args = ["--algo", "moba-paper", "--budget", "4000", "--seed", "5", "--quiet", "--backend", BACKEND,
             "-o", "n=30", "-o", "m=10", "-o", "nsp=5"]
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     cmd = [sys.executable, "-m", "hexa_sym.cli", "optimize"]
@@ -234,7 +234,7 @@ def test_kill_subprocess_and_resume(tmp_path):
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "front" in out.stdout and "evaluations" in out.stdout
-    ref = optimize("moba", budget=4000, seed=5, out=full, backend=BACKEND, **SMALL_MOBA)
+    ref = optimize("moba-paper", budget=4000, seed=5, out=full, backend=BACKEND, **SMALL_MOBA)
     assert (cut / "front.csv").read_bytes() == (full / "front.csv").read_bytes()
     res = load_run(cut)
     assert np.array_equal(res.F, ref.F) and res.n_evals == ref.n_evals == 4000          # exactly the budget

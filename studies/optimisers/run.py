@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import math
 import json
 import logging
 import os
@@ -191,7 +192,8 @@ def _readme(cfg, cmps: dict, meta: dict, figs: list[str]) -> str:
           "include numba's one-time compilation (about 15 s per process).", ""]
     bt = budgets[min(2, len(budgets) - 1)]
     L += [f"### Rank tests at {bt:,} evaluations", "",
-          "Two-sided Mann–Whitney U p-values over the seeds (p < 0.05: the two differ).", "",
+          "Two-sided Mann–Whitney U p-values over the seeds (p < 0.05: the two differ); with k seeds each the "
+          f"smallest possible p is 2/C(2k, k) = {2 / math.comb(2 * len(cfg['seeds']), len(cfg['seeds'])):.3g}.", "",
           "| A | B | HV | HV best 100 | IGD+ |", "|---|---|---|---|---|"]
     for t in cmps[bt].rank_tests:
         L.append(f"| {algo_label(t['a'])} | {algo_label(t['b'])} | {t['hv']:.3g} | {t['hv_subset']:.3g} | "
