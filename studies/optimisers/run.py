@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import math
 import json
 import logging
 import os
@@ -53,10 +54,18 @@ log = logging.getLogger("optimisers")
 
 def _task(args) -> tuple:
     algo, seed, budget, snaps, path = args
-    if algo == "reference":
+    if algo == "reference":                 # kept in the work folder: the study scores against one front
+        ref_path = Path(snaps)
+        if ref_path.exists():
+            with open(ref_path, "rb") as fh:
+                return algo, None, None, pickle.load(fh)
+        if os.environ.get("HEXA_STUDY_UNION_REFERENCE"):
+            return algo, None, None, None  # asked for the union fallback (the reference is not computed)
         t0 = time.perf_counter()
         loaded = load_reference_front()
         log.info("reference front: %.1f s", time.perf_counter() - t0)
+        with open(ref_path, "wb") as fh:
+            pickle.dump(loaded, fh)
         return algo, None, None, loaded
     path = Path(path)
     if path.exists():
@@ -85,7 +94,7 @@ def _tasks(cfg, work: Path) -> list:
             for b in (cfg["budgets"] if algo in PER_BUDGET else (top,)):
                 snaps = sorted(set(anytime_grid(b)) | {x for x in cfg["budgets"] if x <= b})
                 out.append((algo, seed, b, snaps, str(work / f"{algo}-{_key(algo)}-s{seed}-b{b}.pkl")))
-    out.append(("reference", None, None, None, None))      # last: cached on disk once computed
+    out.append(("reference", None, None, str(work / "reference.pkl"), None))   # last: cached on disk
     return out
 
 
@@ -143,7 +152,9 @@ def _readme(cfg, cmps: dict, meta: dict, figs: list[str]) -> str:
          f"{meta['jobs']} processes).", "",
          f"Machine: {meta['machine']}; Python {meta['python']}; "
          + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if v) + ".", "",
-         f"Seeds: {', '.join(map(str, cfg['seeds']))}. Problem: paper grid (3×3×3 poses), paper constraints. "
+         (f"**Left out of this run** (CPU time; `run.py` covers them): "
+          f"{', '.join(algo_label(a) for a in meta['left_out'])}.\n\n" if meta["left_out"] else "")
+         + f"Seeds: {', '.join(map(str, cfg['seeds']))}. Problem: paper grid (3×3×3 poses), paper constraints. "
          "HV reference point (η_J, η_M) = (0.40, 0.060).", "",
          f"Reference front: {c0.reference_label}; {len(c0.reference_front)} points, HV {c0.reference_hv:.6e}.", "",
          "Every population-based run spent exactly its budget (checked, `check_budgets`). ε-IPOPT is reported "
@@ -181,7 +192,8 @@ def _readme(cfg, cmps: dict, meta: dict, figs: list[str]) -> str:
           "include numba's one-time compilation (about 15 s per process).", ""]
     bt = budgets[min(2, len(budgets) - 1)]
     L += [f"### Rank tests at {bt:,} evaluations", "",
-          "Two-sided Mann–Whitney U p-values over the seeds (p < 0.05: the two differ).", "",
+          "Two-sided Mann–Whitney U p-values over the seeds (p < 0.05: the two differ); with k seeds each the "
+          f"smallest possible p is 2/C(2k, k) = {2 / math.comb(2 * len(cfg['seeds']), len(cfg['seeds'])):.3g}.", "",
           "| A | B | HV | HV best 100 | IGD+ |", "|---|---|---|---|---|"]
     for t in cmps[bt].rank_tests:
         L.append(f"| {algo_label(t['a'])} | {algo_label(t['b'])} | {t['hv']:.3g} | {t['hv_subset']:.3g} | "
@@ -190,10 +202,13 @@ def _readme(cfg, cmps: dict, meta: dict, figs: list[str]) -> str:
     abl = HERE / "ablation.md"
     if abl.exists():
         L.append(abl.read_text())
+        if (HERE / "ablation.png").exists():
+            L += ["", "![ablation](ablation.png)"]
     else:
-        L.append("Placeholder: the ablation table and figure come from the moba helper's script "
-                 f"`studies/optimisers/{ABLATION.name}` (not there yet), which writes `ablation.md` next to this "
-                 "README; re-run `run.py` to include it.")
+        L.append(f"Placeholder: the ablation table and figure come from `studies/optimisers/{ABLATION.name}` "
+                 "(the Bees Algorithm's own study: each idea switched off in turn), which writes "
+                 "`ablation.md` and `ablation.png` next to this README; run it, then re-run `run.py` to "
+                 "include them here.")
     return "\n".join(L) + "\n"
 
 
@@ -203,12 +218,17 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
     ap.add_argument("--work", default=None, help="run cache folder (default .runs/ next to this script)")
     ap.add_argument("--seeds", type=int, default=None, help="use only the first K seeds (default 10; quick 3)")
+    ap.add_argument("--algos", default=None, help="comma-separated subset of the heuristics (default all)")
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     logging.getLogger("fontTools").setLevel(logging.WARNING)
     cfg = dict(QUICK if args.quick else FULL)
     if args.seeds is not None:
         cfg["seeds"] = tuple(range(args.seeds))
+    global HEURISTICS
+    if args.algos:
+        HEURISTICS = tuple(a for a in HEURISTICS if a in args.algos.split(","))
+    meta_left_out = [a for a in ("moba", "moba-paper", "nsga2", "sms-emoa", "age-moea2", "moead") if a not in HEURISTICS]
     work = Path(args.work) if args.work else HERE / ".runs" / ("quick" if args.quick else "full")
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -245,7 +265,7 @@ def main(argv=None) -> int:
             plot_fronts(figs_dir / f"fronts_{b // 1000}k.png", cmps[b],
                         title=f"Fronts at {b:,} evaluations (median-HV seed)\nover the reference front")
             figs.append(f"fronts_{b // 1000}k.png")
-    meta = {"quick": args.quick, "wall": time.perf_counter() - t0, "jobs": args.jobs,
+    meta = {"quick": args.quick, "wall": time.perf_counter() - t0, "jobs": args.jobs, "left_out": meta_left_out,
             "machine": f"{platform.platform()}, {platform.machine()}, {os.cpu_count()} logical CPUs",
             "python": platform.python_version(), "versions": package_versions()}
     (HERE / "README.md").write_text(_readme(cfg, cmps, meta, figs), encoding="utf-8")
