@@ -107,7 +107,7 @@ def test_n_threads_checked(n):
     ("moba-paper", {"m": 200}, "must not exceed n"), ("moba", {"ngh_rel": 0.1, "ngh": 0.1}, "exclude"),
     ("moba", {"archive_size": 5, "n_nondominated": 10}, "archive_size"),
     ("nsga2", {"pop_size": 0}, ">= 2"), ("nsga2", {"pop_size": 1}, ">= 2"), ("nsga2", {"n_offsprings": 0}, ">= 1"),
-    ("nsga2", {"front": "best"}, "'archive'"), ("eps-ipopt", {"n_levels": 1}, ">= 2"),
+    ("nsga2", {"front": "best"}, "'archive'"), ("eps-ipopt", {"n_levels": 0}, ">= 1"),
     ("eps-ipopt", {"sweep": "eta_J"}, "'eta_M'"), ("eps-ipopt", {"ipopt_options": 3}, "dict"),
 ])
 def test_algorithm_options_checked_in_one_place(algo, opt, word):

@@ -87,7 +87,7 @@ OPTION_RULES: dict[str, dict[str, OptionRule]] = {
              "n_nondominated": int_at_least(1, none_ok=True)},
     "nsga2": {"pop_size": int_at_least(2), "n_offsprings": int_at_least(1, none_ok=True),
               "front": one_of("archive", "population")},
-    "eps-ipopt": {"n_levels": int_at_least(2), "sweep": one_of("eta_M", "both"), "ipopt_options": DICT,
+    "eps-ipopt": {"n_levels": int_at_least(1), "sweep": one_of("eta_M", "both"), "ipopt_options": DICT,
                   "n_starts": int_at_least(1), "n_extreme_starts": int_at_least(1), "retries": int_at_least(0),
                   "smoothing": real_in(0.0, math.inf, lo_open=False, hi_open=True),
                   "reach_margin": real_in(0.0, 1.0, lo_open=False, hi_open=True),
@@ -136,12 +136,12 @@ def check_options(algo: str, opts: dict) -> None:
         check_value(algo, name, value)
     if algo in ("moba", "moba-paper"):
         if opts.get("m") is not None and opts.get("n") is not None and opts["m"] > opts["n"]:
-            raise InvalidOptionError(f"moba option m (selected sites, {opts['m']}) must not exceed n (scout "
+            raise InvalidOptionError(f"{algo} option m (selected sites, {opts['m']}) must not exceed n (scout "
                                      f"bees, {opts['n']}); lower m or raise n")
         if opts.get("ngh") is not None and opts.get("ngh_rel") is not None:
-            raise InvalidOptionError("moba options ngh (absolute radii) and ngh_rel (fraction of the range) "
+            raise InvalidOptionError(f"{algo} options ngh (absolute radii) and ngh_rel (fraction of the range) "
                                      "exclude each other; give one of them")
         a, k = opts.get("archive_size"), opts.get("n_nondominated")
         if a is not None and k is not None and a < k:
-            raise InvalidOptionError(f"moba option archive_size={a} is below n_nondominated={k}: the run could "
+            raise InvalidOptionError(f"{algo} option archive_size={a} is below n_nondominated={k}: the run could "
                                      "never stop on n_nondominated; raise archive_size or lower n_nondominated")
