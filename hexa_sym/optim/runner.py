@@ -464,7 +464,8 @@ def _config(algo, budget, seed, grid, mode, backend, opts, snapshots=None, probl
     elif isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or int(seed) < 0:
         raise InvalidOptionError(f"seed must be a non-negative integer, got {seed!r}")
     if problem is not None:
-        grid, mode = _problem_settings(algo, problem, grid, mode)
+        from ..problems import run_settings
+        grid, mode = run_settings(problem, algo, grid, mode)
     if mode not in ("paper", "realistic") and not (problem is not None and mode is None):
         raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
     if backend not in ("compiled", "casadi"):
@@ -479,19 +480,6 @@ def _config(algo, budget, seed, grid, mode, backend, opts, snapshots=None, probl
             "grid": grid, "grid_name": make_grid(grid).name, "mode": mode, "backend": backend,
             "options": resolve_options(algo, opts), "snapshots": sorted(int(b) for b in snaps),
             **({} if problem is None else {"problem": problem})}
-
-
-def _problem_settings(algo: str, problem: str, grid, mode) -> tuple:
-    """(grid, mode) of a named problem (:mod:`hexa_sym.problems`); a given ``grid`` overrides the problem's."""
-    from ..problems import spec
-    s = spec(problem)
-    if mode is not None and mode != s.mode and not (mode == "paper" and s.mode is None):
-        raise InvalidOptionError(f"problem {problem!r} sets its constraints (mode {s.mode!r}); do not give "
-                                 f"mode={mode!r} with it")
-    if algo == "eps-ipopt" and s.robot != "hexa":
-        raise InvalidOptionError(f"eps-ipopt solves the Hexa's problems only; problem {problem!r} is a "
-                                 f"{s.robot} problem: use a population-based optimiser")
-    return (s.grid if grid is None else grid), s.mode
 
 
 def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
@@ -632,7 +620,7 @@ def _start(cfg: dict, run_dir: Path, progress: bool, n_threads: int) -> Optimize
                           f"{str(run_dir)!r} (--resume) or choose another output directory")
     checkpoint_key()          # a key that cannot be made or trusted fails now, not after the first generation
     manifest = dict(cfg, format=_FORMAT, checkpoint_format=CHECKPOINT_FORMAT, n_threads=int(n_threads),
-                    ref_point=_problem_ref(cfg), versions=package_versions(), python=sys.version.split()[0],
+                    ref_point=REF_POINT if cfg.get("problem") is None else _suite_ref(cfg["problem"]), versions=package_versions(), python=sys.version.split()[0],
                     python_implementation=platform.python_implementation(), platform=platform.platform(),
                     machine=platform.machine(), cpu_count=os.cpu_count(), started=_now(), resumed=[],
                     argv=list(sys.argv))
@@ -641,33 +629,19 @@ def _start(cfg: dict, run_dir: Path, progress: bool, n_threads: int) -> Optimize
     return _execute(cfg, None, run_dir, progress, n_threads)
 
 
-def _problem_ref(cfg: dict) -> np.ndarray:
-    """The hypervolume reference point of the run's problem (:data:`REF_POINT` for the Hexa's)."""
-    if cfg.get("problem") is None:
-        return REF_POINT
+def _suite_ref(name: str) -> np.ndarray:
     from ..problems import spec
-    return np.array(spec(cfg["problem"]).ref_point)
-
-
-def _per_unit_ngh(opts: dict, problem) -> dict:
-    """Table 1's neighbourhood is per unit (a length for metres, an angle for degrees): on another
-    robot's problem the Hexa-shaped default ``ngh`` gets one entry per design variable by its unit."""
-    from ..paper import TABLE1
-    from .moba.variants import TABLE1_NGH
-    model = getattr(problem, "model", None)
-    if model is None or opts.get("ngh") != TABLE1_NGH:
-        return opts
-    return dict(opts, ngh=[TABLE1["ngh_angle_deg"] if v.unit == "deg" else TABLE1["ngh_length"]
-                           for v in model.variables])
+    return np.array(spec(name).ref_point)
 
 
 def _fresh_state(cfg: dict, n_threads: int) -> dict:
+    from .moba.variants import ngh_per_unit
     if cfg.get("problem") is not None:
         from ..problems import get
         problem = get(cfg["problem"], grid=cfg["grid"], backend=cfg["backend"], n_threads=n_threads)
     else:
         problem = HexaProblem(grid=cfg["grid"], mode=cfg["mode"], backend=cfg["backend"], n_threads=n_threads)
-    alg, term = _make_algorithm(cfg["algo"], _per_unit_ngh(cfg["options"], problem), cfg["seed"], cfg["budget"])
+    alg, term = _make_algorithm(cfg["algo"], ngh_per_unit(cfg["options"], problem), cfg["seed"], cfg["budget"])
     if check_algo(cfg["algo"]).penalised:
         problem = PenalisedProblem(problem, cfg["options"]["penalty"])
     alg.setup(problem, termination=term, seed=cfg["seed"], verbose=False)

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import InvalidOptionError
 
-__all__ = ["NAMES", "ProblemSpec", "PROBLEMS", "get", "spec"]
+__all__ = ["NAMES", "ProblemSpec", "PROBLEMS", "get", "spec", "run_settings"]
 
 
 @dataclass(frozen=True)
@@ -124,3 +124,22 @@ def get(name: str, *, grid=None, backend: str = "compiled", n_threads: int = 1):
     problem.description = s.description
     problem.ref_point = np.array(s.ref_point)
     return problem
+
+
+def run_settings(name: str, algo: str, grid=None, mode=None) -> tuple:
+    """(grid, mode) of an optimiser run on problem ``name``: the problem's grid unless ``grid`` is given,
+    and its constraint mode (None for another robot than the Hexa).
+
+    Raises
+    ------
+    InvalidOptionError
+        an unknown name; a ``mode`` that contradicts the problem's; "eps-ipopt" on another robot's problem.
+    """
+    s = spec(name)
+    if mode is not None and mode != s.mode and not (mode == "paper" and s.mode is None):
+        raise InvalidOptionError(f"problem {name!r} sets its constraints (mode {s.mode!r}); do not give "
+                                 f"mode={mode!r} with it")
+    if algo == "eps-ipopt" and s.robot != "hexa":
+        raise InvalidOptionError(f"eps-ipopt solves the Hexa's problems only; problem {name!r} is a "
+                                 f"{s.robot} problem: use a population-based optimiser")
+    return (s.grid if grid is None else grid), s.mode

@@ -14,7 +14,7 @@ from ...paper import TABLE1
 from .adaptive import AdaptiveMOBA
 from .core import MOBA
 
-__all__ = ["MOBA_VARIANTS", "TABLE1_NGH", "make_moba"]
+__all__ = ["MOBA_VARIANTS", "TABLE1_NGH", "make_moba", "ngh_per_unit"]
 
 #: Table 1 neighbourhood radii per Hexa variable [r_B, r_P, θ_P (deg), l1, l2].
 TABLE1_NGH = [TABLE1["ngh_length"], TABLE1["ngh_length"], TABLE1["ngh_angle_deg"], TABLE1["ngh_length"],
@@ -78,3 +78,14 @@ def make_moba(variant: str, options: dict[str, Any] | None = None, budget: int |
     if variant == "moba":
         return AdaptiveMOBA(**opts, budget=budget)
     return MOBA(**opts)
+
+
+def ngh_per_unit(opts: dict, problem) -> dict:
+    """Table 1's neighbourhood is per unit (a length for metres, an angle for degrees): on another robot's
+    problem (one with a ``model``) the Hexa-shaped default ``ngh`` becomes one entry per design variable,
+    by the variable's unit. Other options are returned unchanged."""
+    model = getattr(problem, "model", None)
+    if model is None or opts.get("ngh") != TABLE1_NGH:
+        return opts
+    return dict(opts, ngh=[TABLE1["ngh_angle_deg"] if v.unit == "deg" else TABLE1["ngh_length"]
+                           for v in model.variables])
