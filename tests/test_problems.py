@@ -83,6 +83,7 @@ def test_cli_optimize_and_compare_with_problem(tmp_path, capsys):
     assert "FALLBACK reference" in capsys.readouterr().out      # no eps-constraint reference for this robot
     man = (tmp_path / "cmp" / "runs" / "nsga2-seed0" / "manifest.json").read_text()
     assert '"problem": "gough-stewart"' in man and '"grid": "paper"' in man
+    assert "reference point (-0.3, -0.03)" in (tmp_path / "cmp" / "compare.md").read_text()
     assert main(["optimize", "--algo", "nsga2", "--problem", "nope"]) == 2
 
 

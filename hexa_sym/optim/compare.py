@@ -83,6 +83,7 @@ class CompareResult:
     files : {name: path} of the files written
     fallback : True when the reference front is the union fallback
     union : (u, 2) non-dominated union of every front of the comparison
+    ref_point : (2,) hypervolume reference point of every score (the problem's; minimised objectives)
     """
 
     rows: list[dict[str, Any]]
@@ -97,6 +98,7 @@ class CompareResult:
     files: dict[str, Path] = field(default_factory=dict)
     fallback: bool = False
     union: np.ndarray | None = None
+    ref_point: np.ndarray | None = None
 
 
 def load_reference_front(grid="paper", mode="paper", backend: str = "compiled") -> tuple[np.ndarray, str] | None:
@@ -329,7 +331,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     rows = [score_run(r, ref_front, ref_hv, int(subset_k), hv_ref) for r in results.values()]
     summary, tests = summarise(rows, algos)
     cres = CompareResult(rows, summary, ref_front, ref_label, ref_hv, t2, tests, int(budget), results,
-                         fallback=fallback, union=union)
+                         fallback=fallback, union=union, ref_point=hv_ref)
     from .compare_report import write_outputs
     write_outputs(cres, out, seed_list, grid, mode, int(subset_k), plots)
     return cres

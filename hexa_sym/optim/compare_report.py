@@ -63,7 +63,7 @@ def _cell(s: dict, fmt: str) -> str:
 
 def markdown(c, seeds, grid, mode, subset_k: int) -> str:
     """The Markdown report of a comparison."""
-    ref = REF_POINT
+    ref = REF_POINT if c.ref_point is None else c.ref_point     # the problem's reference point
     budget = c.budget
     lines = [
         f"# Optimiser comparison (budget {budget} evaluations, grid {grid!r}, mode {mode!r})",
@@ -78,7 +78,7 @@ def markdown(c, seeds, grid, mode, subset_k: int) -> str:
     if c.union is not None and len(c.union):
         from .metrics import hypervolume
         lines.append(f"(Union of all fronts of this comparison: {len(c.union)} points, hypervolume "
-                     f"{hypervolume(c.union):.6e}.)")
+                     f"{hypervolume(c.union, ref):.6e}.)")
     lines += [
         "",
         f"Metrics (moocore): HV = hypervolume in minimised objectives (−η_J, −η_M) with the fixed reference "
