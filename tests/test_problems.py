@@ -94,3 +94,10 @@ def test_compare_api_on_a_hexa_problem(tmp_path):
     man = (tmp_path / "c" / "runs" / "nsga2-seed0" / "manifest.json").read_text()
     assert '"problem": "hexa-realistic"' in man and '"mode": "realistic"' in man
     assert c.table2["F"].shape == (9, 2)
+
+
+def test_reference_front_names_the_robot_it_cannot_solve():
+    with pytest.raises(ValueError, match="no reference front for problem 'gough-stewart' yet"):
+        hs.reference_front(problem="gough-stewart")
+    from hexa_sym.optim.reference import PROBLEMS
+    assert {"hexa-paper", "hexa-realistic"} <= set(PROBLEMS) <= set(problems.NAMES)
