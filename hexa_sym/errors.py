@@ -23,3 +23,11 @@ class InvalidOptionError(HexaError, ValueError):
 
 class CompilerUnavailableError(HexaError, RuntimeError):
     """No working C compiler: generated code cannot be built (the evaluator falls back to CasADi's VM)."""
+
+
+class SchedulerUnreachableError(HexaError, RuntimeError):
+    """No Dask scheduler answered at the given address in time (start one, or fix the address)."""
+
+
+class DaskUnavailableError(HexaError, ImportError):
+    """dask.distributed is not installed (install the ``dask`` extra)."""

@@ -17,6 +17,7 @@ from pymoo.core.problem import Problem
 
 from .constraints import ConstraintLimits, Mode, constraint_names, evaluate_constraints
 from .design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, design_params_array
+from .distributed import check_chunk_size
 from .errors import InvalidOptionError
 from .evaluator import Backend, get_evaluator
 from .indices import GlobalIndices
@@ -38,10 +39,17 @@ class HexaProblem(Problem):
     backend : {"compiled", "casadi"}
     n_threads : threads of the compiled evaluator
     xl, xu : optional tighter/looser bounds (default docs/robots/hexa.md#constraints)
+    executor : distributed.Client, optional
+        Evaluate each population in chunks on this client's Dask workers
+        (:func:`hexa_sym.distributed.evaluate_population`; the results are bitwise equal). Not pickled:
+        a problem unpickled from a checkpoint evaluates locally until an executor is set again.
+    chunk_size : int, optional
+        Designs per Dask task (default: two chunks per worker thread).
     """
 
     def __init__(self, grid="paper", mode: Mode = "paper", limits: ConstraintLimits | None = None,
-                 options=None, backend: Backend = "compiled", n_threads: int = 1, xl=None, xu=None):
+                 options=None, backend: Backend = "compiled", n_threads: int = 1, xl=None, xu=None,
+                 executor=None, chunk_size: int | None = None):
         if mode not in ("paper", "realistic"):
             raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
         self.grid = make_grid(grid)
@@ -52,6 +60,8 @@ class HexaProblem(Problem):
         self.n_threads = int(n_threads)
         self.constraint_names = constraint_names(mode)
         self.evaluator = get_evaluator(self.model_options, backend)
+        self.executor = executor
+        self.chunk_size = check_chunk_size(chunk_size)
         super().__init__(n_var=5, n_obj=2, n_ieq_constr=len(self.constraint_names),
                          xl=BOUNDS_LOWER.copy() if xl is None else np.asarray(xl, float),
                          xu=BOUNDS_UPPER.copy() if xu is None else np.asarray(xu, float),
@@ -61,9 +71,12 @@ class HexaProblem(Problem):
     def __getstate__(self):
         state = self.__dict__.copy()
         state.pop("evaluator", None)   # holds a ctypes library; rebuilt from the cache on unpickling
+        state["executor"] = None        # a live connection; never part of a checkpoint or a task
         return state
 
     def __setstate__(self, state):
+        state.setdefault("executor", None)
+        state.setdefault("chunk_size", None)
         self.__dict__.update(state)
         self.evaluator = get_evaluator(self.model_options, self.backend)
 
@@ -79,7 +92,11 @@ class HexaProblem(Problem):
         return F, G, ix
 
     def _evaluate(self, X, out, *args, **kwargs):
-        F, G, _ = self.evaluate_designs(X)
+        if self.executor is not None:
+            from .distributed import evaluate_population
+            F, G = evaluate_population(self.executor, self, X, self.chunk_size)
+        else:
+            F, G, _ = self.evaluate_designs(X)
         out["F"] = F
         out["G"] = G
 
