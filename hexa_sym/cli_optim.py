@@ -10,6 +10,7 @@ import math
 import sys
 from pathlib import Path
 
+from . import cli_dask
 from .cli import CliError, _parse_grid
 
 ALGO_CHOICES = ("moba", "nsga2", "eps-ipopt")
@@ -113,12 +114,14 @@ def cmd_optimize(args) -> int:
     if args.resume:
         if args.out and Path(args.out).resolve() != Path(args.resume).resolve():
             raise CliError("--resume DIR continues the run in DIR; do not give a different --out")
-        res = optimize(args.algo, resume=args.resume, **kw)
+        with cli_dask.client(args) as executor:
+            res = optimize(args.algo, resume=args.resume, executor=executor, **kw)
         out_dir = Path(args.resume)
     else:
         if args.algo is None:
             raise CliError("--algo is required (moba, nsga2 or eps-ipopt) unless --resume DIR is given")
-        res = optimize(args.algo, out=args.out, **kw)
+        with cli_dask.client(args) as executor:
+            res = optimize(args.algo, out=args.out, executor=executor, **kw)
         out_dir = None if args.out is None else Path(args.out)
     print("\n".join(_summary_lines(res, out_dir)))
     return 0
@@ -132,10 +135,11 @@ def cmd_compare(args) -> int:
     bad = [a for a in algos if a not in ALGO_CHOICES]
     if bad:
         raise CliError(f"unknown --algos {', '.join(bad)}; choose from {', '.join(ALGO_CHOICES)}")
-    c = compare(budget=args.budget, seeds=_parse_seeds(args.seeds), algos=algos, out=args.out,
-                grid=_parse_grid(args.grid), mode=args.mode, n_threads=args.threads, backend=args.backend,
-                options=_parse_options(args.option, per_algo=True), progress=_progress(args),
-                plots=not args.no_plots)
+    with cli_dask.client(args) as executor:
+        c = compare(budget=args.budget, seeds=_parse_seeds(args.seeds), algos=algos, out=args.out,
+                    grid=_parse_grid(args.grid), mode=args.mode, n_threads=args.threads, backend=args.backend,
+                    options=_parse_options(args.option, per_algo=True), progress=_progress(args),
+                    plots=not args.no_plots, executor=executor)
     print(f"{'optimiser':10s} {'runs':>4s} {'evals':>8s} {'time [s]':>9s} {'front':>6s} "
           f"{'hypervolume':>22s} {'HV/HV_ref':>9s} {'IGD+':>8s}")
     for s in c.summary:
@@ -174,6 +178,7 @@ def register(subparsers) -> None:
                    help="optimiser option, repeatable; VALUE is JSON if it parses (e.g. -o n=30 -o "
                         "ngh=[0.02,0.02,2,0.02,0.02], -o pop_size=50, -o n_levels=10)")
     p.add_argument("--quiet", action="store_true", help="no progress bar (it is shown only when stderr is a terminal)")
+    cli_dask.add_options(p, "each generation's evaluations")
     p.set_defaults(func=cmd_optimize)
 
     p = subparsers.add_parser(
@@ -194,4 +199,5 @@ def register(subparsers) -> None:
                    help="optimiser option, repeatable, e.g. -o moba.n_nondominated=120 -o nsga2.pop_size=50")
     p.add_argument("--no-plots", action="store_true", help="skip fronts.png and hv_vs_evals.png")
     p.add_argument("--quiet", action="store_true", help="no progress bars (shown only when stderr is a terminal)")
+    cli_dask.add_options(p, "the runs (one task per algo and seed)")
     p.set_defaults(func=cmd_compare)

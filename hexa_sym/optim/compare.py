@@ -33,6 +33,7 @@ from typing import Any, Iterable, Mapping
 import moocore
 import numpy as np
 
+from ..distributed import run_tasks
 from ..serialize import csv_text
 from ..errors import InvalidOptionError
 from ..paper import TABLE2
@@ -127,10 +128,47 @@ def _stats(v) -> dict[str, float]:
             "min": float(a.min()), "max": float(a.max()), "median": float(np.median(a))}
 
 
+def run_or_resume(algo: str, budget: int, run_dir, **args) -> OptimizeResult:
+    """One run of a comparison: started in ``run_dir``, or resumed there if it holds a manifest.
+
+    The unit of work of :func:`compare` (a Dask task when compare has an executor): a task retried after
+    its worker died resumes the run from its last checkpoint and ends with the same front.
+    """
+    rd = Path(run_dir)
+    if (rd / MANIFEST).exists():
+        log.info("compare: %s exists, resuming (returns at once if finished)", rd)
+        return optimize(algo, budget, resume=rd, **args)
+    log.info("compare: running %s", rd.name)
+    return optimize(algo, budget, out=rd, **args)
+
+
+def _run_all(algos, seed_list, budget, runs_dir: Path, options, executor, **kw) -> dict:
+    keys, jobs = [], []
+    for algo in algos:
+        for seed in ([None] if algo == "eps-ipopt" else seed_list):
+            name = "eps-ipopt" if seed is None else f"{algo}-seed{seed}"
+            args = dict(kw, **options.get(algo, {}))
+            if seed is not None:
+                args["seed"] = seed
+            if executor is not None:
+                args["progress"] = False       # a worker's bars would go to its own stderr
+            keys.append((algo, seed))
+            rd = runs_dir / name          # workers may have another working directory
+            jobs.append(dict(args, algo=algo, budget=budget, run_dir=str(rd if executor is None else rd.resolve())))
+    names = [Path(j["run_dir"]).name for j in jobs]
+    out = run_tasks(executor, run_or_resume, jobs, names, progress=kw.get("progress", False) and
+                    executor is not None, desc="compare")
+    results = dict(zip(keys, out))
+    for name, res in zip(names, out):
+        log.info("compare: %s: front %d, %d evals, HV %.6g, %.1f s", name, len(res.F), res.n_evals,
+                 hypervolume(res.F), res.wall_time)
+    return results
+
+
 def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="compare", grid="paper",
             mode="paper", n_threads: int = 1, backend: str = "compiled",
             options: Mapping[str, Mapping[str, Any]] | None = None, progress: bool = False,
-            plots: bool = True) -> CompareResult:
+            plots: bool = True, executor=None) -> CompareResult:
     """Run ``algos`` × ``seeds`` at an equal evaluation budget and score them (see module docstring).
 
     Parameters
@@ -151,6 +189,9 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
         Progress bars (stderr).
     plots : bool
         Write ``fronts.png`` and ``hv_vs_evals.png``.
+    executor : distributed.Client, optional
+        Run every (algo, seed) as one Dask task on this client's workers (:mod:`hexa_sym.distributed`;
+        the same fronts as local runs). ``out`` must be on a file system the workers share.
 
     Returns
     -------
@@ -173,24 +214,8 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
 
-    results: dict[tuple[str, int | None], OptimizeResult] = {}
-    for algo in algos:
-        for seed in ([None] if algo == "eps-ipopt" else seed_list):
-            name = "eps-ipopt" if seed is None else f"{algo}-seed{seed}"
-            rd = runs_dir / name
-            kw = dict(grid=grid, mode=mode, backend=backend, n_threads=n_threads, progress=progress,
-                      **options.get(algo, {}))
-            if seed is not None:
-                kw["seed"] = seed
-            if (rd / MANIFEST).exists():
-                log.info("compare: %s exists, resuming (returns at once if finished)", rd)
-                res = optimize(algo, budget, resume=rd, **kw)
-            else:
-                log.info("compare: running %s", name)
-                res = optimize(algo, budget, out=rd, **kw)
-            results[(algo, seed)] = res
-            log.info("compare: %s: front %d, %d evals, HV %.6g, %.1f s", name, len(res.F), res.n_evals,
-                     hypervolume(res.F), res.wall_time)
+    results = _run_all(algos, seed_list, budget, runs_dir, options, executor, grid=grid, mode=mode,
+                       backend=backend, n_threads=n_threads, progress=progress)
 
     # ------------------------------------------------------------------ reference and indicators
     ref_front = union_front(r.F for r in results.values())

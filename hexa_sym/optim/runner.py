@@ -71,6 +71,7 @@ import numpy as np
 from pymoo.core.termination import Termination as _Termination
 
 from ..constraints import constraint_names
+from ..distributed import check_chunk_size
 from ..errors import InvalidOptionError
 from ..paper import TABLE1
 from ..problem import HexaProblem
@@ -539,7 +540,7 @@ def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
 def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), seed: int = _Default(0), *,
              grid=_Default("paper"), mode: str = _Default("paper"), out=None, resume=None,
              progress: bool = False, n_threads: int = 1, backend: str = _Default("compiled"),
-             **algo_options) -> OptimizeResult:
+             executor=None, chunk_size: int | None = None, **algo_options) -> OptimizeResult:
     """Run one optimiser on :class:`~hexa_sym.problem.HexaProblem` within an evaluation budget.
 
     Parameters
@@ -567,6 +568,12 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
         Threads of the compiled evaluator (results do not depend on it).
     backend : {"compiled", "casadi"}
         Evaluator backend of :class:`HexaProblem`.
+    executor : distributed.Client, optional
+        Evaluate every generation in chunks on this client's Dask workers (moba, nsga2;
+        :mod:`hexa_sym.distributed`): the same front, bitwise. Not recorded in the run directory; give it
+        again on resume.
+    chunk_size : int, optional
+        Designs per Dask task (default: two chunks per worker thread).
     **algo_options
         Options of the optimiser, all listed with their defaults in :data:`ALGO_OPTIONS`:
         "moba": n, m, nsp, ngh, ngh_rel, shrink, abandon, stlim, archive_size, centre_rule (see
@@ -592,6 +599,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
         ``out`` already holds a run, ``resume`` is not a run directory, or a setting differs from its
         manifest.
     """
+    chunk_size = check_chunk_size(chunk_size)
     given: dict[str, Any] = {}
     if algo is not None:
         given["algo"] = algo
@@ -600,7 +608,8 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
             given[key] = v
     budget, seed, grid, mode, backend = _val(budget), _val(seed), _val(grid), _val(mode), _val(backend)
     if resume is not None:
-        return _resume(Path(resume), given, algo_options, out, progress, n_threads)
+        return _resume(Path(resume), given, algo_options, out, progress, n_threads,
+                       dask=(executor, chunk_size))
     if algo is None:
         raise InvalidOptionError("optimize needs algo (one of moba, nsga2, eps-ipopt) unless resume is given")
     cfg = _config(algo, budget, seed, grid, mode, backend, algo_options)
@@ -620,7 +629,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
                         argv=list(sys.argv))
         _write_json(run_dir / MANIFEST, manifest)
         log.info("run directory %s", run_dir)
-    return _execute(cfg, None, run_dir, progress, n_threads)
+    return _execute(cfg, None, run_dir, progress, n_threads, dask=(executor, chunk_size))
 
 
 def _fresh_state(cfg: dict, n_threads: int) -> dict:
@@ -631,7 +640,8 @@ def _fresh_state(cfg: dict, n_threads: int) -> dict:
             "elapsed": 0.0, "done": False, "result": None}
 
 
-def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool, n_threads: int):
+def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool, n_threads: int,
+             dask=(None, None)):
     if cfg["algo"] == "eps-ipopt":
         res = _run_eps(cfg, run_dir, progress)
         names = constraint_names(cfg["mode"])
@@ -640,6 +650,8 @@ def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool
             state = _fresh_state(cfg, n_threads)
             if run_dir is not None:
                 _save_checkpoint(run_dir, state)
+        # the Dask client is never pickled with the problem: (re)attach it to a fresh or resumed run
+        state["algorithm"].problem.executor, state["algorithm"].problem.chunk_size = dask
         res = _run_pymoo(cfg, state, run_dir, progress, n_threads)
         names = state["algorithm"].problem.constraint_names
     res.info["constraint_names"] = list(names)
@@ -653,7 +665,7 @@ def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool
 
 
 def _resume(run_dir: Path, given: dict, algo_options: dict, out, progress: bool,
-            n_threads: int) -> OptimizeResult:
+            n_threads: int, dask=(None, None)) -> OptimizeResult:
     if out is not None and Path(out).resolve() != run_dir.resolve():
         raise RunDirError(f"resume={str(run_dir)!r} with a different out={str(out)!r}: a run continues in its "
                           "own directory")
@@ -682,4 +694,4 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, out, progress: bool,
     if state is not None:
         log.info("%s: resuming %s after generation %d (%d evaluations)", run_dir, cfg["algo"],
                  len(state["history"]), state["algorithm"].evaluator.n_eval)
-    return _execute(cfg, state, run_dir, progress, n_threads)
+    return _execute(cfg, state, run_dir, progress, n_threads, dask=dask)
