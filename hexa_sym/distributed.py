@@ -286,7 +286,7 @@ def run_tasks(client, fn: Callable, jobs: Sequence[dict], names: Sequence[str] |
         index = {f.key: i for i, f in enumerate(futures)}
         done = 0
         try:
-            for fut in dist.as_completed(futures):
+            for fut in dist.as_completed(futures, loop=client.loop):
                 i = index[fut.key]
                 results[i] = fut.result()
                 done += 1
