@@ -41,7 +41,7 @@ import numpy as np
 
 from .errors import DaskUnavailableError, InvalidOptionError, SchedulerUnreachableError
 
-__all__ = ["client_for", "evaluate_population", "run_tasks", "n_worker_threads", "default_chunk_size", "check_chunk_size",
+__all__ = ["client_for", "local_cluster", "evaluate_population", "run_tasks", "n_worker_threads", "default_chunk_size", "check_chunk_size",
            "DEFAULT_RETRIES", "DEFAULT_TIMEOUT"]
 
 log = logging.getLogger(__name__)
@@ -132,13 +132,25 @@ def client_for(workers: int | None = None, scheduler: str | None = None, executo
         finally:
             client.close()
         return
-    cluster = dist.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+    with local_cluster(workers, timeout) as client:
+        yield client
+
+
+@contextlib.contextmanager
+def local_cluster(n_workers: int, timeout: float = DEFAULT_TIMEOUT) -> Iterator[Any]:
+    """A client of a new LocalCluster of ``n_workers`` single-threaded worker processes (closed at exit).
+
+    :func:`client_for` uses it for ``workers=N > 1``; benchmarks use it for one worker too.
+    """
+    n_workers = _check_workers(n_workers)
+    dist = _dask()
+    cluster = dist.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                 dashboard_address=None)
     try:
         client = dist.Client(cluster, timeout=timeout, set_as_default=False)
         try:
-            client.wait_for_workers(workers, timeout=max(timeout, 60.0))
-            log.info("started a local Dask cluster of %d worker processes", workers)
+            client.wait_for_workers(n_workers, timeout=max(timeout, 60.0))
+            log.info("started a local Dask cluster of %d worker processes", n_workers)
             yield client
         finally:
             client.close()

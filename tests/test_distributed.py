@@ -108,7 +108,7 @@ def _kill_when_busy(cluster, client, timeout=60.0) -> str:
     """Wait until a worker is processing a task, then SIGKILL that worker's process; its name."""
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
-        info = client.scheduler_info(n_workers=-1)["workers"]
+        info = client.scheduler_info()["workers"]
         for addr, keys in client.processing().items():
             name = str(info.get(addr, {}).get("name", ""))
             if keys and name in cluster.live_workers():
