@@ -86,6 +86,7 @@ nav:
       - ε-constraint reference: optimisers/eps-constraint.md
       - Benchmark: optimisers/benchmark.md
   - Compiled evaluator: evaluator.md
+  - Scale-out on Dask: distributed.md
   - C API: c-api.md
   - Command line: cli.md
   - Paper study: paper-study.md
