@@ -145,7 +145,7 @@ def local_cluster(n_workers: int, timeout: float = DEFAULT_TIMEOUT) -> Iterator[
     n_workers = _check_workers(n_workers)
     dist = _dask()
     cluster = dist.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                                dashboard_address=None)
+                                dashboard_address=":0")   # any free port: never a clash
     try:
         client = dist.Client(cluster, timeout=timeout, set_as_default=False)
         try:
