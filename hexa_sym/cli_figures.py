@@ -8,6 +8,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from . import cli_dask
 from .cli import CliError
 
 
@@ -31,8 +32,9 @@ def cmd_figures(args) -> int:
     if out.exists() and not out.is_dir():
         raise CliError(f"--out {out} exists and is not a folder")
     progress = not args.quiet and sys.stderr.isatty()
-    s = run_paper_study(out, quick=args.quick, seed=seed, n_threads=threads, progress=progress,
-                        backend=args.backend)
+    with cli_dask.client(args) as executor:
+        s = run_paper_study(out, quick=args.quick, seed=seed, n_threads=threads, progress=progress,
+                            backend=args.backend, executor=executor)
     figs = sorted({Path(f).stem for f in s["files"] if f.startswith("fig")})
     others = [f for f in s["files"] if not f.startswith("fig")]
     print(f"paper study ({s['mode']} mode, seed {seed}, {threads} threads) written to {out}/ "
@@ -69,4 +71,5 @@ def register(subparsers) -> None:
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"],
                    help="evaluator backend (default compiled)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    cli_dask.add_options(p, "the four optimiser runs")
     p.set_defaults(func=cmd_figures)

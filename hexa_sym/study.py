@@ -37,6 +37,7 @@ import numpy as np
 from . import global_indices, local_indices
 from .constraints import ConstraintLimits, joint_spacing
 from .design import BOUNDS_LOWER, BOUNDS_UPPER, Design
+from .distributed import run_tasks
 from .errors import InvalidOptionError
 from .paper import TABLE2, table2_designs, table2_point
 from .serialize import jsonable, package_versions
@@ -233,6 +234,11 @@ def _eps_front(n_levels: int, mode: str, sweep: str, *, progress, backend):
     from .optim import optimize
     return optimize("eps-ipopt", grid="paper", mode=mode, progress=progress, backend=backend,
                     n_levels=n_levels, sweep=sweep).sorted()
+
+
+def study_run(kind: str, cfg: "StudyConfig", kw: dict):
+    """One optimiser run of the study, ``kind`` "moba" or "eps" (the unit of work of a Dask task)."""
+    return _moba(cfg, **kw) if kind == "moba" else _eps_front(**kw)
 
 
 def _table2_reevaluated(n_threads: int, backend: str) -> dict:
@@ -676,7 +682,7 @@ def _vs_front(eps, t2) -> dict:
 
 # ============================================================================================ entry point
 def run_paper_study(out, quick: bool = False, seed: int = 0, n_threads: int = 2, progress: bool = False,
-                    backend: str = "compiled", **overrides) -> dict:
+                    backend: str = "compiled", executor=None, **overrides) -> dict:
     """Run the paper study and write every figure, the tables and ``summary.json`` into ``out``.
 
     Parameters
@@ -693,6 +699,9 @@ def run_paper_study(out, quick: bool = False, seed: int = 0, n_threads: int = 2,
         Progress bars of the optimiser runs (tqdm on stderr, from :func:`hexa_sym.optim.optimize`).
     backend : {"compiled", "casadi"}
         Evaluator backend of every computation.
+    executor : distributed.Client, optional
+        Run the four optimiser runs (MOBA and ε-IPOPT, paper and realistic mode) as Dask tasks on this
+        client's workers (:mod:`hexa_sym.distributed`); the results are those of local runs.
     **overrides
         Any field of :class:`StudyConfig` (e.g. ``budget=5000, map_n=11``), for tests and experiments.
 
@@ -729,18 +738,25 @@ def run_paper_study(out, quick: bool = False, seed: int = 0, n_threads: int = 2,
     log.info("study: %s mode into %s (seed %d, %d threads)", "quick" if quick else "full", out, seed, n_threads)
     t2 = _table2_reevaluated(n_threads, backend)
     stage("table2")
-    moba = _moba(cfg, budget=cfg.budget, seed=seed, mode="paper", n_threads=n_threads, progress=progress,
-                 backend=backend)
-    stage("moba_paper")
+    bars = progress and executor is None      # a worker's bars would go to its own stderr
+    runs = {"moba_paper": ("moba", dict(budget=cfg.budget, seed=seed, mode="paper")),
+            "eps_paper": ("eps", dict(n_levels=cfg.eps_levels, mode="paper", sweep=cfg.eps_sweep)),
+            "moba_realistic": ("moba", dict(budget=cfg.realistic_budget, seed=seed, mode="realistic")),
+            "eps_realistic": ("eps", dict(n_levels=cfg.realistic_eps_levels, mode="realistic", sweep="eta_M"))}
+    jobs = [dict(kind=kind, cfg=cfg, kw=dict(kw, progress=bars, backend=backend,
+                                             **({"n_threads": n_threads} if kind == "moba" else {})))
+            for kind, kw in runs.values()]
+    if executor is None:
+        done = []
+        for name, job in zip(runs, jobs):
+            done.append(study_run(**job))
+            stage(name)
+    else:
+        done = run_tasks(executor, study_run, jobs, list(runs), progress=progress, desc="study")
+        stage("optimiser_runs")
+    moba, eps, real, real_eps = done
     if len(moba.F) == 0:
         raise RuntimeError(f"the MOBA run found no feasible design in {moba.n_evals} evaluations; raise the budget")
-    eps = _eps_front(cfg.eps_levels, "paper", cfg.eps_sweep, progress=progress, backend=backend)
-    stage("eps_paper")
-    real = _moba(cfg, budget=cfg.realistic_budget, seed=seed, mode="realistic", n_threads=n_threads,
-                 progress=progress, backend=backend)
-    stage("moba_realistic")
-    real_eps = _eps_front(cfg.realistic_eps_levels, "realistic", "eta_M", progress=progress, backend=backend)
-    stage("eps_realistic")
     d60 = table2_point(60)
     mid = (len(moba.F) + 1) // 2 - 1
     d_mid = Design.from_array(moba.X[mid])

@@ -6,6 +6,7 @@ every result is compared with the same computation in this process.
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 import shutil
 import signal
@@ -218,3 +219,14 @@ def test_cli_local_cluster_workers_2(tmp_path):
     assert main(args + ["--out", str(tmp_path / "local")]) == 0
     assert main(args + ["--out", str(tmp_path / "dask"), "--workers", "2"]) == 0
     assert (tmp_path / "dask" / "front.csv").read_text() == (tmp_path / "local" / "front.csv").read_text()
+
+
+def test_study_runs_as_tasks_equal_local_runs(client):
+    from hexa_sym.study import QUICK, study_run
+    cfg = dataclasses.replace(QUICK, moba={"n": 30, "m": 10, "nsp": 5}, n_nondominated=10_000)
+    jobs = [dict(kind="moba", cfg=cfg, kw=dict(budget=600, seed=s, mode=m, progress=False, backend="compiled",
+                                               n_threads=1)) for s, m in ((0, "paper"), (1, "realistic"))]
+    local = run_tasks(None, study_run, jobs)
+    dist = run_tasks(client, study_run, jobs, ["paper", "realistic"])
+    for a, b in zip(local, dist):
+        assert a.X.tobytes() == b.X.tobytes() and a.F.tobytes() == b.F.tobytes() and a.n_evals == b.n_evals
