@@ -248,7 +248,8 @@ def _call(fn: Callable, kwargs: dict):
 
 
 def run_tasks(client, fn: Callable, jobs: Sequence[dict], names: Sequence[str] | None = None,
-              retries: int = DEFAULT_RETRIES, progress: bool = False, desc: str = "runs") -> list:
+              retries: int = DEFAULT_RETRIES, progress: bool = False, desc: str = "runs",
+              logger: logging.Logger | None = None) -> list:
     """Run ``fn(**kwargs)`` for every ``kwargs`` in ``jobs``, one Dask task each (or in this process).
 
     Parameters
@@ -267,6 +268,9 @@ def run_tasks(client, fn: Callable, jobs: Sequence[dict], names: Sequence[str] |
         A tqdm bar on stderr, advanced as tasks finish.
     desc : str
         Label of the bar and of the log lines.
+    logger : logging.Logger, optional
+        Where the one INFO line per finished job goes (default this module's logger); callers pass their
+        own, so the lines come out as their stage lines.
 
     Returns
     -------
@@ -280,6 +284,7 @@ def run_tasks(client, fn: Callable, jobs: Sequence[dict], names: Sequence[str] |
     """
     from tqdm.auto import tqdm
     jobs = list(jobs)
+    out_log = logger or log
     names = list(names) if names is not None else [f"job {i}" for i in range(len(jobs))]
     bar = tqdm(total=len(jobs), unit="run", file=sys.stderr, disable=not progress, desc=desc,
                dynamic_ncols=True)
@@ -289,7 +294,7 @@ def run_tasks(client, fn: Callable, jobs: Sequence[dict], names: Sequence[str] |
             for i, kw in enumerate(jobs):
                 results[i] = fn(**kw)
                 bar.update(1)
-                log.info("%s: %s done (%d of %d)", desc, names[i], i + 1, len(jobs))
+                out_log.info("%s: %s done (%d of %d)", desc, names[i], i + 1, len(jobs))
             return results
         dist = _dask()
         futures = [client.submit(_call, fn, kw, retries=int(retries), pure=False,
@@ -303,7 +308,7 @@ def run_tasks(client, fn: Callable, jobs: Sequence[dict], names: Sequence[str] |
                 results[i] = fut.result()
                 done += 1
                 bar.update(1)
-                log.info("%s: %s done (%d of %d)", desc, names[i], done, len(jobs))
+                out_log.info("%s: %s done (%d of %d)", desc, names[i], done, len(jobs))
         except BaseException:
             client.cancel(futures)
             raise

@@ -752,7 +752,7 @@ def run_paper_study(out, quick: bool = False, seed: int = 0, n_threads: int = 2,
             done.append(study_run(**job))
             stage(name)
     else:
-        done = run_tasks(executor, study_run, jobs, list(runs), progress=progress, desc="study")
+        done = run_tasks(executor, study_run, jobs, list(runs), progress=progress, desc="study", logger=log)
         stage("optimiser_runs")
     moba, eps, real, real_eps = done
     if len(moba.F) == 0:

@@ -157,7 +157,7 @@ def _run_all(algos, seed_list, budget, runs_dir: Path, options, executor, **kw) 
             jobs.append(dict(args, algo=algo, budget=budget, run_dir=str(rd if executor is None else rd.resolve())))
     names = [Path(j["run_dir"]).name for j in jobs]
     out = run_tasks(executor, run_or_resume, jobs, names, progress=kw.get("progress", False) and
-                    executor is not None, desc="compare")
+                    executor is not None, desc="compare", logger=log)
     results = dict(zip(keys, out))
     for name, res in zip(names, out):
         log.info("compare: %s: front %d, %d evals, HV %.6g, %.1f s", name, len(res.F), res.n_evals,
