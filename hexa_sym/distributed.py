@@ -41,8 +41,8 @@ import numpy as np
 
 from .errors import DaskUnavailableError, InvalidOptionError, SchedulerUnreachableError
 
-__all__ = ["client_for", "local_cluster", "evaluate_population", "run_tasks", "n_worker_threads", "default_chunk_size", "check_chunk_size",
-           "DEFAULT_RETRIES", "DEFAULT_TIMEOUT"]
+__all__ = ["client_for", "local_cluster", "evaluate_population", "run_tasks", "n_worker_threads",
+           "default_chunk_size", "check_chunk_size", "DEFAULT_RETRIES", "DEFAULT_TIMEOUT"]
 
 log = logging.getLogger(__name__)
 

@@ -153,8 +153,8 @@ def _run_all(algos, seed_list, budget, runs_dir: Path, options, executor, **kw) 
             if executor is not None:
                 args["progress"] = False       # a worker's bars would go to its own stderr
             keys.append((algo, seed))
-            rd = runs_dir / name          # workers may have another working directory
-            jobs.append(dict(args, algo=algo, budget=budget, run_dir=str(rd if executor is None else rd.resolve())))
+            rd = runs_dir / name if executor is None else (runs_dir / name).resolve()   # workers' cwd differs
+            jobs.append(dict(args, algo=algo, budget=budget, run_dir=str(rd)))
     names = [Path(j["run_dir"]).name for j in jobs]
     out = run_tasks(executor, run_or_resume, jobs, names, progress=kw.get("progress", False) and
                     executor is not None, desc="compare", logger=log)
