@@ -200,7 +200,7 @@ def _problem_future(client, problem):
     """
     per_client = _PROBLEM_FUTURES.setdefault(problem, {})
     fut = per_client.get(id(client))
-    if fut is None or fut.status in ("error", "cancelled", "lost"):
+    if fut is None or fut.client is not client or fut.status in ("error", "cancelled", "lost"):
         payload = pickle.dumps(problem, protocol=pickle.HIGHEST_PROTOCOL)
         fut = per_client[id(client)] = client.submit(
             _load_problem, payload, key=f"hexa-problem-{uuid.uuid4().hex}", retries=DEFAULT_RETRIES)
