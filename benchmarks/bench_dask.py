@@ -1,6 +1,6 @@
 """Dask benchmark: population evaluation on 1 and 2 Dask workers against one process, by chunk size.
 
-Run:  python benchmarks/bench_dask.py [--grid cells:5] [--designs 4096] [--repeat 3] [--json FILE]
+Run:  python benchmarks/bench_dask.py [--grid cells:5] [--designs 2048] [--repeat 2] [--json FILE]
 
 Measured in this one run, on the same random designs (paper bounds, seed 1) and the same problem
 (:class:`hexa_sym.problem.HexaProblem`, paper mode):
@@ -60,10 +60,10 @@ def machine() -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--grid", default="cells:5", help="workspace grid spec (default cells:5)")
-    ap.add_argument("--designs", type=int, default=4096, help="population size (default 4096)")
+    ap.add_argument("--designs", type=int, default=2048, help="population size (default 2048)")
     ap.add_argument("--chunks", default="16,64,256,1024,2048",
                     help="comma-separated chunk sizes (default 16,64,256,1024,2048)")
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--json", help="also write the results to this JSON file")
     args = ap.parse_args()
 
