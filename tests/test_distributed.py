@@ -175,9 +175,12 @@ def test_compare_runs_as_tasks_survive_a_killed_worker(client, cluster, tmp_path
                for name in ("moba-seed0", "nsga2-seed1"))
 
 
-def test_run_tasks_order_and_errors(client):
+def test_run_tasks_order_errors_and_progress_lines(client, caplog):
     jobs = [{"k": k} for k in range(5)]
-    assert run_tasks(client, dict, jobs) == jobs == run_tasks(None, dict, jobs)
+    with caplog.at_level("INFO", logger="hexa_sym.distributed"):
+        assert run_tasks(client, dict, jobs, desc="demo") == jobs == run_tasks(None, dict, jobs, desc="demo")
+    done = [r.getMessage() for r in caplog.records if r.getMessage().startswith("demo: ")]
+    assert len(done) == 10 and sum("(5 of 5)" in m for m in done) == 2   # one line per job, both ways
     bad = dict(r_B=0.19, r_P=0.15, theta_P_deg=200.0, l1=0.25, l2=0.42)
     with pytest.raises(InvalidDesignError, match="theta_P"):  # a task's own exception comes back as itself
         run_tasks(client, hexa_sym.Design, [bad], retries=0)
