@@ -14,14 +14,10 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import HexaError
+from .errors import CliError, HexaError
 from .serialize import jsonable as _jsonable
 
 log = logging.getLogger("hexa_sym")
-
-
-class CliError(Exception):
-    """A user error reported on one line."""
 
 
 def _parse_pose(text: str) -> list[float]:
@@ -31,7 +27,8 @@ def _parse_pose(text: str) -> list[float]:
     try:
         v = [float(s) for s in parts]
     except ValueError:
-        raise CliError(f"--pose has a non-numeric value: {text!r}") from None
+        raise CliError(f"--pose has a non-numeric value: {text!r}; give 6 numbers x,y,z [m],rx,ry,rz "
+                       "[deg]") from None
     return v[:3] + [math.radians(a) for a in v[3:]]
 
 
@@ -52,7 +49,7 @@ def cmd_evaluate(args) -> int:
     if args.pose:
         poses = np.array([_parse_pose(p) for p in args.pose])
         r = local_indices(design, poses, backend=backend, **opts)
-        keys = ("theta", "J", "J_d", "M", "inv_kJ", "inv_kM", "reachable")
+        keys = ("theta", "J", "J_d", "M", "inv_kJ", "inv_kM", "reachable", "singular")
         if args.json:
             print(json.dumps(_jsonable({"design": _design_dict(design), "poses": poses,
                                         **{k: r[k] for k in keys}})))
@@ -60,10 +57,10 @@ def cmd_evaluate(args) -> int:
         print(f"design  {_design_str(design)}")
         print(f"{'x':>8} {'y':>8} {'z':>8} {'rx°':>7} {'ry°':>7} {'rz°':>7} {'reach':>6} {'1/k_J':>10} "
               f"{'1/k_M':>10}   theta [deg]")
-        for q, ok, kj, km, th in zip(poses, r.reachable, r.inv_kJ, r.inv_kM, r.theta):
+        for q, ok, sg, kj, km, th in zip(poses, r.reachable, r.singular, r.inv_kJ, r.inv_kM, r.theta):
             ths = " ".join(f"{math.degrees(t):7.3f}" if math.isfinite(t) else "    nan" for t in th)
             print(f"{q[0]:8.4f} {q[1]:8.4f} {q[2]:8.4f} {math.degrees(q[3]):7.2f} {math.degrees(q[4]):7.2f} "
-                  f"{math.degrees(q[5]):7.2f} {'yes' if ok else 'no':>6} {_fmt(kj):>10} {_fmt(km):>10}   {ths}")
+                  f"{math.degrees(q[5]):7.2f} {'yes' if ok else 'sing.' if sg else 'no':>6} {_fmt(kj):>10} {_fmt(km):>10}   {ths}")
         return 0
     g = global_indices(design, grid=_parse_grid(args.grid), backend=backend, **opts)
     keys = ("eta_J", "eta_M", "min_inv_kJ", "min_inv_kM", "frac_reachable")
@@ -112,6 +109,8 @@ def cmd_table2(args) -> int:
 # --------------------------------------------------------------------------- codegen
 def cmd_codegen(args) -> int:
     from .codegen import write_bundle
+    from .serialize import ensure_output_dir
+    ensure_output_dir(args.out)
     files = write_bundle(args.out, dict(branch=args.branch, arm_planes=args.arm_planes,
                                         inertia_frame=args.inertia_frame))
     print(f"wrote {len(files)} files to {args.out}: {', '.join(p.name for p in files)}")
@@ -125,10 +124,44 @@ def _add_model_options(p):
     p.add_argument("--inertia-frame", default="RIRt", choices=["RIRt", "RtIR"])
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the CLI's one-line error (``hexa: error: ...; ...``) and exit status 2."""
+
+    def error(self, message):
+        raise CliError(f"{message}; see `{self.prog} --help`")
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1 (threads, budgets, sizes)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer (>= 1), got {v}")
+    return v
+
+
+def nonnegative_int(text: str) -> int:
+    """argparse type: an integer >= 0 (seeds)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer (>= 0), got {v}")
+    return v
+
+
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="hexa", description="hexa_sym: Hexa (6-RUS) parallel robot design tools")
-    ap.add_argument("-v", "--verbose", action="count", default=0, help="log more (-v info, -vv debug)")
-    sub = ap.add_subparsers(dest="command", required=True)
+    from . import __version__
+    ap = _Parser(prog="hexa", description="hexa_sym: Hexa (6-RUS) parallel robot design tools")
+    ap.add_argument("--version", action="version", version=f"hexa (hexa_sym) {__version__}")
+    ap.add_argument("-v", "--verbose", action="count", default=0,
+                    help="log more (-v info of every module and tracebacks of internal errors, -vv debug)")
+    ap.add_argument("-q", "--quiet", dest="global_quiet", action="store_true",
+                    help="no progress bars and no progress lines (warnings and errors only)")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("evaluate", help="local or global indices of one design")
     p.add_argument("--design", required=True,
@@ -160,6 +193,14 @@ def build_parser() -> argparse.ArgumentParser:
                 raise
             continue
         mod.register(sub)
+    for p in sub.choices.values():       # -v and -q also after the command name (hexa optimize -v ...)
+        p.add_argument("-v", "--verbose", dest="sub_verbose", action="count", default=0,
+                       help="as `hexa -v`: log more (-vv debug), tracebacks of internal errors")
+        try:
+            p.add_argument("-q", "--quiet", dest="quiet", action="store_true",
+                           help="no progress bars or progress lines (warnings and errors only)")
+        except argparse.ArgumentError:   # the command has its own --quiet: add the short form
+            p.add_argument("-q", dest="quiet", action="store_true", help=argparse.SUPPRESS)
     return ap
 
 
@@ -167,19 +208,114 @@ def build_parser() -> argparse.ArgumentParser:
 _EXTRA_COMMANDS = ("cli_optim", "cli_figures")
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    ap = build_parser()
-    args = ap.parse_args(argv)
-    level = logging.WARNING - 10 * min(args.verbose, 2)
-    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+#: Loggers whose INFO lines are the CLI's progress lines (one per stage) without -v.
+STAGE_LOGGERS = ("hexa_sym.cli", "hexa_sym.distributed", "hexa_sym.compile", "hexa_sym.study", "hexa_sym.optim.compare")
+
+
+class _Format(logging.Formatter):
+    def format(self, record):
+        msg = record.getMessage()
+        if record.levelno >= logging.WARNING:
+            return f"hexa: {record.levelname.lower()}: {msg}"
+        return f"hexa [{self.formatTime(record, '%H:%M:%S')}] {msg}"
+
+
+def _configure_logging(verbose: int, quiet: bool) -> None:
+    """INFO progress lines of :data:`STAGE_LOGGERS` on stderr (all modules with -v, DEBUG with -vv)."""
+    import warnings
+    root = logging.getLogger("hexa_sym")
+    for h in list(root.handlers):
+        if getattr(h, "_hexa_cli", False):
+            root.removeHandler(h)
+    h = logging.StreamHandler(sys.stderr)
+    h.setFormatter(_Format())
+    h._hexa_cli = True
+    root.addHandler(h)
+    root.propagate = False
+    root.setLevel(logging.DEBUG if verbose >= 2 else logging.INFO if verbose == 1 else logging.WARNING)
+    for name in STAGE_LOGGERS:
+        logging.getLogger(name).setLevel(logging.WARNING if quiet else logging.NOTSET if verbose else logging.INFO)
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"hexa: warning: {message}", file=sys.stderr)
+    warnings.showwarning = show
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip() or type(exc).__name__
+    lines = text.splitlines()
+    return lines[0] + (" (rerun with -v for the details)" if len(lines) > 1 else "")
+
+
+def _os_error(exc: OSError) -> str:
+    where = f" {exc.filename}" if exc.filename else ""
+    why = exc.strerror or str(exc)
+    return (f"cannot use{where}: {why}; check that the path exists, that folders are folders, and that you "
+            "may write there (or give another --out)")
+
+
+def _stdout_gone() -> None:
+    """After a broken pipe: point stdout at /dev/null so that the interpreter's final flush is silent."""
+    import os
     try:
-        return int(args.func(args) or 0)
-    except (CliError, HexaError, ValueError) as exc:
-        print(f"hexa: error: {exc}", file=sys.stderr)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``hexa`` command line; return the exit status.
+
+    Every expected failure (bad input, an unusable path, a broken or busy run directory, a closed output
+    pipe, Ctrl-C) prints one line ``hexa: error: <what is wrong>; <what to do>`` on stderr and returns 2.
+    Any other exception is a bug: one line saying so (the traceback with ``-v``), status 1.
+    """
+    verbose, command = 0, None
+    try:
+        ap = build_parser()
+        args = ap.parse_args(argv)
+        verbose, command = args.verbose + getattr(args, "sub_verbose", 0), args.command
+        args.quiet = bool(getattr(args, "quiet", False) or args.global_quiet)
+        _configure_logging(verbose, args.quiet)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()
+        return status
+    except SystemExit as exc:            # --help, --version
+        return int(exc.code or 0) if isinstance(exc.code, (int, type(None))) else 2
+    except BrokenPipeError:
+        _stdout_gone()
+        print("hexa: error: the output pipe was closed before hexa finished writing (e.g. by `head`); the rest "
+              "of the output was discarded, redirect it to a file to keep all of it", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("hexa: interrupted", file=sys.stderr)
-        return 130
+        print("hexa: error: interrupted; rerun the command (an `optimize --out DIR` run continues with "
+              "--resume DIR)", file=sys.stderr)
+        return 2
+    except (CliError, HexaError, ValueError) as exc:
+        if verbose:
+            log.debug("error details", exc_info=True)
+        msg = _one_line(exc)
+        if "; " not in msg:       # every message says what to do: at least where the valid inputs are listed
+            msg += f"; see `hexa {command} --help`" if command else "; see `hexa --help`"
+        print(f"hexa: error: {msg}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if verbose:
+            import traceback
+            traceback.print_exc()
+        print(f"hexa: error: {_os_error(exc)}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - the one place that turns a bug into a message
+        if verbose:
+            import traceback
+            traceback.print_exc()
+            print(f"hexa: internal error: {type(exc).__name__}: {_one_line(exc)}; this is a bug in hexa_sym, "
+                  "please report it with the traceback above", file=sys.stderr)
+        else:
+            print(f"hexa: internal error: {type(exc).__name__}: {_one_line(exc)}; this is a bug in hexa_sym, "
+                  "rerun with -v for the traceback and report it", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -9,28 +9,14 @@ import sys
 from pathlib import Path
 
 from . import cli_dask
-from .cli import CliError
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise CliError(f"expected a positive integer, got {text!r}") from None
-    if v < 1:
-        raise CliError(f"expected a positive integer, got {v}")
-    return v
+from .cli import nonnegative_int, positive_int
 
 
 def cmd_figures(args) -> int:
     from .study import run_paper_study
-    seed = args.seed
-    if seed < 0:
-        raise CliError(f"--seed must be a non-negative integer, got {seed}")
-    threads = _positive_int(str(args.threads))
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise CliError(f"--out {out} exists and is not a folder")
+    from .serialize import ensure_output_dir
+    seed, threads = args.seed, args.threads
+    out = ensure_output_dir(args.out)
     progress = not args.quiet and sys.stderr.isatty()
     with cli_dask.client(args) as executor:
         s = run_paper_study(out, quick=args.quick, seed=seed, n_threads=threads, progress=progress,
@@ -62,12 +48,13 @@ def register(subparsers) -> None:
         "figures", help="reproduce the paper's Figs. 6-13 and Table 2 (plus Figs. 14-15) into a folder",
         description="Run the paper study: MOBA front (Table 1 sizes), eps-IPOPT reference front, Table 2, "
                     "parameter trends, workspace maps, grid refinement and the realistic-constraint front. "
-                    "Writes figNN_*.png/.pdf, table2.csv, table2.md and summary.json.")
+                    "Writes figNN_*.png/.pdf, table2.csv, table2.md, the plotted fronts as CSV (front_moba.csv, "
+                    "front_eps_ipopt.csv, their _realistic twins, table2_reevaluated.csv) and summary.json.")
     p.add_argument("--out", required=True, help="output folder (created; files in it are overwritten)")
     p.add_argument("--quick", action="store_true",
                    help="smaller budgets and coarser maps (about 20 s on two cores; the full study about 30 s)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the MOBA runs (default 0)")
-    p.add_argument("--threads", type=int, default=2, help="threads of the compiled evaluator (default 2)")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the MOBA runs (default 0)")
+    p.add_argument("--threads", type=positive_int, default=2, help="threads of the compiled evaluator (default 2)")
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"],
                    help="evaluator backend (default compiled)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")

@@ -21,7 +21,7 @@ from .distributed import check_chunk_size
 from .errors import InvalidOptionError
 from .evaluator import Backend, get_evaluator
 from .indices import GlobalIndices
-from .options import as_options
+from .options import as_options, check_n_threads
 from .workspace import make_grid
 
 log = logging.getLogger(__name__)
@@ -57,7 +57,7 @@ class HexaProblem(Problem):
         self.limits = limits or ConstraintLimits()
         self.model_options = as_options(options)
         self.backend = backend
-        self.n_threads = int(n_threads)
+        self.n_threads = check_n_threads(n_threads)
         self.constraint_names = constraint_names(mode)
         self.evaluator = get_evaluator(self.model_options, backend)
         self.executor = executor

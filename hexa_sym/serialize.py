@@ -1,9 +1,14 @@
-"""Shared helpers for writing results: JSON-safe values, CSV text and package versions."""
+"""Shared helpers for writing results: JSON-safe values, CSV text, package versions, atomic writes and
+output folders."""
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import math
+import os
+import tempfile
+from pathlib import Path
 from importlib import metadata
 
 import numpy as np
@@ -58,3 +63,76 @@ def package_versions(packages=PACKAGES) -> dict[str, str | None]:
         except metadata.PackageNotFoundError:
             out[pkg] = None
     return out
+
+
+def ensure_output_dir(path, option: str = "--out"):
+    """Create the output folder ``path`` (and its parents) or explain in one line why it cannot be used.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Folder to create; an existing folder is fine.
+    option : str
+        Name of the option (or argument) that gave the path, for the message.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    OutputPathError
+        ``path`` is an existing file, lies below a file, or cannot be created or written (read-only or
+        permission denied); the message names the path and what to change.
+    """
+    from .errors import OutputPathError
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise OutputPathError(f"{option} {p} is an existing file, not a folder; "
+                                            "give a folder path (it is created if missing)")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        above = next((a for a in p.parents if a.exists()), None)
+        if isinstance(exc, (NotADirectoryError, FileExistsError)) or (above is not None and not above.is_dir()):
+            why = f"{above} is a file, so no folder can be created below it" if above is not None else exc.strerror
+        else:
+            why = f"cannot create it ({exc.strerror or exc})"
+        raise OutputPathError(f"{option} {p}: {why}; choose a folder you can write to") from None
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise OutputPathError(f"{option} {p} is not writable; choose a folder you can write to")
+    return p
+
+
+def atomic_write_bytes(path, data: bytes, fsync: bool = True, mode: int = 0o644) -> None:
+    """Write ``data`` to ``path`` atomically: temporary file in the same folder, fsync, ``os.replace``.
+
+    Parameters
+    ----------
+    path : path-like
+    data : bytes
+    fsync : bool, default True
+        Flush the file to disk before the rename; ``False`` keeps the atomic rename but skips the flush
+        (for files regenerated from the checkpoint anyway, such as ``history.csv``).
+    mode : int, default 0o644
+        Permissions of the new file (``mkstemp`` would leave 0600).
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.chmod(tmp, mode)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            if fsync:
+                fh.flush()
+                os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_text(path, text: str, fsync: bool = True) -> None:
+    """:func:`atomic_write_bytes` of UTF-8 text."""
+    atomic_write_bytes(path, text.encode("utf-8"), fsync)

@@ -225,7 +225,8 @@ def test_cli_local_cluster_workers_2(tmp_path):
 
 
 def test_study_runs_as_tasks_equal_local_runs(client):
-    from hexa_sym.study import QUICK, study_run
+    from hexa_sym.study import QUICK
+    from hexa_sym.study.compute import study_run
     cfg = dataclasses.replace(QUICK, moba={"n": 30, "m": 10, "nsp": 5}, n_nondominated=10_000)
     jobs = [dict(kind="moba", cfg=cfg, kw=dict(budget=600, seed=s, mode=m, progress=False, backend="compiled",
                                                n_threads=1)) for s, m in ((0, "paper"), (1, "realistic"))]
