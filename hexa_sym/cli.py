@@ -209,7 +209,8 @@ _EXTRA_COMMANDS = ("cli_optim", "cli_figures")
 
 
 #: Loggers whose INFO lines are the CLI's progress lines (one per stage) without -v.
-STAGE_LOGGERS = ("hexa_sym.cli", "hexa_sym.distributed", "hexa_sym.compile", "hexa_sym.study", "hexa_sym.optim.compare")
+STAGE_LOGGERS = ("hexa_sym.cli", "hexa_sym.compile", "hexa_sym.study", "hexa_sym.optim.compare",
+                 "hexa_sym.distributed")
 
 
 class _Format(logging.Formatter):
