@@ -9,8 +9,8 @@ Measured in this one run, on the same random designs (paper bounds, seed 1) and 
 * for a LocalCluster of 1 and of 2 single-threaded worker processes and every chunk size:
   :func:`hexa_sym.distributed.evaluate_population` of the same population (results checked bitwise
   against the baseline), as designs/s and as a ratio against the baseline;
-* the overhead per task: (time on 1 worker − baseline time) / number of tasks, per chunk size; its
-  median over the chunk sizes is the number to remember;
+* the overhead per task: the slope of the time on 1 worker against the number of tasks (a least-squares
+  line through the chunk sizes), which leaves out the fixed cost per population;
 * the chunk size above which distribution pays: the smallest chunk size from which on 2 workers beat
   the baseline.
 
@@ -93,17 +93,16 @@ def main() -> None:
                 n_tasks = -(-n // size)
                 out["runs"].append({"workers": workers, "chunk_size": size, "tasks": n_tasks, "seconds": t,
                                     "designs_per_s": n / t, "ratio_vs_baseline": t_base / t})
-    print(f"\n{'workers':>7s} {'chunk':>6s} {'tasks':>6s} {'designs/s':>12s} {'vs 1 process':>13s} "
-          f"{'overhead/task':>14s}")
+    # overhead per task: the slope of the 1-worker time against the number of tasks (a least-squares line
+    # through the chunk sizes); the intercept is the fixed cost per population plus the worker's compute
+    one = [r for r in out["runs"] if r["workers"] == 1]
+    slope, icpt = np.polyfit([r["tasks"] for r in one], [r["seconds"] for r in one], 1)
+    out["overhead_per_task_ms"] = 1e3 * float(slope)
+    out["one_worker_fixed_s"] = float(icpt)
+    print(f"\n{'workers':>7s} {'chunk':>6s} {'tasks':>6s} {'designs/s':>12s} {'vs 1 process':>13s}")
     for r in out["runs"]:
-        over = ""
-        if r["workers"] == 1:
-            r["overhead_per_task_ms"] = 1e3 * (r["seconds"] - t_base) / r["tasks"]
-            over = f"{r['overhead_per_task_ms']:11.2f} ms"
         print(f"{r['workers']:7d} {r['chunk_size']:6d} {r['tasks']:6d} {r['designs_per_s']:12,.0f} "
-              f"{r['ratio_vs_baseline']:12.2f}x {over:>14s}")
-    over = [r["overhead_per_task_ms"] for r in out["runs"] if r["workers"] == 1]
-    out["overhead_per_task_ms_median"] = float(np.median(over))
+              f"{r['ratio_vs_baseline']:12.2f}x")
     two = sorted((r for r in out["runs"] if r["workers"] == 2), key=lambda r: r["chunk_size"])
     pays = None
     for i, r in enumerate(two):
@@ -114,9 +113,11 @@ def main() -> None:
     # 2 workers take n/2 * t_design + n/(2c) * overhead, 1 process n * t_design: they pay from
     # c > overhead / t_design (the chunk whose work equals one task's overhead)
     per_design = t_base / n
-    out["break_even_chunk_estimate"] = 1e-3 * out["overhead_per_task_ms_median"] / per_design
-    print(f"\noverhead per task (1 worker, median over chunk sizes): {out['overhead_per_task_ms_median']:.2f} ms"
-          f" = the work of {out['break_even_chunk_estimate']:.0f} designs on this grid")
+    out["break_even_chunk_estimate"] = 1e-3 * out["overhead_per_task_ms"] / per_design
+    print(f"\noverhead per task (slope of the 1-worker time against the task count): "
+          f"{out['overhead_per_task_ms']:.2f} ms = the work of {out['break_even_chunk_estimate']:.1f} designs "
+          f"on this grid; fixed cost per population on 1 worker {out['one_worker_fixed_s']:.3f} s "
+          f"(baseline {t_base:.3f} s)")
     best2 = max(two, key=lambda r: r["ratio_vs_baseline"])
     print(f"best on 2 workers: {best2['ratio_vs_baseline']:.2f}x the single process "
           f"(chunk {best2['chunk_size']})")
