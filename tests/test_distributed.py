@@ -22,7 +22,7 @@ import pytest
 distributed = pytest.importorskip("distributed")
 
 import hexa_sym
-from hexa_sym.compile import cache_dir
+from hexa_sym.cache import cache_dir
 from hexa_sym.distributed import client_for, evaluate_population, run_tasks
 from hexa_sym.errors import InvalidDesignError, InvalidOptionError, SchedulerUnreachableError
 from hexa_sym.evaluator import get_evaluator
@@ -137,6 +137,9 @@ def test_population_chunks_bitwise_equal(client, cluster):
     for size in (7, 121, None):
         F, G = evaluate_population(client, p, X, chunk_size=size)
         assert F.tobytes() == F0.tobytes() and G.tobytes() == G0.tobytes()
+    # every worker evaluated with the compiled library loaded from its own cache directory
+    assert set(client.run(lambda: str(cache_dir())).values()) == {str(cluster.cache)}
+    assert set(client.run(lambda: get_evaluator().backend).values()) == {"compiled"}
     # through pymoo's evaluate, which is what every optimiser calls
     pd = HexaProblem(grid="cells:3", mode="realistic", executor=client, chunk_size=64)
     out = pd.evaluate(X, return_as_dictionary=True)
