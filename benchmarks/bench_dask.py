@@ -12,7 +12,7 @@ Measured in this one run, on the same random designs (paper bounds, seed 1) and 
 * the overhead per task: the slope of the time on 1 worker against the number of tasks (a least-squares
   line through the chunk sizes), which leaves out the fixed cost per population;
 * the chunk size above which distribution pays: the smallest chunk size from which on 2 workers beat
-  the baseline.
+  the baseline (among the chunk sizes that make at least two tasks, so that both workers get work).
 
 Best of ``--repeat`` timings after one warm-up each. The grid defaults to ``"cells:5"`` (125 positions,
 the platform level) as the stand-in for a 6-D task workspace (pass a 6-D grid spec, once the suite has
@@ -103,7 +103,8 @@ def main() -> None:
     for r in out["runs"]:
         print(f"{r['workers']:7d} {r['chunk_size']:6d} {r['tasks']:6d} {r['designs_per_s']:12,.0f} "
               f"{r['ratio_vs_baseline']:12.2f}x")
-    two = sorted((r for r in out["runs"] if r["workers"] == 2), key=lambda r: r["chunk_size"])
+    # chunks that give both workers work (at least two tasks)
+    two = sorted((r for r in out["runs"] if r["workers"] == 2 and r["tasks"] >= 2), key=lambda r: r["chunk_size"])
     pays = None
     for i, r in enumerate(two):
         if all(q["ratio_vs_baseline"] > 1.0 for q in two[i:]):
