@@ -1,6 +1,6 @@
 """Dask benchmark: population evaluation on 1 and 2 Dask workers against one process, by chunk size.
 
-Run:  python benchmarks/bench_dask.py [--grid cells:5] [--designs 2048] [--repeat 2] [--json FILE]
+Run:  python benchmarks/bench_dask.py [--grid hexa-6d] [--designs 512] [--repeat 2] [--json FILE]
 
 Measured in this one run, on the same random designs (paper bounds, seed 1) and the same problem
 (:class:`hexa_sym.problem.HexaProblem`, paper mode):
@@ -14,9 +14,10 @@ Measured in this one run, on the same random designs (paper bounds, seed 1) and 
 * the chunk size above which distribution pays: the smallest chunk size from which on 2 workers beat
   the baseline (among the chunk sizes that make at least two tasks, so that both workers get work).
 
-Best of ``--repeat`` timings after one warm-up each. The grid defaults to ``"cells:5"`` (125 positions,
-the platform level) as the stand-in for a 6-D task workspace (pass a 6-D grid spec, once the suite has
-one, with ``--grid``); what matters for distribution is the work per design, printed as μs/design.
+Best of ``--repeat`` timings after one warm-up each. The grid defaults to the 6-D task workspace
+``"hexa-6d"`` (the paper's 27 positions × 51 orientations, tilt ≤ 10°, torsion ±15°: 1377 poses); any
+grid spec can be given with ``--grid`` (e.g. ``cells:5``, 125 level poses). What matters for distribution
+is the work per design, printed as μs/design.
 The machine, its load average and the package versions are printed with the numbers.
 """
 from __future__ import annotations
@@ -59,10 +60,10 @@ def machine() -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--grid", default="cells:5", help="workspace grid spec (default cells:5)")
-    ap.add_argument("--designs", type=int, default=2048, help="population size (default 2048)")
-    ap.add_argument("--chunks", default="16,64,256,1024,2048",
-                    help="comma-separated chunk sizes (default 16,64,256,1024,2048)")
+    ap.add_argument("--grid", default="hexa-6d", help="workspace grid spec (default hexa-6d)")
+    ap.add_argument("--designs", type=int, default=512, help="population size (default 512)")
+    ap.add_argument("--chunks", default="4,16,64,256",
+                    help="comma-separated chunk sizes (default 4,16,64,256)")
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--json", help="also write the results to this JSON file")
     args = ap.parse_args()

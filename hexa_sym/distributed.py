@@ -144,8 +144,11 @@ def local_cluster(n_workers: int, timeout: float = DEFAULT_TIMEOUT) -> Iterator[
     """
     n_workers = _check_workers(n_workers)
     dist = _dask()
-    cluster = dist.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                                dashboard_address=":0")   # any free port: never a clash
+    import dask
+    # non-daemonic workers: a task may start processes of its own (the reference sweeps fork two)
+    with dask.config.set({"distributed.worker.daemon": False}):
+        cluster = dist.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                                    dashboard_address=":0")   # any free port: never a clash
     try:
         client = dist.Client(cluster, timeout=timeout, set_as_default=False)
         try:

@@ -1,6 +1,6 @@
 """The optimiser benchmark of hexa_sym: every algorithm at equal budgets, against the reference front.
 
-    python studies/optimisers/run.py [--quick] [--jobs J] [--work DIR] [--seeds K]
+    python studies/optimisers/run.py [--quick] [--jobs J | --scheduler ADDRESS] [--work DIR] [--seeds K]
 
 Writes ``README.md`` and ``figures/`` next to this script: the benchmark table (median and worst of every
 metric at each budget, 10 seeds; ``--quick``: 3 seeds, budgets 5k and 10k), wall times, anytime
@@ -26,11 +26,11 @@ import pickle
 import platform
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
+from hexa_sym.distributed import client_for, run_tasks
 from hexa_sym.optim import optimize
 from hexa_sym.optim.algorithms import algo_label, default_options
 from hexa_sym.optim.compare import CompareResult, anytime_grid, check_budgets, load_reference_front, score_run, summarise
@@ -200,7 +200,10 @@ def _readme(cfg, cmps: dict, meta: dict, figs: list[str]) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="3 seeds, budgets 5k and 10k")
-    ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
+    ap.add_argument("--jobs", type=int, default=2,
+                    help="Dask worker processes of a local cluster, one run per task (default 2; 1: this process)")
+    ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="run the tasks on the Dask cluster at ADDRESS (tcp://HOST:PORT) instead")
     ap.add_argument("--work", default=None, help="run cache folder (default .runs/ next to this script)")
     ap.add_argument("--seeds", type=int, default=None, help="use only the first K seeds (default 10; quick 3)")
     args = ap.parse_args(argv)
@@ -213,11 +216,10 @@ def main(argv=None) -> int:
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     tasks = _tasks(cfg, work)
-    if args.jobs > 1:
-        with ProcessPoolExecutor(args.jobs) as ex:
-            done = list(ex.map(_task, tasks))
-    else:
-        done = [_task(t) for t in tasks]
+    with client_for(workers=None if args.scheduler else args.jobs, scheduler=args.scheduler) as client:
+        done = run_tasks(client, _task, [{"args": t} for t in tasks],
+                         [f"{t[0]} seed {t[1]} budget {t[2]}" for t in tasks], progress=sys.stderr.isatty(),
+                         desc="optimiser runs", logger=log)
     budgets = cfg["budgets"]
     per_b = {b: {} for b in budgets}
     loaded = next(r for a, _, _, r in done if a == "reference")
