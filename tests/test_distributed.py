@@ -50,8 +50,9 @@ class Cluster:
         port = _free_port()
         self.address = f"tcp://127.0.0.1:{port}"
         self.procs: dict[str, subprocess.Popen] = {}
+        # idle and death timeouts: nothing outlives a test session that was killed before its teardown
         self.procs["scheduler"] = self._start(["scheduler", "--host", "127.0.0.1", "--port", str(port),
-                                               "--no-dashboard"], "scheduler")
+                                               "--no-dashboard", "--idle-timeout", "300s"], "scheduler")
         self.n = 0
 
     def _start(self, argv, name) -> subprocess.Popen:
@@ -64,7 +65,7 @@ class Cluster:
         self.n += 1
         self.procs[name] = self._start(["worker", self.address, "--nthreads", "1", "--nworkers", "1",
                                         "--no-nanny", "--name", name, "--host", "127.0.0.1",
-                                        "--no-dashboard"], name)
+                                        "--no-dashboard", "--death-timeout", "30s"], name)
         return name
 
     def live_workers(self) -> list[str]:
@@ -160,7 +161,9 @@ def test_optimize_survives_a_killed_worker(client, cluster):
 
 
 def test_compare_runs_as_tasks_survive_a_killed_worker(client, cluster, tmp_path):
+    # scored against a given front (the named problem's reference front would be computed first)
     kw = dict(budget=800, seeds=[0, 1], algos=("moba", "nsga2"), grid="paper", plots=False,
+              reference=np.array([[0.4303, 0.0802], [0.4573, 0.0695]]),
               options={"moba": {"n": 30, "m": 10, "nsp": 5}, "nsga2": {"pop_size": 50}})
     local = hexa_sym.compare(out=tmp_path / "local", **kw)
     killed: list = []
