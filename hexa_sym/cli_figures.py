@@ -58,5 +58,5 @@ def register(subparsers) -> None:
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"],
                    help="evaluator backend (default compiled)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
-    cli_dask.add_options(p, "the four optimiser runs")
+    cli_dask.add_options(p, "the four optimiser runs (one task each)")
     p.set_defaults(func=cmd_figures)

@@ -247,5 +247,5 @@ def register(subparsers) -> None:
                    help="optimiser option, repeatable, e.g. -o moba.n_nondominated=120 -o nsga2.pop_size=50")
     p.add_argument("--no-plots", action="store_true", help="skip fronts.png and anytime.png")
     p.add_argument("--quiet", action="store_true", help="no progress bars (shown only when stderr is a terminal)")
-    cli_dask.add_options(p, "the runs (one task per algo and seed)")
+    cli_dask.add_options(p, "the comparison (one task per algo and seed)")
     p.set_defaults(func=cmd_compare)
