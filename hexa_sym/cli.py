@@ -230,7 +230,8 @@ _EXTRA_COMMANDS = ("cli_optim", "cli_figures", "cli_reference")
 
 
 #: Loggers whose INFO lines are the CLI's progress lines (one per stage) without -v.
-STAGE_LOGGERS = ("hexa_sym.cli", "hexa_sym.compile", "hexa_sym.study", "hexa_sym.optim.compare")
+STAGE_LOGGERS = ("hexa_sym.cli", "hexa_sym.compile", "hexa_sym.study", "hexa_sym.optim.compare",
+                 "hexa_sym.distributed")
 
 
 class _Format(logging.Formatter):

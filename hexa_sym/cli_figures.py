@@ -8,6 +8,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from . import cli_dask
 from .cli import nonnegative_int, positive_int
 
 
@@ -17,8 +18,9 @@ def cmd_figures(args) -> int:
     seed, threads = args.seed, args.threads
     out = ensure_output_dir(args.out)
     progress = not args.quiet and sys.stderr.isatty()
-    s = run_paper_study(out, quick=args.quick, seed=seed, n_threads=threads, progress=progress,
-                        backend=args.backend)
+    with cli_dask.client(args) as executor:
+        s = run_paper_study(out, quick=args.quick, seed=seed, n_threads=threads, progress=progress,
+                            backend=args.backend, executor=executor)
     figs = sorted({Path(f).stem for f in s["files"] if f.startswith("fig")})
     others = [f for f in s["files"] if not f.startswith("fig")]
     print(f"paper study ({s['mode']} mode, seed {seed}, {threads} threads) written to {out}/ "
@@ -56,4 +58,5 @@ def register(subparsers) -> None:
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"],
                    help="evaluator backend (default compiled)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    cli_dask.add_options(p, "the four optimiser runs (one task each)")
     p.set_defaults(func=cmd_figures)

@@ -11,6 +11,7 @@ import math
 import sys
 from pathlib import Path
 
+from . import cli_dask
 from .cli import CliError, parse_grid, nonnegative_int, positive_int
 
 from .optim.algorithms import ALGOS as ALGO_CHOICES
@@ -138,7 +139,9 @@ def cmd_optimize(args) -> int:
         if args.restart and args.trust:
             raise CliError("--restart (recompute, discarding the checkpoint) and --trust (load it anyway) "
                            "exclude each other; give one")
-        res = optimize(args.algo, resume=args.resume, restart=args.restart, trust=args.trust, **kw)
+        with cli_dask.client(args) as executor:
+            res = optimize(args.algo, resume=args.resume, restart=args.restart, trust=args.trust,
+                           executor=executor, **kw)
         out_dir = Path(args.resume)
     else:
         if args.restart or args.trust:
@@ -147,7 +150,8 @@ def cmd_optimize(args) -> int:
             raise CliError(f"--algo is required unless --resume DIR is given; choose from {', '.join(ALGO_CHOICES)}")
         if args.out is not None:
             ensure_output_dir(args.out)
-        res = optimize(args.algo, out=args.out, **kw)
+        with cli_dask.client(args) as executor:
+            res = optimize(args.algo, out=args.out, executor=executor, **kw)
         out_dir = None if args.out is None else Path(args.out)
     log.info("optimise: %s done in %.1f s", res.algo, res.wall_time)
     print("\n".join(_summary_lines(res, out_dir)))
@@ -171,10 +175,12 @@ def cmd_compare(args) -> int:
     for algo, opts in options.items():           # refuse a bad option now, not after the other runs
         resolve_options(algo, opts)
     ensure_output_dir(args.out)
-    c = compare(budget=args.budget, seeds=seeds, algos=algos, out=args.out,
-                grid=None if args.grid is None else parse_grid(args.grid), mode=args.mode or "paper",
-                n_threads=args.threads, backend=args.backend, options=options, progress=_progress(args),
-                plots=not args.no_plots, subset_k=args.subset_k, problem=args.problem)
+    with cli_dask.client(args) as executor:
+        c = compare(budget=args.budget, seeds=seeds, algos=algos, out=args.out,
+                    grid=None if args.grid is None else parse_grid(args.grid), mode=args.mode or "paper",
+                    n_threads=args.threads, backend=args.backend, options=options, progress=_progress(args),
+                    plots=not args.no_plots, subset_k=args.subset_k, problem=args.problem,
+                    executor=executor)
     print(f"{'optimiser':22s} {'runs':>4s} {'evals':>7s} {'HV/HV_ref':>9s} {'worst':>9s} "
           f"{'HV' + str(args.subset_k) + '/ref':>10s} {'IGD+':>9s} {'to 99 %':>8s} {'time [s]':>8s}")
     for s in c.summary:
@@ -230,6 +236,7 @@ def register(subparsers) -> None:
                    help="optimiser option, repeatable; VALUE is JSON if it parses (e.g. -o n=30 -o "
                         "ngh=[0.02,0.02,2,0.02,0.02], -o pop_size=50, -o n_levels=10)")
     p.add_argument("--quiet", action="store_true", help="no progress bar (it is shown only when stderr is a terminal)")
+    cli_dask.add_options(p, "each generation's evaluations")
     p.set_defaults(func=cmd_optimize)
 
     p = subparsers.add_parser(
@@ -255,4 +262,5 @@ def register(subparsers) -> None:
                    help="optimiser option, repeatable, e.g. -o moba.n_nondominated=120 -o nsga2.pop_size=50")
     p.add_argument("--no-plots", action="store_true", help="skip fronts.png and anytime.png")
     p.add_argument("--quiet", action="store_true", help="no progress bars (shown only when stderr is a terminal)")
+    cli_dask.add_options(p, "the comparison (one task per algo and seed)")
     p.set_defaults(func=cmd_compare)

@@ -51,3 +51,11 @@ class CheckpointKeyError(HexaError, RuntimeError):
 
 class CliError(HexaError, ValueError):
     """A command-line usage error, reported by ``hexa`` on one line with exit status 2."""
+
+
+class SchedulerUnreachableError(HexaError, RuntimeError):
+    """No Dask scheduler answered at the given address in time (start one, or fix the address)."""
+
+
+class DaskUnavailableError(HexaError, ImportError):
+    """dask.distributed is not installed (install the ``dask`` extra)."""

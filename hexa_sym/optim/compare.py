@@ -40,6 +40,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..distributed import run_tasks
 from ..errors import InvalidOptionError
 from ..paper import TABLE2
 from ..problem import HexaProblem
@@ -156,26 +157,42 @@ def _seeds(seeds) -> list[int]:
     return out
 
 
-def _run_all(algos, seed_list, budget, runs_dir: Path, options, **kw) -> dict:
-    results = {}
+def run_or_resume(algo: str, budget: int, run_dir, **args) -> OptimizeResult:
+    """One run of a comparison: started in ``run_dir``, or resumed there if it holds a manifest.
+
+    The unit of work of :func:`compare` (a Dask task when compare has an executor): a task retried after
+    its worker died resumes the run from its last checkpoint and ends with the same front.
+    """
+    rd = Path(run_dir)
+    if (rd / MANIFEST).exists():
+        log.info("compare: %s exists, resuming (returns at once if finished)", rd)
+        args.pop("snapshots", None)
+        return optimize(algo, budget, resume=rd, **args)
+    log.info("compare: running %s", rd.name)
+    return optimize(algo, budget, out=rd, **args)
+
+
+def _run_all(algos, seed_list, budget, runs_dir: Path, options, executor, **kw) -> dict:
+    keys, jobs = [], []
     snaps = anytime_grid(budget)
     for algo in algos:
         for seed in ([None] if algo == "eps-ipopt" else seed_list):
             name = "eps-ipopt" if seed is None else f"{algo}-seed{seed}"
-            rd = runs_dir / name
             args = dict(kw, **options.get(algo, {}))
             if seed is not None:
                 args.update(seed=seed, snapshots=snaps)
-            if (rd / MANIFEST).exists():
-                log.info("compare: %s exists, resuming (returns at once if finished)", rd)
-                args.pop("snapshots", None)
-                res = optimize(algo, budget, resume=rd, **args)
-            else:
-                log.info("compare: running %s", name)
-                res = optimize(algo, budget, out=rd, **args)
-            results[(algo, seed)] = res
-            log.info("compare: %s: front %d, %d evals, HV %.6g, %.1f s", name, len(res.F), res.n_evals,
-                     hypervolume(res.F), res.wall_time)
+            if executor is not None:
+                args["progress"] = False       # a worker's bars would go to its own stderr
+            keys.append((algo, seed))
+            rd = runs_dir / name if executor is None else (runs_dir / name).resolve()   # workers' cwd differs
+            jobs.append(dict(args, algo=algo, budget=budget, run_dir=str(rd)))
+    names = [Path(j["run_dir"]).name for j in jobs]
+    out = run_tasks(executor, run_or_resume, jobs, names, progress=kw.get("progress", False) and
+                    executor is not None, desc="compare", logger=log)
+    results = dict(zip(keys, out))
+    for name, res in zip(names, out):
+        log.info("compare: %s: front %d, %d evals, HV %.6g, %.1f s", name, len(res.F), res.n_evals,
+                 hypervolume(res.F), res.wall_time)
     return results
 
 
@@ -221,7 +238,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
             mode="paper", n_threads: int = 1, backend: str = "compiled",
             options: Mapping[str, Mapping[str, Any]] | None = None, progress: bool = False,
             plots: bool = True, subset_k: int = DEFAULT_SUBSET_K, reference=None,
-            problem: str | None = None) -> CompareResult:
+            problem: str | None = None, executor=None) -> CompareResult:
     """Run ``algos`` × ``seeds`` at an equal evaluation budget and score them (see module docstring).
 
     Parameters
@@ -242,6 +259,9 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
         Progress bars (stderr).
     plots : bool
         Write ``fronts.png`` and ``anytime.png``.
+    executor : distributed.Client, optional
+        Run every (algo, seed) as one Dask task on this client's workers (:mod:`hexa_sym.distributed`;
+        the same fronts as local runs). ``out`` must be on a file system the workers share.
     subset_k : int
         Size of the hypervolume subset (default 100).
     reference : (r, 2) array of positive (η_J, η_M), optional
@@ -294,7 +314,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
         run_kw["grid"] = grid
     grid = grid if grid is not None else ("paper" if spec is None else spec.grid)
     run_kw.update(mode=mode) if spec is None else run_kw.update(problem=problem)
-    results = _run_all(algos, seed_list, budget, runs_dir, options, **run_kw)
+    results = _run_all(algos, seed_list, budget, runs_dir, options, executor, **run_kw)
     check_budgets(results, budget)
 
     union = union_front(r.F for r in results.values())

@@ -68,6 +68,7 @@ import numpy as np
 from pymoo.core.termination import Termination as _Termination
 
 from ..constraints import constraint_names
+from ..distributed import check_chunk_size
 from ..errors import CheckpointError, InvalidOptionError, RunDirError
 from ..options import check_n_threads
 from ..problem import HexaProblem
@@ -506,7 +507,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
              grid=_Default("paper"), mode: str = _Default("paper"), out=None, resume=None,
              restart: bool = False, trust: bool = False, progress: bool = False, n_threads: int = 1,
              backend: str = _Default("compiled"), snapshots=None, problem: str | None = None,
-             **algo_options) -> OptimizeResult:
+             executor=None, chunk_size: int | None = None, **algo_options) -> OptimizeResult:
     """Run one optimiser on :class:`~hexa_sym.problem.HexaProblem` within an evaluation budget.
 
     Parameters
@@ -548,6 +549,12 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
     snapshots : sequence of int, optional
         Evaluation counts b at which to record the archive front of the first b evaluations
         (``res.info["snapshots"][str(b)]``: ``X`` (k, 5), ``F`` (k, 2) positive); does not change the run.
+    executor : distributed.Client, optional
+        Evaluate every generation in chunks on this client's Dask workers (moba, nsga2;
+        :mod:`hexa_sym.distributed`): the same front, bitwise. Not recorded in the run directory; give it
+        again on resume.
+    chunk_size : int, optional
+        Designs per Dask task (default: two chunks per worker thread).
     **algo_options
         Options of the optimiser, each listed with its default by
         :func:`hexa_sym.optim.algorithms.default_options`: "moba"/"moba-paper": n, m, nsp, ngh, ngh_rel,
@@ -577,6 +584,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
         :class:`~hexa_sym.errors.CheckpointError` for a damaged manifest or a checkpoint that fails its
         checks (the message offers ``restart`` and ``trust``).
     """
+    dask = (executor, check_chunk_size(chunk_size))
     given: dict[str, Any] = {}
     if algo is not None:
         given["algo"] = algo
@@ -597,7 +605,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
                               "its own directory")
         read_manifest(resume)                      # not a run directory: say so before taking its lock
         with run_lock(resume):
-            return _resume(Path(resume), given, algo_options, progress, n_threads, restart, trust)
+            return _resume(Path(resume), given, algo_options, progress, n_threads, restart, trust, dask)
     if restart or trust:
         raise InvalidOptionError("restart and trust apply to resume=DIR (--resume DIR) only")
     if algo is None:
@@ -609,11 +617,11 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
             raise InvalidOptionError("a run directory records the grid by its spec; give grid as str or int")
         run_dir = ensure_output_dir(out)
         with run_lock(run_dir):
-            return _start(cfg, run_dir, progress, n_threads)
-    return _execute(cfg, None, None, progress, n_threads)
+            return _start(cfg, run_dir, progress, n_threads, dask)
+    return _execute(cfg, None, None, progress, n_threads, dask)
 
 
-def _start(cfg: dict, run_dir: Path, progress: bool, n_threads: int) -> OptimizeResult:
+def _start(cfg: dict, run_dir: Path, progress: bool, n_threads: int, dask=(None, None)) -> OptimizeResult:
     """A new run in ``run_dir`` (its lock held): manifest, then the run."""
     if (run_dir / MANIFEST).exists():
         raise RunDirError(f"{run_dir} already holds a run ({MANIFEST}); continue it with resume="
@@ -626,7 +634,7 @@ def _start(cfg: dict, run_dir: Path, progress: bool, n_threads: int) -> Optimize
                     argv=list(sys.argv))
     _write_json(run_dir / MANIFEST, manifest)
     log.info("run directory %s", run_dir)
-    return _execute(cfg, None, run_dir, progress, n_threads)
+    return _execute(cfg, None, run_dir, progress, n_threads, dask)
 
 
 def _suite_ref(name: str) -> np.ndarray:
@@ -649,7 +657,8 @@ def _fresh_state(cfg: dict, n_threads: int) -> dict:
             "elapsed": 0.0, "done": False, "result": None}
 
 
-def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool, n_threads: int):
+def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool, n_threads: int,
+             dask=(None, None)):
     if cfg["algo"] == "eps-ipopt":
         res = _run_eps(cfg, run_dir, progress)
         names = constraint_names(cfg["mode"])
@@ -658,6 +667,9 @@ def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool
             state = _fresh_state(cfg, n_threads)
             if run_dir is not None:
                 _save_checkpoint(run_dir, state)
+        # the Dask client is never pickled with the problem: (re)attach it to a fresh or resumed run
+        hp = hexa_problem(state["algorithm"].problem)
+        hp.executor, hp.chunk_size = dask
         res = _run_pymoo(cfg, state, run_dir, progress, n_threads)
         names = hexa_problem(state["algorithm"].problem).constraint_names
         var_names = hexa_problem(state["algorithm"].problem).var_names
@@ -672,7 +684,7 @@ def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool
 
 
 def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_threads: int,
-            restart: bool, trust: bool) -> OptimizeResult:
+            restart: bool, trust: bool, dask=(None, None)) -> OptimizeResult:
     """Continue the run in ``run_dir`` (its lock held)."""
     manifest = read_manifest(run_dir)
     if manifest["format"] != _FORMAT:
@@ -714,4 +726,4 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_th
     if state is not None:
         log.info("%s: resuming %s after generation %d (%d evaluations)", run_dir, cfg["algo"],
                  len(state["history"]), state["algorithm"].evaluator.n_eval)
-    return _execute(cfg, state, run_dir, progress, n_threads)
+    return _execute(cfg, state, run_dir, progress, n_threads, dask)

@@ -91,6 +91,14 @@ def run_eps(n_levels: int, mode: str, sweep: str, *, progress, backend):
                     n_levels=n_levels, sweep=sweep).sorted()
 
 
+def study_run(kind: str, cfg: StudyConfig, kw: dict):
+    """One optimiser run of the study, ``kind`` "moba" (:func:`run_moba`) or "eps" (:func:`run_eps`).
+
+    The unit of work of a Dask task when the study has an executor.
+    """
+    return run_moba(cfg, **kw) if kind == "moba" else run_eps(**kw)
+
+
 def table2_reevaluated(n_threads: int, backend: str) -> dict:
     g = global_indices(table2_designs(), grid="paper", n_threads=n_threads, backend=backend)
     pts = TABLE2[:, 0].astype(int)
