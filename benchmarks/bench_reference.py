@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 import hexa_sym as hx
-from hexa_sym.optim.runner import hypervolume
+from hexa_sym.optim.metrics import hypervolume
 from hexa_sym.serialize import jsonable, package_versions
 
 

@@ -98,7 +98,7 @@ def _fmt(v, nd=5):
 def _summary_lines(res, out_dir: Path | None) -> list[str]:
     import numpy as np
 
-    from .optim.runner import REF_POINT, hypervolume
+    from .optim.metrics import REF_POINT, hypervolume
     REF_POINT = np.asarray(res.info.get("ref_point", REF_POINT), float)    # the problem's own
     seed = "" if res.seed is None else f" seed {res.seed}"
     bj = float(res.F[:, 0].max()) if len(res.F) else None
@@ -169,7 +169,7 @@ def cmd_compare(args) -> int:
         raise CliError(f"unknown --algos {', '.join(bad)}; choose from {', '.join(ALGO_CHOICES)}")
     if args.problem is not None and args.mode is not None:
         raise CliError(f"--problem {args.problem} sets the constraints; do not give --mode with it")
-    from .optim.runner import resolve_options
+    from .optim.options import resolve_options
     seeds = _parse_seeds(args.seeds)
     options = _parse_options(args.option, per_algo=True)
     for algo, opts in options.items():           # refuse a bad option now, not after the other runs

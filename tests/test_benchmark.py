@@ -7,7 +7,7 @@ import pytest
 
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim import compare, optimize
-from hexa_sym.optim import runner
+from hexa_sym.optim import loop, runner
 from hexa_sym.optim.algorithms import ALGOS, algo_label, check_algo
 from hexa_sym.optim.compare import check_budgets
 from hexa_sym.optim.metrics import evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread
@@ -83,7 +83,7 @@ def test_names_and_labels():
 def test_peer_resume_after_crash_is_bitwise_identical(tmp_path, monkeypatch):
     kw = dict(budget=BUDGET, seed=2, backend=BACKEND, **SMALL["sms-emoa"])
     full = optimize("sms-emoa", out=tmp_path / "full", **kw)
-    real = runner.front_history_record
+    real = loop.front_history_record
     calls = {"n": 0}
 
     def crashing(*args, **kwargs):
@@ -92,10 +92,10 @@ def test_peer_resume_after_crash_is_bitwise_identical(tmp_path, monkeypatch):
             raise KeyboardInterrupt
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(runner, "front_history_record", crashing)
+    monkeypatch.setattr(loop, "front_history_record", crashing)
     with pytest.raises(KeyboardInterrupt):
         optimize("sms-emoa", out=tmp_path / "cut", **kw)
-    monkeypatch.setattr(runner, "front_history_record", real)
+    monkeypatch.setattr(loop, "front_history_record", real)
     res = optimize(resume=tmp_path / "cut")
     assert np.array_equal(res.X, full.X) and np.array_equal(res.F, full.F)
     assert res.n_evals == full.n_evals == BUDGET

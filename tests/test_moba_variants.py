@@ -58,9 +58,9 @@ def test_make_moba_validates_options():
 
 
 def test_runner_moba_sizes_itself_from_the_budget():
-    from hexa_sym.optim import optimize, runner
+    from hexa_sym.optim import loop, optimize, runner
     from hexa_sym.optim.moba import AdaptiveMOBA, sizes_for_budget
-    alg, _ = runner._make_algorithm("moba", runner.resolve_options("moba", {}), 0, 5000)
+    alg, _ = loop.make_run_algorithm("moba", runner.resolve_options("moba", {}), 0, 5000)
     assert isinstance(alg, AdaptiveMOBA) and alg.n == sizes_for_budget(5000)["n"] == 100
     assert set(runner.default_options("moba")) == set(MOBA_VARIANTS["moba"]) | {"n_nondominated"}
     r = optimize("moba", budget=900, seed=0)

@@ -15,7 +15,7 @@ from hexa_sym.cli import main
 from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim import compare, load_run, optimize
-from hexa_sym.optim import runner
+from hexa_sym.optim import loop, runner
 from hexa_sym.optim.rundir import load_checkpoint
 from hexa_sym.optim.runner import FRONT_COLUMNS, HISTORY_COLUMNS, RunDirError, hypervolume
 from hexa_sym.problem import HexaProblem
@@ -70,7 +70,7 @@ def test_moba_seeded_determinism_and_budget():
 
 def test_moba_defaults_are_table1():
     from hexa_sym.optim.moba import MOBA
-    alg, _ = runner._make_algorithm("moba-paper", runner.resolve_options("moba-paper", {}), 0, 20000)
+    alg, _ = loop.make_run_algorithm("moba-paper", runner.resolve_options("moba-paper", {}), 0, 20000)
     assert isinstance(alg, MOBA) and (alg.n, alg.m, alg.nsp) == (150, 70, 30)
     assert alg.ngh == [0.02, 0.02, 2.0, 0.02, 0.02]
 
@@ -175,7 +175,7 @@ def test_nsga2_resume_after_crash_is_bitwise_identical(tmp_path, monkeypatch):
     """Crash right after the 6th checkpoint (in-process), resume, compare with an uninterrupted run."""
     kw = dict(budget=300, seed=11, backend=BACKEND, **SMALL_NSGA)
     full = optimize("nsga2", out=tmp_path / "full", **kw)
-    real = runner._save_checkpoint
+    real = loop.save_checkpoint
     calls = {"n": 0}
 
     def crashing(run_dir, state):
@@ -184,10 +184,10 @@ def test_nsga2_resume_after_crash_is_bitwise_identical(tmp_path, monkeypatch):
         if calls["n"] == 6:
             raise KeyboardInterrupt
 
-    monkeypatch.setattr(runner, "_save_checkpoint", crashing)
+    monkeypatch.setattr(loop, "save_checkpoint", crashing)
     with pytest.raises(KeyboardInterrupt):
         optimize("nsga2", out=tmp_path / "cut", **kw)
-    monkeypatch.setattr(runner, "_save_checkpoint", real)
+    monkeypatch.setattr(loop, "save_checkpoint", real)
     assert not (tmp_path / "cut" / "front.csv").exists()
     res = optimize(resume=tmp_path / "cut")
     assert np.array_equal(res.X, full.X) and np.array_equal(res.F, full.F) and res.n_evals == full.n_evals

@@ -48,7 +48,8 @@ from .algorithms import ALGOS, algo_label, check_algo, check_available
 from .metrics import (DEFAULT_SUBSET_K, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread,
                       union_front)
 from .result import OptimizeResult
-from .runner import DEFAULT_BUDGET, MANIFEST, REF_POINT, optimize
+from .metrics import REF_POINT
+from .runner import DEFAULT_BUDGET, MANIFEST, optimize
 
 __all__ = ["compare", "CompareResult", "check_budgets", "load_reference_front", "anytime_grid", "igd_plus",
            "union_front", "COMPARE_COLUMNS", "METRICS"]

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..serialize import csv_text
 from .algorithms import algo_label
-from .runner import REF_POINT
+from .metrics import REF_POINT
 
 __all__ = ["write_outputs", "markdown", "SUMMARY_COLUMNS", "RANK_COLUMNS"]
 

@@ -3,8 +3,8 @@
 Every front here is an array of positive objectives (η_J, η_M), shape (k, 2), both maximised; the
 indicators work in pymoo's minimised objectives f = (−η_J, −η_M).
 
-* :func:`hypervolume` (from :mod:`hexa_sym.optim.runner`): :func:`moocore.hypervolume` with the fixed
-  reference point :data:`~hexa_sym.optim.runner.REF_POINT`.
+* :func:`hypervolume`: :func:`moocore.hypervolume` with the fixed reference point :data:`REF_POINT`
+  (justified in :mod:`hexa_sym.optim.runner`); :func:`front_history_record` is one row of a run's history.
 * :func:`igd_plus`: :func:`moocore.igd_plus` against a reference front after normalising each objective
   by that front's ideal–nadir range.
 * :func:`hv_subset`: hypervolume of the best ``k``-point subset of a front (hypervolume subset selection),
@@ -20,18 +20,48 @@ indicators work in pymoo's minimised objectives f = (−η_J, −η_M).
 from __future__ import annotations
 
 import math
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 import moocore
 import numpy as np
 
-from .runner import REF_POINT, hypervolume
-
-__all__ = ["hypervolume", "igd_plus", "hv_subset", "evals_to_reach", "union_front", "spread", "rank_test",
+__all__ = ["REF_POINT", "hypervolume", "front_history_record", "igd_plus", "hv_subset", "evals_to_reach", "union_front", "spread", "rank_test",
            "normaliser", "DEFAULT_SUBSET_K"]
+
+#: Fixed hypervolume reference point in pymoo's minimised objectives (−η_J, −η_M); see
+#: :mod:`hexa_sym.optim.runner` for its justification.
+REF_POINT = np.array([-0.40, -0.060])
 
 #: Default size of the hypervolume subset (issue contract: k = 100).
 DEFAULT_SUBSET_K = 100
+
+
+def hypervolume(F_eta: np.ndarray, ref: np.ndarray = REF_POINT) -> float:
+    """Hypervolume (moocore) of positive objectives (η_J, η_M), in minimised form against ``ref``.
+
+    Parameters
+    ----------
+    F_eta : (k, 2) array of (η_J, η_M); k may be 0.
+    ref : reference point in minimised objectives (−η_J, −η_M), default :data:`REF_POINT`.
+
+    Returns
+    -------
+    float
+        0 for an empty front or one that does not dominate ``ref``.
+    """
+    F = -np.asarray(F_eta, float).reshape(-1, 2)
+    if len(F) == 0:
+        return 0.0
+    return float(moocore.hypervolume(F, ref=np.asarray(ref, float)))
+
+
+def front_history_record(F_eta: np.ndarray, n_evals: int, gen: int, elapsed: float,
+                         ref: np.ndarray = REF_POINT) -> dict[str, Any]:
+    """One history row: gen, n_evals, n_front, hypervolume (w.r.t. ``ref``), best η_J, best η_M, elapsed [s]."""
+    F = np.asarray(F_eta, float).reshape(-1, 2)
+    return {"gen": int(gen), "n_evals": int(n_evals), "n_front": int(len(F)), "hypervolume": hypervolume(F, ref),
+            "best_eta_J": float(F[:, 0].max()) if len(F) else math.nan,
+            "best_eta_M": float(F[:, 1].max()) if len(F) else math.nan, "elapsed": float(elapsed)}
 
 
 def _as_front(F_eta) -> np.ndarray:

@@ -8,14 +8,17 @@ less common keyword arguments) pass through unchecked; the function that receive
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
 from ..errors import InvalidOptionError
+from ..serialize import jsonable
 from .moba.adaptive import RECRUITMENTS, SITE_SELECTIONS
 
-__all__ = ["OptionRule", "OPTION_RULES", "check_options", "check_value"]
+__all__ = ["OptionRule", "OPTION_RULES", "check_options", "check_value", "resolve_options", "canonical",
+           "manifest_value"]
 
 
 @dataclass(frozen=True)
@@ -145,3 +148,40 @@ def check_options(algo: str, opts: dict) -> None:
         if a is not None and k is not None and a < k:
             raise InvalidOptionError(f"{algo} option archive_size={a} is below n_nondominated={k}: the run could "
                                      "never stop on n_nondominated; raise archive_size or lower n_nondominated")
+
+
+def manifest_value(obj):
+    """Option values as JSON data; anything else cannot be recorded in the manifest."""
+    try:
+        return jsonable(obj, strict=True)
+    except TypeError as exc:
+        raise InvalidOptionError(f"{exc}: it cannot be recorded in the manifest (use numbers, strings, "
+                                 "lists or dicts)") from None
+
+
+def canonical(obj):
+    """JSON round trip, so values compare the way they are stored in the manifest."""
+    return json.loads(json.dumps(manifest_value(obj)))
+
+
+def resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
+    """Every option of ``algo``: its defaults updated with ``given``, checked (unknown names, values).
+
+    Raises
+    ------
+    InvalidOptionError
+        An unknown option (the message lists the accepted ones) or a value of the wrong type or range
+        (:func:`hexa_sym.optim.options.check_options`).
+    """
+    from .algorithms import default_options
+    opts = default_options(algo)
+    unknown = sorted(set(given) - set(opts))
+    if unknown:
+        raise InvalidOptionError(
+            f"unknown {algo} option{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; accepted: "
+            f"{', '.join(sorted(opts))}")
+    if "ngh_rel" in opts and given.get("ngh_rel") is not None and "ngh" not in given:
+        opts["ngh"] = None          # ngh_rel replaces the Table 1 radii
+    opts.update(given)
+    check_options(algo, opts)
+    return canonical(opts)

@@ -51,46 +51,39 @@ unpickled are described in :mod:`hexa_sym.optim.rundir`.
 from __future__ import annotations
 
 import contextlib
-import copy
 import datetime as _dt
-import json
 import logging
-import math
 import os
 import platform
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
-import moocore
 import numpy as np
-from pymoo.core.termination import Termination as _Termination
 
 from ..constraints import constraint_names
 from ..distributed import check_chunk_size
 from ..errors import CheckpointError, InvalidOptionError, RunDirError
 from ..options import check_n_threads
 from ..problem import HexaProblem
-from ..serialize import csv_text, ensure_output_dir, jsonable, package_versions
+from ..serialize import csv_text, ensure_output_dir, package_versions
 from ..workspace import Grid, make_grid
-from .algorithms import ALGOS, check_algo, default_options, first_generation, make_algorithm
-from .options import check_options
+from .algorithms import ALGOS, check_algo, default_options
+from .loop import (HISTORY_COLUMNS, BudgetTermination, hexa_problem, make_run_algorithm, run_eps, run_pymoo,
+                   write_history)
+from .metrics import REF_POINT, front_history_record, hypervolume
+from .options import canonical, manifest_value, resolve_options
 from .peers import PenalisedProblem
 from .result import OptimizeResult
-from .rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G, HISTORY, MANIFEST, SUMMARY, atomic_write_text, load_checkpoint,
-                     checkpoint_key, read_manifest, remove_temp_files, run_lock, save_checkpoint,
-                     write_json)
+from .rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G, HISTORY, MANIFEST, SUMMARY, atomic_write_text, checkpoint_key,
+                     load_checkpoint, read_manifest, remove_temp_files, run_lock, save_checkpoint, write_json)
 
 
 __all__ = ["optimize", "load_run", "read_manifest", "default_options", "hypervolume", "front_history_record", "BudgetTermination",
            "REF_POINT", "ALGOS", "ALGO_OPTIONS", "DEFAULT_BUDGET", "FRONT_COLUMNS", "HISTORY_COLUMNS",
-           "RunDirError"]
+           "RunDirError", "resolve_options", "hexa_problem"]
 
 log = logging.getLogger(__name__)
-
-#: Fixed hypervolume reference point in pymoo's minimised objectives (−η_J, −η_M); see the module docstring.
-REF_POINT = np.array([-0.40, -0.060])
 
 DEFAULT_BUDGET = 20000
 
@@ -99,7 +92,6 @@ DEFAULT_BUDGET = 20000
 ALGO_OPTIONS: dict[str, dict[str, Any]] = {a: default_options(a) for a in ALGOS if a != "eps-ipopt"}
 
 FRONT_COLUMNS = ("r_B", "r_P", "theta_P_deg", "l1", "l2", "eta_J", "eta_M")
-HISTORY_COLUMNS = ("gen", "n_evals", "n_front", "hypervolume", "best_eta_J", "best_eta_M", "elapsed")
 
 _FORMAT = 1      # layout of the manifest and of the pickled run state (the file format is rundir's)
 
@@ -122,114 +114,13 @@ def _val(v):
     return v.value if isinstance(v, _Default) else v
 
 
-# ------------------------------------------------------------------------------------------ indicators
-def hypervolume(F_eta: np.ndarray, ref: np.ndarray = REF_POINT) -> float:
-    """Hypervolume (moocore) of positive objectives (η_J, η_M), in minimised form against ``ref``.
-
-    Parameters
-    ----------
-    F_eta : (k, 2) array of (η_J, η_M); k may be 0.
-    ref : reference point in minimised objectives (−η_J, −η_M), default :data:`REF_POINT`.
-
-    Returns
-    -------
-    float
-        0 for an empty front or one that does not dominate ``ref``.
-    """
-    F = -np.asarray(F_eta, float).reshape(-1, 2)
-    if len(F) == 0:
-        return 0.0
-    return float(moocore.hypervolume(F, ref=np.asarray(ref, float)))
-
-
-def front_history_record(F_eta: np.ndarray, n_evals: int, gen: int, elapsed: float,
-                         ref: np.ndarray = REF_POINT) -> dict[str, Any]:
-    """One history row: gen, n_evals, n_front, hypervolume (w.r.t. ``ref``), best η_J, best η_M, elapsed [s]."""
-    F = np.asarray(F_eta, float).reshape(-1, 2)
-    return {"gen": int(gen), "n_evals": int(n_evals), "n_front": int(len(F)), "hypervolume": hypervolume(F, ref),
-            "best_eta_J": float(F[:, 0].max()) if len(F) else math.nan,
-            "best_eta_M": float(F[:, 1].max()) if len(F) else math.nan, "elapsed": float(elapsed)}
-
-
-# ------------------------------------------------------------------------------------------ termination
-class BudgetTermination(_Termination):
-    """Stop once ``budget`` design evaluations have been spent.
-
-    Parameters
-    ----------
-    budget : int
-        Number of design evaluations (``algorithm.evaluator.n_eval``).
-
-    Notes
-    -----
-    The runner cuts every infill population to what is left of the budget, so the count reaches the
-    budget exactly and never exceeds it.
-    """
-
-    def __init__(self, budget: int):
-        super().__init__()
-        self.budget = int(budget)
-
-    def _update(self, algorithm) -> float:
-        n = int(algorithm.evaluator.n_eval)
-        return 1.0 if n >= self.budget else n / self.budget
-
-
-# ------------------------------------------------------------------------------------------ options
-def _jsonable(obj):
-    """Option values as JSON data; anything else cannot be recorded in the manifest."""
-    try:
-        return jsonable(obj, strict=True)
-    except TypeError as exc:
-        raise InvalidOptionError(f"{exc}: it cannot be recorded in the manifest (use numbers, strings, "
-                                 "lists or dicts)") from None
-
-
-def _canon(obj):
-    """JSON round trip, so values compare the way they are stored in the manifest."""
-    return json.loads(json.dumps(_jsonable(obj)))
-
-
-def resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
-    """Every option of ``algo``: its defaults updated with ``given``, checked (unknown names, values).
-
-    Raises
-    ------
-    InvalidOptionError
-        An unknown option (the message lists the accepted ones) or a value of the wrong type or range
-        (:func:`hexa_sym.optim.options.check_options`).
-    """
-    opts = default_options(algo)
-    unknown = sorted(set(given) - set(opts))
-    if unknown:
-        raise InvalidOptionError(
-            f"unknown {algo} option{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}; accepted: "
-            f"{', '.join(sorted(opts))}")
-    if "ngh_rel" in opts and given.get("ngh_rel") is not None and "ngh" not in given:
-        opts["ngh"] = None          # ngh_rel replaces the Table 1 radii
-    opts.update(given)
-    check_options(algo, opts)
-    return _canon(opts)
-
-
-
-
 def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
 # ------------------------------------------------------------------------------------------ file helpers
-def _write_history(run_dir: Path, history: list[dict], fsync: bool = False) -> None:
-    atomic_write_text(run_dir / HISTORY, csv_text(HISTORY_COLUMNS, [[h[k] for k in HISTORY_COLUMNS]
-                                                                     for h in history]), fsync)
-
-
 def _write_json(path: Path, obj) -> None:
-    write_json(path, _jsonable(obj))
-
-
-def _save_checkpoint(run_dir: Path, state: dict) -> None:
-    save_checkpoint(run_dir, state)
+    write_json(path, manifest_value(obj))
 
 
 def _load_checkpoint(run_dir: Path, trust: bool = False) -> dict | None:
@@ -268,191 +159,13 @@ def _write_outputs(run_dir: Path, res: OptimizeResult, names, var_names=FRONT_CO
     atomic_write_text(run_dir / FRONT, csv_text(tuple(var_names) + FRONT_COLUMNS[5:], rows.tolist()))
     G = res.G if res.G is not None else np.zeros((len(res.X), 0))
     atomic_write_text(run_dir / FRONT_G, csv_text(list(names), G.tolist()))
-    _write_history(run_dir, res.history, fsync=True)
+    write_history(run_dir, res.history, fsync=True)
     _write_json(run_dir / SUMMARY, {
         "algo": res.algo, "seed": res.seed, "n_front": len(res.F), "n_evals": res.n_evals,
         "wall_time": res.wall_time, "hypervolume": hypervolume(res.F, ref), "ref_point": ref,
         "best_eta_J": float(res.F[:, 0].max()) if len(res.F) else None,
         "best_eta_M": float(res.F[:, 1].max()) if len(res.F) else None,
         "n_gen": res.info.get("n_gen"), "stop_reason": res.info.get("stop_reason"), "finished": _now()})
-
-
-# ------------------------------------------------------------------------------------------ algorithms
-def _make_algorithm(algo: str, opts: dict, seed: int, budget: int):
-    from pymoo.core.termination import TerminateIfAny
-
-    from .moba import NonDominatedTermination
-    alg = make_algorithm(algo, opts, budget)
-    first = first_generation(alg)
-    if budget < first:
-        raise InvalidOptionError(f"budget {budget} is smaller than the first generation of {algo} "
-                                 f"({first} evaluations); raise the budget or shrink the population")
-    term = BudgetTermination(budget)
-    if opts.get("n_nondominated") is not None:
-        term = TerminateIfAny(term, NonDominatedTermination(int(opts["n_nondominated"])))
-    return alg, term
-
-
-def hexa_problem(problem) -> HexaProblem:
-    """The design problem behind an algorithm's problem (itself, or the one a penalty wraps): a
-    :class:`HexaProblem`, or another robot's :class:`~hexa_sym.problems.robot_problem.RobotProblem`."""
-    return problem.inner if isinstance(problem, PenalisedProblem) else problem
-
-
-def _true_arrays(pop):
-    """(X, F minimised, G) of an evaluated Population on the real problem (not a penalised view)."""
-    X = np.asarray(pop.get("X"), float)
-    if pop[0].get("F_raw") is not None:
-        return X, np.asarray(pop.get("F_raw"), float), np.asarray(pop.get("G_raw"), float)
-    return X, np.asarray(pop.get("F"), float), np.asarray(pop.get("G"), float)
-
-
-def _pop_front(pop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(X, F minimised, G) of the feasible non-dominated distinct members of a pymoo Population."""
-    if pop is None or len(pop) == 0:
-        return np.zeros((0, 5)), np.zeros((0, 2)), None
-    X, F, G = _true_arrays(pop)
-    feas = (G <= 0.0).all(axis=1)
-    X, F, G = X[feas], F[feas], G[feas]
-    if len(F):
-        keep = moocore.is_nondominated(F, keep_weakly=False)
-        X, F, G = X[keep], F[keep], G[keep]
-    return X, F, G
-
-
-def _merge_archive(archive, pop):
-    """Non-dominated feasible union of the runner archive (X, F, G) and an evaluated Population."""
-    Xn, Fn, Gn = _pop_front(pop)
-    if archive is None:
-        return Xn, Fn, Gn
-    X, F, G = archive
-    if len(Fn) == 0:
-        return archive
-    if G is None or len(F) == 0:
-        return Xn, Fn, Gn
-    X, F, G = np.vstack([X, Xn]), np.vstack([F, Fn]), np.vstack([G, Gn])
-    keep = moocore.is_nondominated(F, keep_weakly=False)     # keeps the earliest of duplicates
-    return X[keep], F[keep], G[keep]
-
-
-def _current_front(algo: str, opts: dict, alg, archive):
-    if hasattr(alg, "archive_arrays"):          # MOBA's own archive (the runner's, unless capped)
-        return alg.archive_arrays()
-    if opts.get("front", "archive") == "archive":
-        return archive if archive is not None else _pop_front(None)
-    return _pop_front(alg.opt)
-
-
-def _check_count(algo: str, alg, budget: int) -> int:
-    """The true evaluation count (rows the problem evaluated); a mismatch or overrun is a bug."""
-    n_true = int(hexa_problem(alg.problem).n_evaluated)
-    if n_true != int(alg.evaluator.n_eval):
-        raise RuntimeError(f"{algo}: the problem evaluated {n_true} designs but pymoo counted "
-                           f"{alg.evaluator.n_eval}")
-    if n_true > budget:
-        raise RuntimeError(f"{algo} spent {n_true} evaluations, budget {budget}")
-    return n_true
-
-
-def _run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_threads: int) -> OptimizeResult:
-    from tqdm.auto import tqdm
-    algo, opts, budget = cfg["algo"], cfg["options"], cfg["budget"]
-    snaps = sorted(int(b) for b in cfg.get("snapshots") or [])
-    state.setdefault("snapshots", {})
-    alg = state["algorithm"]
-    hexa_problem(alg.problem).n_threads = int(n_threads)   # threads do not change results; may differ on resume
-    ref = np.asarray(getattr(hexa_problem(alg.problem), "ref_point", REF_POINT), float)
-    t_start = time.perf_counter() - state["elapsed"]
-    bar = tqdm(total=budget, initial=int(alg.evaluator.n_eval), unit="eval", file=sys.stderr,
-               disable=not progress, desc=f"{algo} seed {cfg['seed']}", dynamic_ncols=True, leave=True)
-    try:
-        while alg.has_next():
-            n0 = int(alg.evaluator.n_eval)
-            infills = alg.ask()
-            if infills is None or len(infills) == 0:     # a GA that could not mate anything new
-                break
-            if len(infills) > budget - n0:
-                infills = infills[:budget - n0]           # the partial last generation
-            alg.evaluator.eval(alg.problem, infills, algorithm=alg)
-            n1 = _check_count(algo, alg, budget)
-            for b in snaps:                                # fronts after the first b evaluations
-                if n0 < b <= n1 and str(b) not in state["snapshots"]:
-                    Xs, Fs, _ = _merge_archive(state["archive"], infills[:b - n0])
-                    state["snapshots"][str(b)] = {"X": Xs, "F": -Fs}
-            alg.tell(infills=infills)
-            alg.off = None   # pymoo's copy of the last infills, never read again: 80 % of a MOBA checkpoint
-            state["archive"] = _merge_archive(state["archive"], infills)
-            X, F, G = _current_front(algo, opts, alg, state["archive"])
-            elapsed = time.perf_counter() - t_start
-            rec = front_history_record(-F, n1, len(state["history"]) + 1, elapsed, ref)
-            state["history"].append(rec)
-            state["elapsed"] = elapsed
-            if run_dir is not None:
-                _save_checkpoint(run_dir, state)
-                _write_history(run_dir, state["history"])
-            bar.update(n1 - n0)
-            bar.set_postfix(front=rec["n_front"], eta_J=f"{rec['best_eta_J']:.4f}",
-                            eta_M=f"{rec['best_eta_M']:.4f}", refresh=False)
-            log.info("%s gen %d: %d evals, front %d, HV %.6g", algo, rec["gen"], rec["n_evals"],
-                     rec["n_front"], rec["hypervolume"])
-    finally:
-        bar.close()
-    X, F, G = _current_front(algo, opts, alg, state["archive"])
-    n_evals = _check_count(algo, alg, budget)
-    stop = "budget" if n_evals >= budget else "no new offspring"
-    crit = getattr(alg.termination, "criteria", None)
-    if crit is not None and len(crit) > 1 and crit[1].has_terminated():
-        stop = "n_nondominated"
-    info = {"n_gen": len(state["history"]), "budget": budget, "options": opts, "stop_reason": stop,
-            "ref_point": ref.tolist(), "problem": cfg.get("problem"),
-            "backend": getattr(hexa_problem(alg.problem), "evaluator", hexa_problem(alg.problem)).backend,
-            "run_dir": None if run_dir is None else str(run_dir), "penalised": check_algo(algo).penalised,
-            "snapshots": dict(state["snapshots"])}
-    if algo == "nsga2":
-        info["n_final_population_front"] = len(_pop_front(alg.opt)[1])
-    res = OptimizeResult(X, -F, G, n_evals, float(state["elapsed"]), algo, cfg["seed"],
-                         list(state["history"]), info).sorted()
-    return res
-
-
-def _run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
-    from tqdm.auto import tqdm
-
-    from .eps_ipopt import eps_constraint_front
-    o = cfg["options"]
-    n_solves = 2 + int(o["n_levels"]) * (2 if o.get("sweep") == "both" else 1)   # bar total (approximate)
-    bar = tqdm(total=n_solves, unit="solve", file=sys.stderr, disable=not progress, desc="eps-ipopt",
-               dynamic_ncols=True)
-    stamps: list[float] = []
-    try:
-        def cb(rec):
-            stamps.append(time.perf_counter() - t0)
-            bar.update(1)
-            bar.set_postfix(eta_J=f"{rec['eta_J']:.4f}", eta_M=f"{rec['eta_M']:.4f}", refresh=False)
-        kw = dict(o, grid=cfg["grid"], mode=cfg["mode"], progress=cb, backend=cfg["backend"], budget=cfg["budget"])
-        t0 = time.perf_counter()
-        raw = eps_constraint_front(**kw)
-        wall = time.perf_counter() - t0
-    finally:
-        bar.close()
-    # the standard history: the front of the successful solves so far after each solve
-    hist, pts = [], []
-    for k, h in enumerate(raw.history):
-        if h.get("success"):
-            pts.append([h["eta_J"], h["eta_M"]])
-        P = np.array(pts).reshape(-1, 2)
-        if len(P):
-            P = P[moocore.is_nondominated(-P, keep_weakly=False)]
-        hist.append(front_history_record(P, h["n_evals"], k + 1, stamps[k] if k < len(stamps) else wall))
-    info = dict(raw.info)
-    info.update({"n_gen": len(hist), "budget": cfg["budget"], "options": o, "stop_reason": raw.info["stop_reason"],
-                 "ref_point": REF_POINT.tolist(), "run_dir": None if run_dir is None else str(run_dir),
-                 "eps_history": raw.history})
-    X, F, G = raw.X, raw.F, raw.G
-    if len(F):   # distinct points only, like the other optimisers' fronts (two solves may agree exactly)
-        keep = moocore.is_nondominated(-F, keep_weakly=False)
-        X, F, G = X[keep], F[keep], None if G is None else G[keep]
-    return OptimizeResult(X, F, G, int(raw.n_evals), float(wall), "eps-ipopt", None, hist, info).sorted()
 
 
 # ------------------------------------------------------------------------------------------ entry point
@@ -489,14 +202,14 @@ def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
     for key, val in given.items():
         if key == "options":
             for k, v in val.items():
-                if _canon(v) != manifest["options"].get(k):
-                    bad.append(f"option {k}={_canon(v)!r} (run has {manifest['options'].get(k)!r})")
+                if canonical(v) != manifest["options"].get(k):
+                    bad.append(f"option {k}={canonical(v)!r} (run has {manifest['options'].get(k)!r})")
         elif key == "grid":
             if make_grid(val).name != manifest["grid_name"]:
                 bad.append(f"grid={val!r} (run has {manifest['grid']!r})")
         elif key == "seed" and manifest["algo"] == "eps-ipopt":
             continue
-        elif _canon(val) != manifest.get(key):
+        elif canonical(val) != manifest.get(key):
             bad.append(f"{key}={val!r} (run has {manifest.get(key)!r})")
     if bad:
         raise RunDirError(f"cannot resume {run_dir}: " + "; ".join(bad)
@@ -649,7 +362,7 @@ def _fresh_state(cfg: dict, n_threads: int) -> dict:
         problem = get(cfg["problem"], grid=cfg["grid"], backend=cfg["backend"], n_threads=n_threads)
     else:
         problem = HexaProblem(grid=cfg["grid"], mode=cfg["mode"], backend=cfg["backend"], n_threads=n_threads)
-    alg, term = _make_algorithm(cfg["algo"], ngh_per_unit(cfg["options"], problem), cfg["seed"], cfg["budget"])
+    alg, term = make_run_algorithm(cfg["algo"], ngh_per_unit(cfg["options"], problem), cfg["seed"], cfg["budget"])
     if check_algo(cfg["algo"]).penalised:
         problem = PenalisedProblem(problem, cfg["options"]["penalty"])
     alg.setup(problem, termination=term, seed=cfg["seed"], verbose=False)
@@ -660,23 +373,23 @@ def _fresh_state(cfg: dict, n_threads: int) -> dict:
 def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool, n_threads: int,
              dask=(None, None)):
     if cfg["algo"] == "eps-ipopt":
-        res = _run_eps(cfg, run_dir, progress)
+        res = run_eps(cfg, run_dir, progress)
         names = constraint_names(cfg["mode"])
     else:
         if state is None:
             state = _fresh_state(cfg, n_threads)
             if run_dir is not None:
-                _save_checkpoint(run_dir, state)
+                save_checkpoint(run_dir, state)
         # the Dask client is never pickled with the problem: (re)attach it to a fresh or resumed run
         hp = hexa_problem(state["algorithm"].problem)
         hp.executor, hp.chunk_size = dask
-        res = _run_pymoo(cfg, state, run_dir, progress, n_threads)
+        res = run_pymoo(cfg, state, run_dir, progress, n_threads)
         names = hexa_problem(state["algorithm"].problem).constraint_names
         var_names = hexa_problem(state["algorithm"].problem).var_names
     res.info["constraint_names"] = list(names)
     if run_dir is not None:
         _write_outputs(run_dir, res, names, *([] if cfg["algo"] == "eps-ipopt" else [var_names]))
-        _save_checkpoint(run_dir, {"format": _FORMAT, "algo": cfg["algo"], "algorithm": None, "archive": None,
+        save_checkpoint(run_dir, {"format": _FORMAT, "algo": cfg["algo"], "algorithm": None, "archive": None,
                                    "history": res.history, "elapsed": res.wall_time, "done": True,
                                    "result": res})
     log.info("%s: front %d, %d evaluations, %.1f s", cfg["algo"], len(res.F), res.n_evals, res.wall_time)

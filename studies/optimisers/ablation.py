@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 import hexa_sym as hx
-from hexa_sym.optim.runner import REF_POINT, hypervolume
+from hexa_sym.optim.metrics import REF_POINT, hypervolume
 from hexa_sym.serialize import csv_text, package_versions
 
 HERE = Path(__file__).resolve().parent

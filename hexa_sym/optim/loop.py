@@ -1,0 +1,237 @@
+"""The optimisation loop of one run: the budget, the algorithm with its stopping rules, the archive of
+every design evaluated, the ask/tell loop with its checkpoints, and the ε-constraint sweep's adapter.
+
+:mod:`hexa_sym.optim.runner` prepares a run (options, run directory, resume) and calls
+:func:`run_pymoo` or :func:`run_eps`; the budget rules are stated in its module docstring.
+"""
+from __future__ import annotations
+
+import logging
+import sys
+import time
+from pathlib import Path
+
+import moocore
+import numpy as np
+from pymoo.core.termination import Termination as _Termination
+
+from ..errors import InvalidOptionError
+from ..problem import HexaProblem
+from ..serialize import csv_text
+from .algorithms import check_algo, first_generation, make_algorithm
+from .metrics import REF_POINT, front_history_record
+from .peers import PenalisedProblem
+from .result import OptimizeResult
+from .rundir import HISTORY, atomic_write_text, save_checkpoint
+
+__all__ = ["BudgetTermination", "make_run_algorithm", "hexa_problem", "run_pymoo", "run_eps", "write_history",
+           "HISTORY_COLUMNS"]
+
+log = logging.getLogger("hexa_sym.optim.runner")
+
+HISTORY_COLUMNS = ("gen", "n_evals", "n_front", "hypervolume", "best_eta_J", "best_eta_M", "elapsed")
+
+
+def write_history(run_dir: Path, history: list[dict], fsync: bool = False) -> None:
+    atomic_write_text(run_dir / HISTORY, csv_text(HISTORY_COLUMNS, [[h[k] for k in HISTORY_COLUMNS]
+                                                                     for h in history]), fsync)
+
+
+class BudgetTermination(_Termination):
+    """Stop once ``budget`` design evaluations have been spent.
+
+    Parameters
+    ----------
+    budget : int
+        Number of design evaluations (``algorithm.evaluator.n_eval``).
+
+    Notes
+    -----
+    The runner cuts every infill population to what is left of the budget, so the count reaches the
+    budget exactly and never exceeds it.
+    """
+
+    def __init__(self, budget: int):
+        super().__init__()
+        self.budget = int(budget)
+
+    def _update(self, algorithm) -> float:
+        n = int(algorithm.evaluator.n_eval)
+        return 1.0 if n >= self.budget else n / self.budget
+
+
+def make_run_algorithm(algo: str, opts: dict, seed: int, budget: int):
+    from pymoo.core.termination import TerminateIfAny
+
+    from .moba import NonDominatedTermination
+    alg = make_algorithm(algo, opts, budget)
+    first = first_generation(alg)
+    if budget < first:
+        raise InvalidOptionError(f"budget {budget} is smaller than the first generation of {algo} "
+                                 f"({first} evaluations); raise the budget or shrink the population")
+    term = BudgetTermination(budget)
+    if opts.get("n_nondominated") is not None:
+        term = TerminateIfAny(term, NonDominatedTermination(int(opts["n_nondominated"])))
+    return alg, term
+
+
+def hexa_problem(problem) -> HexaProblem:
+    """The design problem behind an algorithm's problem (itself, or the one a penalty wraps): a
+    :class:`HexaProblem`, or another robot's :class:`~hexa_sym.problems.robot_problem.RobotProblem`."""
+    return problem.inner if isinstance(problem, PenalisedProblem) else problem
+
+
+def _true_arrays(pop):
+    """(X, F minimised, G) of an evaluated Population on the real problem (not a penalised view)."""
+    X = np.asarray(pop.get("X"), float)
+    if pop[0].get("F_raw") is not None:
+        return X, np.asarray(pop.get("F_raw"), float), np.asarray(pop.get("G_raw"), float)
+    return X, np.asarray(pop.get("F"), float), np.asarray(pop.get("G"), float)
+
+
+def _pop_front(pop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(X, F minimised, G) of the feasible non-dominated distinct members of a pymoo Population."""
+    if pop is None or len(pop) == 0:
+        return np.zeros((0, 5)), np.zeros((0, 2)), None
+    X, F, G = _true_arrays(pop)
+    feas = (G <= 0.0).all(axis=1)
+    X, F, G = X[feas], F[feas], G[feas]
+    if len(F):
+        keep = moocore.is_nondominated(F, keep_weakly=False)
+        X, F, G = X[keep], F[keep], G[keep]
+    return X, F, G
+
+
+def _merge_archive(archive, pop):
+    """Non-dominated feasible union of the runner archive (X, F, G) and an evaluated Population."""
+    Xn, Fn, Gn = _pop_front(pop)
+    if archive is None:
+        return Xn, Fn, Gn
+    X, F, G = archive
+    if len(Fn) == 0:
+        return archive
+    if G is None or len(F) == 0:
+        return Xn, Fn, Gn
+    X, F, G = np.vstack([X, Xn]), np.vstack([F, Fn]), np.vstack([G, Gn])
+    keep = moocore.is_nondominated(F, keep_weakly=False)     # keeps the earliest of duplicates
+    return X[keep], F[keep], G[keep]
+
+
+def _current_front(algo: str, opts: dict, alg, archive):
+    if hasattr(alg, "archive_arrays"):          # MOBA's own archive (the runner's, unless capped)
+        return alg.archive_arrays()
+    if opts.get("front", "archive") == "archive":
+        return archive if archive is not None else _pop_front(None)
+    return _pop_front(alg.opt)
+
+
+def _check_count(algo: str, alg, budget: int) -> int:
+    """The true evaluation count (rows the problem evaluated); a mismatch or overrun is a bug."""
+    n_true = int(hexa_problem(alg.problem).n_evaluated)
+    if n_true != int(alg.evaluator.n_eval):
+        raise RuntimeError(f"{algo}: the problem evaluated {n_true} designs but pymoo counted "
+                           f"{alg.evaluator.n_eval}")
+    if n_true > budget:
+        raise RuntimeError(f"{algo} spent {n_true} evaluations, budget {budget}")
+    return n_true
+
+
+def run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_threads: int) -> OptimizeResult:
+    from tqdm.auto import tqdm
+    algo, opts, budget = cfg["algo"], cfg["options"], cfg["budget"]
+    snaps = sorted(int(b) for b in cfg.get("snapshots") or [])
+    state.setdefault("snapshots", {})
+    alg = state["algorithm"]
+    hexa_problem(alg.problem).n_threads = int(n_threads)   # threads do not change results; may differ on resume
+    ref = np.asarray(getattr(hexa_problem(alg.problem), "ref_point", REF_POINT), float)
+    t_start = time.perf_counter() - state["elapsed"]
+    bar = tqdm(total=budget, initial=int(alg.evaluator.n_eval), unit="eval", file=sys.stderr,
+               disable=not progress, desc=f"{algo} seed {cfg['seed']}", dynamic_ncols=True, leave=True)
+    try:
+        while alg.has_next():
+            n0 = int(alg.evaluator.n_eval)
+            infills = alg.ask()
+            if infills is None or len(infills) == 0:     # a GA that could not mate anything new
+                break
+            if len(infills) > budget - n0:
+                infills = infills[:budget - n0]           # the partial last generation
+            alg.evaluator.eval(alg.problem, infills, algorithm=alg)
+            n1 = _check_count(algo, alg, budget)
+            for b in snaps:                                # fronts after the first b evaluations
+                if n0 < b <= n1 and str(b) not in state["snapshots"]:
+                    Xs, Fs, _ = _merge_archive(state["archive"], infills[:b - n0])
+                    state["snapshots"][str(b)] = {"X": Xs, "F": -Fs}
+            alg.tell(infills=infills)
+            alg.off = None   # pymoo's copy of the last infills, never read again: 80 % of a MOBA checkpoint
+            state["archive"] = _merge_archive(state["archive"], infills)
+            X, F, G = _current_front(algo, opts, alg, state["archive"])
+            elapsed = time.perf_counter() - t_start
+            rec = front_history_record(-F, n1, len(state["history"]) + 1, elapsed, ref)
+            state["history"].append(rec)
+            state["elapsed"] = elapsed
+            if run_dir is not None:
+                save_checkpoint(run_dir, state)
+                write_history(run_dir, state["history"])
+            bar.update(n1 - n0)
+            bar.set_postfix(front=rec["n_front"], eta_J=f"{rec['best_eta_J']:.4f}",
+                            eta_M=f"{rec['best_eta_M']:.4f}", refresh=False)
+            log.info("%s gen %d: %d evals, front %d, HV %.6g", algo, rec["gen"], rec["n_evals"],
+                     rec["n_front"], rec["hypervolume"])
+    finally:
+        bar.close()
+    X, F, G = _current_front(algo, opts, alg, state["archive"])
+    n_evals = _check_count(algo, alg, budget)
+    stop = "budget" if n_evals >= budget else "no new offspring"
+    crit = getattr(alg.termination, "criteria", None)
+    if crit is not None and len(crit) > 1 and crit[1].has_terminated():
+        stop = "n_nondominated"
+    info = {"n_gen": len(state["history"]), "budget": budget, "options": opts, "stop_reason": stop,
+            "ref_point": ref.tolist(), "problem": cfg.get("problem"),
+            "backend": getattr(hexa_problem(alg.problem), "evaluator", hexa_problem(alg.problem)).backend,
+            "run_dir": None if run_dir is None else str(run_dir), "penalised": check_algo(algo).penalised,
+            "snapshots": dict(state["snapshots"])}
+    if algo == "nsga2":
+        info["n_final_population_front"] = len(_pop_front(alg.opt)[1])
+    res = OptimizeResult(X, -F, G, n_evals, float(state["elapsed"]), algo, cfg["seed"],
+                         list(state["history"]), info).sorted()
+    return res
+
+
+def run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
+    from tqdm.auto import tqdm
+
+    from .eps_ipopt import eps_constraint_front
+    o = cfg["options"]
+    n_solves = 2 + int(o["n_levels"]) * (2 if o.get("sweep") == "both" else 1)   # bar total (approximate)
+    bar = tqdm(total=n_solves, unit="solve", file=sys.stderr, disable=not progress, desc="eps-ipopt",
+               dynamic_ncols=True)
+    stamps: list[float] = []
+    try:
+        def cb(rec):
+            stamps.append(time.perf_counter() - t0)
+            bar.update(1)
+            bar.set_postfix(eta_J=f"{rec['eta_J']:.4f}", eta_M=f"{rec['eta_M']:.4f}", refresh=False)
+        kw = dict(o, grid=cfg["grid"], mode=cfg["mode"], progress=cb, backend=cfg["backend"], budget=cfg["budget"])
+        t0 = time.perf_counter()
+        raw = eps_constraint_front(**kw)
+        wall = time.perf_counter() - t0
+    finally:
+        bar.close()
+    # the standard history: the front of the successful solves so far after each solve
+    hist, pts = [], []
+    for k, h in enumerate(raw.history):
+        if h.get("success"):
+            pts.append([h["eta_J"], h["eta_M"]])
+        P = np.array(pts).reshape(-1, 2)
+        if len(P):
+            P = P[moocore.is_nondominated(-P, keep_weakly=False)]
+        hist.append(front_history_record(P, h["n_evals"], k + 1, stamps[k] if k < len(stamps) else wall))
+    info = dict(raw.info)
+    info.update({"n_gen": len(hist), "budget": cfg["budget"], "options": o, "stop_reason": raw.info["stop_reason"],
+                 "ref_point": REF_POINT.tolist(), "run_dir": None if run_dir is None else str(run_dir),
+                 "eps_history": raw.history})
+    X, F, G = raw.X, raw.F, raw.G
+    if len(F):   # distinct points only, like the other optimisers' fronts (two solves may agree exactly)
+        keep = moocore.is_nondominated(-F, keep_weakly=False)
+        X, F, G = X[keep], F[keep], None if G is None else G[keep]
+    return OptimizeResult(X, F, G, int(raw.n_evals), float(wall), "eps-ipopt", None, hist, info).sorted()
