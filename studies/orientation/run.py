@@ -1,6 +1,7 @@
 """Orientation in the task workspace: quadrature convergence, capability maps, the tilt study.
 
     python studies/orientation/run.py [--only convergence,capability,tilt] [--out DIR] [--quick]
+                                      [--workers N | --scheduler ADDRESS]
 
 (``--only tilt-replot`` redoes the tilt study's analysis and figure from ``DIR/summary_tilt.json``.)
 
@@ -177,19 +178,25 @@ def _nondominated(F: np.ndarray) -> np.ndarray:
     return keep
 
 
-def tilt_study(quick: bool, budget: int, seeds: int, mode: str = "paper") -> dict:
+def tilt_run(tilt: float, seed: int, budget: int, mode: str):
+    """One optimisation of the tilt study (a Dask task when a client is given): (X, F, wall time)."""
     from hexa_sym.optim import optimize
+    g = hs.make_grid("paper", orientations=f"tilt={tilt}", orientation_rule=STUDY_RULE)
+    r = optimize("nsga2", budget=budget, seed=seed, grid=g, mode=mode)
+    return r.X, r.F, r.wall_time
+
+
+def tilt_study(quick: bool, budget: int, seeds: int, mode: str = "paper", client=None) -> dict:
+    from hexa_sym.distributed import run_tasks
     res = {"algo": "nsga2", "budget": budget, "seeds": list(range(seeds)), "rule": STUDY_RULE,
            "torsion_deg": 0, "positions": "paper", "mode": mode, "levels": {}}
+    jobs = [dict(tilt=T, seed=s, budget=budget, mode=mode) for T in TILTS for s in range(seeds)]
+    names = [f"tilt {j['tilt']:g} seed {j['seed']}" for j in jobs]
+    runs = dict(zip(((j["tilt"], j["seed"]) for j in jobs),
+                    run_tasks(client, tilt_run, jobs, names, desc="tilt study", logger=log)))
     for T in TILTS:
         g = hs.make_grid("paper", orientations=f"tilt={T}", orientation_rule=STUDY_RULE)
-        Xs, Fs, times = [], [], []
-        for s in range(seeds):
-            r = optimize("nsga2", budget=budget, seed=s, grid=g, mode=mode)
-            log.info("tilt %g seed %d: %d points in %.0f s", T, s, len(r.F), r.wall_time)
-            Xs.append(r.X)
-            Fs.append(r.F)
-            times.append(r.wall_time)
+        Xs, Fs, times = (list(v) for v in zip(*(runs[(T, s)] for s in range(seeds))))
         X, F = np.vstack(Xs), np.vstack(Fs)
         k = _nondominated(F)
         X, F = X[k], F[k]
@@ -269,6 +276,8 @@ def main(argv=None) -> int:
     ap.add_argument("--budget", type=int, default=None, help="evaluations per tilt-study run (10000)")
     ap.add_argument("--seeds", type=int, default=None, help="seeds per tilt level (3)")
     ap.add_argument("--mode", default="paper", choices=["paper", "realistic"], help="constraint mode of the tilt study")
+    ap.add_argument("--workers", type=int, default=None, help="tilt-study runs on a local Dask cluster of N workers")
+    ap.add_argument("--scheduler", default=None, metavar="ADDRESS", help="tilt-study runs on this Dask scheduler")
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     logging.getLogger("fontTools").setLevel(logging.WARNING)
@@ -286,7 +295,9 @@ def main(argv=None) -> int:
         elif stage == "capability":
             s = capability(args.quick)
         elif stage == "tilt":
-            s = tilt_study(args.quick, budget, seeds, args.mode)
+            from hexa_sym.distributed import client_for
+            with client_for(workers=args.workers, scheduler=args.scheduler) as client:
+                s = tilt_study(args.quick, budget, seeds, args.mode, client)
         elif stage == "tilt-replot":       # analysis and figure again from the stored runs
             stage = "tilt"
             s = tilt_analysis(json.loads((out / f"summary_{stage}{suffix}.json").read_text()))
