@@ -1,6 +1,7 @@
 """``--workers N`` and ``--scheduler ADDRESS``: the Dask options of the commands that can scale out.
 
-Used by ``hexa optimize``, ``hexa compare``, ``hexa reference`` and ``hexa figures``: :func:`add_options`
+Used by ``hexa optimize``, ``hexa compare`` and ``hexa figures`` (not ``hexa reference``, whose two sweeps fork from
+the end-point state; see docs/distributed.md): :func:`add_options`
 adds the two options to a sub-parser, :func:`client` opens the matching
 :func:`hexa_sym.distributed.client_for` context (None: run in this process).
 """
@@ -9,23 +10,14 @@ from __future__ import annotations
 import argparse
 import contextlib
 
+from .cli import positive_int
 from .distributed import DEFAULT_TIMEOUT, client_for
-
-
-def _workers(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer (>= 1), got {v}")
-    return v
 
 
 def add_options(p: argparse.ArgumentParser, what: str = "the work") -> None:
     """Add ``--workers`` and ``--scheduler`` to sub-parser ``p``."""
     g = p.add_argument_group("scale-out on Dask (docs/distributed.md)")
-    g.add_argument("--workers", type=_workers, default=None, metavar="N",
+    g.add_argument("--workers", type=positive_int, default=None, metavar="N",
                    help=f"run {what} on a local Dask cluster of N worker processes (N > 1; 1 = here, no Dask)")
     g.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help=f"run {what} on the Dask cluster whose scheduler is at ADDRESS (tcp://HOST:PORT); "
