@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import time
 
 import numpy as np
@@ -42,20 +41,14 @@ def best_time(fn, repeat: int) -> float:
 
 
 def machine() -> dict:
-    from hexa_sym.serialize import package_versions
-    cpu = "unknown"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    """bench_evaluator's machine record, plus the load and the Dask and package versions."""
+    from bench_evaluator import machine_info
+
     import dask
     import distributed
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
-            "platform": platform.platform(), "load_average": os.getloadavg(),
-            "dask": dask.__version__, "distributed": distributed.__version__, **package_versions()}
+    from hexa_sym.serialize import package_versions
+    return {**machine_info(), "load_average": os.getloadavg(), "dask": dask.__version__,
+            "distributed": distributed.__version__, **package_versions()}
 
 
 def main() -> None:
