@@ -1,7 +1,7 @@
 """``--workers N`` and ``--scheduler ADDRESS``: the Dask options of the commands that can scale out.
 
-Used by ``hexa optimize``, ``hexa compare`` and ``hexa figures`` (not ``hexa reference``, whose two sweeps fork from
-the end-point state; see docs/distributed.md): :func:`add_options`
+Used by ``hexa optimize``, ``hexa compare``, ``hexa figures`` and ``hexa reference`` (its two sweep directions
+as two Dask tasks; see docs/distributed.md): :func:`add_options`
 adds the two options to a sub-parser, :func:`client` opens the matching
 :func:`hexa_sym.distributed.client_for` context (None: run in this process).
 """

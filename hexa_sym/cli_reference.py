@@ -10,7 +10,10 @@ from .cli import CliError
 
 
 def cmd_reference(args) -> int:
-    from .optim.reference import PROBLEMS, reference_front, write_reference
+    from . import cli_dask
+    from .optim.reference import NO_REFERENCE, PROBLEMS, reference_front, write_reference
+    if args.problem in NO_REFERENCE:
+        raise CliError(f"no reference front for --problem {args.problem}: {NO_REFERENCE[args.problem]}")
     if args.problem not in PROBLEMS:
         raise CliError(f"unknown --problem {args.problem!r}; choose one of {', '.join(PROBLEMS)}")
     settings = {}
@@ -23,9 +26,10 @@ def cmd_reference(args) -> int:
         from tqdm.auto import tqdm
         bar = tqdm(unit="solve", file=sys.stderr, desc=f"reference {args.problem}", dynamic_ncols=True)
     try:
-        res = reference_front(args.problem, backend=args.backend, cache=not args.no_cache,
-                              refresh=args.refresh, progress=None if bar is None else (lambda rec: bar.update(1)),
-                              **settings)
+        with cli_dask.client(args) as client:
+            res = reference_front(args.problem, backend=args.backend, cache=not args.no_cache,
+                                  refresh=args.refresh, progress=None if bar is None else (lambda rec: bar.update(1)),
+                                  executor=client, **settings)
     finally:
         if bar is not None:
             bar.close()
@@ -41,6 +45,7 @@ def cmd_reference(args) -> int:
 
 def register(subparsers) -> None:
     """Add the ``reference`` sub-command to the ``hexa`` parser."""
+    from . import cli_dask
     p = subparsers.add_parser(
         "reference", help="reference Pareto front of a named problem (dense eps-constraint IPOPT, cached)",
         description="Write the reference Pareto front of a named problem to DIR/front.csv (eta_J, eta_M and "
@@ -48,11 +53,13 @@ def register(subparsers) -> None:
                     "computed once per problem, settings and package version and then loaded from the "
                     "hexa_sym cache directory.")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--problem", default="hexa-paper", help="hexa-paper (default) or hexa-realistic")
+    p.add_argument("--problem", default="hexa-paper", help="a problem of hexa_sym.problems with a reference front: hexa-paper "
+                   "(default), hexa-realistic, gough-stewart, hexa-6d")
     p.add_argument("--levels", type=int, default=None, metavar="N",
-                   help="eps levels per sweep direction (default 120; part of the cache key)")
+                   help="eps levels per sweep direction (default 120, gough-stewart 40; part of the cache key)")
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
     p.add_argument("--refresh", action="store_true", help="recompute and replace the cached front")
     p.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
     p.add_argument("--quiet", action="store_true", help="no progress bar (shown only when stderr is a terminal)")
+    cli_dask.add_options(p, "the two sweep directions")
     p.set_defaults(func=cmd_reference)

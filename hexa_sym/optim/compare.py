@@ -13,9 +13,10 @@ heuristics and is accepted when it spends *at most* the budget.
 
 Reference front
 ---------------
-:func:`load_reference_front` gives the problem's reference front (``hexa_sym.reference_front``) for the
-paper problem (grid "paper", mode "paper") when this hexa_sym has one; otherwise the non-dominated union of
-every front of the comparison is used, and every output says so.
+:func:`load_reference_front` gives the problem's reference front (``hexa_sym.reference_front``): every
+named problem with one (:data:`hexa_sym.optim.reference.PROBLEMS`: the Hexa's and the Gough–Stewart's) on
+its own grid; otherwise (a problem without one, such as "gough-stewart-6d", or another grid) the
+non-dominated union of every front of the comparison is used, and every output says so.
 
 Metrics (:mod:`hexa_sym.optim.metrics`; moocore; per run)
 ---------------------------------------------------------
@@ -103,15 +104,21 @@ class CompareResult:
     ref_point: np.ndarray | None = None
 
 
-def load_reference_front(grid="paper", mode="paper", backend: str = "compiled") -> tuple[np.ndarray, str] | None:
+def load_reference_front(grid="paper", mode="paper", backend: str = "compiled",
+                         problem: str | None = None) -> tuple[np.ndarray, str] | None:
     """The problem's reference front as positive (η_J, η_M) with a label, or None if there is none.
 
-    The named problems of :data:`hexa_sym.optim.reference.PROBLEMS` ("hexa-paper": grid "paper", mode
-    "paper"; "hexa-realistic": mode "realistic") have one, :func:`hexa_sym.reference_front` (computed
-    once, then loaded from the cache).
+    The named problems of :data:`hexa_sym.optim.reference.PROBLEMS` have one,
+    :func:`hexa_sym.reference_front` (computed once, then loaded from the cache). With ``problem`` (a
+    suite name) it is that problem's, if ``grid`` is the problem's own; without, the Hexa problem of
+    ``grid`` and ``mode`` ("hexa-paper": grid "paper", mode "paper"; "hexa-realistic": mode "realistic").
     """
     from .reference import PROBLEMS, reference_front
-    name = next((k for k, v in PROBLEMS.items() if v["grid"] == grid and v["mode"] == mode), None)
+    if problem is not None:
+        name = problem if problem in PROBLEMS and PROBLEMS[problem]["grid"] == grid else None
+    else:
+        name = next((k for k, v in PROBLEMS.items()
+                     if v["robot"] == "hexa" and v["grid"] == grid and v["mode"] == mode), None)
     if name is None:
         return None
     ref = reference_front(problem=name, backend=backend)
@@ -323,7 +330,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     if reference is not None:
         ref_front, ref_label = union_front([reference]), "reference front given to compare"
     else:
-        loaded = load_reference_front(grid, mode, backend) if spec is None or spec.robot == "hexa" else None
+        loaded = load_reference_front(grid, mode, backend, problem=None if spec is None else problem)
         if loaded is None:
             fallback = True
             ref_front = union

@@ -197,6 +197,14 @@ def run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_th
     return res
 
 
+def _robot(cfg: dict) -> str:
+    """Registry name of the robot of a run's config (the Hexa unless a problem of another robot is named)."""
+    if cfg.get("problem") is None:
+        return "hexa"
+    from ..problems import spec
+    return spec(cfg["problem"]).robot
+
+
 def run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
     from tqdm.auto import tqdm
 
@@ -211,7 +219,8 @@ def run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
             stamps.append(time.perf_counter() - t0)
             bar.update(1)
             bar.set_postfix(eta_J=f"{rec['eta_J']:.4f}", eta_M=f"{rec['eta_M']:.4f}", refresh=False)
-        kw = dict(o, grid=cfg["grid"], mode=cfg["mode"], progress=cb, backend=cfg["backend"], budget=cfg["budget"])
+        kw = dict(o, grid=cfg["grid"], mode=cfg["mode"], progress=cb, backend=cfg["backend"], budget=cfg["budget"],
+                  robot=_robot(cfg))
         t0 = time.perf_counter()
         raw = eps_constraint_front(**kw)
         wall = time.perf_counter() - t0

@@ -9,8 +9,14 @@ options), the sweep settings, the package version and a digest of the package's 
 A second call with the same settings loads the file; any change computes a new one. Files are written
 atomically, so concurrent processes never read a half-written front.
 
+Every problem of the suite has one: the Hexa's through its hand-tuned engine model, the Gough–Stewart
+platform's through the engine model built from its robot contract
+(:mod:`hexa_sym.optim.eps_ipopt.models`), with settings of its own (:data:`PROBLEM_SETTINGS`).
+``executor=`` (a dask.distributed Client) runs the two sweep directions as Dask tasks; the front is the
+same as the local run's (and so is its cache key).
+
 It is the baseline of IGD+ in comparisons: the result is an :class:`~hexa_sym.optim.result.OptimizeResult`
-with ``F`` (n, 2) = [η_J, η_M], ``X`` (n, 5) and ``info``.
+with ``F`` (n, 2) = [η_J, η_M], ``X`` (n, n_var) and ``info``.
 """
 from __future__ import annotations
 
@@ -31,20 +37,26 @@ from ..errors import InvalidOptionError
 from ..options import as_options
 from ..serialize import atomic_write_text, csv_text, jsonable, package_versions
 from ..workspace import make_grid
-from ..problem import HexaProblem
 from ..problems import PROBLEMS as SUITE
 from .eps_ipopt import eps_constraint_front, nondominated
 from .result import OptimizeResult
 
-__all__ = ["reference_front", "write_reference", "PROBLEMS", "REFERENCE_SETTINGS", "FRONT_CSV_COLUMNS",
-           "reference_key", "source_digest"]
+__all__ = ["reference_front", "write_reference", "PROBLEMS", "REFERENCE_SETTINGS", "PROBLEM_SETTINGS",
+           "front_csv_columns", "reference_key", "source_digest"]
 
 log = logging.getLogger(__name__)
 
-#: The problems with a reference front: the Hexa problems of :mod:`hexa_sym.problems` (constraint mode and
-#: workspace grid of each).
+#: Problems of :mod:`hexa_sym.problems` without a reference front, and why.
+NO_REFERENCE: dict[str, str] = {
+    "gough-stewart-6d": "its eps-constraint sweep is too slow for a reference (the 6-D grid has 17x the poses "
+                        "of the paper grid; see docs/optimisers/eps-constraint.md); compare against the "
+                        "union of the compared runs",
+}
+
+#: The problems with a reference front (robot, constraint mode and workspace grid of each).
 PROBLEMS: dict[str, dict[str, Any]] = {
-    name: {"mode": s.mode, "grid": s.grid} for name, s in SUITE.items() if s.robot == "hexa"}
+    name: {"robot": s.robot, "mode": s.mode, "grid": s.grid} for name, s in SUITE.items()
+    if name not in NO_REFERENCE}
 
 #: Settings of the reference sweeps (any keyword argument of ``eps_constraint_front``).
 REFERENCE_SETTINGS: dict[str, Any] = {
@@ -57,11 +69,14 @@ REFERENCE_SETTINGS: dict[str, Any] = {
     "lex_weights": (1e-3, 1e-5, 1e-7),
 }
 
+#: Overrides of :data:`REFERENCE_SETTINGS` per problem (see docs/optimisers/eps-constraint.md for the
+#: Gough–Stewart's: its feasible set is a small share of its box, so more starts are screened).
+PROBLEM_SETTINGS: dict[str, dict[str, Any]] = {
+    "gough-stewart": {"n_levels": 40, "n_starts": 512, "n_extreme_starts": 4},
+}
+
 #: Designs interpolated between neighbouring front points (and evaluated exactly) per gap.
 DENSIFY = 19
-
-#: Columns of ``front.csv``.
-FRONT_CSV_COLUMNS = ("eta_J", "eta_M", "r_B", "r_P", "theta_P_deg", "l1", "l2")
 
 #: Version of the cache file layout (part of the key).
 CACHE_FORMAT = 1
@@ -86,24 +101,39 @@ def source_digest() -> str:
 
 
 def _problem(problem: str) -> dict[str, Any]:
-    if problem in SUITE and problem not in PROBLEMS:
-        raise InvalidOptionError(f"no reference front for problem {problem!r} yet: the eps-constraint sweep "
-                                 f"solves the Hexa's problems only ({', '.join(PROBLEMS)})")
+    if problem in NO_REFERENCE:
+        raise InvalidOptionError(f"no reference front for problem {problem!r}: {NO_REFERENCE[problem]}")
     if problem not in PROBLEMS:
         raise InvalidOptionError(f"unknown problem {problem!r}; choose one of {', '.join(PROBLEMS)}")
     return PROBLEMS[problem]
 
 
-def _description(problem: str, settings: dict, options, limits: ConstraintLimits, backend: str) -> dict:
+def front_csv_columns(problem: str) -> tuple[str, ...]:
+    """Columns of ``front.csv`` of a problem: eta_J, eta_M, then its robot's design variables."""
+    from ..robots import get_robot
+    model = get_robot(_problem(problem)["robot"]).model()
+    return ("eta_J", "eta_M") + tuple(v.name for v in model.variables)
+
+
+def _exact_problem(spec: dict, options, limits, backend: str):
+    """The exact evaluator of a problem: HexaProblem, or the contract robot's RobotProblem."""
+    if spec["robot"] == "hexa":
+        from ..problem import HexaProblem
+        return HexaProblem(grid=spec["grid"], mode=spec["mode"], limits=limits, options=options, backend=backend)
+    from ..problems.robot_problem import RobotProblem
+    return RobotProblem(spec["robot"], grid=spec["grid"], backend=backend)
+
+
+def _description(problem: str, settings: dict, options, limits: ConstraintLimits | None, backend: str) -> dict:
     from .. import __version__
     spec = _problem(problem)
     g = make_grid(spec["grid"])
     grid_digest = hashlib.sha256(np.ascontiguousarray(g.poses).tobytes()
                                  + np.ascontiguousarray(g.weights).tobytes()).hexdigest()
-    return {"format": CACHE_FORMAT, "problem": problem, "mode": spec["mode"], "grid": g.name,
-            "grid_digest": grid_digest, "model_options": as_options(options).key(), "limits": asdict(limits),
-            "backend": backend, "settings": jsonable(settings), "version": __version__,
-            "source_digest": source_digest()}
+    return {"format": CACHE_FORMAT, "problem": problem, "robot": spec["robot"], "mode": spec["mode"],
+            "grid": g.name, "grid_digest": grid_digest, "model_options": as_options(options).key(),
+            "limits": None if limits is None else asdict(limits), "backend": backend,
+            "settings": jsonable(settings), "version": __version__, "source_digest": source_digest()}
 
 
 def reference_key(description: dict) -> str:
@@ -113,16 +143,21 @@ def reference_key(description: dict) -> str:
 
 def reference_front(problem: str = "hexa-paper", *, options=None, limits: ConstraintLimits | None = None,
                     backend: str = "compiled", cache: bool = True, refresh: bool = False,
-                    progress: Callable[[dict], Any] | None = None, workers: int = 2, **settings) -> OptimizeResult:
+                    progress: Callable[[dict], Any] | None = None, workers: int = 2, executor=None,
+                    **settings) -> OptimizeResult:
     """The reference Pareto front of a named problem, from the cache or computed (and then cached).
 
     Parameters
     ----------
-    problem : {"hexa-paper", "hexa-realistic"}
-        "hexa-paper": the paper's constraint mode on the paper grid (3³ nodes); "hexa-realistic": the
-        realistic mode (:mod:`hexa_sym.constraints`) on the same grid.
+    problem : str
+        A name of :data:`PROBLEMS`: "hexa-paper" (the paper's constraint mode on the paper grid, 3³
+        nodes), "hexa-realistic" (the realistic mode, :mod:`hexa_sym.constraints`, same grid),
+        "gough-stewart" (the Gough–Stewart platform on the same task), and "hexa-6d" where the 6-D grid
+        exists. "gough-stewart-6d" has none (:data:`NO_REFERENCE` says why).
     options : model options (dict or ModelOptions), optional
+        The Hexa's model options.
     limits : ConstraintLimits, optional
+        The Hexa's limits (an error for another robot, whose floors are its model's).
     backend : {"compiled", "casadi"}
         Evaluator of the exact re-evaluation and of the NLP model functions.
     cache : bool
@@ -133,17 +168,19 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
         Called with each solve's record while computing.
     workers : int
         Processes for the two sweep directions (2 by default; the result does not depend on it).
+    executor : distributed.Client, optional
+        Run the two sweep directions as Dask tasks on its workers instead (the same result).
     **settings
-        Overrides of :data:`REFERENCE_SETTINGS` (any keyword argument of
+        Overrides of :data:`REFERENCE_SETTINGS` and :data:`PROBLEM_SETTINGS` (any keyword argument of
         :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front` except grid, mode, options, limits,
-        backend, progress, budget and workers) and ``densify`` (designs interpolated per gap between
+        backend, progress, budget, workers, robot and executor) and ``densify`` (designs interpolated per gap between
         neighbouring solved points, default :data:`DENSIFY`); they are part of the cache key.
 
     Returns
     -------
     OptimizeResult
-        ``algo="reference"``; ``X`` (n, 5) designs [r_B, r_P, theta_P_deg, l1, l2], ``F`` (n, 2)
-        [η_J, η_M] re-evaluated exactly, mutually non-dominated, sorted by decreasing η_M; ``G`` the exact
+        ``algo="reference"``; ``X`` (n, n_var) designs (the robot's variables, e.g. [r_B, r_P,
+        theta_P_deg, l1, l2] for the Hexa), ``F`` (n, 2) [η_J, η_M] re-evaluated exactly, mutually non-dominated, sorted by decreasing η_M; ``G`` the exact
         constraint values; ``n_evals`` and ``wall_time`` of the computation (also when loaded).
         ``info``: problem, settings, key, cache_file, cached (whether it was loaded), load_time, counts
         (n_fun_evals, n_jac_evals, n_exact_evals, n_solves, n_failed), end_points, machine and versions.
@@ -151,15 +188,20 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
     Raises
     ------
     InvalidOptionError
-        An unknown problem name (ValueError) or a setting that the sweep rejects.
+        An unknown problem name (ValueError), a problem without a reference front (the message says why),
+        limits= or options= for another robot than the Hexa, or a setting that the sweep rejects.
     """
     spec = _problem(problem)
-    bad = sorted(set(settings) & {"grid", "mode", "options", "limits", "backend", "progress", "budget", "workers"})
+    bad = sorted(set(settings) & {"grid", "mode", "options", "limits", "backend", "progress", "budget", "workers",
+                                  "robot", "executor"})
     if bad:
         raise InvalidOptionError(f"reference_front sets {', '.join(bad)} itself; pass a problem name, "
-                                 f"options=, limits= or backend= instead")
-    full = {**REFERENCE_SETTINGS, "densify": DENSIFY, **settings}
-    lim = limits or ConstraintLimits()
+                                 f"options=, limits=, backend= or executor= instead")
+    full = {**REFERENCE_SETTINGS, **PROBLEM_SETTINGS.get(problem, {}), "densify": DENSIFY, **settings}
+    hexa = spec["robot"] == "hexa"
+    if not hexa and limits is not None:
+        raise InvalidOptionError(f"limits= are the Hexa's; problem {problem!r} takes its floors from its robot")
+    lim = (limits or ConstraintLimits()) if hexa else None
     desc = _description(problem, full, options, lim, backend)
     key = reference_key(desc)
     path = cache_dir() / _CACHE_SUBDIR / f"{problem}-{key[:24]}.json"
@@ -170,8 +212,9 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
     t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
     sweep_settings = {k: v for k, v in full.items() if k != "densify"}
     raw = eps_constraint_front(grid=spec["grid"], mode=spec["mode"], options=options, limits=lim,
-                               backend=backend, progress=progress, workers=workers, **sweep_settings)
-    exact = HexaProblem(grid=spec["grid"], mode=spec["mode"], limits=lim, options=options, backend=backend)
+                               backend=backend, progress=progress, workers=workers, robot=spec["robot"],
+                               executor=executor, **sweep_settings)
+    exact = _exact_problem(spec, options, lim, backend)
     X, F, G, n_dense, n_interp = densify(exact, raw.X, raw.F, int(full["densify"]))
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0 + _children_cpu() - k0
@@ -181,7 +224,8 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
             "n_exact_evals": raw.info["n_exact_evals"], "n_densify_evals": n_dense, "n_solves": len(pts),
             "n_failed": raw.info["n_failed"], "n_solved_points": len(raw.F),
             "n_interpolated_points": n_interp,
-            "sweep_time": raw.wall_time, "cpu_time": cpu, "workers": int(workers), "end_points": raw.info["end_points"], "statuses": _count(raw.info["statuses"]),
+            "sweep_time": raw.wall_time, "cpu_time": cpu, "workers": int(workers),
+            "dask": executor is not None, "end_points": raw.info["end_points"], "statuses": _count(raw.info["statuses"]),
             "constraint_names": list(raw.info["constraint_names"]), "engine_backend": raw.info["engine_backend"],
             "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
                         "python": platform.python_version()}, "versions": package_versions(),
@@ -198,14 +242,14 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
     return res
 
 
-def densify(problem: HexaProblem, X: np.ndarray, F: np.ndarray, k: int):
+def densify(problem, X: np.ndarray, F: np.ndarray, k: int):
     """Add k designs interpolated linearly between each pair of neighbouring front points, evaluated exactly.
 
     Parameters
     ----------
-    problem : HexaProblem
-        The exact evaluator.
-    X, F : ndarray (n, 5), (n, 2)
+    problem : HexaProblem or RobotProblem
+        The exact evaluator (``evaluate_designs``).
+    X, F : ndarray (n, n_var), (n, 2)
         A front (exactly evaluated solutions), any order.
     k : int
         Designs per gap (0: none).
@@ -224,7 +268,8 @@ def densify(problem: HexaProblem, X: np.ndarray, F: np.ndarray, k: int):
     parts = [X]
     if k > 0 and len(X) > 1:
         t = np.arange(1, k + 1) / (k + 1)
-        parts.append((X[:-1, None, :] * (1 - t)[None, :, None] + X[1:, None, :] * t[None, :, None]).reshape(-1, 5))
+        parts.append((X[:-1, None, :] * (1 - t)[None, :, None]
+                      + X[1:, None, :] * t[None, :, None]).reshape(-1, X.shape[1]))
     Xa = np.vstack(parts)
     Fm, G, _ = problem.evaluate_designs(Xa)
     n_new = len(Xa) - len(X)
@@ -274,7 +319,8 @@ def _load(path: Path, key: str) -> OptimizeResult | None:
 
 
 def write_reference(res: OptimizeResult, out) -> list[Path]:
-    """Write ``front.csv`` (:data:`FRONT_CSV_COLUMNS`) and ``reference.json`` (settings, counts, timing).
+    """Write ``front.csv`` (:func:`front_csv_columns`: eta_J, eta_M, the design variables) and
+    ``reference.json`` (settings, counts, timing).
 
     Returns the paths written.
     """
@@ -282,8 +328,8 @@ def write_reference(res: OptimizeResult, out) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     csv_path, json_path = out / "front.csv", out / "reference.json"
     rows = [list(f) + list(x) for f, x in zip(res.F, res.X)]
-    atomic_write_text(csv_path, csv_text(FRONT_CSV_COLUMNS, rows))
     info = dict(res.info)
+    atomic_write_text(csv_path, csv_text(front_csv_columns(info.get("problem")), rows))
     summary = {"problem": info.get("problem"), "n_points": len(res.F), "n_evals": res.n_evals,
                "wall_time": res.wall_time, "cached": info.get("cached"), "load_time": info.get("load_time"),
                "cache_file": info.get("cache_file"), "key": info.get("key"),

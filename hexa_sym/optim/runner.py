@@ -179,7 +179,7 @@ def _config(algo, budget, seed, grid, mode, backend, opts, snapshots=None, probl
         raise InvalidOptionError(f"seed must be a non-negative integer, got {seed!r}")
     if problem is not None:
         from ..problems import run_settings
-        grid, mode = run_settings(problem, algo, grid, mode)
+        grid, mode = run_settings(problem, grid, mode)
     if mode not in ("paper", "realistic") and not (problem is not None and mode is None):
         raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
     if backend not in ("compiled", "casadi"):

@@ -126,20 +126,17 @@ def get(name: str, *, grid=None, backend: str = "compiled", n_threads: int = 1):
     return problem
 
 
-def run_settings(name: str, algo: str, grid=None, mode=None) -> tuple:
+def run_settings(name: str, grid=None, mode=None) -> tuple:
     """(grid, mode) of an optimiser run on problem ``name``: the problem's grid unless ``grid`` is given,
     and its constraint mode (None for another robot than the Hexa).
 
     Raises
     ------
     InvalidOptionError
-        an unknown name; a ``mode`` that contradicts the problem's; "eps-ipopt" on another robot's problem.
+        an unknown name; a ``mode`` that contradicts the problem's.
     """
     s = spec(name)
     if mode is not None and mode != s.mode and not (mode == "paper" and s.mode is None):
         raise InvalidOptionError(f"problem {name!r} sets its constraints (mode {s.mode!r}); do not give "
                                  f"mode={mode!r} with it")
-    if algo == "eps-ipopt" and s.robot != "hexa":
-        raise InvalidOptionError(f"eps-ipopt solves the Hexa's problems only; problem {name!r} is a "
-                                 f"{s.robot} problem: use a population-based optimiser")
     return (s.grid if grid is None else grid), s.mode

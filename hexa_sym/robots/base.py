@@ -25,7 +25,7 @@ from __future__ import annotations
 import abc
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -129,6 +129,10 @@ class PoseExpressions:
     M: ca.SX            # (6, 6) joint-space mass matrix
     MJ: ca.SX           # (6, 6) M·J
     quantities: ca.SX   # (k,) per-pose constraint quantities (see PoseQuantity)
+    #: Smooth per-leg values of a quantity, by quantity name: the quantity is their minimum, and the
+    #: ε-constraint NLP imposes each of them >= the quantity's floor (hexa_sym.optim.eps_ipopt.models).
+    #: A quantity without rows (a non-smooth one, such as a leg-leg distance) is checked afterwards.
+    rows: dict = field(default_factory=dict)
 
 
 class RobotModel(abc.ABC):
@@ -222,6 +226,11 @@ class RobotModel(abc.ABC):
         for rule, value in zip(self.existence_rules(), g):
             if not value <= 0:
                 raise InvalidDesignError(f"{self.name} design does not exist: {rule.message}")
+
+    @property
+    def mirror_foldable(self) -> bool:
+        """Whether a grid may be folded by the mirror y -> -y (:data:`MIRROR_Y` with invariant indices)."""
+        return any(s.pose_sign == MIRROR_Y.pose_sign and s.indices_invariant for s in self.symmetries)
 
     # ------------------------------------------------------------------ symbolic model
     @abc.abstractmethod

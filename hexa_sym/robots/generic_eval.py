@@ -24,7 +24,7 @@ from ..compile import build_shared_library, load_library
 from ..errors import CompilerUnavailableError, InvalidOptionError
 from ..reduce import inv_cond
 from ..workspace import mirror_fold
-from .base import MIRROR_Y, RobotModel
+from .base import RobotModel
 
 log = logging.getLogger(__name__)
 
@@ -228,7 +228,7 @@ class RobotEvaluator:
         Q = np.ascontiguousarray(poses, float).reshape(-1, 6)
         w = np.ascontiguousarray(weights, float).ravel()
         counts = None
-        if fold and any(s.pose_sign == MIRROR_Y.pose_sign and s.indices_invariant for s in self.model.symmetries):
+        if fold and self.model.mirror_foldable:
             Q, w, counts = mirror_fold(Q, w)
         names = global_fields(self.model)
         if self._lib is not None:

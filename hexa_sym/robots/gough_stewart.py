@@ -219,7 +219,8 @@ class GoughStewartModel(RobotModel):
         dist = [segment_distance_sx(*seg[i], *seg[j]) for i in range(6) for j in range(i + 1, 6)]
         quant = ca.vertcat(ca.mmin(ca.vertcat(*cos_b)), ca.mmin(ca.vertcat(*cos_p)),
                            ca.mmin(ca.vertcat(*dist)))
-        return PoseExpressions(ca.vertcat(*lengths), ca.vertcat(*reach), J, J_d, M, MJ, quant)
+        return PoseExpressions(ca.vertcat(*lengths), ca.vertcat(*reach), J, J_d, M, MJ, quant,
+                               rows={"base_joint_cos": ca.vertcat(*cos_b), "platform_joint_cos": ca.vertcat(*cos_p)})
 
 
 #: The Gough–Stewart model with the default limits (one instance, so its functions are built once).

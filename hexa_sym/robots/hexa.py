@@ -81,7 +81,8 @@ class HexaModel(RobotModel):
         quant = ca.vertcat(ca.mmin(e.cos_alpha1), ca.mmin(-e.cos_alpha2),
                            ca.mmin(ca.vertcat(*[d for ij, d in dist.items() if set(ij) not in coincident])),
                            ca.mmin(ca.vertcat(*dist.values())))
-        return PoseExpressions(e.theta, e.reach, e.J, e.J_d, M, MJ, quant)
+        return PoseExpressions(e.theta, e.reach, e.J, e.J_d, M, MJ, quant,
+                               rows={"alpha1_cos": e.cos_alpha1, "alpha2_negcos": -e.cos_alpha2})
 
 
 def hexa_model(options: ModelOptions | None = None) -> HexaModel:

@@ -1,4 +1,5 @@
-"""ε-constraint Pareto front of the Hexa design problem with IPOPT through CasADi.
+"""ε-constraint Pareto front of a robot design problem (the Hexa's, or any contract robot's) with IPOPT
+through CasADi.
 
 The front of (η_J, η_M) is traced by a sequence of single-objective NLPs
 
@@ -16,7 +17,9 @@ the weighted sums η_J/s_J + w η_M/s_M for decreasing weights w (``lex_weights`
 from the last. The last stage's η_J is below the maximum by at most about w_last (s_J/s_M) Δη_M, a few
 1e-9 relative: solver precision. The same for the η_M end.
 
-Modules: :mod:`~.engine` (model evaluations with exact derivatives, the evaluation counter),
+Modules: :mod:`~.models` (what the engine and the NLPs need of a robot: the Hexa's hand-tuned model, or
+one built from the robot contract), :mod:`~.engine` (model evaluations with exact derivatives, the
+evaluation counter),
 :mod:`~.nlp` (the two parametric NLPs), :mod:`~.sweep` (the procedure). The derivations (singular-value
 derivatives, the smoothing of the kinks, constraint rows) are in the documentation page
 ``docs/optimisers/eps-constraint.md``.
@@ -51,11 +54,11 @@ import numpy as np
 
 from ...constraints import ConstraintLimits, Mode
 from ...errors import InvalidOptionError
-from ...problem import HexaProblem
 from ...workspace import make_grid
 from ..result import OptimizeResult
 from .callbacks import EngineCallback
 from .engine import BudgetExhausted, EvalCounter, IndexEngine, from_scaled, to_scaled
+from .models import engine_model
 from .nlp import BUDGET_STATUS, DEFAULT_IPOPT, SUCCESS_STATUSES, EpsNLP
 from .sweep import END_MIN_EVALS, LEVEL_MIN_EVALS, EpsSweep, SweepSettings, halton, nondominated
 
@@ -97,7 +100,8 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
                          n_starts: int = 64, n_extreme_starts: int = 3,
                          smoothing: float | Sequence[float] = 1e-3, retries: int = 2, reach_margin: float = 1e-4,
                          constraint_margin: float = 1e-6, lex_weights: Sequence[float] = (1e-3, 1e-5, 1e-7),
-                         row_screen: float = 0.25, backend: str = "compiled", workers: int = 1) -> OptimizeResult:
+                         row_screen: float = 0.25, backend: str = "compiled", workers: int = 1,
+                         robot: str = "hexa", executor=None) -> OptimizeResult:
     """Pareto front by the ε-constraint method with IPOPT (see the package docstring).
 
     Parameters
@@ -106,15 +110,19 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
         Number of ε levels per sweep, strictly between the two end points (solved first, in addition).
     grid : workspace grid specification (:func:`hexa_sym.make_grid`), "paper" (3³ nodes) by default.
     mode : {"paper", "realistic"}
-        Constraint mode (:mod:`hexa_sym.constraints`); "realistic" adds the joint-spacing rows to the NLP.
+        The Hexa's constraint mode (:mod:`hexa_sym.constraints`); "realistic" adds the joint-spacing rows
+        to the NLP. Another robot has one set of constraints (:mod:`hexa_sym.robots.robot_constraints`):
+        leave it at "paper" (or None).
     limits : ConstraintLimits, optional
-    options : model options (dict or ModelOptions)
+        The Hexa's limits (another robot's floors are its contract's).
+    options : model options (dict or ModelOptions), the Hexa's only
     sweep : {"eta_M", "both"}
         ``"eta_M"``: maximise η_J subject to η_M ≥ ε. ``"both"``: also the mirror sweep.
     ipopt_options : dict, optional
         Overrides of the IPOPT options (limited-memory Hessian, tol 1e-8, max_iter 150, ...).
-    x0 : array_like (5,) or (k, 5), optional
-        Start design(s) [r_B, r_P, theta_P_deg, l1, l2] for the end points, screened like the default
+    x0 : array_like (n_var,) or (k, n_var), optional
+        Start design(s) (the robot's design variables, e.g. [r_B, r_P, theta_P_deg, l1, l2] for the
+        Hexa) for the end points, screened like the default
         starts (``n_starts`` deterministic designs: box centre plus a Halton set).
     progress : callable, optional
         Called with each solve's record (a dict of ``info["points"]``) as soon as it is solved.
@@ -146,6 +154,12 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
     workers : int
         2: with ``sweep="both"`` and no budget, the two sweeps run in two forked processes (POSIX); the
         result is the same as with 1.
+    robot : str
+        Registry name of the robot (:data:`hexa_sym.robots.ROBOTS`): "hexa" (its hand-tuned model) or a
+        contract robot such as "gough-stewart" (:class:`~.models.RobotEngineModel`).
+    executor : distributed.Client, optional
+        With ``sweep="both"`` and no budget, the two sweeps run as two Dask tasks on its workers
+        (:mod:`~.sweep`); the result equals the ``workers=2`` run.
 
     Returns
     -------
@@ -163,25 +177,38 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
     Raises
     ------
     InvalidOptionError
-        Unknown ``sweep`` or ``mode``, ``n_levels < 1``, a negative ``smoothing``, a malformed ``x0``, or
-        a ``budget`` below :func:`min_budget` (the message names it).
+        Unknown ``sweep``, ``mode`` or ``robot``, ``n_levels < 1``, a negative ``smoothing``, a malformed
+        ``x0``, or a ``budget`` below :func:`min_budget` (the message names it).
     """
     s = _settings(n_levels, sweep, smoothing, retries, n_starts, n_extreme_starts, reach_margin,
                   constraint_margin, lex_weights, row_screen, budget)
-    if mode not in ("paper", "realistic"):
+    model = engine_model(robot, options)
+    if robot == "hexa" and mode not in ("paper", "realistic"):
         raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
+    if robot != "hexa" and mode not in ("paper", None):
+        raise InvalidOptionError(f"constraint modes are the Hexa's; robot {robot!r} has one set of constraints "
+                                 f"(give mode='paper' or None), got {mode!r}")
+    if robot != "hexa" and limits is not None:
+        raise InvalidOptionError(f"limits= are the Hexa's (ConstraintLimits); robot {robot!r} takes its "
+                                 f"floors from its own model")
+    n = model.n_var
     if x0 is not None:
         starts = np.atleast_2d(np.asarray(x0, float))
-        if starts.ndim != 2 or starts.shape[1] != 5 or not np.isfinite(starts).all():
-            raise InvalidOptionError(f"x0 must be (5,) or (k, 5) finite designs, got shape {starts.shape}")
+        if starts.ndim != 2 or starts.shape[1] != n or not np.isfinite(starts).all():
+            raise InvalidOptionError(f"x0 must be ({n},) or (k, {n}) finite designs, got shape {starts.shape}")
     else:
-        starts = from_scaled(np.vstack([np.full(5, 0.5), halton(max(1, s.n_starts) - 1)]))
+        starts = model.from_scaled(np.vstack([np.full(n, 0.5), halton(max(1, s.n_starts) - 1, n)]))
     if s.budget is not None and s.budget < s.min_budget(len(starts)):
         raise InvalidOptionError(
             f"budget {s.budget} is too small for eps-ipopt: it needs at least {s.min_budget(len(starts))} "
             f"evaluations ({len(starts)} screened starts and, per end point, one solve of {END_MIN_EVALS} "
             f"evaluations and its check); raise the budget or lower n_starts")
-    problem = HexaProblem(grid=make_grid(grid), mode=mode, limits=limits or ConstraintLimits(),
-                          options=options, backend=backend)
+    if robot == "hexa":
+        from ...problem import HexaProblem
+        problem = HexaProblem(grid=make_grid(grid), mode=mode, limits=limits or ConstraintLimits(),
+                              options=options, backend=backend)
+    else:
+        from ...problems.robot_problem import RobotProblem
+        problem = RobotProblem(robot, grid=make_grid(grid), backend=backend)
     ipopt = dict(DEFAULT_IPOPT, **(ipopt_options or {}))
-    return EpsSweep(problem, s, ipopt, starts, progress).run(workers=int(workers))
+    return EpsSweep(problem, model, s, ipopt, starts, progress).run(workers=int(workers), executor=executor)

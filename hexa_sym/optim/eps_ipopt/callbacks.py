@@ -10,7 +10,7 @@ __all__ = ["EngineCallback"]
 
 
 class _JacobianCallback(ca.Callback):
-    """Jacobian of :class:`EngineCallback`: inputs (u, nominal output), output (size × 5)."""
+    """Jacobian of :class:`EngineCallback`: inputs (u, nominal output), output (size × n_var)."""
 
     def __init__(self, name: str, parent: "EngineCallback", opts: dict):
         ca.Callback.__init__(self)
@@ -24,10 +24,10 @@ class _JacobianCallback(ca.Callback):
         return 1
 
     def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(5, 1) if i == 0 else ca.Sparsity(self.parent.size, 1)
+        return ca.Sparsity.dense(self.parent.engine.n_var, 1) if i == 0 else ca.Sparsity(self.parent.size, 1)
 
     def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(self.parent.size, 5)
+        return ca.Sparsity.dense(self.parent.size, self.parent.engine.n_var)
 
     def eval(self, arg):
         _, J = self.parent.engine.values_and_jacobian(np.asarray(arg[0]).ravel())
@@ -35,7 +35,7 @@ class _JacobianCallback(ca.Callback):
 
 
 class EngineCallback(ca.Callback):
-    """u (5) → one slice of the engine's output (:meth:`IndexEngine.slices`), with an exact Jacobian.
+    """u (n_var) → one slice of the engine's output (:meth:`IndexEngine.slices`), with an exact Jacobian.
 
     The NLP uses one callback per slice, so that CasADi converts (and IPOPT sees) only what a solve
     needs: the η slice alone when no per-pose row is imposed.
@@ -56,7 +56,7 @@ class EngineCallback(ca.Callback):
         return 1
 
     def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(5, 1)
+        return ca.Sparsity.dense(self.engine.n_var, 1)
 
     def get_sparsity_out(self, i):
         return ca.Sparsity.dense(self.size, 1)

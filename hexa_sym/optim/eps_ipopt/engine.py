@@ -1,13 +1,14 @@
 """The ε-constraint NLPs' model evaluations: extreme singular values and smooth rows, with exact derivatives.
 
-:class:`IndexEngine` evaluates, at a scaled design u ∈ [0, 1]⁵, the matrices A = [J_d, M·J] and the smooth
-per-pose constraint quantities (reach, cos α1, cos α2 per leg) at every pose of a grid, with their
-Jacobians w.r.t. u, in one call of a CasADi SX function (design as input, poses ``map``-ped). By default
+:class:`IndexEngine` evaluates, at a scaled design u ∈ [0, 1]^n, the matrices A = [J_d, M·J] and the smooth
+per-pose rows of its robot's :class:`~.models.EngineModel` (the Hexa: reach, cos α1, cos α2 per leg; a
+contract robot: reach and its smooth quantities per leg) at every pose of a grid, with their Jacobians
+w.r.t. u, in one call of a CasADi SX function (design as input, poses ``map``-ped). By default
 that function is generated as C and compiled once into the hexa_sym cache (:mod:`hexa_sym.compile`); when
 no compiler works it runs in CasADi's virtual machine, with a warning. The SVDs are taken with numpy, and
 for a simple singular value dσ = uᵀ dA v.
 
-The poses are folded by the robot's mirror symmetry (:func:`hexa_sym.workspace.mirror_fold`): a pose and
+The poses are folded by the robot's mirror symmetry (:meth:`~.models.EngineModel.fold`): a pose and
 its mirror image have the same singular values and constraint quantities, so each pair is evaluated once
 with the summed weight.
 
@@ -30,23 +31,13 @@ import casadi as ca
 import numpy as np
 
 from ...compile import build_shared_library, load_library
-from ...design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
-                       PAPER_PLATFORM_THICKNESS)
 from ...errors import CompilerUnavailableError
-from ...model import kinematics, mass_matrix_fast
-from ...options import as_options
-from ...workspace import mirror_fold
+from .models import EngineModel, HexaEngineModel
 from .smoothing import smooth_extremes
 
-__all__ = ["IndexEngine", "EvalCounter", "BudgetExhausted", "params_from_scaled",
-           "to_scaled", "from_scaled", "SPAN"]
+__all__ = ["IndexEngine", "EvalCounter", "BudgetExhausted", "to_scaled", "from_scaled"]
 
 log = logging.getLogger(__name__)
-
-SPAN = BOUNDS_UPPER - BOUNDS_LOWER
-
-#: Entries per pose of the model function: vec(J_d) (36), vec(M J) (36), reach, cos α1, cos α2 (6 each).
-N_POSE_OUT = 90
 
 
 class BudgetExhausted(Exception):
@@ -106,51 +97,43 @@ class EvalCounter:
         self.by_kind[kind] += k
 
 
-def params_from_scaled(u):
-    """Symbolic parameter vector (:data:`hexa_sym.design.PARAM_NAMES`) and x from scaled u ∈ [0,1]⁵."""
-    x = [BOUNDS_LOWER[k] + u[k] * SPAN[k] for k in range(5)]
-    return ca.vertcat(x[0], x[1], x[2] * (math.pi / 180.0), x[3], x[4],
-                      ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS), x
-
-
 def to_scaled(X: np.ndarray) -> np.ndarray:
-    """Designs [r_B, r_P, theta_P_deg, l1, l2] (..., 5) → scaled u ∈ [0, 1]⁵ (within the bounds)."""
-    return (np.asarray(X, float) - BOUNDS_LOWER) / SPAN
+    """Hexa designs [r_B, r_P, theta_P_deg, l1, l2] (..., 5) → scaled u ∈ [0, 1]⁵ (within the bounds)."""
+    return HexaEngineModel().to_scaled(X)
 
 
 def from_scaled(U: np.ndarray) -> np.ndarray:
-    """Scaled u (..., 5) → designs [r_B, r_P, theta_P_deg, l1, l2]."""
-    return BOUNDS_LOWER + np.asarray(U, float) * SPAN
+    """Scaled u (..., 5) → Hexa designs [r_B, r_P, theta_P_deg, l1, l2]."""
+    return HexaEngineModel().from_scaled(U)
 
 
 @functools.lru_cache(maxsize=None)
-def _model_functions(options, n_poses: int):
-    """(values, values+Jacobian) CasADi Functions of (poses (6, K), u (5)), poses mapped."""
+def _model_functions(model: EngineModel, n_poses: int):
+    """(values, values+Jacobian) CasADi Functions of (poses (6, K), u (n_var)), poses mapped."""
     q = ca.SX.sym("q", 6)
-    u = ca.SX.sym("u", 5)
-    p, _ = params_from_scaled(u)
-    e = kinematics(q, p, options)
-    _, MJ = mass_matrix_fast(e)
-    out = ca.densify(ca.vertcat(ca.vec(e.J_d), ca.vec(MJ), e.reach, e.cos_alpha1, e.cos_alpha2))
+    u = ca.SX.sym("u", model.n_var)
+    out = ca.densify(model.pose_outputs(q, u))
     dout = ca.densify(ca.jacobian(out, u))
-    f_val = ca.Function("hexa_eps_val1", [q, u], [out], {"cse": True})
-    f_jac = ca.Function("hexa_eps_jac1", [q, u], [out, dout], {"cse": True})
-    return (f_val.map("hexa_eps_val", "serial", n_poses, [1], []),
-            f_jac.map("hexa_eps_jac", "serial", n_poses, [1], []))
+    pre = model.prefix
+    f_val = ca.Function(f"{pre}_val1", [q, u], [out], {"cse": True})
+    f_jac = ca.Function(f"{pre}_jac1", [q, u], [out, dout], {"cse": True})
+    return (f_val.map(f"{pre}_val", "serial", n_poses, [1], []),
+            f_jac.map(f"{pre}_jac", "serial", n_poses, [1], []))
 
 
 class _CompiledPair:
     """The two model functions as generated C in one cached shared library, called through ctypes."""
 
-    def __init__(self, funcs, tag: str):
+    def __init__(self, funcs, prefix: str, tag: str):
+        gen = f"{prefix}_gen"
         with tempfile.TemporaryDirectory() as tmp:
-            cg = ca.CodeGenerator("hexa_eps_gen", {"with_header": False})
+            cg = ca.CodeGenerator(gen, {"with_header": False})
             for f in funcs:
                 cg.add(f)
             cg.generate(tmp + os.sep)
-            src = {"hexa_eps_gen.c": Path(tmp, "hexa_eps_gen.c").read_text()}
+            src = {f"{gen}.c": Path(tmp, f"{gen}.c").read_text()}
         # generated straight-line code: -O1 compiles several times faster than -O2 and runs as fast
-        path = build_shared_library(src, name=f"hexa_eps_{tag}", file_cflags={"hexa_eps_gen.c": ["-O1"]})
+        path = build_shared_library(src, name=f"{prefix}_{tag}", file_cflags={f"{gen}.c": ["-O1"]})
         self._lib = load_library(path)
         dpp = ctypes.POINTER(ctypes.POINTER(ctypes.c_double))
         self._calls = []
@@ -178,9 +161,9 @@ class _CompiledPair:
 
 
 @functools.lru_cache(maxsize=None)
-def _compiled(options, n_poses: int) -> _CompiledPair | None:
+def _compiled(model: EngineModel, n_poses: int) -> _CompiledPair | None:
     try:
-        return _CompiledPair(_model_functions(options, n_poses), f"{options.key()}_{n_poses}")
+        return _CompiledPair(_model_functions(model, n_poses), model.prefix, model.tag(n_poses))
     except CompilerUnavailableError as exc:
         warnings.warn(f"hexa_sym eps-ipopt: no working C compiler ({exc}); the NLP derivatives run in "
                       f"CasADi's virtual machine, several times slower", RuntimeWarning, stacklevel=3)
@@ -197,7 +180,7 @@ class IndexEngine:
     weights : ndarray (N,), optional
         Grid weights (default equal, summing to 1); folded with the poses.
     options : ModelOptions or dict, optional
-        Model options.
+        The Hexa's model options (when ``model`` is not given).
     smoothing : float
         κ of the smooth bounds σ̃_max ≥ σ_max and σ̃_min ≤ σ_min (see :mod:`hexa_sym.optim.eps_ipopt`); 0
         gives the exact extreme singular values. May be changed between solves (:meth:`set_smoothing`).
@@ -207,34 +190,39 @@ class IndexEngine:
         Generated C (default, falls back to CasADi's VM with a warning) or CasADi's VM.
     fold : bool
         Evaluate mirror pairs of poses once (default True).
+    model : EngineModel, optional
+        The robot (:mod:`~.models`); default the Hexa's with ``options``.
 
     Notes
     -----
-    ``K`` poses after folding, ``weights`` (K,) their weights. Output (``n_out = 2 + 20 K``, sliced by
-    :data:`ETA`, :data:`RATIOS` and :data:`ROWS`): [η_J, η_M, 1/k_J at each pose (K), 1/k_M at each pose (K),
-    then per pose the 18 rows reach (6 legs), cos α1 (6), cos α2 (6)], where 1/k = σ̃_min/σ̃_max (the exact
-    ratio for κ = 0, a lower bound of it otherwise) and η = Σ w 1/k. Derivatives are w.r.t. the *scaled*
-    design u. The last design of each kind is cached, so IPOPT's separate requests for f and g (and the
+    ``K`` poses after folding, ``weights`` (K,) their weights. Output (``n_out = 2 + (2 + R) K``, R =
+    ``model.n_rows``, sliced by :meth:`slices`): [η_J, η_M, 1/k_J at each pose (K), 1/k_M at each pose (K),
+    then per pose the R rows (the Hexa: reach (6 legs), cos α1 (6), cos α2 (6))], where 1/k =
+    σ̃_min/σ̃_max (the exact ratio for κ = 0, a lower bound of it otherwise) and η = Σ w 1/k. Derivatives
+    are w.r.t. the *scaled* design u (``n_var`` entries). The last design of each kind is cached, so IPOPT's separate requests for f and g (and the
     three callbacks' slices) cost one evaluation.
     """
 
     def __init__(self, poses: np.ndarray, weights: np.ndarray | None = None, options=None,
                  smoothing: float = 0.0, counter: EvalCounter | None = None, backend: str = "compiled",
-                 fold: bool = True):
+                 fold: bool = True, model: EngineModel | None = None):
+        from .models import engine_model
+        self.model = engine_model("hexa", options) if model is None else model
         poses = np.ascontiguousarray(poses, float).reshape(-1, 6)
         w = np.full(len(poses), 1.0 / len(poses)) if weights is None else np.asarray(weights, float)
         if fold:
-            poses, w, _ = mirror_fold(poses, w)
+            poses, w = self.model.fold(poses, w)
         self.poses = np.ascontiguousarray(poses)
         self.weights = np.asarray(w, float)
         self.K = len(self.poses)
-        self.n_out = 2 + 20 * self.K
+        self.n_var = self.model.n_var
+        self.n_rows = self.model.n_rows
+        self.n_out = 2 + (2 + self.n_rows) * self.K
         self.counter = counter if counter is not None else EvalCounter()
         self.smoothing = float(smoothing)
-        self._options = as_options(options)
         self._Q = np.asfortranarray(self.poses.T).ravel(order="F")
-        self._compiled = _compiled(self._options, self.K) if backend == "compiled" else None
-        self._vm = None if self._compiled is not None else _model_functions(self._options, self.K)
+        self._compiled = _compiled(self.model, self.K) if backend == "compiled" else None
+        self._vm = None if self._compiled is not None else _model_functions(self.model, self.K)
         self.backend = "compiled" if self._compiled is not None else "casadi"
         self._cache_val: tuple | None = None
         self._cache_jac: tuple | None = None
@@ -255,25 +243,25 @@ class IndexEngine:
             self._cache_jac = self._cache_val = None
 
     def _model(self, u: np.ndarray, with_jac: bool):
-        """(out (90, K), dout (90, 5, K) or None) from the model function."""
-        K = self.K
+        """(out (n_pose_out, K), dout (n_pose_out, n_var, K) or None) from the model function."""
+        K, n = self.K, self.model.n_pose_out
         if self._compiled is not None:
             res = self._compiled(1 if with_jac else 0, self._Q, u)
         else:
             f = self._vm[1 if with_jac else 0]
             res = [np.asarray(r) for r in f(ca.DM(self.poses.T), ca.DM(u))]
             res = res if with_jac else res[:1]
-        out = res[0].reshape(N_POSE_OUT, K, order="F")
-        dout = res[1].reshape(N_POSE_OUT, 5, K, order="F") if with_jac else None
+        out = res[0].reshape(n, K, order="F")
+        dout = res[1].reshape(n, self.n_var, K, order="F") if with_jac else None
         return out, dout
 
     def _compute(self, u: np.ndarray, with_jac: bool):
         out, dout = self._model(u, with_jac)
-        K = self.K
+        K, nv = self.K, self.n_var
         # both matrix stacks in one SVD call: [J_d at every pose, then M J at every pose]
         A = out[:72].reshape(6, 6, 2, K, order="F").transpose(2, 3, 0, 1).reshape(2 * K, 6, 6)
         dA = None if dout is None else \
-            dout[:72].reshape(6, 6, 2, 5, K, order="F").transpose(2, 4, 3, 0, 1).reshape(2 * K, 5, 6, 6)
+            dout[:72].reshape(6, 6, 2, nv, K, order="F").transpose(2, 4, 3, 0, 1).reshape(2 * K, nv, 6, 6)
         val, grad, self._last_kink = smooth_extremes(A, dA, self.smoothing)
         smax, smin = val[:, 0].reshape(2, K), val[:, 1].reshape(2, K)
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -281,11 +269,11 @@ class IndexEngine:
         v = np.concatenate([ik @ self.weights, ik.ravel(), out[72:].T.ravel()])
         if not with_jac:
             return v, None
-        dmax, dmin = grad[:, 0].reshape(2, K, 5), grad[:, 1].reshape(2, K, 5)
+        dmax, dmin = grad[:, 0].reshape(2, K, nv), grad[:, 1].reshape(2, K, nv)
         with np.errstate(invalid="ignore", divide="ignore"):
-            dik = dmin / smax[..., None] - (smin / smax ** 2)[..., None] * dmax      # (2, K, 5)
-        J = np.vstack([np.einsum("k,ikj->ij", self.weights, dik), dik.reshape(-1, 5),
-                       dout[72:].transpose(2, 0, 1).reshape(-1, 5)])
+            dik = dmin / smax[..., None] - (smin / smax ** 2)[..., None] * dmax      # (2, K, nv)
+        J = np.vstack([np.einsum("k,ikj->ij", self.weights, dik), dik.reshape(-1, nv),
+                       dout[72:].transpose(2, 0, 1).reshape(-1, nv)])
         return v, J
 
     def values(self, u: np.ndarray) -> np.ndarray:
@@ -304,17 +292,27 @@ class IndexEngine:
         return v
 
     def values_and_jacobian(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(output (n_out,), its Jacobian w.r.t. the scaled design (n_out, 5))."""
+        """(output (n_out,), its Jacobian w.r.t. the scaled design (n_out, n_var))."""
         u = np.ascontiguousarray(u, float).ravel()
         key = u.tobytes()
         if self._cache_jac is not None and self._cache_jac[0] == key:
             return self._cache_jac[1], self._cache_jac[2]
         if not self.counter.allows(1):
-            return np.full(self.n_out, np.nan), np.full((self.n_out, 5), np.nan)
+            return np.full(self.n_out, np.nan), np.full((self.n_out, self.n_var), np.nan)
         self.counter.charge(1, "jac")
         v, J = self._compute(u, True)
         self._cache_jac = (key, v, J, self._last_kink)
         return v, J
+
+    def state(self) -> dict:
+        """The picklable evaluation state (κ and the cached last designs), for :meth:`restore` elsewhere."""
+        return {"smoothing": self.smoothing, "val": self._cache_val, "jac": self._cache_jac,
+                "last_kink": self._last_kink}
+
+    def restore(self, state: dict) -> None:
+        """Continue from :meth:`state` of an engine of the same model and grid (e.g. on a Dask worker)."""
+        self.smoothing = float(state["smoothing"])
+        self._cache_val, self._cache_jac, self._last_kink = state["val"], state["jac"], state["last_kink"]
 
     def kink(self, u: np.ndarray) -> float | None:
         """:func:`smooth_extremes`' kink measure at u if u is the cached design (no evaluation), else None."""
@@ -325,9 +323,9 @@ class IndexEngine:
         return None
 
     def slices(self) -> dict[str, slice]:
-        """Output slices: "eta" (2), "ratios" (2 K: 1/k_J then 1/k_M per pose), "rows" (18 K, per pose)."""
+        """Output slices: "eta" (2), "ratios" (2 K: 1/k_J then 1/k_M per pose), "rows" (R K, per pose)."""
         K = self.K
-        return {"eta": slice(0, 2), "ratios": slice(2, 2 + 2 * K), "rows": slice(2 + 2 * K, 2 + 20 * K)}
+        return {"eta": slice(0, 2), "ratios": slice(2, 2 + 2 * K), "rows": slice(2 + 2 * K, self.n_out)}
 
     def inv_cond(self, u: np.ndarray) -> np.ndarray:
         """σ̃_min/σ̃_max of J_d (row 0) and M J (row 1), (2, K), at u (the exact 1/k with smoothing 0)."""

@@ -1,21 +1,22 @@
 """The two parametric ε-constraint NLPs, solved by IPOPT through CasADi's ``nlpsol``.
 
 ``"J"``: max η_J s.t. η_M ≥ ε; ``"M"``: max η_M s.t. η_J ≥ ε (ε the NLP parameter; ε = None drops the
-row). Variables u ∈ [0, 1]⁵ (x = x_l + u (x_u − x_l), θ_P in degrees in x). Rows, each normalised to O(1)
-and imposed ≥ ``margin``:
+row). Variables u ∈ [0, 1]^n (x = x_l + u (x_u − x_l) within the robot's bounds, angles in degrees in
+x). Rows, each normalised to O(1) and imposed ≥ ``margin`` (the robot's :class:`~.models.EngineModel`
+says which):
 
 * the ε row, (η − ε)/scale;
-* 1/k_J ≥ limit and 1/k_M ≥ limit at every pose (smoothed ratios, lower bounds of the exact ones);
-* reach = 1 − c²/(a²+b²) ≥ reach_margin, cos α1 ≥ cos α1_max, cos α2 ≤ cos α2_min per leg and pose;
-* design existence r_P sin(θ_P/2) ≤ r_B, and in the realistic mode the four joint-spacing chords
-  2 r_P sin(θ_P/2), 2 r_P sin((120° − θ_P)/2), 2 r_B sin(θ_B/2), 2 r_B sin((120° − θ_B)/2) ≥ limit (the
-  absolute value of :func:`hexa_sym.constraints.joint_spacing` is inactive within the bounds).
+* 1/k_J ≥ floor and 1/k_M ≥ floor at every pose (smoothed ratios, lower bounds of the exact ones);
+* the per-pose rows per leg and pose: the Hexa's reach = 1 − c²/(a²+b²) ≥ reach_margin, cos α1 ≥
+  cos α1_max, cos α2 ≤ cos α2_min; a contract robot's reach margin ≥ reach_margin and its smooth
+  quantities ≥ their floors;
+* the design rows: existence (and the Hexa's joint-spacing chords in the realistic mode).
 
-Rod–rod clearance is non-smooth and is checked afterwards by the exact evaluator only.
+Non-smooth quantities (the Hexa's rod–rod clearance, the Gough–Stewart's leg–leg distance) are checked
+afterwards by the exact evaluator only.
 """
 from __future__ import annotations
 
-import math
 import time
 
 import casadi as ca
@@ -23,7 +24,7 @@ import numpy as np
 
 from ...constraints import ConstraintLimits
 from .callbacks import EngineCallback
-from .engine import IndexEngine, params_from_scaled
+from .engine import IndexEngine
 
 __all__ = ["EpsNLP", "SUCCESS_STATUSES", "BUDGET_STATUS", "DEFAULT_IPOPT", "WARM_IPOPT"]
 
@@ -56,32 +57,17 @@ WARM_IPOPT = {
 }
 
 
-def design_rows(mode: str, lim: ConstraintLimits) -> ca.Function:
-    """u ↦ design rows (≥ 0 feasible): existence, and the joint-spacing chords in the realistic mode."""
-    u = ca.SX.sym("u", 5)
-    _, x = params_from_scaled(u)
-    r_B, r_P, th_P = x[0], x[1], x[2] * (math.pi / 180.0)
-    ratio = r_P * ca.sin(th_P / 2) / r_B
-    rows = [1 - ratio]                                   # r_P sin(θ_P/2) ≤ r_B
-    if mode == "realistic":
-        s = lim.min_joint_spacing
-        third = 2 * math.pi / 3
-        th_B = 2 * ca.asin(ca.fmin(ratio, 1))
-        rows += [2 * r_P * ca.sin(th_P / 2) / s - 1,
-                 2 * r_P * ca.sin((third - th_P) / 2) / s - 1,
-                 2 * r_B * ca.sin(th_B / 2) / s - 1,
-                 2 * r_B * ca.sin((third - th_B) / 2) / s - 1]
-    return ca.Function("hexa_design_rows", [u], [ca.vertcat(*rows)])
-
-
 class EpsNLP:
     """Both ε-constraint NLPs of one run on one :class:`IndexEngine` (its κ can change between solves).
 
     Parameters
     ----------
     engine : IndexEngine
-    mode : {"paper", "realistic"}
-    limits : ConstraintLimits
+        Its ``model`` (:class:`~.models.EngineModel`) gives the rows.
+    mode : {"paper", "realistic"} or None
+        The Hexa's constraint mode (None for another robot).
+    limits : ConstraintLimits or None
+        The Hexa's limits (None for another robot, whose floors are its contract's).
     ipopt_options : dict
         IPOPT options (:data:`DEFAULT_IPOPT` merged with the caller's).
     scale : (float, float)
@@ -93,23 +79,27 @@ class EpsNLP:
         violated by round-off for the exact evaluator.
     """
 
-    def __init__(self, engine: IndexEngine, mode: str, limits: ConstraintLimits, ipopt_options: dict,
-                 scale: tuple[float, float], reach_margin: float, margin: float):
+    def __init__(self, engine: IndexEngine, mode: str | None, limits: ConstraintLimits | None,
+                 ipopt_options: dict, scale: tuple[float, float], reach_margin: float, margin: float):
         self.engine = engine
+        model = engine.model
         K = engine.K
-        self._cbs = {part: EngineCallback(f"hexa_eps_{part}_{K}", engine, part)
+        self._cbs = {part: EngineCallback(f"{model.prefix}_{part}_{K}", engine, part)
                      for part in ("eta", "ratios", "rows")}
         self.ipopt_options = dict(ipopt_options)
-        u = ca.MX.sym("u", 5)
+        self.n_var = engine.n_var
+        u = ca.MX.sym("u", self.n_var)
         eps = ca.MX.sym("eps")
         eta = self._cbs["eta"](u)
         eta_J, eta_M = eta[0], eta[1]
         ik = self._cbs["ratios"](u)
-        rows = ca.reshape(self._cbs["rows"](u), 18, K)
-        c1, c2 = math.cos(math.radians(limits.alpha1_max_deg)), math.cos(math.radians(limits.alpha2_min_deg))
-        g_common = ca.vertcat(ik[:K] / limits.min_inv_kJ - 1, ik[K:] / limits.min_inv_kM - 1,
-                              ca.vec(rows[0:6, :]) - reach_margin, ca.vec(rows[6:12, :]) - c1,
-                              c2 - ca.vec(rows[12:18, :]), design_rows(mode, limits)(u))
+        rows = ca.reshape(self._cbs["rows"](u), engine.n_rows, K)
+        f_J, f_M = model.index_floors(limits)
+        g_parts = [ik[:K] / f_J - 1, ik[K:] / f_M - 1]
+        for b in model.row_blocks(limits, reach_margin):
+            block = ca.vec(rows[b.start:b.start + b.size, :])
+            g_parts.append(block - b.floor if b.sign > 0 else -b.floor - block)
+        g_common = ca.vertcat(*g_parts, model.design_rows(mode, limits)(u))
         self.n_g = 1 + int(g_common.numel())
         self.margin = float(margin)
         ref_J, ref_M = scale
@@ -201,7 +191,8 @@ class _StopCallback(ca.Callback):
     def __init__(self, name: str, nlp: EpsNLP, n_g: int):
         ca.Callback.__init__(self)
         self.nlp = nlp
-        self._shapes = {"x": (5, 1), "f": (1, 1), "g": (n_g, 1), "lam_x": (5, 1), "lam_g": (n_g, 1),
+        n = nlp.n_var
+        self._shapes = {"x": (n, 1), "f": (1, 1), "g": (n_g, 1), "lam_x": (n, 1), "lam_g": (n_g, 1),
                         "lam_p": (1, 1)}
         self.construct(name, {})
 

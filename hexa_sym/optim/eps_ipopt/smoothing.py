@@ -26,8 +26,8 @@ def smooth_extremes(A: np.ndarray, dA: np.ndarray | None, kappa: float):
     Parameters
     ----------
     A : ndarray (N, 6, 6)
-    dA : ndarray (N, 5, 6, 6) or None
-        Derivatives of A w.r.t. 5 variables.
+    dA : ndarray (N, n, 6, 6) or None
+        Derivatives of A w.r.t. n variables.
     kappa : float
         Smoothing κ (0: the exact σ_max, σ_min).
 
@@ -35,14 +35,14 @@ def smooth_extremes(A: np.ndarray, dA: np.ndarray | None, kappa: float):
     -------
     values : ndarray (N, 2)
         [σ̃_max, σ̃_min] (NaN where A is not finite).
-    grad : ndarray (N, 2, 5) or None
+    grad : ndarray (N, 2, n) or None
     kink : float
         The smallest |half-gap|/δ of a smoothed pair (b/δ, e/δ'), ∞ if none or κ = 0: where it is large
         (≳ 18) the smoothing changes nothing at double precision, and a smaller κ would give the same.
     """
     N = len(A)
     val = np.full((N, 2), np.nan)
-    grad = np.full((N, 2, 5), np.nan) if dA is not None else None
+    grad = np.full((N, 2, dA.shape[1]), np.nan) if dA is not None else None
     ok = np.isfinite(A).all(axis=(1, 2))
     if dA is not None:
         ok &= np.isfinite(dA).all(axis=(1, 2, 3))
@@ -54,7 +54,7 @@ def smooth_extremes(A: np.ndarray, dA: np.ndarray | None, kappa: float):
     else:
         Uu, s, Vh = np.linalg.svd(A[ok])
         idx = [0, 1, 4, 5]
-        # dσ_i = u_iᵀ dA v_i for σ₁, σ₂, σ₅, σ₆: (n, 5, 4)
+        # dσ_i = u_iᵀ dA v_i for σ₁, σ₂, σ₅, σ₆: (N_ok, n, 4)
         ds = np.einsum("nia,njik,nak->nja", Uu[:, :, idx], dA[ok], Vh[:, idx, :])
     s0, s1, s4, s5 = s[:, 0], s[:, 1], s[:, 4], s[:, 5]
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):

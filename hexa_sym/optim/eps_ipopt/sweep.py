@@ -2,6 +2,13 @@
 
 :class:`EpsSweep` holds the state of one run (the exact problem, the evaluation counter, the engine, the
 NLPs, the solve records); :func:`eps_constraint_front` in the package builds one and runs it.
+
+After the end points, the two sweep directions of ``sweep="both"`` are independent: they run one after
+the other, in two forked processes (``workers=2``), or as two Dask tasks (``executor=``). A Dask task
+cannot take the run's state (CasADi callbacks do not pickle), so it rebuilds it on the worker from
+picklable parts (:meth:`EpsSweep.snapshot`: the problem, the engine model, the settings, the objective
+scales, the counter and the engine's last evaluations) and returns its records, like a forked process;
+the records are merged in the same order, so the result is the forked run's.
 """
 from __future__ import annotations
 
@@ -13,9 +20,9 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ...problem import HexaProblem
 from ..result import OptimizeResult
-from .engine import EvalCounter, IndexEngine, from_scaled, to_scaled
+from .engine import EvalCounter, IndexEngine
+from .models import EngineModel
 from .nlp import BUDGET_STATUS, EpsNLP
 
 __all__ = ["SweepSettings", "EpsSweep", "END_MIN_EVALS", "LEVEL_MIN_EVALS", "halton", "nondominated"]
@@ -68,30 +75,22 @@ class EpsSweep:
 
     Parameters
     ----------
-    problem : HexaProblem
-        The exact problem (grid, mode, limits, model options, backend) used for screening and checks.
+    problem : HexaProblem or RobotProblem
+        The exact problem (grid, constraints, backend) used for screening and checks; ``evaluate_designs``
+        gives (F, G, ...), and a Hexa problem's ``mode`` and ``limits`` set the NLP's rows.
+    model : EngineModel
+        The robot's engine model (:mod:`~.models`).
     settings : SweepSettings
     ipopt_options : dict
-    starts : ndarray (k, 5)
+    starts : ndarray (k, n_var)
         Start designs for the end points (screened by the exact evaluator).
     progress : callable, optional
         Called with each solve's record.
     """
 
-    def __init__(self, problem: HexaProblem, settings: SweepSettings, ipopt_options: dict,
+    def __init__(self, problem, model: EngineModel, settings: SweepSettings, ipopt_options: dict,
                  starts: np.ndarray, progress: Callable[[dict], Any] | None = None):
-        self.t0 = time.perf_counter()
-        self.problem = problem
-        self.s = settings
-        self.counter = EvalCounter(settings.budget)
-        self.progress = progress
-        self.points: list[dict] = []
-        self.history: list[dict] = []
-        self.stop_reason = "sweep done"
-        self.budget_exhausted = False
-        g = problem.grid
-        self.engine = IndexEngine(g.poses, g.weights, problem.model_options, settings.smoothing[0],
-                                  self.counter, problem.backend)
+        self._setup(problem, model, settings, progress)
         self.starts = starts
         self.Fs, self.Gs = self.exact(starts)
         cv = np.maximum(self.Gs, 0).sum(axis=1)
@@ -100,8 +99,44 @@ class EpsSweep:
         self.scale = (float(max(ref_F[0], 1e-3)), float(max(ref_F[1], 1e-3)))
         log.info("eps-ipopt: %d start designs screened, %d feasible; objective scales %.4g, %.4g",
                  len(starts), int(self.feas.sum()), *self.scale)
-        self.nlp = EpsNLP(self.engine, problem.mode, problem.limits, ipopt_options, self.scale,
-                          settings.reach_margin, settings.constraint_margin)
+        self._nlp(ipopt_options)
+
+    def _setup(self, problem, model: EngineModel, settings: SweepSettings, progress) -> None:
+        self.t0 = time.perf_counter()
+        self.problem = problem
+        self.model = model
+        self.s = settings
+        self.counter = EvalCounter(settings.budget)
+        self.progress = progress
+        self.points: list[dict] = []
+        self.history: list[dict] = []
+        self.stop_reason = "sweep done"
+        self.budget_exhausted = False
+        g = problem.grid
+        self.engine = IndexEngine(g.poses, g.weights, None, settings.smoothing[0], self.counter,
+                                  problem.backend, model=model)
+
+    def _nlp(self, ipopt_options: dict) -> None:
+        self.nlp = EpsNLP(self.engine, getattr(self.problem, "mode", None), getattr(self.problem, "limits", None),
+                          ipopt_options, self.scale, self.s.reach_margin, self.s.constraint_margin)
+
+    def snapshot(self) -> dict:
+        """The picklable state a sweep direction starts from (see the module docstring)."""
+        e = self.engine
+        return {"problem": self.problem, "model": self.model, "settings": self.s,
+                "ipopt_options": self.nlp.ipopt_options, "scale": self.scale, "n": self.counter.n,
+                "by_kind": dict(self.counter.by_kind), "engine": e.state()}
+
+    @classmethod
+    def from_snapshot(cls, snap: dict) -> "EpsSweep":
+        """The run's state rebuilt from :meth:`snapshot` (no screening: no records, the same counts)."""
+        self = cls.__new__(cls)
+        self._setup(snap["problem"], snap["model"], snap["settings"], None)
+        self.scale = snap["scale"]
+        self.counter.n, self.counter.by_kind = int(snap["n"]), dict(snap["by_kind"])
+        self.engine.restore(snap["engine"])
+        self._nlp(snap["ipopt_options"])
+        return self
 
     # ------------------------------------------------------------------ evaluations
     def exact(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -179,7 +214,7 @@ class EpsSweep:
                                     | set(missing)))
                 more, res = self._attempts(which, eps, res["u"], None, rows, cap, True)
                 attempts += more
-        x = from_scaled(res["u"])
+        x = self.model.from_scaled(res["u"])
         F, G = self.exact(x)
         names = self.problem.constraint_names
         violated = [names[i] for i in np.flatnonzero(G[0] > 0)]
@@ -189,7 +224,7 @@ class EpsSweep:
                    smoothing=res["smoothing"], n_rows=len(res["rows"]),
                    attempts=[{k: a[k] for k in ("status", "iterations", "time", "n_evals", "smoothing", "warm")}
                              for a in attempts],
-                   x=x, x_start=from_scaled(np.clip(u0, 0, 1)), eta_J=float(F[0, 0]), eta_M=float(F[0, 1]),
+                   x=x, x_start=self.model.from_scaled(np.clip(u0, 0, 1)), eta_J=float(F[0, 0]), eta_M=float(F[0, 1]),
                    G=G[0], feasible=not violated, violated=violated, on_front=False)
         self.points.append(rec)
         self.history.append(dict(n_evals=self.counter.n, point=len(self.points) - 1, sweep=kind, level=level,
@@ -250,7 +285,7 @@ class EpsSweep:
         for which, kind, k in (("J", "extreme_J", 0), ("M", "extreme_M", 1)):
             best = None
             for s in self.ranked_starts(k)[:n_ext]:
-                rec, res = self.solve_point(which, kind, None, None, to_scaled(s),
+                rec, res = self.solve_point(which, kind, None, None, self.model.to_scaled(s),
                                             allot=self._end_allot(share, n_left))
                 n_left -= 1
                 key = (self.good(rec), rec[("eta_J", "eta_M")[k]])
@@ -313,8 +348,9 @@ class EpsSweep:
                 u_prev, warm = res["u"], (res["lam_g"], res["lam_x"])
 
     # ------------------------------------------------------------------ the whole run
-    def run(self, workers: int = 1) -> OptimizeResult:
-        """End points, then the sweep(s); ``workers=2`` runs the two sweeps in two forked processes."""
+    def run(self, workers: int = 1, executor=None) -> OptimizeResult:
+        """End points, then the sweep(s); ``workers=2`` runs the two sweeps in two forked processes,
+        ``executor`` (a dask.distributed Client) as two Dask tasks."""
         ends = self.end_points()
         (rec_J, res_J), (rec_M, res_M) = ends["J"], ends["M"]
         both = self.s.sweep == "both"
@@ -323,7 +359,9 @@ class EpsSweep:
         jobs = [("J", "eta_M", rec_M["eta_M"], rec_J["eta_M"], res_M["u"], None, n_lev, n_lev if both else 0)]
         if both:
             jobs.append(("M", "eta_J", rec_J["eta_J"], rec_M["eta_J"], res_J["u"], None, n_lev, 0))
-        if workers >= 2 and both and self.counter.budget is None and _can_fork():
+        if executor is not None and both and self.counter.budget is None:
+            self._run_dask(jobs, executor)
+        elif workers >= 2 and both and self.counter.budget is None and _can_fork():
             self._run_forked(jobs)
         else:
             for job in jobs:
@@ -340,6 +378,18 @@ class EpsSweep:
                 outs = pool.map(_forked_sweep, jobs)
         finally:
             _FORKED = None
+        self._merge(outs)
+
+    def _run_dask(self, jobs, client) -> None:
+        """Each sweep as a Dask task on a state rebuilt from :meth:`snapshot`; merged as the forked ones."""
+        from ...distributed import run_tasks
+        snap = self.snapshot()
+        outs = run_tasks(client, _snapshot_sweep, [{"snap": snap, "job": job} for job in jobs],
+                         names=[f"sweep {job[1]}" for job in jobs], desc="eps-ipopt sweeps", logger=log)
+        self._merge(outs)
+
+    def _merge(self, outs) -> None:
+        """Merge the (points, history, by_kind, n) of the sweeps run elsewhere, in job order."""
         base = self.counter.n
         for points, history, by_kind, n in outs:
             off = len(self.points)
@@ -369,7 +419,7 @@ class EpsSweep:
         for i in front:
             pts[i]["on_front"] = True
         names = self.problem.constraint_names
-        X = np.array([pts[i]["x"] for i in front]).reshape(-1, 5)
+        X = np.array([pts[i]["x"] for i in front]).reshape(-1, self.model.n_var)
         F = np.array([[pts[i]["eta_J"], pts[i]["eta_M"]] for i in front]).reshape(-1, 2)
         G = np.array([pts[i]["G"] for i in front]).reshape(len(front), len(names))
         c = self.counter
@@ -383,7 +433,7 @@ class EpsSweep:
             "budget": s.budget, "budget_exhausted": self.budget_exhausted, "stop_reason": self.stop_reason,
             "eps_range": {"eta_M": (rec_J["eta_M"], rec_M["eta_M"]), "eta_J": (rec_M["eta_J"], rec_J["eta_J"])},
             "end_points": {"eta_J": [rec_J["eta_J"], rec_J["eta_M"]], "eta_M": [rec_M["eta_J"], rec_M["eta_M"]]},
-            "n_levels": s.n_levels, "sweep": s.sweep, "mode": self.problem.mode, "grid": self.problem.grid.name,
+            "n_levels": s.n_levels, "sweep": s.sweep, "mode": getattr(self.problem, "mode", None), "grid": self.problem.grid.name,
             "constraint_names": names, "objective_scale": self.scale, "smoothing": list(s.smoothing),
             "reach_margin": s.reach_margin, "constraint_margin": s.constraint_margin, "lex_weights": list(s.lex_weights),
             "row_screen": s.row_screen, "ipopt_options": self.nlp.ipopt_options, "engine_backend": self.engine.backend,
@@ -408,7 +458,15 @@ def _can_fork() -> bool:
 
 def _forked_sweep(job):
     """In a forked worker: run one sweep on the inherited state; return its records and counts."""
-    sw = _FORKED
+    return _sweep_records(_FORKED, job)
+
+
+def _snapshot_sweep(snap: dict, job):
+    """In a Dask task: run one sweep on the state rebuilt from a snapshot; return its records and counts."""
+    return _sweep_records(EpsSweep.from_snapshot(snap), job)
+
+
+def _sweep_records(sw: EpsSweep, job):
     n0, k0, p0 = sw.counter.n, dict(sw.counter.by_kind), len(sw.points)
     h0 = len(sw.history)
     sw.progress = None
