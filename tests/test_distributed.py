@@ -240,3 +240,21 @@ def test_study_runs_as_tasks_equal_local_runs(client):
     dist = run_tasks(client, study_run, jobs, ["paper", "realistic"])
     for a, b in zip(local, dist):
         assert a.X.tobytes() == b.X.tobytes() and a.F.tobytes() == b.F.tobytes() and a.n_evals == b.n_evals
+
+
+@pytest.mark.slow
+def test_reference_sweeps_as_tasks_equal_the_local_run_and_survive_a_killed_worker(client, cluster):
+    # the Gough-Stewart reference (engine model from the robot contract), tiny settings: the two sweep
+    # directions run as two Dask tasks on states rebuilt from the end-point snapshot
+    tiny = dict(n_levels=3, n_starts=64, n_extreme_starts=1, lex_weights=(1e-4,), smoothing=(1e-3,), densify=1)
+    local = hexa_sym.reference_front("gough-stewart", cache=False, workers=2, **tiny)
+    killed: list = []
+    t = _killer(cluster, client, killed)
+    dist = hexa_sym.reference_front("gough-stewart", cache=False, executor=client, **tiny)
+    t.join(60)
+    assert killed, "no worker was killed"
+    assert dist.info["dask"] and not local.info["dask"]
+    assert dist.X.tobytes() == local.X.tobytes() and dist.F.tobytes() == local.F.tobytes()
+    assert dist.n_evals == local.n_evals
+    for k in ("n_fun_evals", "n_jac_evals", "n_exact_evals", "n_solves", "statuses", "end_points"):
+        assert dist.info[k] == local.info[k], k

@@ -69,18 +69,24 @@ def test_optimize_and_resume_on_gough_stewart(tmp_path):
         "r_B,r_P,theta_B_deg,theta_P_deg,l_min,l_max,eta_J,eta_M"
     again = hs.optimize(resume=rd)
     np.testing.assert_array_equal(again.F, res.F)
-    with pytest.raises(ValueError, match="eps-ipopt solves the Hexa's problems only"):
-        hs.optimize("eps-ipopt", problem="gough-stewart")
     with pytest.raises(ValueError, match="sets its constraints"):
         hs.optimize("nsga2", problem="gough-stewart", mode="realistic")
 
 
-def test_cli_optimize_and_compare_with_problem(tmp_path, capsys):
+def test_cli_optimize_and_compare_with_problem(tmp_path, capsys, monkeypatch):
+    from hexa_sym.optim import reference as ref_mod
+    monkeypatch.setenv("HEXA_SYM_CACHE_DIR", str(tmp_path / "cache"))
+    # a tiny Gough-Stewart reference front (seconds): compare scores against it, not the union fallback
+    monkeypatch.setitem(ref_mod.PROBLEM_SETTINGS, "gough-stewart",
+                        dict(n_levels=2, sweep="eta_M", n_starts=64, n_extreme_starts=1, lex_weights=(1e-4,),
+                             smoothing=(1e-3,), densify=1))
     assert main(["optimize", "--algo", "nsga2", "--budget", "200", "--problem", "gough-stewart", "--quiet"]) == 0
     assert "reference eta_J = 0.3, eta_M = 0.03" in capsys.readouterr().out
     assert main(["compare", "--algos", "nsga2", "--budget", "1500", "--seeds", "1", "--problem", "gough-stewart",
                  "--out", str(tmp_path / "cmp"), "--no-plots", "--quiet"]) == 0
-    assert "FALLBACK reference" in capsys.readouterr().out      # no eps-constraint reference for this robot
+    out = capsys.readouterr().out
+    assert "FALLBACK" not in out
+    assert "problem 'gough-stewart'" in (tmp_path / "cmp" / "compare.md").read_text()
     man = (tmp_path / "cmp" / "runs" / "nsga2-seed0" / "manifest.json").read_text()
     assert '"problem": "gough-stewart"' in man and '"grid": "paper"' in man
     assert "reference point (-0.3, -0.03)" in (tmp_path / "cmp" / "compare.md").read_text()
@@ -96,8 +102,10 @@ def test_compare_api_on_a_hexa_problem(tmp_path):
     assert c.table2["F"].shape == (9, 2)
 
 
-def test_reference_front_names_the_robot_it_cannot_solve():
-    with pytest.raises(ValueError, match="no reference front for problem 'gough-stewart' yet"):
-        hs.reference_front(problem="gough-stewart")
-    from hexa_sym.optim.reference import PROBLEMS
-    assert {"hexa-paper", "hexa-realistic"} <= set(PROBLEMS) <= set(problems.NAMES)
+def test_reference_fronts_of_the_suite():
+    from hexa_sym.optim.reference import NO_REFERENCE, PROBLEMS
+    assert {"hexa-paper", "hexa-realistic", "gough-stewart"} <= set(PROBLEMS) <= set(problems.NAMES)
+    assert set(PROBLEMS) | set(NO_REFERENCE) >= set(problems.NAMES)
+    if "gough-stewart-6d" in problems.NAMES:
+        with pytest.raises(ValueError, match="no reference front for problem 'gough-stewart-6d': .*too slow"):
+            hs.reference_front(problem="gough-stewart-6d")

@@ -97,3 +97,31 @@ def test_cli_unknown_problem_exits_2(cache, capsys):
     assert main(["reference", "--out", "unused", "--problem", "nope"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "hexa-paper" in err
+
+
+def test_gough_stewart_reference_is_exact_with_its_own_columns(cache, tiny_defaults, monkeypatch, tmp_path, capsys):
+    from hexa_sym.problems import get
+    monkeypatch.setitem(ref_mod.PROBLEM_SETTINGS, "gough-stewart", {"n_starts": 64})
+    out = tmp_path / "gs"
+    assert main(["reference", "--out", str(out), "--quiet", "--problem", "gough-stewart"]) == 0
+    with open(out / "front.csv") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["eta_J", "eta_M", "r_B", "r_P", "theta_B_deg", "theta_P_deg", "l_min", "l_max"]
+    data = np.array(rows[1:], float)
+    F, G, _ = get("gough-stewart").evaluate_designs(data[:, 2:])    # the exact evaluator of the problem
+    np.testing.assert_array_equal(-F, data[:, :2])
+    assert (G <= 0).all() and len(data) >= 2
+    meta = json.loads((out / "reference.json").read_text())
+    assert meta["problem"] == "gough-stewart" and meta["settings"]["n_starts"] == 64
+    assert meta["description"]["robot"] == "gough-stewart" and meta["description"]["limits"] is None
+    with pytest.raises(ValueError, match="limits= are the Hexa's"):
+        hexa_sym.reference_front("gough-stewart", limits=ref_mod.ConstraintLimits())
+
+
+def test_cli_reference_problem_without_a_front_and_unreachable_scheduler_exit_2(cache, capsys):
+    assert main(["reference", "--out", "unused", "--problem", "gough-stewart-6d"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "too slow" in err
+    assert main(["reference", "--out", "unused", "--problem", "hexa-paper", "--scheduler", "tcp://127.0.0.1:9"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no Dask scheduler answered" in err

@@ -205,6 +205,14 @@ def _robot(cfg: dict) -> str:
     return spec(cfg["problem"]).robot
 
 
+def _ref_point(cfg: dict) -> list[float]:
+    """Hypervolume reference point of a run's config: its problem's, else :data:`REF_POINT`."""
+    if cfg.get("problem") is None:
+        return REF_POINT.tolist()
+    from ..problems import spec
+    return list(spec(cfg["problem"]).ref_point)
+
+
 def run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
     from tqdm.auto import tqdm
 
@@ -237,8 +245,8 @@ def run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
         hist.append(front_history_record(P, h["n_evals"], k + 1, stamps[k] if k < len(stamps) else wall))
     info = dict(raw.info)
     info.update({"n_gen": len(hist), "budget": cfg["budget"], "options": o, "stop_reason": raw.info["stop_reason"],
-                 "ref_point": REF_POINT.tolist(), "run_dir": None if run_dir is None else str(run_dir),
-                 "eps_history": raw.history})
+                 "ref_point": _ref_point(cfg), "run_dir": None if run_dir is None else str(run_dir),
+                 "eps_history": raw.history, "problem": cfg.get("problem")})
     X, F, G = raw.X, raw.F, raw.G
     if len(F):   # distinct points only, like the other optimisers' fronts (two solves may agree exactly)
         keep = moocore.is_nondominated(-F, keep_weakly=False)

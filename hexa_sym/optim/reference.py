@@ -48,9 +48,11 @@ log = logging.getLogger(__name__)
 
 #: Problems of :mod:`hexa_sym.problems` without a reference front, and why.
 NO_REFERENCE: dict[str, str] = {
-    "gough-stewart-6d": "its eps-constraint sweep is too slow for a reference (the 6-D grid has 17x the poses "
-                        "of the paper grid; see docs/optimisers/eps-constraint.md); compare against the "
-                        "union of the compared runs",
+    "gough-stewart-6d": "its eps-constraint sweep is too slow for a reference: the 6-D grid has 711 poses after "
+                        "the mirror fold (the paper grid 18), so one NLP evaluation takes about 0.2 s instead "
+                        "of 3 ms and the ~6,700 evaluations of the gough-stewart reference would take about "
+                        "20 minutes on 2 cores (docs/optimisers/eps-constraint.md); compare scores against the "
+                        "union of the compared runs instead",
 }
 
 #: The problems with a reference front (robot, constraint mode and workspace grid of each).
