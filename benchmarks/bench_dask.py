@@ -3,7 +3,7 @@
 Run:  python benchmarks/bench_dask.py [--grid hexa-6d] [--designs 512] [--repeat 2] [--json FILE]
 
 Measured in this one run, on the same random designs (paper bounds, seed 1) and the same problem
-(:class:`hexa_sym.problem.HexaProblem`, paper mode):
+(:class:`hexa_sym.problems.hexa_problem.HexaProblem`, paper mode):
 
 * the single-process baseline: ``problem.evaluate_designs(X)`` in this process, one evaluator thread;
 * for a LocalCluster of 1 and of 2 single-threaded worker processes and every chunk size:
@@ -62,7 +62,7 @@ def main() -> None:
     args = ap.parse_args()
 
     from hexa_sym.distributed import evaluate_population, local_cluster
-    from hexa_sym.problem import HexaProblem
+    from hexa_sym.problems.hexa_problem import HexaProblem
 
     problem = HexaProblem(grid=args.grid)
     X = np.random.default_rng(1).uniform(problem.xl, problem.xu, (args.designs, 5))

@@ -73,7 +73,7 @@ def best_time(fn, repeat: int, clock=time.process_time) -> float:
 
 
 def random_design_params(n: int, seed: int = 1) -> np.ndarray:
-    from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER, Design
+    from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER, Design
     rng = np.random.default_rng(seed)
     X = rng.uniform(BOUNDS_LOWER, BOUNDS_UPPER, (3 * n, 5))
     X = X[X[:, 1] * np.sin(np.radians(X[:, 2]) / 2) <= X[:, 0]][:n]
@@ -82,7 +82,7 @@ def random_design_params(n: int, seed: int = 1) -> np.ndarray:
 
 def build_times(cache: str) -> tuple[float, float]:
     """(first build, cached load) of the compiled library, each in a fresh interpreter."""
-    code = ("import time; t=time.perf_counter(); from hexa_sym.codegen import compiled_library; "
+    code = ("import time; t=time.perf_counter(); from hexa_sym.compiled.codegen import compiled_library; "
             "compiled_library(); print(time.perf_counter()-t)")
     env = dict(os.environ, HEXA_SYM_CACHE_DIR=cache)
     first = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
@@ -108,9 +108,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as cache:
         first_build, cached_load = build_times(cache)
 
-    from hexa_sym import paper
-    from hexa_sym.evaluator import Evaluator
-    from hexa_sym.numpy_model import numpy_local
+    from hexa_sym.robots.hexa import paper
+    from hexa_sym.compiled.evaluator import Evaluator
+    from hexa_sym.robots.hexa.numpy_model import numpy_local
     from hexa_sym.workspace import make_grid
 
     info = machine_info()

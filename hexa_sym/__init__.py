@@ -4,23 +4,23 @@ The model and the indices import eagerly; the optimisers (which pull in pymoo) l
 ``hexa_sym.optimize``, ``hexa_sym.compare``, ``hexa_sym.reference_front``, ``hexa_sym.HexaProblem`` or
 ``hexa_sym.constraint_values``.
 """
-from .design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, Design
-from .errors import (CompilerUnavailableError, HexaError, InvalidDesignError, InvalidOptionError,
+from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, Design
+from hexa_sym.errors import (CompilerUnavailableError, HexaError, InvalidDesignError, InvalidOptionError,
                      InvalidPoseError, PoseOutsideDomainError)
-from .indices import GlobalIndices, LocalIndices, global_indices, local_indices
-from .options import ModelOptions
-from .workspace import Grid, make_grid, task_grid
+from hexa_sym.indices import GlobalIndices, LocalIndices, global_indices, local_indices
+from hexa_sym.robots.hexa.options import ModelOptions
+from hexa_sym.workspace import Grid, make_grid, task_grid
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 _LAZY = {
     "optimize": ("hexa_sym.optim", "optimize"),
     "compare": ("hexa_sym.optim", "compare"),
     "load_run": ("hexa_sym.optim", "load_run"),
     "OptimizeResult": ("hexa_sym.optim", "OptimizeResult"),
-    "HexaProblem": ("hexa_sym.problem", "HexaProblem"),
-    "constraint_values": ("hexa_sym.constraints", "constraint_values"),
-    "ConstraintLimits": ("hexa_sym.constraints", "ConstraintLimits"),
+    "HexaProblem": ("hexa_sym.problems.hexa_problem", "HexaProblem"),
+    "constraint_values": ("hexa_sym.indices.constraints", "constraint_values"),
+    "ConstraintLimits": ("hexa_sym.indices.constraints", "ConstraintLimits"),
     "MOBA": ("hexa_sym.optim.moba", "MOBA"),
     "eps_constraint_front": ("hexa_sym.optim.eps_ipopt", "eps_constraint_front"),
     "reference_front": ("hexa_sym.optim.reference", "reference_front"),

@@ -4,7 +4,7 @@ Two kinds of work go to Dask workers:
 
 * **Population evaluation** (:func:`evaluate_population`): one population of designs is split into chunks
   of ``chunk_size`` rows and each chunk is evaluated by
-  :meth:`hexa_sym.problem.HexaProblem.evaluate_designs` on a worker. The problem is sent once per
+  :meth:`hexa_sym.problems.hexa_problem.HexaProblem.evaluate_designs` on a worker. The problem is sent once per
   client as a task of its own (its pickled state, without the evaluator), so a chunk task carries only its
   rows; each worker rebuilds the evaluator from its own compiled-library cache (``$HEXA_SYM_CACHE_DIR`` of
   the worker process, the same cache key as a local run: a worker that has the library loads it, one that
@@ -39,7 +39,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
-from .errors import DaskUnavailableError, InvalidOptionError, SchedulerUnreachableError
+from hexa_sym.errors import DaskUnavailableError, InvalidOptionError, SchedulerUnreachableError
 
 __all__ = ["client_for", "local_cluster", "evaluate_population", "run_tasks", "n_worker_threads",
            "default_chunk_size", "check_chunk_size", "DEFAULT_RETRIES", "DEFAULT_TIMEOUT"]
@@ -217,7 +217,7 @@ def evaluate_population(client, problem, X: np.ndarray, chunk_size: int | None =
     Parameters
     ----------
     client : distributed.Client
-    problem : hexa_sym.problem.HexaProblem
+    problem : hexa_sym.problems.hexa_problem.HexaProblem
         Picklable problem; ``problem.evaluate_designs`` runs on the workers.
     X : (n, 5) array
         Designs [r_B, r_P, theta_P_deg, l1, l2] (metres, degrees).

@@ -85,7 +85,7 @@ def ensure_output_dir(path, option: str = "--out"):
         ``path`` is an existing file, lies below a file, or cannot be created or written (read-only or
         permission denied); the message names the path and what to change.
     """
-    from .errors import OutputPathError
+    from hexa_sym.errors import OutputPathError
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise OutputPathError(f"{option} {p} is an existing file, not a folder; "

@@ -8,7 +8,7 @@ import pytest
 os.environ.setdefault("HEXA_SYM_KEY_FILE", os.path.join(tempfile.mkdtemp(prefix="hexa_sym_test_key_"),
                                                         "checkpoint.key"))
 
-from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER, Design
+from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER, Design
 
 
 def random_designs(rng, n):

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import hexa_sym
-from hexa_sym import Design, InvalidDesignError, InvalidOptionError, InvalidPoseError, paper
+from hexa_sym import Design, InvalidDesignError, InvalidOptionError, InvalidPoseError
+from hexa_sym.robots.hexa import paper
 from hexa_sym.cli import main
 
 P60 = "r_B=0.1912,r_P=0.1498,theta_P=119.9891,l1=0.25,l2=0.4162"
@@ -143,7 +144,7 @@ def test_top_level_optimize_contract():
 
 def test_design_array_validation_matches_design_class():
     """The vectorised row check of design arrays applies exactly Design's rules."""
-    from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER, design_params_array
+    from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER, design_params_array
     X = np.random.default_rng(5).uniform(BOUNDS_LOWER * 0.3, BOUNDS_UPPER * 1.6, (500, 5))
     X[0] = np.nan
     X[1, 2], X[2, 2], X[3, 0], X[4, 3], X[5, 4] = 180.0, 0.0, -0.1, 0.0, np.inf

@@ -7,12 +7,12 @@ import pytest
 
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim import compare, optimize
-from hexa_sym.optim import loop, runner
+from hexa_sym.optim import loop
 from hexa_sym.optim.algorithms import ALGOS, algo_label, check_algo
 from hexa_sym.optim.compare import check_budgets
 from hexa_sym.optim.metrics import evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread
 from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.problem import HexaProblem
+from hexa_sym.problems.hexa_problem import HexaProblem
 
 from test_runner import BACKEND, SMALL_MOBA, _check_front
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import hexa_sym
-from hexa_sym import paper
+from hexa_sym.robots.hexa import paper
 
 pytestmark = pytest.mark.skipif(shutil.which(os.environ.get("CC", "cc")) is None or shutil.which("make") is None,
                                 reason="needs a C compiler and make")
@@ -41,8 +41,9 @@ def test_bundle_builds_and_matches_python(tmp_path):
 
 _CHILD = """
 import json, sys
-from hexa_sym import global_indices, paper
-from hexa_sym.evaluator import get_evaluator
+from hexa_sym import global_indices
+from hexa_sym.robots.hexa import paper
+from hexa_sym.compiled.evaluator import get_evaluator
 g = global_indices(paper.table2_designs())
 print(json.dumps({"backend": get_evaluator().backend, "eta_J": g.eta_J.tolist(), "eta_M": g.eta_M.tolist()}))
 """
@@ -70,8 +71,9 @@ def test_no_compiler_falls_back_to_the_vm_with_a_warning(tmp_path):
     code = ("import warnings, json\n"
             "with warnings.catch_warnings(record=True) as w:\n"
             "    warnings.simplefilter('always')\n"
-            "    from hexa_sym import global_indices, paper\n"
-            "    from hexa_sym.evaluator import get_evaluator\n"
+            "    from hexa_sym import global_indices\n"
+            "    from hexa_sym.robots.hexa import paper\n"
+            "    from hexa_sym.compiled.evaluator import get_evaluator\n"
             "    g = global_indices(paper.table2_point(60))\n"
             "print(json.dumps({'backend': get_evaluator().backend, 'eta_J': float(g.eta_J[0]),\n"
             "                  'warnings': [str(x.message) for x in w]}))\n")

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hexa_sym import cache as hcache
-from hexa_sym import compile as hc
+from hexa_sym.compiled import cache as hcache
+from hexa_sym.compiled import compile as hc
 from hexa_sym.errors import CompilerUnavailableError
 
 REPO = Path(__file__).resolve().parents[1]
@@ -124,7 +124,7 @@ def test_no_folder_at_all_is_a_compiler_unavailable_error(monkeypatch):
 @needs_cc
 def test_first_use_compile_says_what_and_how_long(tmp_path, monkeypatch, caplog):
     monkeypatch.setenv(hc.CACHE_DIR_ENV, str(tmp_path / "c"))
-    with caplog.at_level(logging.INFO, logger="hexa_sym.compile"):
+    with caplog.at_level(logging.INFO, logger="hexa_sym.compiled.compile"):
         hc.build_shared_library({"fn.c": SOURCE}, name="hexa_cache_t")
     msgs = [r.getMessage() for r in caplog.records]
     assert any("first use" in m and "about" in m for m in msgs)
@@ -132,8 +132,8 @@ def test_first_use_compile_says_what_and_how_long(tmp_path, monkeypatch, caplog)
 
 
 def test_compiler_missing_warning_does_not_repeat_itself(monkeypatch, tmp_path):
-    from hexa_sym import codegen
-    from hexa_sym.evaluator import Evaluator
+    from hexa_sym.compiled import codegen
+    from hexa_sym.compiled.evaluator import Evaluator
     monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
     codegen.compiled_library.cache_clear()
     try:

@@ -3,11 +3,11 @@ import numpy as np
 import pytest
 
 import hexa_sym as hs
-from hexa_sym.capability import capability_maps, max_tilt, max_torsion, pose_constraints
-from hexa_sym.constraints import ConstraintLimits
+from hexa_sym.indices.capability import capability_maps, max_tilt, max_torsion, pose_constraints
+from hexa_sym.indices.constraints import ConstraintLimits
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.orientation import orientation_poses
-from hexa_sym.paper import table2_point
+from hexa_sym.workspace.orientation import orientation_poses
+from hexa_sym.robots.hexa.paper import table2_point
 from hexa_sym.workspace import Grid
 
 D60 = table2_point(60)

@@ -1,4 +1,4 @@
-"""Tests of hexa_sym.compile: cached, concurrency-safe compilation of C sources."""
+"""Tests of hexa_sym.compiled.compile: cached, concurrency-safe compilation of C sources."""
 from __future__ import annotations
 
 import ctypes
@@ -13,9 +13,9 @@ import time
 
 import pytest
 
-from hexa_sym import cache as hcache
-from hexa_sym import compile as hc
-from hexa_sym import toolchain
+from hexa_sym.compiled import cache as hcache
+from hexa_sym.compiled import compile as hc
+from hexa_sym.compiled import toolchain
 from hexa_sym.errors import CompilerUnavailableError, HexaError
 
 SOURCE = textwrap.dedent("""\
@@ -141,7 +141,7 @@ def test_corrupt_cache_entry_is_detected_and_rebuilt(cache, compile_counter, cap
         path.unlink()
     else:
         record.write_text("{not json")
-    with caplog.at_level(logging.WARNING, logger="hexa_sym.compile"):
+    with caplog.at_level(logging.WARNING, logger="hexa_sym.compiled.compile"):
         again = _build()
     assert len(compile_counter) == 2, "damaged entry was not rebuilt"
     assert any("rebuilding" in r.getMessage() for r in caplog.records), caplog.text
@@ -240,9 +240,9 @@ def test_broken_compiler_raises(monkeypatch, tmp_path):
 
 _WORKER = textwrap.dedent("""\
     import ctypes, json, sys, time
-    from hexa_sym import compile as hc
+    from hexa_sym.compiled import compile as hc
     start, source, header, use_lock = float(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4]
-    from hexa_sym import cache as hcache
+    from hexa_sym.compiled import cache as hcache
     hcache.USE_BUILD_LOCK = use_lock == "lock"
     while time.time() < start:
         time.sleep(0.001)

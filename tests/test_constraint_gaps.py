@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-from hexa_sym import paper
-from hexa_sym.constraints import constraint_names, constraint_values, reach_margin
-from hexa_sym.design import Design
-from hexa_sym.evaluator import get_evaluator
-from hexa_sym.numpy_model import numpy_geometry, numpy_local
+from hexa_sym.robots.hexa import paper
+from hexa_sym.indices.constraints import constraint_names, constraint_values, reach_margin
+from hexa_sym.robots.hexa.design import Design
+from hexa_sym.compiled.evaluator import get_evaluator
+from hexa_sym.robots.hexa.numpy_model import numpy_geometry, numpy_local
 from hexa_sym.workspace import make_grid
 
 from conftest import random_designs, random_poses

@@ -5,8 +5,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from hexa_sym import model
-from hexa_sym.options import ModelOptions
+from hexa_sym.robots.hexa import model
+from hexa_sym.robots.hexa.options import ModelOptions
 
 from conftest import random_designs, random_poses
 

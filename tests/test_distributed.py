@@ -22,11 +22,11 @@ import pytest
 distributed = pytest.importorskip("distributed")
 
 import hexa_sym
-from hexa_sym.cache import cache_dir
+from hexa_sym.compiled.cache import cache_dir
 from hexa_sym.distributed import client_for, evaluate_population, run_tasks
 from hexa_sym.errors import InvalidDesignError, InvalidOptionError, SchedulerUnreachableError
-from hexa_sym.evaluator import get_evaluator
-from hexa_sym.problem import HexaProblem
+from hexa_sym.compiled.evaluator import get_evaluator
+from hexa_sym.problems.hexa_problem import HexaProblem
 
 ROOT = Path(hexa_sym.__file__).resolve().parents[1]
 

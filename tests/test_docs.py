@@ -122,7 +122,7 @@ def test_mkdocs_build_strict(tmp_path):
             for opt in action.option_strings:
                 assert opt in cli_page, (name, opt)
     api_page = (site / "api" / "index.html").read_text(encoding="utf-8")
-    for name in ("hexa_sym.global_indices", "hexa_sym.design.Design", "hexa_sym.optim.runner.optimize"):
+    for name in ("hexa_sym.global_indices", "hexa_sym.robots.hexa.design.Design", "hexa_sym.optim.runner.optimize"):
         assert name in api_page or name.rsplit(".", 1)[-1] in api_page, name
     for fig in (ROOT / "studies" / "paper_2016" / "figures").glob("*.png"):
         assert (site / "figures" / "paper_2016" / fig.name).is_file(), fig.name

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import hexa_sym
-from hexa_sym.constraints import ConstraintLimits
+from hexa_sym.indices.constraints import ConstraintLimits
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim.eps_ipopt import (
     SUCCESS_STATUSES,
@@ -19,8 +19,8 @@ from hexa_sym.optim.eps_ipopt import (
     to_scaled,
 )
 from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.paper import TABLE2
-from hexa_sym.problem import HexaProblem
+from hexa_sym.robots.hexa.paper import TABLE2
+from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.workspace import make_grid
 
 #: minimised objectives (−η_J, −η_M) are compared against this point
@@ -243,7 +243,7 @@ def test_end_points_are_not_beaten_by_an_independent_search():
     to κ = 1e-5 that the reference front uses closes that.)
     """
     from scipy.stats import qmc
-    from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER
+    from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER
     res = eps_constraint_front(n_levels=1, n_extreme_starts=1, n_starts=16, smoothing=(1e-3, 1e-5))
     ends = res.info["end_points"]
     problem = HexaProblem()

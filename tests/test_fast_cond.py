@@ -10,7 +10,7 @@ from hexa_sym.errors import CompilerUnavailableError
 
 @pytest.fixture(scope="module")
 def fast6():
-    from hexa_sym.codegen import compiled_library
+    from hexa_sym.compiled.codegen import compiled_library
     try:
         lib = compiled_library()._lib
     except CompilerUnavailableError as exc:

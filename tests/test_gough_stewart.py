@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from hexa_sym.errors import InvalidDesignError
-from hexa_sym.numpy_model import rotation_matrix
+from hexa_sym.robots.hexa.numpy_model import rotation_matrix
 from hexa_sym.robots import GOUGH_STEWART as GS, MIRROR_Y, GoughStewart
-from hexa_sym.robots.gs_numpy import gs_local
+from hexa_sym.robots.gough_stewart.numpy_model import gs_local
 
 from body_energy import moved_pose, pose_from_xR, rodrigues, vee
 from conftest import random_poses

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from hexa_sym.robots import GOUGH_STEWART as GS, GoughStewart
-from hexa_sym.robots.generic_eval import RobotEvaluator, compiled_robot_library, global_fields
-from hexa_sym.robots.gs_numpy import gs_global, gs_local
+from hexa_sym.compiled.generic import RobotEvaluator, compiled_robot_library, global_fields
+from hexa_sym.robots.gough_stewart.numpy_model import gs_global, gs_local
 from hexa_sym.workspace import make_grid
 
 from conftest import random_poses

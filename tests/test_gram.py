@@ -15,7 +15,7 @@ P = ctypes.POINTER(ctypes.c_double)
 @pytest.fixture(scope="module", params=["simd", "scalar"])
 def lib(request, tmp_path_factory):
     """the default build (2-lane SIMD path where available) and the portable scalar path"""
-    from hexa_sym import compile as hc
+    from hexa_sym.compiled import compile as hc
     mp = pytest.MonkeyPatch()
     mp.setenv("HEXA_SYM_CACHE_DIR", str(tmp_path_factory.mktemp("gram_cache")))
     try:
@@ -126,7 +126,8 @@ def test_columns_of_very_different_magnitude(lib, rng):
 
 
 def test_real_pose_matrices(lib, rng):
-    from hexa_sym import local_indices, paper
+    from hexa_sym import local_indices
+    from hexa_sym.robots.hexa import paper
     n = 300
     q = np.c_[rng.uniform(-0.05, 0.05, (n, 2)), rng.uniform(0.25, 0.35, n), rng.uniform(-0.3, 0.3, (n, 3))]
     q[:20, 3:] = 0.0                     # rotation-free poses: repeated singular values by symmetry

@@ -27,7 +27,7 @@ TOL = 1e-10
 EPS = np.finfo(float).eps
 
 FLAG_SETS = {
-    # the defaults of hexa_sym.compile
+    # the defaults of hexa_sym.compiled.compile
     "default": ["-O2", "-fPIC", "-shared", "-fno-math-errno", "-ffp-contract=off"],
     # FMA hardware and contraction: exercises the fma() branch of the error-free product
     "native-fma": ["-O3", "-fPIC", "-shared", "-march=native", "-ffp-contract=fast"],
@@ -44,7 +44,7 @@ def _compiler() -> list[str] | None:
 
 
 def _kernel_dir() -> pathlib.Path:
-    from hexa_sym.codegen import csrc_dir
+    from hexa_sym.compiled.codegen import csrc_dir
     return csrc_dir()
 
 

@@ -4,11 +4,12 @@ import numpy as np
 import pytest
 
 import hexa_sym
-from hexa_sym import PoseOutsideDomainError, paper
+from hexa_sym import PoseOutsideDomainError
+from hexa_sym.robots.hexa import paper
 from hexa_sym.errors import InvalidPoseError
-from hexa_sym.evaluator import get_evaluator
-from hexa_sym.numpy_model import numpy_geometry, numpy_local, rotation_matrix
-from hexa_sym.poses import SINGULAR_INV_K
+from hexa_sym.compiled.evaluator import get_evaluator
+from hexa_sym.robots.hexa.numpy_model import numpy_geometry, numpy_local, rotation_matrix
+from hexa_sym.robots.poses import SINGULAR_INV_K
 from hexa_sym.workspace import Grid, make_grid
 
 from conftest import random_designs, random_poses

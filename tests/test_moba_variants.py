@@ -10,7 +10,7 @@ from pymoo.problems import get_problem
 
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim.moba import MOBA, MOBA_VARIANTS, make_moba
-from hexa_sym.paper import TABLE1
+from hexa_sym.robots.hexa.paper import TABLE1
 
 
 def fingerprint(X, F) -> str:
@@ -42,7 +42,7 @@ def test_moba_paper_reproduces_the_old_code_on_zdt1():
 
 
 def test_moba_paper_reproduces_the_old_code_on_hexa():
-    from hexa_sym.problem import HexaProblem
+    from hexa_sym.problems.hexa_problem import HexaProblem
     res = minimize(HexaProblem(), make_moba("moba-paper", {}, budget=20000), ("n_gen", 3), seed=3)
     assert (fingerprint(res.X, res.F), len(res.F), res.algorithm.evaluator.n_eval) == GOLDEN_HEXA
 

@@ -5,8 +5,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from hexa_sym import model, paper
-from hexa_sym.options import ModelOptions
+from hexa_sym.robots.hexa import model
+
+from hexa_sym.robots.hexa import paper
+from hexa_sym.robots.hexa.options import ModelOptions
 from hexa_sym.workspace import make_grid
 
 from conftest import random_designs, random_poses
@@ -136,7 +138,7 @@ def test_z_mirror_with_other_branch_gives_identical_indices(rng):
     ``local_indices`` refuses z ≤ 0 (outside the Hexa's domain), so this property of the equations is
     checked on the evaluator, which does not apply the domain check.
     """
-    from hexa_sym.evaluator import get_evaluator
+    from hexa_sym.compiled.evaluator import get_evaluator
     d = random_designs(rng, 1)[0]
     q = random_poses(rng, 5, max_rot_deg=0)
     qm = q.copy()

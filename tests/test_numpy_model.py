@@ -1,4 +1,4 @@
-"""Tests of the plain NumPy model (hexa_sym.numpy_model) against docs/robots/hexa.md and against finite differences."""
+"""Tests of the plain NumPy model (hexa_sym.robots.hexa.numpy_model) against docs/robots/hexa.md and against finite differences."""
 from __future__ import annotations
 
 import sys
@@ -11,10 +11,10 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from body_energy import kinetic_energy_fd, model_energy, moved_pose  # noqa: E402
 
-from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER, Design  # noqa: E402
+from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER, Design  # noqa: E402
 from hexa_sym.errors import InvalidOptionError, InvalidPoseError  # noqa: E402
-from hexa_sym.numpy_model import numpy_geometry, numpy_ik, numpy_local  # noqa: E402
-from hexa_sym.paper import TABLE2, table2_designs  # noqa: E402
+from hexa_sym.robots.hexa.numpy_model import numpy_geometry, numpy_ik, numpy_local  # noqa: E402
+from hexa_sym.robots.hexa.paper import TABLE2, table2_designs  # noqa: E402
 
 
 # ------------------------------------------------------------------------------------------ fixtures
@@ -303,7 +303,7 @@ def test_unreachable_and_nonexistent_give_nan_without_warnings(designs):
 
 
 def test_singular_stack_members_are_flagged_not_raised():
-    from hexa_sym.numpy_model import _stack_inv
+    from hexa_sym.robots.hexa.numpy_model import _stack_inv
     A = np.stack([2 * np.eye(6), np.zeros((6, 6)), np.diag([1.0, 1, 1, 1, 1, 0])])
     inv, ok = _stack_inv(A, np.ones(3, bool))
     np.testing.assert_array_equal(ok, [True, False, False])

@@ -5,12 +5,12 @@ from scipy import integrate
 
 import hexa_sym as hs
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.evaluator import get_evaluator
-from hexa_sym.design import design_params_array
-from hexa_sym.numpy_model import rotation_matrix
-from hexa_sym.orientation import (orientation_poses, orientation_set, parse_orientations, pose_angles,
+from hexa_sym.compiled.evaluator import get_evaluator
+from hexa_sym.robots.hexa.design import design_params_array
+from hexa_sym.robots.hexa.numpy_model import rotation_matrix
+from hexa_sym.workspace.orientation import (orientation_poses, orientation_set, parse_orientations, pose_angles,
                                   tilt_torsion_from_matrix, tilt_torsion_matrix)
-from hexa_sym.paper import table2_designs, table2_point
+from hexa_sym.robots.hexa.paper import table2_designs, table2_point
 
 T_DEG, S_DEG = 10.0, 15.0
 C = np.cos(np.radians(T_DEG))

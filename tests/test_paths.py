@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 import hexa_sym
-from hexa_sym import paper
-from hexa_sym.evaluator import get_evaluator
-from hexa_sym.numpy_model import numpy_local
+from hexa_sym.robots.hexa import paper
+from hexa_sym.compiled.evaluator import get_evaluator
+from hexa_sym.robots.hexa.numpy_model import numpy_local
 from hexa_sym.workspace import make_grid
 
 from conftest import random_designs, random_poses

@@ -5,11 +5,12 @@ import numpy as np
 import pytest
 
 import hexa_sym as hs
-from hexa_sym import paper, problems
+from hexa_sym import problems
+from hexa_sym.robots.hexa import paper
 from hexa_sym.cli import main
-from hexa_sym.problem import HexaProblem
+from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.robots import GOUGH_STEWART as GS, ROBOTS, GoughStewart
-from hexa_sym.robots.gs_numpy import gs_global
+from hexa_sym.robots.gough_stewart.numpy_model import gs_global
 from hexa_sym.workspace import make_grid
 
 

@@ -10,7 +10,7 @@ import pytest
 import hexa_sym
 from hexa_sym.cli import main
 from hexa_sym.optim import reference as ref_mod
-from hexa_sym.problem import HexaProblem
+from hexa_sym.problems.hexa_problem import HexaProblem
 
 #: a tiny reference (seconds): the cache and file logic do not depend on the density
 TINY = dict(n_levels=2, sweep="eta_M", n_starts=8, n_extreme_starts=1, lex_weights=(1e-4,), smoothing=(1e-3,),

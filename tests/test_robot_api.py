@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 import hexa_sym as hs
-from hexa_sym import paper
+from hexa_sym.robots.hexa import paper
 from hexa_sym.cli import main
 from hexa_sym.robots import GOUGH_STEWART as GS, ROBOTS, GoughStewart, get_robot
-from hexa_sym.robots.gs_numpy import gs_global, gs_local
+from hexa_sym.robots.gough_stewart.numpy_model import gs_global, gs_local
 from hexa_sym.workspace import make_grid
 
 from conftest import random_poses

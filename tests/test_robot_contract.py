@@ -1,11 +1,11 @@
 """The robot contract fits the Hexa: the generic evaluator on the Hexa stated through the contract
-(hexa_sym.robots.hexa) gives the Hexa evaluator's global indices and constraint quantities."""
+(hexa_sym.robots.hexa.contract) gives the Hexa evaluator's global indices and constraint quantities."""
 import numpy as np
 
-from hexa_sym.design import design_params_array, params_valid
-from hexa_sym.evaluator import get_evaluator
-from hexa_sym.robots.generic_eval import RobotEvaluator
-from hexa_sym.robots.hexa import hexa_model
+from hexa_sym.robots.hexa.design import design_params_array, params_valid
+from hexa_sym.compiled.evaluator import get_evaluator
+from hexa_sym.compiled.generic import RobotEvaluator
+from hexa_sym.robots.hexa.contract import hexa_model
 from hexa_sym.workspace import make_grid
 
 from conftest import random_designs

@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import types
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ from hexa_sym.cli import main
 from hexa_sym.errors import CheckpointError, CheckpointKeyError, RunDirBusyError, RunDirError
 from hexa_sym.optim import load_run, optimize
 from hexa_sym.optim import rundir
-from hexa_sym.problem import HexaProblem
+from hexa_sym.problems.hexa_problem import HexaProblem
 
 REPO = Path(__file__).resolve().parents[1]
 SMALL = dict(pop_size=20)
@@ -175,6 +176,30 @@ def test_old_unsigned_checkpoint_names_the_writing_version(run, capsys):
     err = _err(capsys)
     assert "0.0.9" in err and "--restart" in err and "--trust" in err
     assert np.array_equal(optimize(resume=d, trust=True).F, res.F)
+
+
+def test_checkpoint_of_a_moved_module_names_the_writing_version(run, capsys, monkeypatch):
+    """A checkpoint pickled with a class whose module this version no longer has (the 0.2.0 layout moved
+    modules): a clear error naming the writing version, not a traceback."""
+    d, _ = run
+    gone = types.ModuleType("hexa_sym_removed_module")
+
+    class Old:
+        pass
+    Old.__module__, Old.__qualname__ = gone.__name__, "Old"
+    gone.Old = Old
+    monkeypatch.setitem(sys.modules, gone.__name__, gone)
+    state = rundir.load_checkpoint(d)
+    rundir.save_checkpoint(d, {**state, "old": Old()})
+    monkeypatch.delitem(sys.modules, gone.__name__)
+    man = json.loads((d / rundir.MANIFEST).read_text())
+    man["versions"]["hexa_sym"] = "0.1.0"
+    (d / rundir.MANIFEST).write_text(json.dumps(man))
+    with pytest.raises(CheckpointError, match=r"written by hexa_sym 0\.1\.0, whose classes"):
+        optimize(resume=d)
+    assert main(["optimize", "--resume", str(d)]) == 2
+    err = _err(capsys)
+    assert "0.1.0" in err and "--restart" in err and len(err.strip().splitlines()) == 1
 
 
 def test_checkpoint_of_another_run_refused(run, tmp_path):

@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 
 from hexa_sym.cli import main
-from hexa_sym.design import BOUNDS_LOWER, BOUNDS_UPPER
+from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim import compare, load_run, optimize
 from hexa_sym.optim import loop, runner
 from hexa_sym.optim.rundir import load_checkpoint
 from hexa_sym.optim.runner import FRONT_COLUMNS, HISTORY_COLUMNS, RunDirError, hypervolume
-from hexa_sym.problem import HexaProblem
+from hexa_sym.problems.hexa_problem import HexaProblem
 
 
 def _pick_backend() -> str:

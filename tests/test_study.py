@@ -10,7 +10,7 @@ import pytest
 
 from hexa_sym.cli import main
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.paper import TABLE2
+from hexa_sym.robots.hexa.paper import TABLE2
 from hexa_sym.study import FIGURES, QUICK, run_paper_study
 
 # quick mode, shrunk further so the test takes well under a minute

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 import hexa_sym as hx
-from hexa_sym.design import QUANTITIES, Design
+from hexa_sym.robots.hexa.design import QUANTITIES, Design
 from hexa_sym.errors import InvalidDesignError, InvalidOptionError, InvalidPoseError
-from hexa_sym.options import OPTION_NAMES, ModelOptions, as_options
+from hexa_sym.robots.hexa.options import OPTION_NAMES, ModelOptions, as_options
 
 P60 = dict(r_B=0.1912, r_P=0.1498, theta_P_deg=119.9891, l1=0.25, l2=0.4162)
 FIELDS = ["r_B", "r_P", "theta_P_deg", "l1", "l2", "density", "link_radius", "platform_thickness"]

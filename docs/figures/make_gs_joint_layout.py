@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from hexa_sym import GoughStewart  # noqa: E402
-from hexa_sym.robots.gs_numpy import gs_joints  # noqa: E402
+from hexa_sym.robots.gough_stewart.numpy_model import gs_joints  # noqa: E402
 
 OUT = Path(__file__).with_name("gough_stewart_joint_layout.png")
 DESIGN = GoughStewart(r_B=0.30, r_P=0.20, theta_B_deg=20.0, theta_P_deg=100.0, l_min=0.30, l_max=0.55)

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from hexa_sym import Design  # noqa: E402
-from hexa_sym.numpy_model import numpy_geometry  # noqa: E402
+from hexa_sym.robots.hexa.numpy_model import numpy_geometry  # noqa: E402
 
 OUT = Path(__file__).with_name("hexa_joint_layout.png")
 DESIGN = Design(r_B=0.20, r_P=0.12, theta_P_deg=50.0, l1=0.22, l2=0.40)

@@ -88,18 +88,18 @@ API_MARKER = "<!-- hexa-api-reference -->"
 #: appended under "Other modules", so the page never silently misses one.
 API_SECTIONS = (
     ("Package", "package", ("hexa_sym",)),
-    ("Designs and model options", "designs", ("hexa_sym.design", "hexa_sym.options", "hexa_sym.poses")),
+    ("Designs and model options", "designs", ("hexa_sym.robots.hexa.design", "hexa_sym.robots.hexa.options", "hexa_sym.robots.poses")),
     ("Indices and workspace grids", "indices", ("hexa_sym.indices", "hexa_sym.workspace")),
-    ("Constraints and the design problem", "problem", ("hexa_sym.constraints", "hexa_sym.problem")),
+    ("Constraints and the design problem", "problem", ("hexa_sym.indices.constraints", "hexa_sym.problems.hexa_problem")),
     ("Optimisers", "optimisers", ("hexa_sym.optim", "hexa_sym.optim.runner", "hexa_sym.optim.result",
                                   "hexa_sym.optim.moba", "hexa_sym.optim.eps_ipopt",
                                   "hexa_sym.optim.reference", "hexa_sym.optim.compare",
                                   "hexa_sym.optim.metrics", "hexa_sym.optim.rundir")),
-    ("Paper data and the paper study", "study", ("hexa_sym.paper", "hexa_sym.study")),
-    ("Symbolic and numpy models", "models", ("hexa_sym.model", "hexa_sym.numpy_model")),
-    ("Compiled evaluator", "compiled", ("hexa_sym.codegen", "hexa_sym.compile", "hexa_sym.evaluator",
-                                        "hexa_sym.reduce")),
-    ("Command line", "cli", ("hexa_sym.cli", "hexa_sym.cli_optim", "hexa_sym.cli_figures")),
+    ("Paper data and the paper study", "study", ("hexa_sym.robots.hexa.paper", "hexa_sym.study")),
+    ("Symbolic and numpy models", "models", ("hexa_sym.robots.hexa.model", "hexa_sym.robots.hexa.numpy_model")),
+    ("Compiled evaluator", "compiled", ("hexa_sym.compiled.codegen", "hexa_sym.compiled.compile", "hexa_sym.compiled.evaluator",
+                                        "hexa_sym.compiled.reduce")),
+    ("Command line", "cli", ("hexa_sym.cli", "hexa_sym.cli.optim", "hexa_sym.cli.figures")),
     ("Errors and helpers", "errors", ("hexa_sym.errors", "hexa_sym.serialize")),
 )
 

@@ -30,7 +30,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..errors import InvalidOptionError
+from hexa_sym.errors import InvalidOptionError
 
 __all__ = ["AlgoSpec", "ALGORITHMS", "ALGOS", "check_algo", "check_available", "algo_label", "make_algorithm", "first_generation",
            "default_options"]
@@ -38,7 +38,7 @@ __all__ = ["AlgoSpec", "ALGORITHMS", "ALGOS", "check_algo", "check_available", "
 def _moba_defaults(variant: str) -> dict[str, Any]:
     """Options of a Bees Algorithm variant (the moba package's MOBA_VARIANTS) plus the runner's
     ``n_nondominated`` stopping rule."""
-    from .moba.variants import MOBA_VARIANTS
+    from hexa_sym.optim.moba.variants import MOBA_VARIANTS
     return dict(copy.deepcopy(MOBA_VARIANTS[variant]), n_nondominated=None)
 
 
@@ -73,7 +73,7 @@ class AlgoSpec:
 # ------------------------------------------------------------------------------------------ factories
 def _factory(name: str) -> Callable[[dict], Any]:
     def build(opts: dict):
-        from . import peers             # pymoo is imported only when an algorithm is built
+        from hexa_sym.optim import peers             # pymoo is imported only when an algorithm is built
         return getattr(peers, name)(opts)
     build.__name__ = name
     return build
@@ -82,7 +82,7 @@ def _factory(name: str) -> Callable[[dict], Any]:
 def _eps_defaults() -> dict:
     import inspect
 
-    from .eps_ipopt import eps_constraint_front
+    from hexa_sym.optim.eps_ipopt import eps_constraint_front
     reserved = ("grid", "mode", "progress", "backend", "limits", "options", "budget")
     return {k: p.default for k, p in inspect.signature(eps_constraint_front).parameters.items()
             if k not in reserved and p.default is not inspect.Parameter.empty

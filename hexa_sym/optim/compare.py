@@ -40,16 +40,16 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..distributed import run_tasks
-from ..errors import InvalidOptionError
-from ..paper import TABLE2
-from ..problem import HexaProblem
-from .algorithms import ALGOS, algo_label, check_algo, check_available
-from .metrics import (DEFAULT_SUBSET_K, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread,
+from hexa_sym.distributed import run_tasks
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.robots.hexa.paper import TABLE2
+from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.optim.algorithms import ALGOS, algo_label, check_algo, check_available
+from hexa_sym.optim.metrics import (DEFAULT_SUBSET_K, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread,
                       union_front)
-from .result import OptimizeResult
-from .metrics import REF_POINT
-from .runner import DEFAULT_BUDGET, MANIFEST, optimize
+from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.metrics import REF_POINT
+from hexa_sym.optim.runner import DEFAULT_BUDGET, MANIFEST, optimize
 
 __all__ = ["compare", "CompareResult", "check_budgets", "load_reference_front", "anytime_grid", "igd_plus",
            "union_front", "COMPARE_COLUMNS", "METRICS"]
@@ -110,7 +110,7 @@ def load_reference_front(grid="paper", mode="paper", backend: str = "compiled") 
     "paper"; "hexa-realistic": mode "realistic") have one, :func:`hexa_sym.reference_front` (computed
     once, then loaded from the cache).
     """
-    from .reference import PROBLEMS, reference_front
+    from hexa_sym.optim.reference import PROBLEMS, reference_front
     name = next((k for k, v in PROBLEMS.items() if v["grid"] == grid and v["mode"] == mode), None)
     if name is None:
         return None
@@ -304,7 +304,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
 
     spec = None
     if problem is not None:
-        from ..problems import spec as problem_spec
+        from hexa_sym.problems import spec as problem_spec
         spec = problem_spec(problem)
         if mode != "paper":
             raise InvalidOptionError(f"problem {problem!r} sets its constraints; do not give mode={mode!r}")
@@ -353,7 +353,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     summary, tests = summarise(rows, algos)
     cres = CompareResult(rows, summary, ref_front, ref_label, ref_hv, t2, tests, int(budget), results,
                          fallback=fallback, union=union, ref_point=hv_ref)
-    from .compare_report import write_outputs
+    from hexa_sym.optim.compare_report import write_outputs
     write_outputs(cres, out, seed_list, grid, mode, int(subset_k), plots)
     return cres
 

@@ -15,14 +15,14 @@ import moocore
 import numpy as np
 from pymoo.core.termination import Termination as _Termination
 
-from ..errors import InvalidOptionError
-from ..problem import HexaProblem
-from ..serialize import csv_text
-from .algorithms import check_algo, first_generation, make_algorithm
-from .metrics import REF_POINT, front_history_record
-from .peers import PenalisedProblem
-from .result import OptimizeResult
-from .rundir import HISTORY, atomic_write_text, save_checkpoint
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.serialize import csv_text
+from hexa_sym.optim.algorithms import check_algo, first_generation, make_algorithm
+from hexa_sym.optim.metrics import REF_POINT, front_history_record
+from hexa_sym.optim.peers import PenalisedProblem
+from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.rundir import HISTORY, atomic_write_text, save_checkpoint
 
 __all__ = ["BudgetTermination", "make_run_algorithm", "hexa_problem", "run_pymoo", "run_eps", "write_history",
            "HISTORY_COLUMNS"]
@@ -63,7 +63,7 @@ class BudgetTermination(_Termination):
 def make_run_algorithm(algo: str, opts: dict, seed: int, budget: int):
     from pymoo.core.termination import TerminateIfAny
 
-    from .moba import NonDominatedTermination
+    from hexa_sym.optim.moba import NonDominatedTermination
     alg = make_algorithm(algo, opts, budget)
     first = first_generation(alg)
     if budget < first:
@@ -200,7 +200,7 @@ def run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_th
 def run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
     from tqdm.auto import tqdm
 
-    from .eps_ipopt import eps_constraint_front
+    from hexa_sym.optim.eps_ipopt import eps_constraint_front
     o = cfg["options"]
     n_solves = 2 + int(o["n_levels"]) * (2 if o.get("sweep") == "both" else 1)   # bar total (approximate)
     bar = tqdm(total=n_solves, unit="solve", file=sys.stderr, disable=not progress, desc="eps-ipopt",

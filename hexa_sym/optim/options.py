@@ -13,9 +13,9 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from ..errors import InvalidOptionError
-from ..serialize import jsonable
-from .moba.adaptive import RECRUITMENTS, SITE_SELECTIONS
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.serialize import jsonable
+from hexa_sym.optim.moba.adaptive import RECRUITMENTS, SITE_SELECTIONS
 
 __all__ = ["OptionRule", "OPTION_RULES", "check_options", "check_value", "resolve_options", "canonical",
            "manifest_value"]
@@ -173,7 +173,7 @@ def resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
         An unknown option (the message lists the accepted ones) or a value of the wrong type or range
         (:func:`hexa_sym.optim.options.check_options`).
     """
-    from .algorithms import default_options
+    from hexa_sym.optim.algorithms import default_options
     opts = default_options(algo)
     unknown = sorted(set(given) - set(opts))
     if unknown:

@@ -14,7 +14,7 @@ import numpy as np
 from pymoo.algorithms.moo.moead import ParallelMOEAD
 from pymoo.core.problem import Problem
 
-from ..errors import InvalidOptionError
+from hexa_sym.errors import InvalidOptionError
 
 __all__ = ["BudgetMOEAD", "PenalisedProblem", "sms_tournament", "make_moba_variant", "make_nsga2",
            "make_sms_emoa", "make_age_moea2", "make_moead"]
@@ -26,7 +26,7 @@ def _plain(opts: dict) -> dict:
 
 def make_moba_variant(opts: dict):
     """The Bees Algorithm variant ``opts["_algo"]`` ("moba" or "moba-paper") for budget ``opts["_budget"]``."""
-    from .moba import make_moba
+    from hexa_sym.optim.moba import make_moba
     kw = {k: v for k, v in _plain(opts).items() if k != "n_nondominated"}
     try:
         alg = make_moba(opts["_algo"], kw, opts["_budget"])
@@ -111,7 +111,7 @@ class PenalisedProblem(Problem):
 
     Parameters
     ----------
-    inner : pymoo Problem with inequality constraints (e.g. :class:`~hexa_sym.problem.HexaProblem`)
+    inner : pymoo Problem with inequality constraints (e.g. :class:`~hexa_sym.problems.hexa_problem.HexaProblem`)
     penalty : float
         Factor of the violation added to every objective (objectives of the Hexa problem are −η, of
         order 0.1; violations of infeasible designs are of order 0.01–1).

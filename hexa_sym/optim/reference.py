@@ -3,7 +3,7 @@
 :func:`reference_front` runs :func:`hexa_sym.optim.eps_ipopt.eps_constraint_front` with settings made for
 a reference (both sweep directions, a few hundred warm-started levels, lexicographic end points, a
 smoothing continuation down to κ = 1e-7, every point re-evaluated exactly and dominated points dropped),
-and keeps the result in the hexa_sym cache directory (:func:`hexa_sym.compile.cache_dir`), under a key
+and keeps the result in the hexa_sym cache directory (:func:`hexa_sym.compiled.compile.cache_dir`), under a key
 that hashes everything that determines it: the problem (mode, grid poses and weights, limits, model
 options), the sweep settings, the package version and a digest of the package's sources (Python and C).
 A second call with the same settings loads the file; any change computes a new one. Files are written
@@ -25,16 +25,16 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..compile import cache_dir
-from ..constraints import ConstraintLimits
-from ..errors import InvalidOptionError
-from ..options import as_options
-from ..serialize import atomic_write_text, csv_text, jsonable, package_versions
-from ..workspace import make_grid
-from ..problem import HexaProblem
-from ..problems import PROBLEMS as SUITE
-from .eps_ipopt import eps_constraint_front, nondominated
-from .result import OptimizeResult
+from hexa_sym.compiled.compile import cache_dir
+from hexa_sym.indices.constraints import ConstraintLimits
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.robots.hexa.options import as_options
+from hexa_sym.serialize import atomic_write_text, csv_text, jsonable, package_versions
+from hexa_sym.workspace import make_grid
+from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.problems import PROBLEMS as SUITE
+from hexa_sym.optim.eps_ipopt import eps_constraint_front, nondominated
+from hexa_sym.optim.result import OptimizeResult
 
 __all__ = ["reference_front", "write_reference", "PROBLEMS", "REFERENCE_SETTINGS", "FRONT_CSV_COLUMNS",
            "reference_key", "source_digest"]
@@ -71,7 +71,7 @@ _CACHE_SUBDIR = "reference"
 
 def source_digest() -> str:
     """SHA-256 of the package's Python sources and C sources (the model version of the cache key)."""
-    from ..codegen import csrc_dir
+    from hexa_sym.compiled.codegen import csrc_dir
     h = hashlib.sha256()
     root = Path(__file__).resolve().parent.parent
     files = sorted(root.rglob("*.py"))
@@ -95,7 +95,7 @@ def _problem(problem: str) -> dict[str, Any]:
 
 
 def _description(problem: str, settings: dict, options, limits: ConstraintLimits, backend: str) -> dict:
-    from .. import __version__
+    from hexa_sym import __version__
     spec = _problem(problem)
     g = make_grid(spec["grid"])
     grid_digest = hashlib.sha256(np.ascontiguousarray(g.poses).tobytes()
@@ -120,7 +120,7 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
     ----------
     problem : {"hexa-paper", "hexa-realistic"}
         "hexa-paper": the paper's constraint mode on the paper grid (3³ nodes); "hexa-realistic": the
-        realistic mode (:mod:`hexa_sym.constraints`) on the same grid.
+        realistic mode (:mod:`hexa_sym.indices.constraints`) on the same grid.
     options : model options (dict or ModelOptions), optional
     limits : ConstraintLimits, optional
     backend : {"compiled", "casadi"}

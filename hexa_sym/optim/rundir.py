@@ -41,8 +41,8 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-from ..errors import CheckpointError, CheckpointKeyError, RunDirBusyError, RunDirError
-from ..serialize import atomic_write_bytes, atomic_write_text, jsonable
+from hexa_sym.errors import CheckpointError, CheckpointKeyError, RunDirBusyError, RunDirError
+from hexa_sym.serialize import atomic_write_bytes, atomic_write_text, jsonable
 
 log = logging.getLogger(__name__)
 
@@ -246,6 +246,11 @@ def _unpickle(p: Path, payload: bytes) -> dict:
     redo = _RESTART.format(d=p.parent)
     try:
         state = pickle.loads(payload)
+    except (ImportError, AttributeError) as exc:    # a class the writing version had and this one has not
+        from hexa_sym import __version__
+        raise CheckpointError(f"checkpoint {p} was written by {_writer_version(p.parent)}, whose classes this "
+                              f"hexa_sym ({__version__}) does not have ({type(exc).__name__}: {exc}; modules "
+                              f"were reorganised in 0.2.0); {redo}") from None
     except Exception as exc:  # noqa: BLE001 - any unpickling failure means a damaged or foreign file
         raise CheckpointError(f"checkpoint {p} cannot be unpickled ({type(exc).__name__}: {exc}); "
                               f"{redo}") from None

@@ -14,7 +14,7 @@ A population-based run spends *exactly* ``budget`` design evaluations. The runne
 infill population returned by ``alg.ask()`` to what is left of the budget before evaluating it and tells
 the algorithm the cut population, so the last generation is partial (every algorithm of the registry
 accepts that). ``res.n_evals`` is the number of rows the problem itself evaluated
-(:attr:`hexa_sym.problem.HexaProblem.n_evaluated`), checked against pymoo's count after every generation.
+(:attr:`hexa_sym.problems.hexa_problem.HexaProblem.n_evaluated`), checked against pymoo's count after every generation.
 A budget smaller than the first generation is an :class:`~hexa_sym.errors.InvalidOptionError`. Because
 the cut does not change what an algorithm asks for, the first ``b`` evaluations of a run with a larger
 budget are exactly the run with budget ``b``; ``snapshots=[b, ...]`` records the archive front after the
@@ -61,21 +61,21 @@ from typing import Any
 
 import numpy as np
 
-from ..constraints import constraint_names
-from ..distributed import check_chunk_size
-from ..errors import CheckpointError, InvalidOptionError, RunDirError
-from ..options import check_n_threads
-from ..problem import HexaProblem
-from ..serialize import csv_text, ensure_output_dir, package_versions
-from ..workspace import Grid, make_grid
-from .algorithms import ALGOS, check_algo, default_options
-from .loop import (HISTORY_COLUMNS, BudgetTermination, hexa_problem, make_run_algorithm, run_eps, run_pymoo,
+from hexa_sym.indices.constraints import constraint_names
+from hexa_sym.distributed import check_chunk_size
+from hexa_sym.errors import CheckpointError, InvalidOptionError, RunDirError
+from hexa_sym.robots.hexa.options import check_n_threads
+from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.serialize import csv_text, ensure_output_dir, package_versions
+from hexa_sym.workspace import Grid, make_grid
+from hexa_sym.optim.algorithms import ALGOS, check_algo, default_options
+from hexa_sym.optim.loop import (HISTORY_COLUMNS, BudgetTermination, hexa_problem, make_run_algorithm, run_eps, run_pymoo,
                    write_history)
-from .metrics import REF_POINT, front_history_record, hypervolume
-from .options import canonical, manifest_value, resolve_options
-from .peers import PenalisedProblem
-from .result import OptimizeResult
-from .rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G, HISTORY, MANIFEST, SUMMARY, atomic_write_text, checkpoint_key,
+from hexa_sym.optim.metrics import REF_POINT, front_history_record, hypervolume
+from hexa_sym.optim.options import canonical, manifest_value, resolve_options
+from hexa_sym.optim.peers import PenalisedProblem
+from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G, HISTORY, MANIFEST, SUMMARY, atomic_write_text, checkpoint_key,
                      load_checkpoint, read_manifest, remove_temp_files, run_lock, save_checkpoint, write_json)
 
 
@@ -178,7 +178,7 @@ def _config(algo, budget, seed, grid, mode, backend, opts, snapshots=None, probl
     elif isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or int(seed) < 0:
         raise InvalidOptionError(f"seed must be a non-negative integer, got {seed!r}")
     if problem is not None:
-        from ..problems import run_settings
+        from hexa_sym.problems import run_settings
         grid, mode = run_settings(problem, algo, grid, mode)
     if mode not in ("paper", "realistic") and not (problem is not None and mode is None):
         raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
@@ -221,7 +221,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
              restart: bool = False, trust: bool = False, progress: bool = False, n_threads: int = 1,
              backend: str = _Default("compiled"), snapshots=None, problem: str | None = None,
              executor=None, chunk_size: int | None = None, **algo_options) -> OptimizeResult:
-    """Run one optimiser on :class:`~hexa_sym.problem.HexaProblem` within an evaluation budget.
+    """Run one optimiser on :class:`~hexa_sym.problems.hexa_problem.HexaProblem` within an evaluation budget.
 
     Parameters
     ----------
@@ -235,7 +235,7 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
     grid : str or int, default "paper"
         Workspace grid spec (:func:`hexa_sym.make_grid`).
     mode : {"paper", "realistic"}
-        Constraint mode (:mod:`hexa_sym.constraints`).
+        Constraint mode (:mod:`hexa_sym.indices.constraints`).
     out : path, optional
         Run directory to create (it must not hold a run already): manifest, checkpoint after every
         generation, history, final front.
@@ -351,14 +351,14 @@ def _start(cfg: dict, run_dir: Path, progress: bool, n_threads: int, dask=(None,
 
 
 def _suite_ref(name: str) -> np.ndarray:
-    from ..problems import spec
+    from hexa_sym.problems import spec
     return np.array(spec(name).ref_point)
 
 
 def _fresh_state(cfg: dict, n_threads: int) -> dict:
-    from .moba.variants import ngh_per_unit
+    from hexa_sym.optim.moba.variants import ngh_per_unit
     if cfg.get("problem") is not None:
-        from ..problems import get
+        from hexa_sym.problems import get
         problem = get(cfg["problem"], grid=cfg["grid"], backend=cfg["backend"], n_threads=n_threads)
     else:
         problem = HexaProblem(grid=cfg["grid"], mode=cfg["mode"], backend=cfg["backend"], n_threads=n_threads)

@@ -7,11 +7,11 @@ and ``ref_point`` (the hypervolume reference point in minimised objectives). Its
 :func:`hexa_sym.reference_front` with ``problem=name``.
 
 ``"hexa-paper"``
-    The Hexa in the paper's constraint mode on the paper grid (:class:`hexa_sym.problem.HexaProblem`).
+    The Hexa in the paper's constraint mode on the paper grid (:class:`hexa_sym.problems.hexa_problem.HexaProblem`).
 ``"hexa-realistic"``
     The Hexa in the realistic constraint mode (all 15 rod pairs, joint spacing) on the paper grid.
 ``"gough-stewart"``
-    The 6-UPS Gough–Stewart platform (:mod:`hexa_sym.robots.gough_stewart`) on the same task, the
+    The 6-UPS Gough–Stewart platform (:mod:`hexa_sym.robots.gough_stewart.model`) on the same task, the
     Hexa's workspace cube on the paper grid, within its surveyed bounds, with the floors 1/k_J >= 0.2
     and 1/k_M >= 0.025 (the value that plays the role of the Hexa's 0.04; see the robot's docs).
 ``"hexa-6d"``, ``"gough-stewart-6d"``
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InvalidOptionError
+from hexa_sym.errors import InvalidOptionError
 
 __all__ = ["NAMES", "ProblemSpec", "PROBLEMS", "get", "spec", "run_settings"]
 
@@ -71,7 +71,7 @@ def _specs() -> dict[str, ProblemSpec]:
                                      "joint angles <= 45 deg, legs 2 link radii apart, 1/k_J >= 0.2, "
                                      "1/k_M >= 0.025."),
     }
-    from ..workspace import make_grid
+    from hexa_sym.workspace import make_grid
     try:
         make_grid("hexa-6d")
     except (InvalidOptionError, ValueError, TypeError):
@@ -108,17 +108,17 @@ def get(name: str, *, grid=None, backend: str = "compiled", n_threads: int = 1):
     Returns
     -------
     pymoo.core.problem.Problem
-        :class:`~hexa_sym.problem.HexaProblem` or :class:`~hexa_sym.problems.robot_problem.RobotProblem`,
+        :class:`~hexa_sym.problems.hexa_problem.HexaProblem` or :class:`~hexa_sym.problems.robot_problem.RobotProblem`,
         with the attributes listed in the module docstring.
     """
     s = spec(name)
     g = s.grid if grid is None else grid
     if s.robot == "hexa":
-        from ..problem import HexaProblem
+        from hexa_sym.problems.hexa_problem import HexaProblem
         problem = HexaProblem(grid=g, mode=s.mode, backend=backend, n_threads=n_threads)
         problem.robot = "hexa"
     else:
-        from .robot_problem import RobotProblem
+        from hexa_sym.problems.robot_problem import RobotProblem
         problem = RobotProblem(s.robot, grid=g, backend=backend, n_threads=n_threads)
     problem.name = s.name
     problem.description = s.description

@@ -1,9 +1,9 @@
 """The design problem of any contract robot as one vectorised pymoo Problem (the generic twin of
-:class:`hexa_sym.problem.HexaProblem`).
+:class:`hexa_sym.problems.hexa_problem.HexaProblem`).
 
 Variables are the robot's design variables (``model.variables``, user units) within its bounds;
 objectives minimise [−η_J, −η_M]; constraints ``G <= 0`` are the columns of
-:mod:`hexa_sym.robots.robot_constraints`. A design that does not exist or misses part of the workspace
+:mod:`hexa_sym.indices.robot_constraints`. A design that does not exist or misses part of the workspace
 is an infeasible candidate with a positive violation and objectives 0 (the worst value), never a crash
 and never a NaN handed to the optimiser.
 """
@@ -12,12 +12,12 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.problem import Problem
 
-from ..errors import InvalidOptionError
-from ..robots import get_robot
-from ..robots.generic_eval import BACKENDS
-from ..robots.robot_constraints import robot_constraint_matrix, robot_constraint_names
-from ..robots.robot_indices import RobotGlobalIndices, robot_global_indices
-from ..workspace import make_grid
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.robots import get_robot
+from hexa_sym.compiled.generic import BACKENDS
+from hexa_sym.indices.robot_constraints import robot_constraint_matrix, robot_constraint_names
+from hexa_sym.indices.robot_indices import RobotGlobalIndices, robot_global_indices
+from hexa_sym.workspace import make_grid
 
 
 class RobotProblem(Problem):

@@ -8,9 +8,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from .base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel, Symmetry
-from .gough_stewart import GOUGH_STEWART, GoughStewart, GoughStewartLimits, GoughStewartModel
-from .hexa import HexaModel, hexa_model
+from hexa_sym.robots.base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel, Symmetry
+from hexa_sym.robots.gough_stewart.model import GOUGH_STEWART, GoughStewart, GoughStewartLimits, GoughStewartModel
+from hexa_sym.robots.hexa.contract import HexaModel, hexa_model
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ class RobotEntry:
 
 
 def _hexa_design():
-    from ..design import Design
+    from hexa_sym.robots.hexa.design import Design
     return Design
 
 
@@ -54,7 +54,7 @@ def get_robot(name: str) -> RobotEntry:
     InvalidOptionError
         (a ``ValueError``) listing the valid names when ``name`` is not registered.
     """
-    from ..errors import InvalidOptionError
+    from hexa_sym.errors import InvalidOptionError
     if not isinstance(name, str) or name not in ROBOTS:
         raise InvalidOptionError(f"unknown robot {name!r}; choose one of {', '.join(ROBOTS)}")
     return ROBOTS[name]

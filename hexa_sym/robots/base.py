@@ -8,7 +8,7 @@ A robot is described by a :class:`RobotModel` (one instance per robot type, froz
   (angles in radians there; :meth:`RobotModel.params` converts a design row in user units);
 * its existence rule, stated once as CasADi expressions ``g(p) <= 0`` (:meth:`RobotModel.existence`);
   the numpy check (:meth:`RobotModel.params_valid`), the C check (the generated function
-  ``robot_exists``, see :mod:`hexa_sym.robots.generic_eval`) and the IPOPT constraints
+  ``robot_exists``, see :mod:`hexa_sym.compiled.generic`) and the IPOPT constraints
   (:meth:`RobotModel.existence_constraints`) all evaluate these same expressions;
 * its symbolic model with the design as an input (:meth:`RobotModel.pose_expressions`): per-leg
   reach margins (>= 0 where the leg reaches), the actuated variables, J (θ̇ = J Ẋ, Ẋ = [v; ω] in the
@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..errors import InvalidDesignError
-from ..model import pose_vector, rotation_matrix
+from hexa_sym.errors import InvalidDesignError
+from hexa_sym.robots.hexa.model import pose_vector, rotation_matrix
 
 #: Tolerance that turns a strict inequality a < b into the closed rule a - b + STRICT_MARGIN <= 0, so that
 #: every existence rule is a closed inequality g(p) <= 0, evaluated identically in numpy, C and IPOPT.

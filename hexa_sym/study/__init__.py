@@ -26,7 +26,7 @@ The library logs (logger ``hexa_sym.study``) and never prints. Modules: :mod:`~h
 (sizes, style), :mod:`~hexa_sym.study.compute`, :mod:`~hexa_sym.study.plots`, :mod:`~hexa_sym.study.tables`,
 :mod:`~hexa_sym.study.claims`, :mod:`~hexa_sym.study.run`.
 """
-from .config import COLUMN_WIDTH, FIGURES, FULL, QUICK, STYLE, StudyConfig
-from .run import run_paper_study
+from hexa_sym.study.config import COLUMN_WIDTH, FIGURES, FULL, QUICK, STYLE, StudyConfig
+from hexa_sym.study.run import run_paper_study
 
 __all__ = ["StudyConfig", "FULL", "QUICK", "STYLE", "run_paper_study", "FIGURES", "COLUMN_WIDTH"]

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..constraints import joint_spacing
-from ..design import BOUNDS_LOWER, BOUNDS_UPPER
-from ..paper import table2_point
-from .compute import dominated_by, gap_to_front, make_claim, spearman
+from hexa_sym.indices.constraints import joint_spacing
+from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER
+from hexa_sym.robots.hexa.paper import table2_point
+from hexa_sym.study.compute import dominated_by, gap_to_front, make_claim, spearman
 
 
 def check_claims(cfg, moba, eps, t2, stats, stats_ours, ref) -> list[dict]:

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 
-from .. import global_indices, local_indices
-from ..design import Design
-from ..paper import TABLE2, table2_designs, table2_point
-from .config import HALF, PLANES, StudyConfig
+from hexa_sym import global_indices, local_indices
+from hexa_sym.robots.hexa.design import Design
+from hexa_sym.robots.hexa.paper import TABLE2, table2_designs, table2_point
+from hexa_sym.study.config import HALF, PLANES, StudyConfig
 
 
 def make_claim(cid: str, source: str, stated: str, measured: str, holds: bool, criterion: str,
@@ -37,7 +37,7 @@ def front_hypervolume(F: np.ndarray) -> float:
     """Hypervolume of a maximised (η_J, η_M) front above the package's reference point (η_J 0.40, η_M 0.060)."""
     from moocore import hypervolume
 
-    from ..optim import REF_POINT
+    from hexa_sym.optim import REF_POINT
     ref = -np.asarray(REF_POINT, float)
     F = np.asarray(F, float).reshape(-1, 2)
     F = F[np.all(F > ref, axis=1)]
@@ -79,14 +79,14 @@ def spearman(a: np.ndarray, b: np.ndarray) -> float:
 
 # ============================================================================================ computations
 def run_moba(cfg: "StudyConfig", *, budget: int, seed: int, mode: str, n_threads: int, progress, backend):
-    from ..optim import optimize
+    from hexa_sym.optim import optimize
     return optimize("moba-paper", budget=budget, seed=seed, grid="paper", mode=mode, progress=progress,
                     n_threads=n_threads, backend=backend, n_nondominated=cfg.n_nondominated,
                     **cfg.moba).sorted()
 
 
 def run_eps(n_levels: int, mode: str, sweep: str, *, progress, backend):
-    from ..optim import optimize
+    from hexa_sym.optim import optimize
     return optimize("eps-ipopt", grid="paper", mode=mode, progress=progress, backend=backend,
                     n_levels=n_levels, sweep=sweep).sorted()
 

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InvalidOptionError
+from hexa_sym.errors import InvalidOptionError
 
 #: Figure file stems, in the order they are written.
 FIGURES = ("fig06_pareto_front", "fig07_r_B", "fig08_r_P", "fig09_theta_P", "fig10_l1", "fig11_l2",

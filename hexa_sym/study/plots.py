@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..constraints import ConstraintLimits
-from ..design import BOUNDS_LOWER, BOUNDS_UPPER
-from ..plotstyle import TABLE2_PRINTED, TABLE2_REEVALUATED
-from .config import COLORS, COLUMN_WIDTH, PARAMS, PLANES
+from hexa_sym.indices.constraints import ConstraintLimits
+from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER
+from hexa_sym.plotstyle import TABLE2_PRINTED, TABLE2_REEVALUATED
+from hexa_sym.study.config import COLORS, COLUMN_WIDTH, PARAMS, PLANES
 
 
 def mpl():

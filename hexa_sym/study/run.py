@@ -9,18 +9,18 @@ from pathlib import Path
 
 import numpy as np
 
-from ..constraints import joint_spacing
-from ..design import Design
-from ..distributed import run_tasks
-from ..errors import InvalidOptionError
-from ..paper import table2_point
-from ..serialize import jsonable, package_versions
-from .claims import check_claims, vs_front
-from .compute import (front_hypervolume, grid_refinement, map_stats, plane_maps, study_run,
+from hexa_sym.indices.constraints import joint_spacing
+from hexa_sym.robots.hexa.design import Design
+from hexa_sym.distributed import run_tasks
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.robots.hexa.paper import table2_point
+from hexa_sym.serialize import jsonable, package_versions
+from hexa_sym.study.claims import check_claims, vs_front
+from hexa_sym.study.compute import (front_hypervolume, grid_refinement, map_stats, plane_maps, study_run,
                       table2_reevaluated)
-from .config import FULL, QUICK, STYLE, StudyConfig
-from .plots import fig_front, fig_maps, fig_params, fig_realistic, fig_refinement, mpl
-from .tables import table2_rows, write_fronts, write_tables
+from hexa_sym.study.config import FULL, QUICK, STYLE, StudyConfig
+from hexa_sym.study.plots import fig_front, fig_maps, fig_params, fig_realistic, fig_refinement, mpl
+from hexa_sym.study.tables import table2_rows, write_fronts, write_tables
 
 log = logging.getLogger(__name__)
 

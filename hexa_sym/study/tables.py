@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..paper import TABLE2
-from ..serialize import atomic_write_text, csv_text
-from .compute import front_positions
+from hexa_sym.robots.hexa.paper import TABLE2
+from hexa_sym.serialize import atomic_write_text, csv_text
+from hexa_sym.study.compute import front_positions
 
 
 def table2_rows(moba, t2) -> tuple[list[dict], list[dict]]:

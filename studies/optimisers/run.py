@@ -38,8 +38,8 @@ from hexa_sym.optim.compare import CompareResult, anytime_grid, check_budgets, l
 from hexa_sym.optim.compare_plots import plot_anytime, plot_fronts
 from hexa_sym.optim.metrics import hypervolume, igd_plus, union_front
 from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.paper import TABLE2
-from hexa_sym.problem import HexaProblem
+from hexa_sym.robots.hexa.paper import TABLE2
+from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.serialize import package_versions
 
 HERE = Path(__file__).resolve().parent

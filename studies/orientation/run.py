@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 import hexa_sym as hs
-from hexa_sym.paper import TABLE2, table2_designs, table2_point
+from hexa_sym.robots.hexa.paper import TABLE2, table2_designs, table2_point
 
 HERE = Path(__file__).resolve().parent
 FIGS = HERE / "figures"
@@ -101,7 +101,7 @@ def convergence(quick: bool) -> dict:
 
 # ----------------------------------------------------------------------------------------- capability
 def capability(quick: bool) -> dict:
-    from hexa_sym.capability import capability_maps
+    from hexa_sym.indices.capability import capability_maps
     n = 9 if quick else 15
     zs = (0.25, 0.30, 0.35)
     res = {}
@@ -151,9 +151,9 @@ def capability(quick: bool) -> dict:
 def _binding(design, m, n) -> dict:
     """Constraint names violated 0.1° past the tilt edge (worst azimuth) and the torsion edge, at the
     centre and at the corner (x, y) = (+h, +h) of each z plane."""
-    from hexa_sym.capability import pose_constraints
-    from hexa_sym.constraints import constraint_names
-    from hexa_sym.orientation import orientation_poses
+    from hexa_sym.indices.capability import pose_constraints
+    from hexa_sym.indices.constraints import constraint_names
+    from hexa_sym.workspace.orientation import orientation_poses
     names = constraint_names("paper")
     out = {}
     for k, z in enumerate(m.z):

@@ -7,7 +7,7 @@ Samples designs uniformly in a box wider than the optimisation box, evaluates th
 many reach the whole cube, how many of those keep the joint-angle and leg-clearance limits, how many
 also meet the local index floors (GOUGH_STEWART.index_floors: 1/k_J >= 0.2, 1/k_M >= 0.025; the bounds
 were chosen with the Hexa's 0.04 before floor_survey.py set the Gough-Stewart's own), and the parameter
-ranges of each set. The ranges are what the bounds in hexa_sym/robots/gough_stewart.py are chosen around.
+ranges of each set. The ranges are what the bounds in hexa_sym/robots/gough_stewart/model.py are chosen around.
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ import argparse
 import numpy as np
 
 from hexa_sym.robots import GOUGH_STEWART as GS
-from hexa_sym.robots.generic_eval import RobotEvaluator
+from hexa_sym.compiled.generic import RobotEvaluator
 from hexa_sym.workspace import make_grid
 
 WIDE_LOWER = np.array([0.10, 0.05, 5.0, 5.0, 0.15, 0.20])

@@ -49,15 +49,15 @@ from typing import Any, Callable, Literal, Sequence
 
 import numpy as np
 
-from ...constraints import ConstraintLimits, Mode
-from ...errors import InvalidOptionError
-from ...problem import HexaProblem
-from ...workspace import make_grid
-from ..result import OptimizeResult
-from .callbacks import EngineCallback
-from .engine import BudgetExhausted, EvalCounter, IndexEngine, from_scaled, to_scaled
-from .nlp import BUDGET_STATUS, DEFAULT_IPOPT, SUCCESS_STATUSES, EpsNLP
-from .sweep import END_MIN_EVALS, LEVEL_MIN_EVALS, EpsSweep, SweepSettings, halton, nondominated
+from hexa_sym.indices.constraints import ConstraintLimits, Mode
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.workspace import make_grid
+from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.eps_ipopt.callbacks import EngineCallback
+from hexa_sym.optim.eps_ipopt.engine import BudgetExhausted, EvalCounter, IndexEngine, from_scaled, to_scaled
+from hexa_sym.optim.eps_ipopt.nlp import BUDGET_STATUS, DEFAULT_IPOPT, SUCCESS_STATUSES, EpsNLP
+from hexa_sym.optim.eps_ipopt.sweep import END_MIN_EVALS, LEVEL_MIN_EVALS, EpsSweep, SweepSettings, halton, nondominated
 
 __all__ = ["eps_constraint_front", "min_budget", "IndexEngine", "EngineCallback", "EvalCounter",
            "BudgetExhausted", "EpsNLP", "SUCCESS_STATUSES", "BUDGET_STATUS", "END_MIN_EVALS",
@@ -106,7 +106,7 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
         Number of ε levels per sweep, strictly between the two end points (solved first, in addition).
     grid : workspace grid specification (:func:`hexa_sym.make_grid`), "paper" (3³ nodes) by default.
     mode : {"paper", "realistic"}
-        Constraint mode (:mod:`hexa_sym.constraints`); "realistic" adds the joint-spacing rows to the NLP.
+        Constraint mode (:mod:`hexa_sym.indices.constraints`); "realistic" adds the joint-spacing rows to the NLP.
     limits : ConstraintLimits, optional
     options : model options (dict or ModelOptions)
     sweep : {"eta_M", "both"}

@@ -4,7 +4,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .engine import IndexEngine
+from hexa_sym.optim.eps_ipopt.engine import IndexEngine
 
 __all__ = ["EngineCallback"]
 

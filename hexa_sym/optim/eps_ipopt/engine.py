@@ -3,7 +3,7 @@
 :class:`IndexEngine` evaluates, at a scaled design u ∈ [0, 1]⁵, the matrices A = [J_d, M·J] and the smooth
 per-pose constraint quantities (reach, cos α1, cos α2 per leg) at every pose of a grid, with their
 Jacobians w.r.t. u, in one call of a CasADi SX function (design as input, poses ``map``-ped). By default
-that function is generated as C and compiled once into the hexa_sym cache (:mod:`hexa_sym.compile`); when
+that function is generated as C and compiled once into the hexa_sym cache (:mod:`hexa_sym.compiled.compile`); when
 no compiler works it runs in CasADi's virtual machine, with a warning. The SVDs are taken with numpy, and
 for a simple singular value dσ = uᵀ dA v.
 
@@ -29,14 +29,14 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ...compile import build_shared_library, load_library
-from ...design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
+from hexa_sym.compiled.compile import build_shared_library, load_library
+from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
                        PAPER_PLATFORM_THICKNESS)
-from ...errors import CompilerUnavailableError
-from ...model import kinematics, mass_matrix_fast
-from ...options import as_options
-from ...workspace import mirror_fold
-from .smoothing import smooth_extremes
+from hexa_sym.errors import CompilerUnavailableError
+from hexa_sym.robots.hexa.model import kinematics, mass_matrix_fast
+from hexa_sym.robots.hexa.options import as_options
+from hexa_sym.workspace import mirror_fold
+from hexa_sym.optim.eps_ipopt.smoothing import smooth_extremes
 
 __all__ = ["IndexEngine", "EvalCounter", "BudgetExhausted", "params_from_scaled",
            "to_scaled", "from_scaled", "SPAN"]
@@ -107,7 +107,7 @@ class EvalCounter:
 
 
 def params_from_scaled(u):
-    """Symbolic parameter vector (:data:`hexa_sym.design.PARAM_NAMES`) and x from scaled u ∈ [0,1]⁵."""
+    """Symbolic parameter vector (:data:`hexa_sym.robots.hexa.design.PARAM_NAMES`) and x from scaled u ∈ [0,1]⁵."""
     x = [BOUNDS_LOWER[k] + u[k] * SPAN[k] for k in range(5)]
     return ca.vertcat(x[0], x[1], x[2] * (math.pi / 180.0), x[3], x[4],
                       ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS), x

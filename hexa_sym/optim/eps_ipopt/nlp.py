@@ -9,7 +9,7 @@ and imposed ≥ ``margin``:
 * reach = 1 − c²/(a²+b²) ≥ reach_margin, cos α1 ≥ cos α1_max, cos α2 ≤ cos α2_min per leg and pose;
 * design existence r_P sin(θ_P/2) ≤ r_B, and in the realistic mode the four joint-spacing chords
   2 r_P sin(θ_P/2), 2 r_P sin((120° − θ_P)/2), 2 r_B sin(θ_B/2), 2 r_B sin((120° − θ_B)/2) ≥ limit (the
-  absolute value of :func:`hexa_sym.constraints.joint_spacing` is inactive within the bounds).
+  absolute value of :func:`hexa_sym.indices.constraints.joint_spacing` is inactive within the bounds).
 
 Rod–rod clearance is non-smooth and is checked afterwards by the exact evaluator only.
 """
@@ -21,9 +21,9 @@ import time
 import casadi as ca
 import numpy as np
 
-from ...constraints import ConstraintLimits
-from .callbacks import EngineCallback
-from .engine import IndexEngine, params_from_scaled
+from hexa_sym.indices.constraints import ConstraintLimits
+from hexa_sym.optim.eps_ipopt.callbacks import EngineCallback
+from hexa_sym.optim.eps_ipopt.engine import IndexEngine, params_from_scaled
 
 __all__ = ["EpsNLP", "SUCCESS_STATUSES", "BUDGET_STATUS", "DEFAULT_IPOPT", "WARM_IPOPT"]
 

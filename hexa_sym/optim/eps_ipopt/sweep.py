@@ -13,10 +13,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ...problem import HexaProblem
-from ..result import OptimizeResult
-from .engine import EvalCounter, IndexEngine, from_scaled, to_scaled
-from .nlp import BUDGET_STATUS, EpsNLP
+from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.eps_ipopt.engine import EvalCounter, IndexEngine, from_scaled, to_scaled
+from hexa_sym.optim.eps_ipopt.nlp import BUDGET_STATUS, EpsNLP
 
 __all__ = ["SweepSettings", "EpsSweep", "END_MIN_EVALS", "LEVEL_MIN_EVALS", "halton", "nondominated"]
 

@@ -24,9 +24,9 @@ import numpy as np
 from moocore import hv_contributions
 from pymoo.core.population import Population
 
-from ...errors import InvalidOptionError
-from .core import MOBA
-from .sorting import constrained_nondominated, constrained_sort, crowding_distance
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.optim.moba.core import MOBA
+from hexa_sym.optim.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance
 
 __all__ = ["AdaptiveMOBA", "sizes_for_budget", "SITE_SELECTIONS", "RECRUITMENTS", "hv_quality"]
 

@@ -43,8 +43,8 @@ from pymoo.operators.sampling.rnd import FloatRandomSampling
 from pymoo.util.display.multi import MultiObjectiveOutput
 from pymoo.util.display.single import SingleObjectiveOutput
 
-from ...errors import InvalidOptionError
-from .sorting import (
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.optim.moba.sorting import (
     constrained_dominates,
     constrained_nondominated,
     constrained_sort,

@@ -8,7 +8,7 @@ from pymoo.termination.max_eval import MaximumFunctionCallTermination
 from pymoo.termination.max_gen import MaximumGenerationTermination
 from pymoo.termination.max_time import TimeBasedTermination
 
-from ...errors import InvalidOptionError
+from hexa_sym.errors import InvalidOptionError
 
 __all__ = ["NonDominatedTermination", "moba_termination"]
 

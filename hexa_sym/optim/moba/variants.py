@@ -9,10 +9,10 @@ import copy
 import inspect
 from typing import Any
 
-from ...errors import InvalidOptionError
-from ...paper import TABLE1
-from .adaptive import AdaptiveMOBA
-from .core import MOBA
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.robots.hexa.paper import TABLE1
+from hexa_sym.optim.moba.adaptive import AdaptiveMOBA
+from hexa_sym.optim.moba.core import MOBA
 
 __all__ = ["MOBA_VARIANTS", "TABLE1_NGH", "make_moba", "ngh_per_unit"]
 

@@ -1,0 +1,1 @@
+"""The compiled evaluator: C generation, compilation, the library cache and the evaluators."""

@@ -1,0 +1,261 @@
+"""A compiled evaluator for any robot of the contract (:class:`~hexa_sym.robots.base.RobotModel`).
+
+The robot's CasADi functions ``robot_exists``, ``robot_pose`` and ``robot_core`` are generated into
+``robot_gen.c`` and compiled, with the hand-written loops of ``codegen/robot_batch.c`` and the
+project's inverse-condition-number kernels (``codegen/hexa_gram.c``, ``hexa_kernels.c``), into one
+shared library per robot, cached by :func:`hexa_sym.compiled.compile.build_shared_library`. The CasADi virtual
+machine with numpy's SVD is the fallback (and the second path the tests compare against).
+"""
+from __future__ import annotations
+
+import ctypes
+import functools
+import logging
+import os
+import tempfile
+import warnings
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from hexa_sym.compiled.codegen import csrc_dir
+from hexa_sym.compiled.compile import build_shared_library, load_library
+from hexa_sym.errors import CompilerUnavailableError, InvalidOptionError
+from hexa_sym.compiled.reduce import inv_cond
+from hexa_sym.workspace import mirror_fold
+from hexa_sym.robots.base import MIRROR_Y, RobotModel
+
+log = logging.getLogger(__name__)
+
+HAND_WRITTEN = ("robot_batch.c", "robot_batch.h", "hexa_gram.c", "hexa_gram.h", "hexa_kernels.c",
+                "hexa_kernels.h")
+BACKENDS = ("compiled", "casadi")
+
+
+def pose_fields(model: RobotModel) -> tuple[str, ...]:
+    """Names of the per-pose outputs: inv_kJ, inv_kM, reachable, reach_min, then the robot's quantities."""
+    return ("inv_kJ", "inv_kM", "reachable", "reach_min") + tuple(q.name for q in model.quantities)
+
+
+def global_fields(model: RobotModel) -> tuple[str, ...]:
+    """Names of the per-design outputs (see ``codegen/robot_batch.h``)."""
+    return (("eta_J", "eta_M", "min_inv_kJ", "min_inv_kM", "frac_reachable", "reach_min")
+            + tuple(q.name for q in model.quantities))
+
+
+def generated_sources(model: RobotModel) -> dict[str, str]:
+    """Every C source of the robot's library: generated functions, sizes header, hand-written loops."""
+    f = model.functions()
+    gen = [f["exists"], f["pose"], f["core"]]
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator("robot_gen", {"with_header": True})
+        for fn in gen:
+            cg.add(fn)
+        cg.generate(tmp + os.sep)
+        src = {n: Path(tmp, n).read_text() for n in ("robot_gen.c", "robot_gen.h")}
+    mx = lambda attr: max(getattr(fn, attr)() for fn in gen)  # noqa: E731
+    src["robot_sizes.h"] = "\n".join([
+        "/* sizes of the generated robot functions (written by hexa_sym.compiled.generic) */",
+        "#ifndef ROBOT_SIZES_H", "#define ROBOT_SIZES_H", f"/* robot: {model.name} */",
+        f"#define ROBOT_NPARAM {model.n_params}", f"#define ROBOT_NLEG {model.n_legs}",
+        f"#define ROBOT_NQUANT {len(model.quantities)}", f"#define ROBOT_NEXIST {f['exists'].size1_out(0)}",
+        f"#define ROBOT_SZ_ARG {mx('sz_arg')}", f"#define ROBOT_SZ_RES {mx('sz_res')}",
+        f"#define ROBOT_SZ_IW {mx('sz_iw')}", f"#define ROBOT_SZ_W {mx('sz_w')}", "#endif", ""])
+    for name in HAND_WRITTEN:
+        src[name] = (csrc_dir() / name).read_text()
+    return src
+
+
+class RobotLibrary:
+    """ctypes wrapper of a robot's compiled batch functions (see ``codegen/robot_batch.h``)."""
+
+    def __init__(self, path: Path, model: RobotModel):
+        self.path, self.model = Path(path), model
+        self._lib = load_library(self.path)
+        dp, lg = ctypes.POINTER(ctypes.c_double), ctypes.c_long
+        for name, args in (("robot_design_ok", [lg, dp, dp]), ("robot_eval_poses", [lg, dp, lg, dp, dp]),
+                           ("robot_eval_global", [lg, dp, lg, dp, dp, dp, dp])):
+            fn = getattr(self._lib, name)
+            fn.argtypes, fn.restype = args, ctypes.c_int
+        if self._lib.robot_nparam() != model.n_params:
+            raise RuntimeError(f"{self.path} was built for another parameter vector")
+
+    @staticmethod
+    def _ptr(a):
+        return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+    def _c(self, a, width):
+        return np.ascontiguousarray(a, dtype=np.float64).reshape(-1, width)
+
+    def design_ok(self, params) -> np.ndarray:
+        """(n,) bool: the generated C existence check on parameter rows (n, n_params)."""
+        P = self._c(params, self.model.n_params)
+        out = np.empty(len(P))
+        if self._lib.robot_design_ok(len(P), self._ptr(P), self._ptr(out)):
+            raise RuntimeError("robot_design_ok failed")
+        return out == 1.0
+
+    def eval_poses(self, params, poses) -> np.ndarray:
+        """(n, N, 4 + k) per-pose outputs (:func:`pose_fields`)."""
+        P, Q = self._c(params, self.model.n_params), self._c(poses, 6)
+        out = np.empty((len(P), len(Q), 4 + len(self.model.quantities)))
+        if self._lib.robot_eval_poses(len(P), self._ptr(P), len(Q), self._ptr(Q), self._ptr(out)):
+            raise RuntimeError("robot_eval_poses failed")
+        return out
+
+    def eval_global(self, params, poses, weights, counts=None) -> np.ndarray:
+        """(n, 6 + k) per-design outputs (:func:`global_fields`)."""
+        P, Q = self._c(params, self.model.n_params), self._c(poses, 6)
+        w = np.ascontiguousarray(weights, dtype=np.float64).ravel()
+        c = np.ones(len(Q)) if counts is None else np.ascontiguousarray(counts, dtype=np.float64).ravel()
+        if len(w) != len(Q) or len(c) != len(Q):
+            raise ValueError(f"{len(w)} weights and {len(c)} counts for {len(Q)} poses")
+        out = np.empty((len(P), 6 + len(self.model.quantities)))
+        if self._lib.robot_eval_global(len(P), self._ptr(P), len(Q), self._ptr(Q), self._ptr(w),
+                                       self._ptr(c), self._ptr(out)):
+            raise RuntimeError("robot_eval_global failed")
+        return out
+
+
+@functools.lru_cache(maxsize=None)
+def compiled_robot_library(model: RobotModel) -> RobotLibrary:
+    """Build (or load from the cache) the compiled library of ``model``.
+
+    Raises
+    ------
+    CompilerUnavailableError
+        when no working C compiler exists.
+    """
+    path = build_shared_library(generated_sources(model), name="robot_" + model.name.replace("-", "_"))
+    return RobotLibrary(path, model)
+
+
+def write_robot_bundle(model: RobotModel, out_dir, design) -> list[Path]:
+    """Write the standalone C bundle of ``model`` (sources, headers, Makefile, example.c) into ``out_dir``.
+
+    ``make`` in that folder builds ``librobot.so``, ``librobot.a`` and the ``example`` program, which
+    prints the local indices of ``design`` (a row of the robot's variables in user units, (n_vars,)) at
+    the workspace centre and its global indices on the paper grid.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = generated_sources(model)
+    row = model.params(np.asarray(design, float)[None, :])[0]
+    subs = {"@ROBOT@": model.name, "@PARAMS@": ", ".join(f"{v!r}" for v in row.tolist()),
+            "@PARAM_NAMES@": ", ".join(p.name for p in model.parameters)}
+    for target, template in (("Makefile", "robot_Makefile.in"), ("example.c", "robot_example.c.in")):
+        text = (csrc_dir() / template).read_text()
+        for key, val in subs.items():
+            text = text.replace(key, val)
+        files[target] = text
+    written = []
+    for name, text in sorted(files.items()):
+        p = out / name
+        p.write_text(text)
+        written.append(p)
+    log.info("wrote %d files of the %s C bundle to %s", len(written), model.name, out)
+    return written
+
+
+def _safe_row(model: RobotModel) -> np.ndarray:
+    """A valid parameter row substituted for invalid rows, so the VM never sees a missing design."""
+    return model.params([v.default for v in model.variables])[0]
+
+
+class RobotEvaluator:
+    """Batch evaluation of a robot's indices on designs × poses.
+
+    Parameters
+    ----------
+    model : RobotModel
+    backend : {"compiled", "casadi"}
+        ``"compiled"`` falls back to ``"casadi"`` with a warning when no C compiler works.
+    """
+
+    def __init__(self, model: RobotModel, backend: str = "compiled"):
+        if backend not in BACKENDS:
+            raise InvalidOptionError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        self.model = model
+        self._lib = None
+        if backend == "compiled":
+            try:
+                self._lib = compiled_robot_library(model)
+            except CompilerUnavailableError as exc:
+                warnings.warn(f"hexa_sym: no working C compiler ({exc}); falling back to CasADi's virtual "
+                              f"machine", RuntimeWarning, stacklevel=2)
+                backend = "casadi"
+        self.backend = backend
+
+    def pose_quantities(self, params, poses) -> dict[str, np.ndarray]:
+        """Per-pose outputs (n, N) named :func:`pose_fields` for parameter rows (n, n_params), poses (N, 6)."""
+        P = np.ascontiguousarray(params, float).reshape(-1, self.model.n_params)
+        Q = np.ascontiguousarray(poses, float).reshape(-1, 6)
+        names = pose_fields(self.model)
+        if self._lib is not None:
+            raw = self._lib.eval_poses(P, Q)
+            out = {k: raw[..., i] for i, k in enumerate(names)}
+        else:
+            out = self._vm_poses(P, Q)
+        out["reachable"] = out["reachable"] == 1.0
+        return out
+
+    def _vm_poses(self, P, Q) -> dict[str, np.ndarray]:
+        m, f = self.model, self.model.functions()
+        n, N, K = len(P), len(Q), len(P) * len(Q)
+        ok = m.params_valid(P)
+        safe = np.where(ok[:, None], P, _safe_row(m))
+        X = np.asarray(f["pose"](Q.T))                          # (12, N)
+        reach, J_d, MJ, quant = f["core"](np.tile(X, (1, n)), np.repeat(safe.T, N, axis=1))
+        blocks = lambda a: np.asarray(a).reshape(6, K, 6).transpose(1, 0, 2)  # noqa: E731
+        rmin = np.asarray(reach).min(axis=0)
+        kj, km = inv_cond(blocks(J_d)), inv_cond(blocks(MJ))
+        valid = np.repeat(ok, N)
+        with np.errstate(invalid="ignore"):
+            good = valid & (rmin >= 0) & np.isfinite(kj) & np.isfinite(km) & (kj > 0) & (km > 0)
+        cols = [np.where(good, kj, np.nan), np.where(good, km, np.nan), good.astype(float),
+                np.where(valid, rmin, np.nan)]
+        cols += [np.where(valid, row, np.nan) for row in np.asarray(quant)]
+        return {k: c.reshape(n, N) for k, c in zip(pose_fields(m), cols)}
+
+    def global_quantities(self, params, poses, weights, fold: bool = True) -> dict[str, np.ndarray]:
+        """Per-design outputs (n,) named :func:`global_fields` over a grid (poses (N, 6), weights (N,)).
+
+        With ``fold`` and a robot with the mirror symmetry y -> -y whose indices are invariant, the
+        grid is folded first (:func:`hexa_sym.workspace.mirror_fold`); results agree to round-off.
+        """
+        P = np.ascontiguousarray(params, float).reshape(-1, self.model.n_params)
+        Q = np.ascontiguousarray(poses, float).reshape(-1, 6)
+        w = np.ascontiguousarray(weights, float).ravel()
+        counts = None
+        if fold and any(s.pose_sign == MIRROR_Y.pose_sign and s.indices_invariant for s in self.model.symmetries):
+            Q, w, counts = mirror_fold(Q, w)
+        names = global_fields(self.model)
+        if self._lib is not None:
+            raw = self._lib.eval_global(P, Q, w, counts)
+            return {k: raw[:, i] for i, k in enumerate(names)}
+        if len(P) == 0:
+            return {k: np.empty(0) for k in names}
+        chunk = max(1, 20000 // len(Q))              # the VM path works in chunks to bound memory
+        parts = [_reduce_global(self.pose_quantities(P[s:s + chunk], Q), w, counts, self.model)
+                 for s in range(0, len(P), chunk)]
+        return {k: np.concatenate([p[k] for p in parts]) for k in names}
+
+
+def _reduce_global(pq: dict, w: np.ndarray, counts, model: RobotModel) -> dict[str, np.ndarray]:
+    """numpy version of robot_eval_global's reduction."""
+    ok = pq["reachable"]
+    c = np.ones(ok.shape[1]) if counts is None else np.asarray(counts, float)
+    n_ok = (ok * c).sum(axis=1)
+    full, anyok = n_ok == c.sum(), n_ok > 0
+    out = {}
+    with np.errstate(invalid="ignore"):
+        for k, name in (("inv_kJ", "eta_J"), ("inv_kM", "eta_M")):
+            out[name] = np.where(full, (np.where(ok, pq[k], 0.0) * w).sum(axis=1), np.nan)
+        for k in ("inv_kJ", "inv_kM"):
+            out["min_" + k] = np.where(full, np.where(ok, pq[k], np.inf).min(axis=1), np.nan)
+        out["frac_reachable"] = n_ok / c.sum()
+        out["reach_min"] = np.min(pq["reach_min"], axis=1)
+        for q in model.quantities:
+            out[q.name] = np.where(anyok, np.where(ok, pq[q.name], np.inf).min(axis=1), np.nan)
+    return {k: out[k] for k in global_fields(model)}

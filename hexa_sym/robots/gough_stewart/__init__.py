@@ -1,0 +1,1 @@
+"""The 6-UPS Gough–Stewart platform: contract model and numpy model."""

@@ -1,0 +1,94 @@
+"""The Hexa (6-RUS) stated through the robot contract, built from :mod:`hexa_sym.robots.hexa.model`'s own expressions.
+
+This is the proof that the contract fits the Hexa: the generic evaluator run on :func:`hexa_model`
+gives the Hexa evaluator's global indices and constraint quantities (to rounding; the Hexa keeps its
+hand-tuned compiled path, which splits design and pose geometry and is bitwise what the studies use).
+
+Per-pose quantities (each reduced by min over reachable poses, see :mod:`hexa_sym.robots.base`):
+``alpha1_cos`` (min cos α1: rod vs platform normal), ``alpha2_negcos`` (min of −cos α2: arm vs rod,
+so its minimum is −max cos α2), ``rod_distance_paper`` (rod axes, the three pairs whose platform joints
+coincide at θ_P = 120° excluded) and ``rod_distance_all`` (all 15 pairs).
+"""
+from __future__ import annotations
+
+import functools
+import math
+
+import casadi as ca
+import numpy as np
+
+from hexa_sym.robots.hexa import model
+from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
+                      PAPER_PLATFORM_THICKNESS)
+from hexa_sym.robots.hexa.options import ModelOptions, as_options
+from hexa_sym.robots.base import MIRROR_Y, STRICT_MARGIN, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel
+from hexa_sym.robots.segments import segment_distance_sx
+
+_UNITS = ("m", "m", "deg", "m", "m")
+_DESCRIPTIONS = ("base radius", "platform radius", "angular spacing of a platform joint pair", "arm length",
+                 "rod length")
+
+
+class HexaModel(RobotModel):
+    """The Hexa as a :class:`~hexa_sym.robots.base.RobotModel` (model options fixed per instance)."""
+
+    name = "hexa"
+    variables = tuple(Parameter(n, u, float(lo), float(hi), float(0.5 * (lo + hi)), d) for n, u, lo, hi, d in
+                      zip(("r_B", "r_P", "theta_P_deg", "l1", "l2"), _UNITS, BOUNDS_LOWER, BOUNDS_UPPER,
+                          _DESCRIPTIONS))
+    mass = (Parameter("density", "kg/m^3", ALUMINIUM_DENSITY, ALUMINIUM_DENSITY, ALUMINIUM_DENSITY),
+            Parameter("link_radius", "m", PAPER_LINK_RADIUS, PAPER_LINK_RADIUS, PAPER_LINK_RADIUS),
+            Parameter("platform_thickness", "m", PAPER_PLATFORM_THICKNESS, PAPER_PLATFORM_THICKNESS,
+                      PAPER_PLATFORM_THICKNESS))
+    quantities = (PoseQuantity("alpha1_cos", "1", "min over rods of cos(rod vs platform normal)"),
+                  PoseQuantity("alpha2_negcos", "1", "min over legs of -cos(arm vs rod)"),
+                  PoseQuantity("rod_distance_paper", "m", "min rod-axis distance, coincident pairs excluded"),
+                  PoseQuantity("rod_distance_all", "m", "min rod-axis distance over all 15 pairs"))
+    symmetries = (MIRROR_Y,)
+
+    def __init__(self, options: ModelOptions | None = None):
+        self.options = as_options(options)
+
+    def existence_rules(self) -> tuple:
+        e = STRICT_MARGIN
+        rules = [ExistenceRule(n, (lambda k: lambda p: e - p[k])(k), f"{n} must be a positive length in metres")
+                 for k, n in ((0, "r_B"), (1, "r_P"), (3, "l1"), (4, "l2"), (6, "link_radius"),
+                              (7, "platform_thickness"))]
+        rules += [ExistenceRule("density", lambda p: e - p[5], "density must be positive (kg/m^3)"),
+                  ExistenceRule("theta_P_pos", lambda p: e - p[2], "theta_P must be above 0 degrees"),
+                  ExistenceRule("theta_P_max", lambda p: p[2] - math.pi + e, "theta_P must be below 180 degrees"),
+                  ExistenceRule("theta_B", lambda p: p[1] * ca.sin(p[2] / 2) - p[0],
+                                "theta_B does not exist: r_P*sin(theta_P/2) must not exceed r_B")]
+        return tuple(rules)
+
+    def quantity_floors(self, P: np.ndarray) -> np.ndarray:
+        """Paper limits: α1 <= 90°, α2 >= 30°, rod distance >= 2 link radii (both distance columns)."""
+        P = np.atleast_2d(np.asarray(P, float))
+        n = len(P)
+        return np.column_stack([np.full(n, math.cos(math.radians(90.0))), np.full(n, -math.cos(math.radians(30.0))),
+                                2 * P[:, 6], 2 * P[:, 6]])
+
+    def characteristic_length(self, p):
+        return p[1]
+
+    def pose_expressions(self, x, R, p) -> PoseExpressions:
+        g = model.design_geometry(p, self.options)
+        e = model.kinematics_from(x, R, g, self.options)
+        M, MJ = model.mass_matrix_fast(e)
+        pairs = [(i, j) for i in range(6) for j in range(i + 1, 6)]
+        coincident = [set(c) for c in model.COINCIDENT_PAIRS]
+        dist = {ij: segment_distance_sx(e.U[ij[0]], e.P[ij[0]], e.U[ij[1]], e.P[ij[1]]) for ij in pairs}
+        quant = ca.vertcat(ca.mmin(e.cos_alpha1), ca.mmin(-e.cos_alpha2),
+                           ca.mmin(ca.vertcat(*[d for ij, d in dist.items() if set(ij) not in coincident])),
+                           ca.mmin(ca.vertcat(*dist.values())))
+        return PoseExpressions(e.theta, e.reach, e.J, e.J_d, M, MJ, quant)
+
+
+def hexa_model(options: ModelOptions | None = None) -> HexaModel:
+    """The Hexa's contract model for ``options`` (one instance per options, so functions build once)."""
+    return _hexa_model(as_options(options))
+
+
+@functools.lru_cache(maxsize=None)
+def _hexa_model(options: ModelOptions) -> HexaModel:
+    return HexaModel(options)
