@@ -5,7 +5,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from hexa_sym.robots.hexa import model
+from hexa_sym.robots.hexa import mass, model, sx_ops
 from hexa_sym.robots.hexa.options import ModelOptions
 
 from conftest import random_designs, random_poses
@@ -64,10 +64,10 @@ def test_core_outputs_equal_full(rng, opts):
 
 @pytest.mark.parametrize("opts", OPTIONS[:4], ids=lambda o: "-".join(o.values()))
 def test_cartesian_split_reassembles_direct_M(rng, opts):
-    """M = Gᵀ M_X G + C G + Gᵀ Cᵀ + D from :func:`model.cartesian_split` equals the direct M."""
+    """M = Gᵀ M_X G + C G + Gᵀ Cᵀ + D from :func:`mass.cartesian_split` equals the direct M."""
     q, p = ca.SX.sym("q", 6), ca.SX.sym("p", 8)
     e = model.kinematics(q, p, ModelOptions(**opts))
-    M_X, C, D = model.cartesian_split(e)
+    M_X, C, D = mass.cartesian_split(e)
     G = ca.solve(e.J_X, ca.diag(e.J_q))
     M = G.T @ M_X @ G + C @ G + G.T @ C.T + ca.diag(D)
     fM = ca.Function("fM", [q, p], [M, M_X - M_X.T])
@@ -81,7 +81,7 @@ def test_cartesian_split_reassembles_direct_M(rng, opts):
 def test_qr_solve_is_accurate_on_ill_conditioned_and_unpivoted_hostile_matrices():
     """Householder solve: a zero leading pivot and a condition number of ~1e8 cause no trouble."""
     A, B = ca.SX.sym("A", 6, 6), ca.SX.sym("B", 6, 6)
-    f = ca.Function("f", [A, B], [model._qr_solve(A, B)])
+    f = ca.Function("f", [A, B], [sx_ops.qr_solve(A, B)])
     rng = np.random.default_rng(3)
     for case in range(20):
         An = rng.standard_normal((6, 6))

@@ -33,7 +33,8 @@ from hexa_sym.compiled.compile import build_shared_library, load_library
 from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
                        PAPER_PLATFORM_THICKNESS)
 from hexa_sym.errors import CompilerUnavailableError
-from hexa_sym.robots.hexa.model import kinematics, mass_matrix_fast
+from hexa_sym.robots.hexa.mass import mass_matrix_fast
+from hexa_sym.robots.hexa.model import kinematics
 from hexa_sym.robots.hexa.options import as_options
 from hexa_sym.workspace import mirror_fold
 from hexa_sym.optim.eps_ipopt.smoothing import smooth_extremes

@@ -17,7 +17,7 @@ import math
 import casadi as ca
 import numpy as np
 
-from hexa_sym.robots.hexa import model
+from hexa_sym.robots.hexa import mass, model
 from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
                       PAPER_PLATFORM_THICKNESS)
 from hexa_sym.robots.hexa.options import ModelOptions, as_options
@@ -74,7 +74,7 @@ class HexaModel(RobotModel):
     def pose_expressions(self, x, R, p) -> PoseExpressions:
         g = model.design_geometry(p, self.options)
         e = model.kinematics_from(x, R, g, self.options)
-        M, MJ = model.mass_matrix_fast(e)
+        M, MJ = mass.mass_matrix_fast(e)
         pairs = [(i, j) for i in range(6) for j in range(i + 1, 6)]
         coincident = [set(c) for c in model.COINCIDENT_PAIRS]
         dist = {ij: segment_distance_sx(e.U[ij[0]], e.P[ij[0]], e.U[ij[1]], e.P[ij[1]]) for ij in pairs}

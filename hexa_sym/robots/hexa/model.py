@@ -4,20 +4,7 @@ Every function takes the pose ``q = [x, y, z, rx, ry, rz]`` (m, rad; R = Rz(rz) 
 design parameter vector ``p`` (:data:`hexa_sym.robots.hexa.design.PARAM_NAMES`: r_B, r_P, θ_P [rad], l1, l2, density,
 link radius, platform thickness) as *inputs*, so one compiled library serves every design.
 
-Two mass-matrix constructions are built:
-
-* ``direct``: body by body exactly as docs/robots/hexa.md#mass-model writes it (platform, arms, rods,
-  through G = J⁻¹);
-* ``fast``: the same kinetic energy collected in Cartesian coordinates first,
-  ``M = Gᵀ M_X G + C G + Gᵀ Cᵀ + D`` with M_X the Cartesian block (platform plus every rod's
-  Cartesian part), D diagonal (arms plus the joint part of each rod) and C one row per rod (the rod's
-  cross term); and ``M J = Gᵀ (M_X + Cᵀ J) + C + D J`` needs a single solve with Jᵀ. In that product
-  the rods' stretching terms cancel, which leaves the short form of :func:`mass_matrix_fast`.
-  Derivation: with A_i = [I₃, −[R p_i ×]] (so v_Pi = A_i Ẋ), v_ri = ½ (A_i Ẋ + ∂U_i θ̇_i) and
-  ω_ri = [L_i ×] (A_i Ẋ − ∂U_i θ̇_i)/|L_i|², and because [L×]ᵀ I_r [L×] = I_⊥ (|L|² I − L Lᵀ),
-  2 T_ri = ẊᵀA_iᵀ S_i A_i Ẋ + 2 θ̇_i ∂U_iᵀ K⁻_i A_i Ẋ + θ̇_i² ∂U_iᵀ S_i ∂U_i with
-  S_i = m_r/4 I + K_i, K⁻_i = m_r/4 I − K_i, K_i = I_⊥ (I − n_i n_iᵀ)/|L_i|².
-  Tests prove both constructions equal each other and the kinetic energy computed body by body.
+The joint-space mass matrix is built in :mod:`hexa_sym.robots.hexa.mass`.
 """
 from __future__ import annotations
 
@@ -28,7 +15,9 @@ from dataclasses import dataclass
 import casadi as ca
 
 from hexa_sym.robots.hexa.design import N_PARAMS
+from hexa_sym.robots.hexa.mass import mass_matrix_direct, mass_matrix_fast
 from hexa_sym.robots.hexa.options import ModelOptions, as_options
+from hexa_sym.robots.hexa.sx_ops import qr_solve, recip, sym_from_upper
 
 PAIR_DIRECTIONS_DEG = (0.0, 0.0, 120.0, 120.0, -120.0, -120.0)
 
@@ -50,10 +39,6 @@ def joint_angle_pattern(t):
     """t_i = [−t/2, t/2, 120°−t/2, 120°+t/2, −120°−t/2, −120°+t/2] (eqs. 7, 9), rad."""
     c = 2.0 * math.pi / 3.0
     return [-t / 2, t / 2, c - t / 2, c + t / 2, -c - t / 2, -c + t / 2]
-
-
-def _skew(v):
-    return ca.vertcat(ca.horzcat(0, -v[2], v[1]), ca.horzcat(v[2], 0, -v[0]), ca.horzcat(-v[1], v[0], 0))
 
 
 @dataclass
@@ -194,10 +179,10 @@ def _kinematics_core(x, R, g: dict, options: ModelOptions) -> Expressions:
     s = options.sign
     l1, l2 = g["l1"], g["l2"]
     k1 = l1 * l1 - l2 * l2
-    i2l1 = _recip(2 * l1)
+    i2l1 = recip(2 * l1)
     il1 = 2 * i2l1
-    isl1 = _recip(-s * l1)               # 1/(−s l1)
-    irP = _recip(g["r_P"])
+    isl1 = recip(-s * l1)               # 1/(−s l1)
+    irP = recip(g["r_P"])
     thetas, reach, U, P, dU, rp, rows_X, rows_J, rows_Jd, jq, cos1, cos2 = ([] for _ in range(12))
     Rz = R[:, 2]
     for i in range(6):
@@ -229,7 +214,7 @@ def _kinematics_core(x, R, g: dict, options: ModelOptions) -> Expressions:
         rows_J.append(ca.horzcat(lj.T, (rxl * ij).T))
         rows_Jd.append(ca.horzcat(lj.T, (rxl * (ij * irP)).T))
         jq.append(-s * l1 * root)
-        iL = _recip(ca.sqrt(ca.dot(lam, lam)))
+        iL = recip(ca.sqrt(ca.dot(lam, lam)))
         cos1.append(ca.dot(lam, Rz) * iL)
         cos2.append((l1c * (ex * lam[0] + ey * lam[1]) + l1s * lam[2]) * (iL * il1))
         U.append(Ui); P.append(Pi); dU.append(dUi); rp.append(Rp)
@@ -248,180 +233,6 @@ def kinematics(q, p, options: ModelOptions) -> Expressions:
     return kinematics_from(q[0:3], R, design_geometry(p, options), options)
 
 
-def mass_matrix_direct(e: Expressions) -> ca.SX:
-    """M = M_P + M_a + Σ M_ri body by body as docs/robots/hexa.md#mass-model writes it (6×6 SX)."""
-    m = e.mass
-    G = ca.solve(e.J_X, ca.diag(e.J_q))  # J⁻¹ = J_X⁻¹ diag(J_q)
-    Gv, Gw = G[0:3, :], G[3:6, :]
-    M = m["m_P"] * Gv.T @ Gv + Gw.T @ m["I_world"] @ Gw + m["IM"] * ca.SX.eye(6)
-    for i in range(6):
-        GU = ca.SX(3, 6)
-        GU[:, i] = e.dU[i]
-        GP = Gv - _skew(e.rp[i]) @ Gw
-        L = e.P[i] - e.U[i]
-        LL = ca.dot(L, L)
-        n = L / ca.sqrt(LL)
-        Gvr = (GU + GP) / 2
-        Gwr = _skew(L) @ (GP - GU) / LL
-        Ir = m["I_perp"] * (ca.SX.eye(3) - n @ n.T) + m["I_ax"] * (n @ n.T)
-        M = M + m["m_r"] * Gvr.T @ Gvr + Gwr.T @ Ir @ Gwr
-    return M
-
-
-def _sym_from_upper(up: dict, n: int) -> ca.SX:
-    """Dense symmetric n×n SX from its upper-triangle entries ``up[(r, c)]`` (r ≤ c; missing = 0)."""
-    rows = [[up.get((min(r, c), max(r, c)), 0) for c in range(n)] for r in range(n)]
-    return ca.vertcat(*[ca.horzcat(*row) for row in rows])
-
-
-def cartesian_split(e: Expressions):
-    """(M_X, C, D) of the Cartesian-first construction (see module docstring).
-
-    Built from the rank structure of each rod: with α_i = m_r/4 + I_⊥/|L_i|², β_i = I_⊥/|L_i|⁴,
-    S_i = α_i I − β_i L_i L_iᵀ, and A_iᵀ L_i = h_i (row i of J_X), so
-    Σ A_iᵀ S_i A_i = Σ α_i A_iᵀ A_i − J_Xᵀ diag(β) J_X (symmetric, upper triangle built once);
-    c_i = [v_i; r_i × v_i] with v_i = (m_r/4 − I_⊥/|L_i|²) ∂U_i + β_i (L_i·∂U_i) L_i;
-    D_i = IM + α_i |∂U_i|² − β_i (L_i·∂U_i)².
-    """
-    m = e.mass
-    q4 = m["m_r"] / 4
-    up = {}
-
-    def add(r, c, v):
-        up[(r, c)] = up[(r, c)] + v if (r, c) in up else v
-
-    for k in range(3):
-        add(k, k, m["m_P"])
-    for r in range(3):
-        for c in range(r, 3):
-            add(3 + r, 3 + c, m["I_world"][r, c])
-    rows_C, D = [], []
-    for i in range(6):
-        L = e.J_X[i, 0:3].T
-        h = [e.J_X[i, k] for k in range(6)]
-        r_, u = e.rp[i], e.dU[i]
-        LL = ca.dot(L, L)
-        iLL = 1 / LL
-        a_i = q4 + m["I_perp"] * iLL
-        b_i = m["I_perp"] * iLL * iLL
-        ar = a_i * r_
-        # α A_iᵀ A_i = α [[I, −[r×]], [[r×], |r|² I − r rᵀ]]
-        for k in range(3):
-            add(k, k, a_i)
-        add(0, 4, -ar[2]); add(0, 5, ar[1]); add(1, 5, -ar[0])
-        add(1, 3, ar[2]); add(2, 3, -ar[1]); add(2, 4, ar[0])
-        arr = ca.dot(ar, r_)
-        for k in range(3):
-            for c in range(k, 3):
-                add(3 + k, 3 + c, (arr - ar[k] * r_[k]) if c == k else -ar[k] * r_[c])
-        bh = [b_i * hk for hk in h]
-        for k in range(6):
-            for c in range(k, 6):
-                add(k, c, -bh[k] * h[c])
-        jq = e.J_q[i]
-        v = (q4 - m["I_perp"] * iLL) * u + (b_i * jq) * L
-        rows_C.append(ca.vertcat(v, ca.cross(r_, v)).T)
-        D.append(m["IM"] + a_i * ca.dot(u, u) - b_i * jq * jq)
-    return _sym_from_upper(up, 6), ca.vertcat(*rows_C), ca.vertcat(*D)
-
-
-def _recip(y):
-    """1/y as a node that products keep as a product (CasADi rewrites x·(1/y) into the slower x/y)."""
-    return 0.5 * (2 / y)
-
-
-def _qr_solve(A: ca.SX, B: ca.SX) -> ca.SX:
-    """A⁻¹ B for a square dense A by Householder QR without pivoting (backward stable, no branches).
-
-    Reflector k maps column k of the active block to R_kk e_k with R_kk = −sign(a_kk)‖·‖ (``copysign``
-    picks the sign that avoids cancellation). It is applied as x ← x + τ' (v̂ᵀx) v̂ with v̂ = −v,
-    v = [1, tail/v_0] (v_0 = a_kk − R_kk), τ' = −τ = v_0/R_kk. Then back-substitution with R; each
-    1/R_kk is formed once and multiplied.
-    """
-    n, nb = A.shape[0], B.shape[1]
-    a = [[A[r, c] for c in range(n)] for r in range(n)]
-    b = [[B[r, c] for c in range(nb)] for r in range(n)]
-    iR = []
-    for k in range(n - 1):
-        x0 = a[k][k]
-        tail = [a[r][k] for r in range(k + 1, n)]
-        sig = tail[0] * tail[0]
-        for t in tail[1:]:
-            sig = sig + t * t
-        cs = ca.copysign(ca.sqrt(x0 * x0 + sig), x0)     # R_kk = −cs
-        v0 = x0 + cs                                      # |v0| = |x0| + ‖x‖: no cancellation
-        iR.append(-1 / cs)                                # 1/R_kk
-        niv0 = -1 / v0
-        vh = [t * niv0 for t in tail]                     # v̂ = −v, v̂_0 = −1
-        taup = v0 * iR[k]                                 # τ' = −(‖x‖ + |x0|)/‖x‖
-        for mat, cols in ((a, range(k + 1, n)), (b, range(nb))):
-            for c in cols:
-                s = vh[0] * mat[k + 1][c]
-                for r in range(k + 2, n):
-                    s = s + vh[r - k - 1] * mat[r][c]
-                s = (s - mat[k][c]) * taup
-                mat[k][c] = mat[k][c] - s
-                for r in range(k + 1, n):
-                    mat[r][c] = mat[r][c] + s * vh[r - k - 1]
-    iR.append(_recip(a[n - 1][n - 1]))
-    X = [[None] * nb for _ in range(n)]
-    for c in range(nb):
-        for k in reversed(range(n)):
-            s = b[k][c]
-            for j in range(k + 1, n):
-                s = s - a[k][j] * X[j][c]
-            X[k][c] = s * iR[k]
-    return ca.vertcat(*[ca.horzcat(*row) for row in X])
-
-
-def mass_matrix_fast(e: Expressions, with_M: bool = True) -> tuple[ca.SX | None, ca.SX]:
-    """(M, M·J) by the Cartesian-first construction, one solve with Jᵀ (M only if ``with_M``).
-
-    Substituting S_i = α I − β L Lᵀ, K⁻_i = γ I + β L Lᵀ (γ = m_r/4 − I_⊥/|L|²) and J = diag(1/J_q) J_X
-    into M J = Gᵀ (M_X + Cᵀ J) + C + D J, every β term cancels (they are the rod's stretching rate
-    L·(v_P − v_U) = 0), leaving
-
-        M J = J⁻ᵀ (M_0 + γ Wᵀ J) + γ W + κ J,
-
-    with W the rows w_i = [∂U_i; r_i × ∂U_i], κ = IM + α |∂U_i|², and
-    M_0 = [[(m_P + Σα) I, −[Σ α r_i ×]], [[Σ α r_i ×], I_world + Σ α (|r_i|² I − r_i r_iᵀ)]].
-    At an IK solution |L_i| = l2 and |∂U_i| = l1, so α, γ and κ are design constants (this holds at
-    every reachable pose; elsewhere M is meaningless anyway), and the joint pattern makes M_0 block
-    diagonal (below). Splitting κ J in halves gives the form used:
-    M J = J⁻ᵀ (M_0 + Vᵀ J) + V, V = γ W + (κ/2) J. The solve is :func:`_qr_solve` on Jᵀ.
-    ``with_M`` adds M = (M J) J⁻¹ (for ``full_fast``; the batch core never needs it).
-    """
-    m = e.mass
-    q4 = m["m_r"] / 4
-    iLL = 1 / (m["l2"] * m["l2"])
-    alpha = q4 + m["I_perp"] * iLL
-    gamma = q4 - m["I_perp"] * iLL
-    kappa = m["IM"] + alpha * m["l1"] * m["l1"]
-    # M_0: Σ α A_iᵀ A_i = α [[6 I, −[Σ r_i ×]], [[Σ r_i ×], Σ (|r_i|² I − r_i r_iᵀ)]]. The joint pattern
-    # (eq. 9: angles ±θ_P/2, 120° ± θ_P/2, −120° ± θ_P/2 on the circle r_P) has Σ p_i = 0 and
-    # Σ p_i p_iᵀ = 3 r_P² diag(1, 1, 0), so with n = R e_z: Σ (|r|² I − r rᵀ) = 3 r_P² (I + n nᵀ).
-    n = e.R[:, 2]
-    c3 = 3 * alpha * m["r_P"] * m["r_P"]
-    M0 = ca.SX(6, 6)
-    M0[0:3, 0:3] = (m["m_P"] + 6 * alpha) * ca.SX.eye(3)
-    M0[3:6, 3:6] = _sym_from_upper({(k, c): m["I_world"][k, c] + c3 * (n[k] * n[c] + (1 if k == c else 0))
-                                    for k in range(3) for c in range(k, 3)}, 3)
-    # γ W + κ J = V + (κ/2) J with V = γ W + (κ/2) J, and J⁻ᵀ (κ/2) Jᵀ J = (κ/2) J, so
-    # M J = J⁻ᵀ (M_0 + Vᵀ J) + V; row i of V is [v_i; r_i × v_i], v_i = γ ∂U_i + (κ/2) L_i / J_qi.
-    hk = kappa / 2
-    V = []
-    for i in range(6):
-        v = gamma * e.dU[i] + hk * e.J[i, 0:3].T
-        V.append(ca.horzcat(v.T, ca.cross(e.rp[i], v).T))
-    V = ca.vertcat(*V)
-    MJ = _qr_solve(e.J.T, M0 + V.T @ e.J) + V
-    if not with_M:
-        return None, MJ
-    G = ca.solve(e.J_X, ca.diag(e.J_q))
-    M = MJ @ G
-    return M, MJ
-
-
 LOCAL_OUTPUTS = ("theta", "reach", "J_X_T", "J_T", "J_q", "J_d_T", "M", "MJ_T", "cos_alpha1", "cos_alpha2")
 
 
@@ -436,8 +247,8 @@ def local_function(e: Expressions, X: ca.SX, D: ca.SX) -> ca.Function:
     result is symmetrised, (M + Mᵀ)/2, so that it is exactly.
     """
     _, MJ = mass_matrix_fast(e, with_M=False)
-    Mt = _qr_solve(e.J.T, MJ.T)              # Jᵀ Mᵀ = (M J)ᵀ, so this is Mᵀ = M
-    M = _sym_from_upper({(r, c): 0.5 * (Mt[r, c] + Mt[c, r]) if r != c else Mt[r, r]
+    Mt = qr_solve(e.J.T, MJ.T)              # Jᵀ Mᵀ = (M J)ᵀ, so this is Mᵀ = M
+    M = sym_from_upper({(r, c): 0.5 * (Mt[r, c] + Mt[c, r]) if r != c else Mt[r, r]
                          for r in range(6) for c in range(r, 6)}, 6)
     outs = [e.theta, e.reach, e.J_X.T, e.J.T, e.J_q, e.J_d.T, M, MJ.T, e.cos_alpha1, e.cos_alpha2]
     return ca.Function("hexa_local", [X, D], outs, ["X", "D"], list(LOCAL_OUTPUTS), {"cse": True})
