@@ -51,7 +51,6 @@ unpickled are described in :mod:`hexa_sym.optim.rundir`.
 from __future__ import annotations
 
 import contextlib
-import datetime as _dt
 import logging
 import os
 import platform
@@ -66,17 +65,19 @@ from hexa_sym.distributed import check_chunk_size
 from hexa_sym.errors import CheckpointError, InvalidOptionError, RunDirError
 from hexa_sym.robots.hexa.options import check_n_threads
 from hexa_sym.problems.hexa_problem import HexaProblem
-from hexa_sym.serialize import csv_text, ensure_output_dir, package_versions
+from hexa_sym.serialize import ensure_output_dir, package_versions
 from hexa_sym.workspace import Grid, make_grid
 from hexa_sym.optim.algorithms import ALGOS, check_algo, default_options
-from hexa_sym.optim.loop import (HISTORY_COLUMNS, BudgetTermination, hexa_problem, make_run_algorithm, run_eps, run_pymoo,
-                   write_history)
+from hexa_sym.optim.loop import (HISTORY_COLUMNS, BudgetTermination, hexa_problem, make_run_algorithm, run_eps,
+                                 run_pymoo)
 from hexa_sym.optim.metrics import REF_POINT, front_history_record, hypervolume
-from hexa_sym.optim.options import canonical, manifest_value, resolve_options
+from hexa_sym.optim.options import canonical, resolve_options
 from hexa_sym.optim.peers import PenalisedProblem
 from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.optim.rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G, HISTORY, MANIFEST, SUMMARY, atomic_write_text, checkpoint_key,
-                     load_checkpoint, read_manifest, remove_temp_files, run_lock, save_checkpoint, write_json)
+from hexa_sym.optim.run_files import (FRONT_COLUMNS, RUN_FORMAT, load_run, load_state, now_utc, write_manifest_json,
+                                      write_outputs)
+from hexa_sym.optim.rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G, HISTORY, MANIFEST, SUMMARY,
+                                   checkpoint_key, read_manifest, remove_temp_files, run_lock, save_checkpoint)
 
 
 __all__ = ["optimize", "load_run", "read_manifest", "default_options", "hypervolume", "front_history_record", "BudgetTermination",
@@ -91,9 +92,6 @@ DEFAULT_BUDGET = 20000
 #: :data:`hexa_sym.optim.algorithms.ALGORITHMS`).
 ALGO_OPTIONS: dict[str, dict[str, Any]] = {a: default_options(a) for a in ALGOS if a != "eps-ipopt"}
 
-FRONT_COLUMNS = ("r_B", "r_P", "theta_P_deg", "l1", "l2", "eta_J", "eta_M")
-
-_FORMAT = 1      # layout of the manifest and of the pickled run state (the file format is rundir's)
 
 
 class _Default:
@@ -112,60 +110,6 @@ def _given(v) -> bool:
 
 def _val(v):
     return v.value if isinstance(v, _Default) else v
-
-
-def _now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-
-
-# ------------------------------------------------------------------------------------------ file helpers
-def _write_json(path: Path, obj) -> None:
-    write_json(path, manifest_value(obj))
-
-
-def _load_checkpoint(run_dir: Path, trust: bool = False) -> dict | None:
-    state = load_checkpoint(run_dir, trust=trust)
-    if state is not None and state.get("format") != _FORMAT:
-        raise CheckpointError(f"{Path(run_dir) / CHECKPOINT} holds run state format {state.get('format')!r}; "
-                              f"this hexa_sym writes {_FORMAT}; rerun with --restart (Python: restart=True) to "
-                              "recompute the run from its manifest")
-    return state
-
-
-def load_run(run_dir, trust: bool = False) -> OptimizeResult:
-    """The final result of a finished run directory.
-
-    Parameters
-    ----------
-    run_dir : path-like
-    trust : bool, default False
-        Load a checkpoint not signed with this user's key (see :mod:`hexa_sym.optim.rundir`).
-
-    Raises
-    ------
-    RunDirError
-        If the directory holds no finished run (resume it with ``optimize(resume=run_dir)``).
-    """
-    read_manifest(run_dir)
-    state = _load_checkpoint(Path(run_dir), trust=trust)
-    if state is None or not state.get("done"):
-        raise RunDirError(f"{run_dir} holds no finished run; continue it with resume")
-    return state["result"]
-
-
-def _write_outputs(run_dir: Path, res: OptimizeResult, names, var_names=FRONT_COLUMNS[:5]) -> None:
-    ref = np.asarray(res.info.get("ref_point", REF_POINT), float)
-    rows = np.hstack([res.X, res.F]) if len(res.X) else np.zeros((0, len(var_names) + 2))
-    atomic_write_text(run_dir / FRONT, csv_text(tuple(var_names) + FRONT_COLUMNS[5:], rows.tolist()))
-    G = res.G if res.G is not None else np.zeros((len(res.X), 0))
-    atomic_write_text(run_dir / FRONT_G, csv_text(list(names), G.tolist()))
-    write_history(run_dir, res.history, fsync=True)
-    _write_json(run_dir / SUMMARY, {
-        "algo": res.algo, "seed": res.seed, "n_front": len(res.F), "n_evals": res.n_evals,
-        "wall_time": res.wall_time, "hypervolume": hypervolume(res.F, ref), "ref_point": ref,
-        "best_eta_J": float(res.F[:, 0].max()) if len(res.F) else None,
-        "best_eta_M": float(res.F[:, 1].max()) if len(res.F) else None,
-        "n_gen": res.info.get("n_gen"), "stop_reason": res.info.get("stop_reason"), "finished": _now()})
 
 
 # ------------------------------------------------------------------------------------------ entry point
@@ -340,12 +284,12 @@ def _start(cfg: dict, run_dir: Path, progress: bool, n_threads: int, dask=(None,
         raise RunDirError(f"{run_dir} already holds a run ({MANIFEST}); continue it with resume="
                           f"{str(run_dir)!r} (--resume) or choose another output directory")
     checkpoint_key()          # a key that cannot be made or trusted fails now, not after the first generation
-    manifest = dict(cfg, format=_FORMAT, checkpoint_format=CHECKPOINT_FORMAT, n_threads=int(n_threads),
+    manifest = dict(cfg, format=RUN_FORMAT, checkpoint_format=CHECKPOINT_FORMAT, n_threads=int(n_threads),
                     ref_point=REF_POINT if cfg.get("problem") is None else _suite_ref(cfg["problem"]), versions=package_versions(), python=sys.version.split()[0],
                     python_implementation=platform.python_implementation(), platform=platform.platform(),
-                    machine=platform.machine(), cpu_count=os.cpu_count(), started=_now(), resumed=[],
+                    machine=platform.machine(), cpu_count=os.cpu_count(), started=now_utc(), resumed=[],
                     argv=list(sys.argv))
-    _write_json(run_dir / MANIFEST, manifest)
+    write_manifest_json(run_dir / MANIFEST, manifest)
     log.info("run directory %s", run_dir)
     return _execute(cfg, None, run_dir, progress, n_threads, dask)
 
@@ -366,7 +310,7 @@ def _fresh_state(cfg: dict, n_threads: int) -> dict:
     if check_algo(cfg["algo"]).penalised:
         problem = PenalisedProblem(problem, cfg["options"]["penalty"])
     alg.setup(problem, termination=term, seed=cfg["seed"], verbose=False)
-    return {"format": _FORMAT, "algo": cfg["algo"], "algorithm": alg, "archive": None, "history": [],
+    return {"format": RUN_FORMAT, "algo": cfg["algo"], "algorithm": alg, "archive": None, "history": [],
             "elapsed": 0.0, "done": False, "result": None}
 
 
@@ -388,8 +332,8 @@ def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool
         var_names = hexa_problem(state["algorithm"].problem).var_names
     res.info["constraint_names"] = list(names)
     if run_dir is not None:
-        _write_outputs(run_dir, res, names, *([] if cfg["algo"] == "eps-ipopt" else [var_names]))
-        save_checkpoint(run_dir, {"format": _FORMAT, "algo": cfg["algo"], "algorithm": None, "archive": None,
+        write_outputs(run_dir, res, names, *([] if cfg["algo"] == "eps-ipopt" else [var_names]))
+        save_checkpoint(run_dir, {"format": RUN_FORMAT, "algo": cfg["algo"], "algorithm": None, "archive": None,
                                    "history": res.history, "elapsed": res.wall_time, "done": True,
                                    "result": res})
     log.info("%s: front %d, %d evaluations, %.1f s", cfg["algo"], len(res.F), res.n_evals, res.wall_time)
@@ -400,9 +344,9 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_th
             restart: bool, trust: bool, dask=(None, None)) -> OptimizeResult:
     """Continue the run in ``run_dir`` (its lock held)."""
     manifest = read_manifest(run_dir)
-    if manifest["format"] != _FORMAT:
+    if manifest["format"] != RUN_FORMAT:
         raise CheckpointError(f"{run_dir / MANIFEST}: manifest format {manifest['format']!r}, this hexa_sym "
-                              f"reads {_FORMAT}; start a new run directory with --out")
+                              f"reads {RUN_FORMAT}; start a new run directory with --out")
     if algo_options:
         if given.get("algo", manifest["algo"]) == manifest["algo"]:
             resolve_options(manifest["algo"], {**manifest["options"], **algo_options})   # unknown or bad → error
@@ -424,7 +368,7 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_th
                 (run_dir / name).unlink()
         state = None
     else:
-        state = _load_checkpoint(run_dir, trust=trust)
+        state = load_state(run_dir, trust=trust)
         if state is not None and state.get("algo") != cfg["algo"]:
             raise CheckpointError(f"checkpoint {run_dir / CHECKPOINT} holds a {state.get('algo')!r} run but the "
                                   f"manifest says {cfg['algo']!r} (copied from another run?); rerun with --restart "
@@ -432,8 +376,8 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_th
         if state is not None and state.get("done"):
             log.info("%s: run already finished; returning the stored result", run_dir)
             return state["result"]
-    manifest.setdefault("resumed", []).append(_now())
-    _write_json(run_dir / MANIFEST, manifest)
+    manifest.setdefault("resumed", []).append(now_utc())
+    write_manifest_json(run_dir / MANIFEST, manifest)
     if state is not None and state.get("algorithm") is None:
         state = None                          # eps-ipopt or a run killed before its first checkpoint
     if state is not None:
