@@ -15,7 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from hexa_sym.errors import CliError, HexaError
-from hexa_sym.serialize import jsonable as _jsonable
+from hexa_sym.serialize import jsonable
 
 log = logging.getLogger("hexa_sym")
 
@@ -57,7 +57,7 @@ def cmd_evaluate(args) -> int:
         r = local_indices(design, poses, backend=backend, **opts)
         keys = ("theta", "J", "J_d", "M", "inv_kJ", "inv_kM", "reachable", "singular")
         if args.json:
-            print(json.dumps(_jsonable({"design": _design_dict(design), "poses": poses,
+            print(json.dumps(jsonable({"design": _design_dict(design), "poses": poses,
                                         **{k: r[k] for k in keys}})))
             return 0
         print(f"design  {_design_str(design)}")
@@ -72,7 +72,7 @@ def cmd_evaluate(args) -> int:
     keys = ("eta_J", "eta_M", "min_inv_kJ", "min_inv_kM", "frac_reachable")
     vals = {k: float(g[k][0]) for k in keys}
     if args.json:
-        print(json.dumps(_jsonable({"design": _design_dict(design), "grid": g.grid, **vals})))
+        print(json.dumps(jsonable({"design": _design_dict(design), "grid": g.grid, **vals})))
         return 0
     print(f"design  {_design_str(design)}")
     print(f"grid    {g.grid}")
@@ -101,7 +101,7 @@ def cmd_table2(args) -> int:
         rows.append({"point": int(row[0]), "eta_J": ej, "eta_J_paper": row[1], "dev_J_pct": (ej / row[1] - 1) * 100,
                      "eta_M": em, "eta_M_paper": row[2], "dev_M_pct": (em / row[2] - 1) * 100})
     if args.json:
-        print(json.dumps(_jsonable({"grid": g.grid, "rows": rows})))
+        print(json.dumps(jsonable({"grid": g.grid, "rows": rows})))
         return 0
     print(f"Table 2 of Mirshekari et al. (2016) re-evaluated by hexa_sym (grid {g.grid}, backend "
           f"{args.backend})")
