@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 import hexa_sym
-from hexa_sym.constraints import ConstraintLimits
+from hexa_sym.indices.constraints import ConstraintLimits
 from hexa_sym.optim.eps_ipopt import IndexEngine, eps_constraint_front
 from hexa_sym.optim.eps_ipopt.models import RobotEngineModel
-from hexa_sym.paper import TABLE2
+from hexa_sym.robots.hexa.paper import TABLE2
 from hexa_sym.problems import get
 from hexa_sym.robots import GOUGH_STEWART
 from hexa_sym.workspace import make_grid

@@ -52,15 +52,15 @@ from typing import Any, Callable, Literal, Sequence
 
 import numpy as np
 
-from ...constraints import ConstraintLimits, Mode
-from ...errors import InvalidOptionError
-from ...workspace import make_grid
-from ..result import OptimizeResult
-from .callbacks import EngineCallback
-from .engine import BudgetExhausted, EvalCounter, IndexEngine, from_scaled, to_scaled
-from .models import engine_model
-from .nlp import BUDGET_STATUS, DEFAULT_IPOPT, SUCCESS_STATUSES, EpsNLP
-from .sweep import END_MIN_EVALS, LEVEL_MIN_EVALS, EpsSweep, SweepSettings, halton, nondominated
+from hexa_sym.indices.constraints import ConstraintLimits, Mode
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.workspace import make_grid
+from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.eps_ipopt.callbacks import EngineCallback
+from hexa_sym.optim.eps_ipopt.engine import BudgetExhausted, EvalCounter, IndexEngine, from_scaled, to_scaled
+from hexa_sym.optim.eps_ipopt.models import engine_model
+from hexa_sym.optim.eps_ipopt.nlp import BUDGET_STATUS, DEFAULT_IPOPT, SUCCESS_STATUSES, EpsNLP
+from hexa_sym.optim.eps_ipopt.sweep import END_MIN_EVALS, LEVEL_MIN_EVALS, EpsSweep, SweepSettings, halton, nondominated
 
 __all__ = ["eps_constraint_front", "min_budget", "IndexEngine", "EngineCallback", "EvalCounter",
            "BudgetExhausted", "EpsNLP", "SUCCESS_STATUSES", "BUDGET_STATUS", "END_MIN_EVALS",
@@ -110,8 +110,8 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
         Number of ε levels per sweep, strictly between the two end points (solved first, in addition).
     grid : workspace grid specification (:func:`hexa_sym.make_grid`), "paper" (3³ nodes) by default.
     mode : {"paper", "realistic"}
-        The Hexa's constraint mode (:mod:`hexa_sym.constraints`); "realistic" adds the joint-spacing rows
-        to the NLP. Another robot has one set of constraints (:mod:`hexa_sym.robots.robot_constraints`):
+        The Hexa's constraint mode (:mod:`hexa_sym.indices.constraints`); "realistic" adds the joint-spacing
+        rows to the NLP. Another robot has one set of constraints (:mod:`hexa_sym.indices.robot_constraints`):
         leave it at "paper" (or None).
     limits : ConstraintLimits, optional
         The Hexa's limits (another robot's floors are its contract's).
@@ -204,11 +204,11 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
             f"evaluations ({len(starts)} screened starts and, per end point, one solve of {END_MIN_EVALS} "
             f"evaluations and its check); raise the budget or lower n_starts")
     if robot == "hexa":
-        from ...problem import HexaProblem
+        from hexa_sym.problems.hexa_problem import HexaProblem
         problem = HexaProblem(grid=make_grid(grid), mode=mode, limits=limits or ConstraintLimits(),
                               options=options, backend=backend)
     else:
-        from ...problems.robot_problem import RobotProblem
+        from hexa_sym.problems.robot_problem import RobotProblem
         problem = RobotProblem(robot, grid=make_grid(grid), backend=backend)
     ipopt = dict(DEFAULT_IPOPT, **(ipopt_options or {}))
     return EpsSweep(problem, model, s, ipopt, starts, progress).run(workers=int(workers), executor=executor)

@@ -4,7 +4,7 @@
 per-pose rows of its robot's :class:`~.models.EngineModel` (the Hexa: reach, cos α1, cos α2 per leg; a
 contract robot: reach and its smooth quantities per leg) at every pose of a grid, with their Jacobians
 w.r.t. u, in one call of a CasADi SX function (design as input, poses ``map``-ped). By default
-that function is generated as C and compiled once into the hexa_sym cache (:mod:`hexa_sym.compile`); when
+that function is generated as C and compiled once into the hexa_sym cache (:mod:`hexa_sym.compiled.compile`); when
 no compiler works it runs in CasADi's virtual machine, with a warning. The SVDs are taken with numpy, and
 for a simple singular value dσ = uᵀ dA v.
 
@@ -30,10 +30,10 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ...compile import build_shared_library, load_library
-from ...errors import CompilerUnavailableError
-from .models import EngineModel, HexaEngineModel
-from .smoothing import smooth_extremes
+from hexa_sym.compiled.compile import build_shared_library, load_library
+from hexa_sym.errors import CompilerUnavailableError
+from hexa_sym.optim.eps_ipopt.models import EngineModel, HexaEngineModel
+from hexa_sym.optim.eps_ipopt.smoothing import smooth_extremes
 
 __all__ = ["IndexEngine", "EvalCounter", "BudgetExhausted", "to_scaled", "from_scaled"]
 
@@ -206,7 +206,7 @@ class IndexEngine:
     def __init__(self, poses: np.ndarray, weights: np.ndarray | None = None, options=None,
                  smoothing: float = 0.0, counter: EvalCounter | None = None, backend: str = "compiled",
                  fold: bool = True, model: EngineModel | None = None):
-        from .models import engine_model
+        from hexa_sym.optim.eps_ipopt.models import engine_model
         self.model = engine_model("hexa", options) if model is None else model
         poses = np.ascontiguousarray(poses, float).reshape(-1, 6)
         w = np.full(len(poses), 1.0 / len(poses)) if weights is None else np.asarray(weights, float)

@@ -32,13 +32,14 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ...constraints import ConstraintLimits
-from ...design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
-                       PAPER_PLATFORM_THICKNESS)
-from ...errors import InvalidOptionError
-from ...model import kinematics, mass_matrix_fast, rotation_matrix
-from ...options import ModelOptions, as_options
-from ...workspace import mirror_fold
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.indices.constraints import ConstraintLimits
+from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
+                                         PAPER_PLATFORM_THICKNESS)
+from hexa_sym.robots.hexa.mass import mass_matrix_fast
+from hexa_sym.robots.hexa.model import kinematics, rotation_matrix
+from hexa_sym.robots.hexa.options import ModelOptions, as_options
+from hexa_sym.workspace import mirror_fold
 
 __all__ = ["EngineModel", "HexaEngineModel", "RobotEngineModel", "RowBlock", "engine_model"]
 
@@ -134,7 +135,7 @@ class HexaEngineModel(EngineModel):
         return f"{self.options.key()}_{n_poses}"
 
     def params_from_scaled(self, u):
-        """Symbolic parameter vector (:data:`hexa_sym.design.PARAM_NAMES`) and x from scaled u ∈ [0,1]⁵."""
+        """Symbolic parameter vector (:data:`hexa_sym.robots.hexa.design.PARAM_NAMES`) and x from scaled u ∈ [0,1]⁵."""
         span = self.span
         x = [BOUNDS_LOWER[k] + u[k] * span[k] for k in range(5)]
         return ca.vertcat(x[0], x[1], x[2] * (math.pi / 180.0), x[3], x[4],
@@ -156,10 +157,10 @@ class HexaEngineModel(EngineModel):
 
     def design_rows(self, mode, limits: ConstraintLimits) -> ca.Function:
         """Existence r_P sin(θ_P/2) ≤ r_B as 1 − r_P sin(θ_P/2)/r_B ≥ 0 (the form its reference fronts were
-        computed with; the rule itself is :meth:`hexa_sym.robots.hexa.HexaModel.existence_rules`' theta_B),
+        computed with; the rule itself is :meth:`hexa_sym.robots.hexa.contract.HexaModel.existence_rules`' theta_B),
         and in the realistic mode the four joint-spacing chords 2 r_P sin(θ_P/2), 2 r_P sin((120° − θ_P)/2),
         2 r_B sin(θ_B/2), 2 r_B sin((120° − θ_B)/2) ≥ limit (the absolute value of
-        :func:`hexa_sym.constraints.joint_spacing` is inactive within the bounds)."""
+        :func:`hexa_sym.indices.constraints.joint_spacing` is inactive within the bounds)."""
         u = ca.SX.sym("u", 5)
         _, x = self.params_from_scaled(u)
         r_B, r_P, th_P = x[0], x[1], x[2] * (math.pi / 180.0)
@@ -188,7 +189,7 @@ class RobotEngineModel(EngineModel):
 
     @property
     def model(self):
-        from ...robots import get_robot
+        from hexa_sym.robots import get_robot
         return get_robot(self.robot).model()
 
     @property
@@ -285,7 +286,7 @@ def engine_model(robot: str = "hexa", options=None) -> EngineModel:
     """The engine model of a registered robot: the Hexa's hand-tuned one, or the contract's."""
     if robot == "hexa":
         return HexaEngineModel(as_options(options))
-    from ...robots import get_robot
+    from hexa_sym.robots import get_robot
     get_robot(robot)
     if as_options(options) != ModelOptions():
         raise InvalidOptionError(f"model options (branch, arm_planes, inertia_frame) are the Hexa's; robot "

@@ -22,9 +22,9 @@ import time
 import casadi as ca
 import numpy as np
 
-from ...constraints import ConstraintLimits
-from .callbacks import EngineCallback
-from .engine import IndexEngine
+from hexa_sym.indices.constraints import ConstraintLimits
+from hexa_sym.optim.eps_ipopt.callbacks import EngineCallback
+from hexa_sym.optim.eps_ipopt.engine import IndexEngine
 
 __all__ = ["EpsNLP", "SUCCESS_STATUSES", "BUDGET_STATUS", "DEFAULT_IPOPT", "WARM_IPOPT"]
 

@@ -20,10 +20,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..result import OptimizeResult
-from .engine import EvalCounter, IndexEngine
-from .models import EngineModel
-from .nlp import BUDGET_STATUS, EpsNLP
+from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.eps_ipopt.engine import EvalCounter, IndexEngine
+from hexa_sym.optim.eps_ipopt.models import EngineModel
+from hexa_sym.optim.eps_ipopt.nlp import BUDGET_STATUS, EpsNLP
 
 __all__ = ["SweepSettings", "EpsSweep", "END_MIN_EVALS", "LEVEL_MIN_EVALS", "halton", "nondominated"]
 
@@ -382,7 +382,7 @@ class EpsSweep:
 
     def _run_dask(self, jobs, client) -> None:
         """Each sweep as a Dask task on a state rebuilt from :meth:`snapshot`; merged as the forked ones."""
-        from ...distributed import run_tasks
+        from hexa_sym.distributed import run_tasks
         snap = self.snapshot()
         outs = run_tasks(client, _snapshot_sweep, [{"snap": snap, "job": job} for job in jobs],
                          names=[f"sweep {job[1]}" for job in jobs], desc="eps-ipopt sweeps", logger=log)
