@@ -53,8 +53,9 @@ def register(subparsers) -> None:
                     "computed once per problem, settings and package version and then loaded from the "
                     "hexa_sym cache directory.")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--problem", default="hexa-paper", help="a problem of hexa_sym.problems with a reference front: hexa-paper "
-                   "(default), hexa-realistic, gough-stewart, hexa-6d")
+    p.add_argument("--problem", default="hexa-paper",
+                   help="a problem of hexa_sym.problems with a reference front: hexa-paper (default), "
+                        "hexa-realistic, gough-stewart, hexa-6d")
     p.add_argument("--levels", type=int, default=None, metavar="N",
                    help="eps levels per sweep direction (default 120, gough-stewart 40; part of the cache key)")
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])

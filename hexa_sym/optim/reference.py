@@ -71,10 +71,11 @@ REFERENCE_SETTINGS: dict[str, Any] = {
     "lex_weights": (1e-3, 1e-5, 1e-7),
 }
 
-#: Overrides of :data:`REFERENCE_SETTINGS` per problem (see docs/optimisers/eps-constraint.md for the
-#: Gough–Stewart's: its feasible set is a small share of its box, so more starts are screened).
+#: Overrides of :data:`REFERENCE_SETTINGS` per problem: the Gough–Stewart front is short (η_J varies by
+#: 2e-5 along it), so 40 levels per sweep and the densification give a dense front in half a minute
+#: (docs/optimisers/eps-constraint.md).
 PROBLEM_SETTINGS: dict[str, dict[str, Any]] = {
-    "gough-stewart": {"n_levels": 40, "n_starts": 512, "n_extreme_starts": 4},
+    "gough-stewart": {"n_levels": 40},
 }
 
 #: Designs interpolated between neighbouring front points (and evaluated exactly) per gap.
@@ -182,10 +183,11 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
     -------
     OptimizeResult
         ``algo="reference"``; ``X`` (n, n_var) designs (the robot's variables, e.g. [r_B, r_P,
-        theta_P_deg, l1, l2] for the Hexa), ``F`` (n, 2) [η_J, η_M] re-evaluated exactly, mutually non-dominated, sorted by decreasing η_M; ``G`` the exact
-        constraint values; ``n_evals`` and ``wall_time`` of the computation (also when loaded).
-        ``info``: problem, settings, key, cache_file, cached (whether it was loaded), load_time, counts
-        (n_fun_evals, n_jac_evals, n_exact_evals, n_solves, n_failed), end_points, machine and versions.
+        theta_P_deg, l1, l2] for the Hexa), ``F`` (n, 2) [η_J, η_M] re-evaluated exactly, mutually
+        non-dominated, sorted by decreasing η_M; ``G`` the exact constraint values; ``n_evals`` and
+        ``wall_time`` of the computation (also when loaded). ``info``: problem, settings, key, cache_file,
+        cached (whether it was loaded), load_time, counts (n_fun_evals, n_jac_evals, n_exact_evals,
+        n_solves, n_failed), end_points, dask (whether the sweeps ran as Dask tasks), machine and versions.
 
     Raises
     ------
@@ -227,7 +229,8 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
             "n_failed": raw.info["n_failed"], "n_solved_points": len(raw.F),
             "n_interpolated_points": n_interp,
             "sweep_time": raw.wall_time, "cpu_time": cpu, "workers": int(workers),
-            "dask": executor is not None, "end_points": raw.info["end_points"], "statuses": _count(raw.info["statuses"]),
+            "dask": executor is not None, "end_points": raw.info["end_points"],
+            "statuses": _count(raw.info["statuses"]),
             "constraint_names": list(raw.info["constraint_names"]), "engine_backend": raw.info["engine_backend"],
             "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
                         "python": platform.python_version()}, "versions": package_versions(),

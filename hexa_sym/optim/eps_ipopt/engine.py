@@ -199,8 +199,8 @@ class IndexEngine:
     ``model.n_rows``, sliced by :meth:`slices`): [η_J, η_M, 1/k_J at each pose (K), 1/k_M at each pose (K),
     then per pose the R rows (the Hexa: reach (6 legs), cos α1 (6), cos α2 (6))], where 1/k =
     σ̃_min/σ̃_max (the exact ratio for κ = 0, a lower bound of it otherwise) and η = Σ w 1/k. Derivatives
-    are w.r.t. the *scaled* design u (``n_var`` entries). The last design of each kind is cached, so IPOPT's separate requests for f and g (and the
-    three callbacks' slices) cost one evaluation.
+    are w.r.t. the *scaled* design u (``n_var`` entries). The last design of each kind is cached, so
+    IPOPT's separate requests for f and g (and the three callbacks' slices) cost one evaluation.
     """
 
     def __init__(self, poses: np.ndarray, weights: np.ndarray | None = None, options=None,

@@ -135,7 +135,7 @@ class HexaEngineModel(EngineModel):
         return f"{self.options.key()}_{n_poses}"
 
     def params_from_scaled(self, u):
-        """Symbolic parameter vector (:data:`hexa_sym.robots.hexa.design.PARAM_NAMES`) and x from scaled u ∈ [0,1]⁵."""
+        """Symbolic parameters (:data:`hexa_sym.robots.hexa.design.PARAM_NAMES`) and x from scaled u ∈ [0,1]⁵."""
         span = self.span
         x = [BOUNDS_LOWER[k] + u[k] * span[k] for k in range(5)]
         return ca.vertcat(x[0], x[1], x[2] * (math.pi / 180.0), x[3], x[4],

@@ -4,11 +4,8 @@
 NLPs, the solve records); :func:`eps_constraint_front` in the package builds one and runs it.
 
 After the end points, the two sweep directions of ``sweep="both"`` are independent: they run one after
-the other, in two forked processes (``workers=2``), or as two Dask tasks (``executor=``). A Dask task
-cannot take the run's state (CasADi callbacks do not pickle), so it rebuilds it on the worker from
-picklable parts (:meth:`EpsSweep.snapshot`: the problem, the engine model, the settings, the objective
-scales, the counter and the engine's last evaluations) and returns its records, like a forked process;
-the records are merged in the same order, so the result is the forked run's.
+the other, in two forked processes (``workers=2``), or as two Dask tasks (``executor=``) on a state
+rebuilt from :meth:`EpsSweep.snapshot` (:mod:`~hexa_sym.optim.eps_ipopt.parallel`).
 """
 from __future__ import annotations
 
@@ -21,6 +18,7 @@ from typing import Any, Callable
 import numpy as np
 
 from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.eps_ipopt import parallel
 from hexa_sym.optim.eps_ipopt.engine import EvalCounter, IndexEngine
 from hexa_sym.optim.eps_ipopt.models import EngineModel
 from hexa_sym.optim.eps_ipopt.nlp import BUDGET_STATUS, EpsNLP
@@ -360,50 +358,13 @@ class EpsSweep:
         if both:
             jobs.append(("M", "eta_J", rec_J["eta_J"], rec_M["eta_J"], res_J["u"], None, n_lev, 0))
         if executor is not None and both and self.counter.budget is None:
-            self._run_dask(jobs, executor)
-        elif workers >= 2 and both and self.counter.budget is None and _can_fork():
-            self._run_forked(jobs)
+            parallel.run_dask(self, jobs, executor)
+        elif workers >= 2 and both and self.counter.budget is None and parallel.can_fork():
+            parallel.run_forked(self, jobs)
         else:
             for job in jobs:
                 self.run_sweep(*job)
         return self.result(rec_J, rec_M)
-
-    def _run_forked(self, jobs) -> None:
-        """Each sweep in its own forked process (it inherits this state); records and counts merged in order."""
-        import multiprocessing as mp
-        global _FORKED
-        _FORKED = self
-        try:
-            with mp.get_context("fork").Pool(len(jobs)) as pool:
-                outs = pool.map(_forked_sweep, jobs)
-        finally:
-            _FORKED = None
-        self._merge(outs)
-
-    def _run_dask(self, jobs, client) -> None:
-        """Each sweep as a Dask task on a state rebuilt from :meth:`snapshot`; merged as the forked ones."""
-        from hexa_sym.distributed import run_tasks
-        snap = self.snapshot()
-        outs = run_tasks(client, _snapshot_sweep, [{"snap": snap, "job": job} for job in jobs],
-                         names=[f"sweep {job[1]}" for job in jobs], desc="eps-ipopt sweeps", logger=log)
-        self._merge(outs)
-
-    def _merge(self, outs) -> None:
-        """Merge the (points, history, by_kind, n) of the sweeps run elsewhere, in job order."""
-        base = self.counter.n
-        for points, history, by_kind, n in outs:
-            off = len(self.points)
-            for h in history:
-                h["point"] += off
-                h["n_evals"] = self.counter.n + (h["n_evals"] - base)
-            self.counter.n += n - base
-            for k, v in by_kind.items():
-                self.counter.by_kind[k] += v
-            self.points += points
-            self.history += history
-            if self.progress is not None:
-                for rec in points:
-                    self.progress(rec)
 
     def result(self, rec_J, rec_M) -> OptimizeResult:
         pts = self.points
@@ -433,7 +394,8 @@ class EpsSweep:
             "budget": s.budget, "budget_exhausted": self.budget_exhausted, "stop_reason": self.stop_reason,
             "eps_range": {"eta_M": (rec_J["eta_M"], rec_M["eta_M"]), "eta_J": (rec_M["eta_J"], rec_J["eta_J"])},
             "end_points": {"eta_J": [rec_J["eta_J"], rec_J["eta_M"]], "eta_M": [rec_M["eta_J"], rec_M["eta_M"]]},
-            "n_levels": s.n_levels, "sweep": s.sweep, "mode": getattr(self.problem, "mode", None), "grid": self.problem.grid.name,
+            "n_levels": s.n_levels, "sweep": s.sweep, "mode": getattr(self.problem, "mode", None),
+            "grid": self.problem.grid.name,
             "constraint_names": names, "objective_scale": self.scale, "smoothing": list(s.smoothing),
             "reach_margin": s.reach_margin, "constraint_margin": s.constraint_margin, "lex_weights": list(s.lex_weights),
             "row_screen": s.row_screen, "ipopt_options": self.nlp.ipopt_options, "engine_backend": self.engine.backend,
@@ -446,34 +408,6 @@ class EpsSweep:
         log.info("eps-ipopt: %d front points from %d solves (%d failed or infeasible), %d evaluations, %.1f s",
                  len(res.X), len(pts), info["n_failed"], res.n_evals, res.wall_time)
         return res
-
-
-_FORKED: EpsSweep | None = None
-
-
-def _can_fork() -> bool:
-    import multiprocessing as mp
-    return "fork" in mp.get_all_start_methods()
-
-
-def _forked_sweep(job):
-    """In a forked worker: run one sweep on the inherited state; return its records and counts."""
-    return _sweep_records(_FORKED, job)
-
-
-def _snapshot_sweep(snap: dict, job):
-    """In a Dask task: run one sweep on the state rebuilt from a snapshot; return its records and counts."""
-    return _sweep_records(EpsSweep.from_snapshot(snap), job)
-
-
-def _sweep_records(sw: EpsSweep, job):
-    n0, k0, p0 = sw.counter.n, dict(sw.counter.by_kind), len(sw.points)
-    h0 = len(sw.history)
-    sw.progress = None
-    sw.run_sweep(*job)
-    by_kind = {k: sw.counter.by_kind[k] - k0[k] for k in k0}
-    hist = [dict(h, point=h["point"] - p0) for h in sw.history[h0:]]
-    return sw.points[p0:], hist, by_kind, n0 + (sw.counter.n - n0)
 
 
 def halton(n: int, dim: int = 5) -> np.ndarray:
