@@ -71,11 +71,13 @@ REFERENCE_SETTINGS: dict[str, Any] = {
     "lex_weights": (1e-3, 1e-5, 1e-7),
 }
 
-#: Overrides of :data:`REFERENCE_SETTINGS` per problem: the Gough–Stewart front is short (η_J varies by
-#: 2e-5 along it), so 40 levels per sweep and the densification give a dense front in half a minute
-#: (docs/optimisers/eps-constraint.md).
+#: Overrides of :data:`REFERENCE_SETTINGS` per problem (docs/optimisers/eps-constraint.md). The
+#: Gough–Stewart front is short (η_J varies by 2e-5 along it): 40 levels per sweep and the densification
+#: give a dense front; it lies on the 45° joint-angle limits, where the default row margin of 1e-6 would
+#: cost 7 % of the η_J range, so the rows get a margin of 1e-9 and IPOPT a constraint tolerance of 1e-11
+#: (below the margin, so that the exact check never sees a violated row).
 PROBLEM_SETTINGS: dict[str, dict[str, Any]] = {
-    "gough-stewart": {"n_levels": 40},
+    "gough-stewart": {"n_levels": 40, "constraint_margin": 1e-9, "ipopt_options": {"constr_viol_tol": 1e-11}},
 }
 
 #: Designs interpolated between neighbouring front points (and evaluated exactly) per gap.

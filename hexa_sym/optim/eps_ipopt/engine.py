@@ -32,7 +32,7 @@ import numpy as np
 
 from hexa_sym.compiled.compile import build_shared_library, load_library
 from hexa_sym.errors import CompilerUnavailableError
-from hexa_sym.optim.eps_ipopt.models import EngineModel, HexaEngineModel
+from hexa_sym.optim.eps_ipopt.models import EngineModel, HexaEngineModel, engine_model
 from hexa_sym.optim.eps_ipopt.smoothing import smooth_extremes
 
 __all__ = ["IndexEngine", "EvalCounter", "BudgetExhausted", "to_scaled", "from_scaled"]
@@ -206,7 +206,6 @@ class IndexEngine:
     def __init__(self, poses: np.ndarray, weights: np.ndarray | None = None, options=None,
                  smoothing: float = 0.0, counter: EvalCounter | None = None, backend: str = "compiled",
                  fold: bool = True, model: EngineModel | None = None):
-        from hexa_sym.optim.eps_ipopt.models import engine_model
         self.model = engine_model("hexa", options) if model is None else model
         poses = np.ascontiguousarray(poses, float).reshape(-1, 6)
         w = np.full(len(poses), 1.0 / len(poses)) if weights is None else np.asarray(weights, float)

@@ -102,16 +102,35 @@ class EngineModel:
         raise NotImplementedError
 
     def row_blocks(self, limits, reach_margin: float) -> tuple[RowBlock, ...]:
+        """How the per-pose rows are imposed.
+
+        Parameters
+        ----------
+        limits : ConstraintLimits or None
+            The Hexa's limits (None for a contract robot, whose floors are its model's).
+        reach_margin : float
+            Floor of the reach rows (dimensionless).
+
+        Returns
+        -------
+        tuple of RowBlock
+            Covering rows 0 .. n_rows of each pose, in order.
+        """
         raise NotImplementedError
 
     def index_floors(self, limits) -> tuple[float, float]:
+        """Floors (1/k_J, 1/k_M) of the local indices at every pose."""
         raise NotImplementedError
 
     def design_rows(self, mode: str | None, limits) -> ca.Function:
-        """u ↦ design rows (≥ 0 feasible)."""
+        """CasADi Function u (n_var,) ↦ design rows (m,), each normalised to order one, ≥ 0 where feasible.
+
+        ``mode`` is the Hexa's constraint mode ("paper" or "realistic"; None for another robot).
+        """
         raise NotImplementedError
 
     def fold(self, poses: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Poses (N, 6) [m, rad] and weights (N,) folded by the robot's mirror symmetry: (K, 6), (K,)."""
         raise NotImplementedError
 
 
@@ -237,7 +256,7 @@ class RobotEngineModel(EngineModel):
         m = self.model
         corners = np.vstack([self.lower, self.upper, 0.5 * (self.lower + self.upper)])
         F = m.quantity_floors(m.params(corners))
-        if not np.allclose(F, F[0], rtol=0, atol=0):
+        if not (F == F[0]).all():
             raise InvalidOptionError(f"eps-ipopt needs quantity floors of {self.robot} that do not depend on "
                                      f"the design variables")
         return F[0]
@@ -283,7 +302,24 @@ def _smooth_quantities(robot: str) -> tuple[tuple[int, str], ...]:
 
 
 def engine_model(robot: str = "hexa", options=None) -> EngineModel:
-    """The engine model of a registered robot: the Hexa's hand-tuned one, or the contract's."""
+    """The engine model of a registered robot: the Hexa's hand-tuned one, or the contract's.
+
+    Parameters
+    ----------
+    robot : str
+        Registry name (:data:`hexa_sym.robots.ROBOTS`).
+    options : ModelOptions or dict, optional
+        The Hexa's model options (another robot has none).
+
+    Returns
+    -------
+    HexaEngineModel or RobotEngineModel
+
+    Raises
+    ------
+    InvalidOptionError
+        An unknown robot (the message lists the names), or model options for another robot.
+    """
     if robot == "hexa":
         return HexaEngineModel(as_options(options))
     from hexa_sym.robots import get_robot
