@@ -3,12 +3,12 @@
 CC ?= cc
 CFLAGS ?= -O3 -std=c99 -fPIC -Wall
 LDLIBS = -lm
-SRC = hexa_gen.c hexa_kernels.c hexa_gram.c hexa_batch.c
+SRC = hexa_gen.c hexa_kernels.c hexa_refine.c hexa_gram.c hexa_batch.c
 OBJ = $(SRC:.c=.o)
 
 all: libhexa.so libhexa.a example
 
-%.o: %.c hexa_gen.h hexa_sizes.h hexa_kernels.h hexa_gram.h hexa_batch.h
+%.o: %.c hexa_gen.h hexa_sizes.h hexa_kernels.h hexa_jacobi.h hexa_gram.h batch_common.h hexa_batch.h
 	$(CC) $(CFLAGS) -c $< -o $@
 
 libhexa.so: $(OBJ)

@@ -4,10 +4,10 @@
 #include <stdlib.h>
 #include <float.h>
 #include "hexa_batch.h"
-#include "hexa_kernels.h"
 #include "hexa_gram.h"
 #include "hexa_gen.h"
 #include "hexa_sizes.h"
+#include "batch_common.h"
 
 #define PI_ 3.14159265358979323846
 
@@ -41,13 +41,6 @@ static double seg_dist(const double *p1, const double *d1, double a, double inv_
     return sqrt(dd);
 }
 
-static int design_ok(const double *p) {
-    int k;
-    for (k = 0; k < HEXA_NPARAM; ++k) if (!isfinite(p[k])) return 0;
-    if (!(p[0] > 0 && p[1] > 0 && p[3] > 0 && p[4] > 0 && p[2] > 0 && p[2] < PI_)) return 0;
-    return p[1] * sin(p[2] / 2.0) <= p[0];
-}
-
 /* a reachable pose is singular unless both local indices are finite and >= HEXA_SINGULAR_INV_K */
 static inline int nonsingular(double kj, double km) {
     return isfinite(kj) && isfinite(km) && kj >= HEXA_SINGULAR_INV_K && km >= HEXA_SINGULAR_INV_K;
@@ -64,6 +57,16 @@ typedef struct {
     casadi_int iw[HEXA_SZ_IW > 0 ? HEXA_SZ_IW : 1];
     casadi_real w[HEXA_SZ_W > 0 ? HEXA_SZ_W : 1];
 } work_t;
+
+static const unsigned char EXIST_STRICT[HEXA_NEXIST] = HEXA_EXIST_STRICT;
+
+/* the Hexa's existence rule, generated from its robot contract (hexa_sym.robots.hexa) */
+static int design_ok(const double *p, work_t *wk) {
+    double g[HEXA_NEXIST];
+    wk->arg[0] = p; wk->res[0] = g;
+    hexa_exists(wk->arg, wk->res, wk->iw, wk->w, 0);
+    return design_exists(p, HEXA_NPARAM, g, EXIST_STRICT, HEXA_NEXIST);
+}
 
 static void pose_vector(const double *q, double *X, work_t *wk) {
     wk->arg[0] = q; wk->res[0] = X;
@@ -119,6 +122,14 @@ static void eval_pose(const double *X, const double *D, double *o, work_t *wk, i
     o[4] = c1min; o[5] = c2max; o[6] = dp; o[7] = da; o[8] = dr;
 }
 
+int hexa_design_ok(long n_designs, const double *params, double *out) {
+    work_t wk;
+    long d;
+    if (n_designs < 0 || !params || !out) return -1;
+    for (d = 0; d < n_designs; ++d) out[d] = design_ok(params + HEXA_NPARAM * d, &wk) ? 1.0 : 0.0;
+    return 0;
+}
+
 /* shared loop of hexa_eval_poses (all HEXA_POSE_NOUT outputs) and hexa_eval_indices (the first two) */
 static int eval_poses_impl(long n_designs, const double *params, long n_poses, const double *poses,
                            double *out, int nout) {
@@ -130,7 +141,7 @@ static int eval_poses_impl(long n_designs, const double *params, long n_poses, c
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + HEXA_NPARAM * d;
         double *od = out + (size_t)nout * n_poses * d;
-        if (!design_ok(p)) {
+        if (!design_ok(p, &wk)) {
             for (k = 0; k < n_poses * nout; ++k) od[k] = NAN;
             if (nout > 2) for (k = 0; k < n_poses; ++k) od[nout * k + 2] = 0.0;
             continue;
@@ -160,33 +171,26 @@ int hexa_eval_global(long n_designs, const double *params, long n_poses, const d
     long d, k;
     if (n_designs < 0 || n_poses <= 0 || !params || !poses || !weights || !out) return -1;
     double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
-    double n_total = 0.0;
+    double n_total = grid_total(counts, n_poses);
     if (!X) return -2;
-    for (k = 0; k < n_poses; ++k) n_total += counts ? counts[k] : 1.0;
     for (k = 0; k < n_poses; ++k) pose_vector(poses + 6 * k, X + 12 * k, &wk);
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + HEXA_NPARAM * d;
         double *g = out + HEXA_GLOBAL_NOUT * d;
         for (k = 0; k < HEXA_GLOBAL_NOUT; ++k) g[k] = NAN;
-        if (!design_ok(p)) { g[4] = 0.0; continue; }
+        if (!design_ok(p, &wk)) { g[4] = 0.0; continue; }
         design_vector(p, D, &wk);
-        double sj = 0, sm = 0, mj = INFINITY, mm = INFINITY, rmin = INFINITY;
+        index_sums s;
         double c1min = INFINITY, c2max = -INFINITY, dp = INFINITY, da = INFINITY, dr = INFINITY;
-        double n_ok = 0.0;
+        index_sums_start(&s);
         for (k = 0; k < n_poses; ++k) {
             eval_pose(X + 12 * k, D, o, &wk, 1);
-            rmin = fmin(rmin, o[3]);
-            if (o[2] != 1.0) continue;
-            n_ok += counts ? counts[k] : 1.0;
-            sj += weights[k] * o[0]; sm += weights[k] * o[1];
-            mj = fmin(mj, o[0]); mm = fmin(mm, o[1]);
+            if (!index_sums_add(&s, o, weights[k], counts ? counts[k] : 1.0)) continue;
             c1min = fmin(c1min, o[4]); c2max = fmax(c2max, o[5]);
             dp = fmin(dp, o[6]); da = fmin(da, o[7]); dr = fmin(dr, o[8]);
         }
-        g[4] = n_ok / n_total;
-        g[5] = rmin;
-        if (n_ok == n_total) { g[0] = sj; g[1] = sm; g[2] = mj; g[3] = mm; }
-        if (n_ok > 0) {
+        index_sums_store(&s, n_total, g);
+        if (s.n_ok > 0) {
             g[6] = acos(fmax(-1.0, fmin(1.0, c1min))) * 180.0 / PI_;
             g[7] = acos(fmax(-1.0, fmin(1.0, c2max))) * 180.0 / PI_;
             g[8] = dp; g[9] = da; g[10] = dr;
@@ -208,7 +212,7 @@ int hexa_eval_local(const double *params, long n_poses, const double *poses, con
     long k;
     int i;
     if (n_poses < 0 || !params || !poses || !out) return -1;
-    int valid = design_ok(params);
+    int valid = design_ok(params, &wk);
     if (valid) design_vector(params, D, &wk);
     for (k = 0; k < n_poses; ++k) {
         double *th = out->theta ? out->theta + 6 * k : th_s;

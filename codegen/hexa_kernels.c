@@ -1,6 +1,8 @@
 /*
  * hexa_kernels.c - 2-norm inverse condition number and singular values of small
- * dense matrices by one-sided Jacobi SVD (see hexa_kernels.h for the API).
+ * dense matrices by one-sided Jacobi SVD (see hexa_kernels.h for the API).  Steps
+ * 1-3 and the API are here; the building blocks (inner product, Jacobi sweep)
+ * are in hexa_jacobi.h, step 4 in hexa_refine.c.
  *
  * Algorithm, for an n x n matrix A (n <= 6, column-major):
  *
@@ -49,173 +51,11 @@
  * contraction can fuse them into the compensated sums.  Pure C99 + libm, no
  * allocation, no static data: reentrant and thread-safe.
  */
-#include <float.h>
-#include <math.h>
-
-#include "hexa_kernels.h"
-
-#if defined(__FAST_MATH__)
-#error "hexa_kernels.c relies on IEEE semantics (NaN tests, error-free transformations): do not compile it with -ffast-math"
-#endif
-/* FLT_EVAL_METHOD 2 (x87) would evaluate double in long double; 0, 1 and the
- * ISO/IEC TS 18661-3 values 16, 32, 64 (e.g. 16 with AVX512-FP16) keep double. */
-#if defined(FLT_EVAL_METHOD) && (FLT_EVAL_METHOD == 2 || FLT_EVAL_METHOD > 64)
-#error "hexa_kernels.c needs double arithmetic without excess precision (x87): use SSE2 (-msse2 -mfpmath=sse)"
-#endif
-
-#if defined(__GNUC__) || defined(__clang__)
-#define HEXA_INLINE static inline __attribute__((always_inline))
-#else
-#define HEXA_INLINE static inline
-#endif
-
-#if defined(FP_FAST_FMA) || defined(__FP_FAST_FMA)
-#define HEXA_HAVE_FAST_FMA 1
-#else
-#define HEXA_HAVE_FAST_FMA 0
-#endif
-
-#define MAXN HEXA_KERNELS_MAXN
-
-/* Full unrolling of the round loops of a sweep, so that the pair indices are
- * compile-time constants: ~20% faster at -O2 (GCC >= 8 and Clang know this
- * pragma; other compilers ignore it). */
-#if (defined(__GNUC__) && __GNUC__ >= 8) || defined(__clang__)
-#define HEXA_UNROLL _Pragma("GCC unroll 8")
-#else
-#define HEXA_UNROLL
-#endif
+#include "hexa_jacobi.h"
 
 /* sigma_min below this fraction of sigma_max is refined in double-double; above
  * it the plain Jacobi value is already accurate to ~ eps / HEXA_REFINE_BELOW. */
 #define HEXA_REFINE_BELOW 1e-3
-
-/* ------------------------------------------------------------------------ */
-/* Building blocks                                                          */
-/* ------------------------------------------------------------------------ */
-
-/* Inner product with two interleaved accumulators (short dependency chain). */
-HEXA_INLINE double dot_n(const double *x, const double *y, const int n)
-{
-    double s0 = x[0] * y[0], s1 = 0.0;
-    int i;
-    if (n > 1)
-        s1 = x[1] * y[1];
-    for (i = 2; i + 1 < n; i += 2) {
-        s0 += x[i] * y[i];
-        s1 += x[i + 1] * y[i + 1];
-    }
-    if ((n & 1) && n > 1)
-        s0 += x[n - 1] * y[n - 1];
-    return s0 + s1;
-}
-
-/* Error-free product: a*b == *p + *e exactly (barring underflow).
- *
- * The rounded product *p goes through a volatile: otherwise a compiler that
- * contracts across statements (GCC's default -ffp-contract=fast on an FMA
- * target, seen at -O3) may fuse the caller's "hi + p" into fma(a, b, hi), after
- * which the two-sum error term no longer matches p.  Same for the Veltkamp
- * split, where "c - a" with c = 2^27+1 times a must be rounded separately. */
-HEXA_INLINE void two_prod(const double a, const double b, double *p, double *e)
-{
-#if HEXA_HAVE_FAST_FMA
-    volatile double pv = a * b;
-    const double pp = pv;
-    *p = pp;
-    *e = fma(a, b, -pp);
-#else
-    /* Dekker's product with Veltkamp's splitting; |a|, |b| < 2^996 here. */
-    const double split = 134217729.0; /* 2^27 + 1 */
-    volatile double cav = split * a, cbv = split * b, pv = a * b;
-    const double ca = cav, cb = cbv, pp = pv;
-    double ah, al, bh, bl, t;
-    ah = ca - a;
-    ah = ca - ah;
-    al = a - ah;
-    bh = cb - b;
-    bh = cb - bh;
-    bl = b - bh;
-    t = ah * bh - pp; /* every step is exact, with or without contraction */
-    t = t + ah * bl;
-    t = t + al * bh;
-    t = t + al * bl;
-    *p = pp;
-    *e = t;
-#endif
-}
-
-/* One Jacobi rotation of the column pair (x, y) if they are not orthogonal to
- * tolerance (g^2 <= tol2 |x|^2 |y|^2).  Returns 1 if a rotation was applied. */
-HEXA_INLINE int rotate_pair(double *x, double *y, const int n, const double tol2)
-{
-    const double a1 = dot_n(x, x, n);
-    const double a2 = dot_n(y, y, n);
-    const double g = dot_n(x, y, n);
-    double c, s;
-    int i;
-    if (!(g * g > tol2 * a1 * a2))
-        return 0;
-    {
-        const double dlt = a2 - a1;
-        const double g2 = 2.0 * g;
-        const double dd = dlt * dlt, gg = g2 * g2;
-        if (gg <= 1e-5 * dd) {
-            /* Small angle (|t| < 1.6e-3): t = g/dlt is the optimal tangent to a
-             * relative O(t^2), leaving an O(t^2 g) residual for the next sweep;
-             * c = (1+t^2)^(-1/2) by its series (truncation < 5e-18) and s = t c, so
-             * the rotation is orthogonal to rounding. */
-            const double t = g / dlt;
-            const double t2 = t * t;
-            const double w = t2 * (0.5 - 0.375 * t2); /* 1 - c */
-            c = 1.0 - w;
-            s = t - t * w;
-        } else {
-            /* Rutishauser's smaller angle t = 2g sgn(dlt) / (|dlt| + D), with
-             * D = sqrt(dlt^2 + 4g^2).  With P = |dlt| + D (no cancellation),
-             * 1 + t^2 = 2D/P, so c = P / sqrt(2DP), s = 2g sgn(dlt) / sqrt(2DP),
-             * and 2DP = 2D|dlt| + 2D^2 keeps the square roots in parallel. */
-            const double D = sqrt(dd + gg);
-            const double P = D + fabs(dlt);
-            const double q = sqrt(2.0 * D * fabs(dlt) + 2.0 * (dd + gg));
-            c = P / q;
-            s = copysign(g2, dlt * g) / q;
-        }
-    }
-    for (i = 0; i < n; i++) {
-        const double xi = x[i], yi = y[i];
-        x[i] = c * xi - s * yi;
-        y[i] = s * xi + c * yi;
-    }
-    return 1;
-}
-
-/* One-sided Jacobi on the ncols columns (length n, leading dimension n) of X in
- * round-robin order: in round r the pairs are (circle position q, position
- * m-1-q), position 0 fixed and the others rotating.  Returns the sweeps done. */
-HEXA_INLINE int jacobi_columns(double *X, const int n, const int ncols, const double tol2)
-{
-    const int m = ncols + (ncols & 1);
-    int sweep;
-    if (ncols < 2)
-        return 0;
-    for (sweep = 0; sweep < HEXA_KERNELS_MAX_SWEEPS; sweep++) {
-        int rotated = 0, r, q;
-        HEXA_UNROLL
-        for (r = 0; r < m - 1; r++) {
-            HEXA_UNROLL
-            for (q = 0; q < m / 2; q++) {
-                const int p1 = q == 0 ? 0 : ((q + r) % (m - 1)) + 1;
-                const int p2 = ((m - 1 - q + r) % (m - 1)) + 1;
-                if (p1 < ncols && p2 < ncols)
-                    rotated |= rotate_pair(X + p1 * n, X + p2 * n, n, tol2);
-            }
-        }
-        if (!rotated)
-            return sweep + 1;
-    }
-    return sweep;
-}
 
 /* ------------------------------------------------------------------------ */
 /* Stages                                                                   */
@@ -349,15 +189,6 @@ HEXA_INLINE void householder_qr(double *W, const int n, const int pivot, int *pe
     }
 }
 
-/* Work space of one decomposition. */
-typedef struct {
-    double W[MAXN * MAXN]; /* A P = Q1 R1: Householder vectors below the diagonal */
-    double v0[MAXN], rb[MAXN];
-    double X[MAXN * MAXN]; /* converged columns sigma_k y_k (y_k left singular vectors of R1) */
-    double sv[MAXN];       /* |x_k| */
-    int perm[MAXN];
-} svd_work;
-
 /*
  * Two-step preconditioning (Drmac & Veselic): A P = Q1 R1 (pivoted), then
  * R1^T = Q2 R2 (unpivoted), and one-sided Jacobi on X = R2^T.  Since
@@ -385,54 +216,6 @@ HEXA_INLINE void qr_jacobi(const double *S, const int n, svd_work *wk)
 
     for (k = 0; k < n; k++)
         wk->sv[k] = sqrt(dot_n(wk->X + k * n, wk->X + k * n, n));
-}
-
-/*
- * Refine sv[idx[0..m-1]] (all > 0): u = Q1 x_k / |x_k| (a left singular vector
- * of A), b_l = A^T u in double-double, Jacobi on the m columns b_l, then
- * sv[idx[l]] = |b_l|.
- */
-HEXA_INLINE void refine(const double *S, const int n, svd_work *wk, const int *idx, const int m)
-{
-    double B[MAXN * MAXN];
-    const double tol = (double)n * DBL_EPSILON;
-    int l, i, j, k;
-    for (l = 0; l < m; l++) {
-        const int c = idx[l];
-        const double inv = 1.0 / wk->sv[c];
-        double u[MAXN], hi[MAXN], lo[MAXN];
-        for (i = 0; i < n; i++)
-            u[i] = wk->X[i + c * n] * inv;
-        for (k = n - 2; k >= 0; k--) { /* u = H_0 H_1 ... H_{n-2} u */
-            const double *v = wk->W + k * n;
-            double d = wk->v0[k] * u[k];
-            for (i = k + 1; i < n; i++)
-                d += v[i] * u[i];
-            d *= wk->rb[k];
-            u[k] -= d * wk->v0[k];
-            for (i = k + 1; i < n; i++)
-                u[i] -= d * v[i];
-        }
-        for (j = 0; j < n; j++)
-            hi[j] = lo[j] = 0.0;
-        for (i = 0; i < n; i++) { /* b_j = sum_i S(i, j) u_i */
-            const double ui = u[i];
-            for (j = 0; j < n; j++) {
-                double p, ep, s, bb, q;
-                two_prod(S[i + j * n], ui, &p, &ep);
-                s = hi[j] + p; /* two_sum(hi, p) = s + q exactly */
-                bb = s - hi[j];
-                q = (hi[j] - (s - bb)) + (p - bb);
-                hi[j] = s;
-                lo[j] += q + ep;
-            }
-        }
-        for (j = 0; j < n; j++)
-            B[j + l * n] = hi[j] + lo[j];
-    }
-    (void)jacobi_columns(B, n, m, tol * tol);
-    for (l = 0; l < m; l++)
-        wk->sv[idx[l]] = sqrt(dot_n(B + l * n, B + l * n, n));
 }
 
 /* ------------------------------------------------------------------------ */
@@ -468,7 +251,7 @@ HEXA_INLINE double inv_cond_n(const double *A, const int n)
         for (k = 0; k < n; k++)
             if (wk.sv[k] <= 2.0 * smin)
                 idx[m++] = k;
-        refine(S, n, &wk, idx, m);
+        hexa_refine(S, n, &wk, idx, m);
         smin = smax;
         for (k = 0; k < m; k++)
             smin = wk.sv[idx[k]] < smin ? wk.sv[idx[k]] : smin;
@@ -515,7 +298,7 @@ void hexa_singular_values(const double *A, int n, double *s)
         if (wk.sv[k] < HEXA_REFINE_BELOW * smax && wk.sv[k] > 0.0)
             idx[m++] = k;
     if (m > 0)
-        refine(S, n, &wk, idx, m);
+        hexa_refine(S, n, &wk, idx, m);
     /* insertion sort, descending */
     for (k = 1; k < n; k++) {
         const double v = wk.sv[k];

@@ -6,6 +6,7 @@
 #include "hexa_gram.h"
 #include "robot_gen.h"
 #include "robot_sizes.h"
+#include "batch_common.h"
 
 #define POSE_NOUT (4 + ROBOT_NQUANT)
 #define GLOBAL_NOUT (6 + ROBOT_NQUANT)
@@ -20,15 +21,14 @@ typedef struct {
 int robot_nparam(void) { return ROBOT_NPARAM; }
 int robot_nquant(void) { return ROBOT_NQUANT; }
 
+static const unsigned char EXIST_STRICT[ROBOT_NEXIST] = ROBOT_EXIST_STRICT;
+
 /* the existence rule, generated from the same CasADi expressions as the numpy check and IPOPT */
 static int design_ok(const double *p, work_t *wk) {
     double g[ROBOT_NEXIST];
-    int k;
-    for (k = 0; k < ROBOT_NPARAM; ++k) if (!isfinite(p[k])) return 0;
     wk->arg[0] = p; wk->res[0] = g;
     robot_exists(wk->arg, wk->res, wk->iw, wk->w, 0);
-    for (k = 0; k < ROBOT_NEXIST; ++k) if (!(g[k] <= 0.0)) return 0;
-    return 1;
+    return design_exists(p, ROBOT_NPARAM, g, EXIST_STRICT, ROBOT_NEXIST);
 }
 
 static void pose_vector(const double *q, double *X, work_t *wk) {
@@ -88,30 +88,24 @@ int robot_eval_global(long n_designs, const double *params, long n_poses, const 
     int m;
     if (n_designs < 0 || n_poses <= 0 || !params || !poses || !weights || !out) return -1;
     double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
-    double n_total = 0.0;
+    double n_total = grid_total(counts, n_poses);
     if (!X) return -2;
-    for (k = 0; k < n_poses; ++k) n_total += counts ? counts[k] : 1.0;
     for (k = 0; k < n_poses; ++k) pose_vector(poses + 6 * k, X + 12 * k, &wk);
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + ROBOT_NPARAM * d;
         double *g = out + GLOBAL_NOUT * d;
+        index_sums s;
         for (k = 0; k < GLOBAL_NOUT; ++k) g[k] = NAN;
         if (!design_ok(p, &wk)) { g[4] = 0.0; continue; }
-        double sj = 0, sm = 0, mj = INFINITY, mm = INFINITY, rmin = INFINITY, n_ok = 0.0;
+        index_sums_start(&s);
         for (m = 0; m < ROBOT_NQUANT; ++m) qmin[m] = INFINITY;
         for (k = 0; k < n_poses; ++k) {
             eval_pose(X + 12 * k, p, o, &wk);
-            rmin = fmin(rmin, o[3]);
-            if (o[2] != 1.0) continue;
-            n_ok += counts ? counts[k] : 1.0;
-            sj += weights[k] * o[0]; sm += weights[k] * o[1];
-            mj = fmin(mj, o[0]); mm = fmin(mm, o[1]);
+            if (!index_sums_add(&s, o, weights[k], counts ? counts[k] : 1.0)) continue;
             for (m = 0; m < ROBOT_NQUANT; ++m) qmin[m] = fmin(qmin[m], o[4 + m]);
         }
-        g[4] = n_ok / n_total;
-        g[5] = rmin;
-        if (n_ok == n_total) { g[0] = sj; g[1] = sm; g[2] = mj; g[3] = mm; }
-        if (n_ok > 0) for (m = 0; m < ROBOT_NQUANT; ++m) g[6 + m] = qmin[m];
+        index_sums_store(&s, n_total, g);
+        if (s.n_ok > 0) for (m = 0; m < ROBOT_NQUANT; ++m) g[6 + m] = qmin[m];
     }
     free(X);
     return 0;

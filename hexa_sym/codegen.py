@@ -1,11 +1,13 @@
 """Generated C for the Hexa model: sources, cached compilation, ctypes wrapper and the standalone bundle.
 
 The model's CasADi functions ``hexa_core`` (what the global and constraint loops need per pose),
-``hexa_local`` (every matrix, for :func:`hexa_sym.local_indices` through ``hexa_eval_local``) and
-``hexa_full_fast`` (the same matrices for CasADi users) are generated with common-subexpression
-elimination into ``hexa_gen.c``; the hand-written ``codegen/hexa_kernels.c`` (one-sided Jacobi inverse condition
-numbers) and ``codegen/hexa_batch.c`` (loops over designs and poses, reductions) are compiled with them
-into one shared library, cached by :mod:`hexa_sym.compile` under a hash of everything that determines it.
+``hexa_local`` (every matrix, for :func:`hexa_sym.local_indices` through ``hexa_eval_local``),
+``hexa_full_fast`` (the same matrices for CasADi users) and ``hexa_exists`` (the existence rule of the
+Hexa's robot contract, :meth:`hexa_sym.robots.hexa.HexaModel.existence_rules`) are generated with
+common-subexpression elimination into ``hexa_gen.c``; the hand-written kernels (:data:`KERNELS`:
+``codegen/hexa_gram.c`` and ``hexa_kernels.c`` / ``hexa_refine.c``, inverse condition numbers) and
+``codegen/hexa_batch.c`` (loops over designs and poses, reductions) are compiled with them into one
+shared library, cached by :mod:`hexa_sym.compile` under a hash of everything that determines it.
 """
 from __future__ import annotations
 
@@ -26,12 +28,16 @@ from .compile import build_shared_library, load_library
 from .design import N_PARAMS
 from .options import ModelOptions, as_options
 from .poses import SINGULAR_INV_K
+from .robots.hexa import hexa_model
 
 log = logging.getLogger(__name__)
 
 POSE_NOUT = 9
 GLOBAL_NOUT = 11
-HAND_WRITTEN = ("hexa_kernels.c", "hexa_kernels.h", "hexa_gram.c", "hexa_gram.h", "hexa_batch.c", "hexa_batch.h")
+#: Hand-written C compiled with every robot's generated code (hexa_sym.robots.generic_eval adds its own loops).
+KERNELS = ("hexa_kernels.c", "hexa_kernels.h", "hexa_jacobi.h", "hexa_refine.c", "hexa_gram.c", "hexa_gram.h",
+           "batch_common.h")
+HAND_WRITTEN = KERNELS + ("hexa_batch.c", "hexa_batch.h")
 
 
 def csrc_dir() -> Path:
@@ -56,24 +62,40 @@ def _csrc(name: str) -> str:
     return (csrc_dir() / name).read_text()
 
 
+def generate_c(name: str, functions) -> dict[str, str]:
+    """C source and header of CasADi ``functions``, generated together as ``name.c`` and ``name.h``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator(name, {"with_header": True})
+        for f in functions:
+            cg.add(f)
+        cg.generate(tmp + os.sep)
+        return {n: Path(tmp, n).read_text() for n in (name + ".c", name + ".h")}
+
+
+def existence_defines(prefix: str, robot) -> list[str]:
+    """``#define`` lines of a robot's existence rule for its batch loop: the number of rules and which are
+    strict (the initializer of the ``strict`` argument of ``design_exists`` in ``batch_common.h``)."""
+    strict = ", ".join(str(int(s)) for s in robot.existence_strict)
+    return [f"#define {prefix}_NEXIST {len(robot.existence_strict)}",
+            f"#define {prefix}_EXIST_STRICT {{{strict}}}  /* 1: g < 0, 0: g <= 0 */"]
+
+
 @functools.lru_cache(maxsize=None)
 def generated_sources(options: ModelOptions | None = None) -> dict[str, str]:
     """All C sources of the library for ``options``: generated model plus hand-written kernels."""
     options = as_options(options)
     funcs = model.functions(options)
+    contract = hexa_model(options)
     generated = [funcs[k] for k in ("design", "pose", "core", "local", "full_fast")]
-    with tempfile.TemporaryDirectory() as tmp:
-        cg = ca.CodeGenerator("hexa_gen", {"with_header": True})
-        for f in generated:
-            cg.add(f)
-        cg.generate(tmp + os.sep)
-        src = {n: Path(tmp, n).read_text() for n in ("hexa_gen.c", "hexa_gen.h")}
+    generated.append(contract.existence_function("hexa_exists"))
+    src = generate_c("hexa_gen", generated)
     lines = ["/* work-array sizes of the generated functions (written by hexa_sym.codegen) */",
              "#ifndef HEXA_SIZES_H", "#define HEXA_SIZES_H", f"/* model options: {options.key()} */",
              f"#define HEXA_NDESIGN {model.N_DESIGN_VECTOR}"]
     lines += [f"#define HEXA_D_L1 {model.D_INDEX_L1}  /* index of l1 [m] in D (B_i are D[0..17]) */",
               f"#define HEXA_SINGULAR_INV_K {SINGULAR_INV_K!r}  /* see hexa_batch.h */"]
-    batch = generated[:4]                      # what hexa_batch.c calls (full_fast is for CasADi users)
+    lines += existence_defines("HEXA", contract)
+    batch = generated[:4] + generated[5:]      # what hexa_batch.c calls (full_fast is for CasADi users)
     for f in batch:
         tag = f.name().upper()
         lines += [f"#define {tag}_SZ_ARG {f.sz_arg()}", f"#define {tag}_SZ_RES {f.sz_res()}",
@@ -114,7 +136,8 @@ class CompiledLibrary:
         self.options = options
         self._lib = load_library(self.path)
         dp = ctypes.POINTER(ctypes.c_double)
-        for fname, argtypes in (("hexa_eval_poses", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
+        for fname, argtypes in (("hexa_design_ok", [ctypes.c_long, dp, dp]),
+                                ("hexa_eval_poses", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
                                 ("hexa_eval_indices", [ctypes.c_long, dp, ctypes.c_long, dp, dp]),
                                 ("hexa_eval_global", [ctypes.c_long, dp, ctypes.c_long, dp, dp, dp, dp]),
                                 ("hexa_eval_local", [ctypes.c_void_p, ctypes.c_long, ctypes.c_void_p,
@@ -134,6 +157,14 @@ class CompiledLibrary:
         if rc != 0:
             raise RuntimeError(f"{fn.__name__} returned {rc}")
         return out
+
+    def design_ok(self, params: np.ndarray) -> np.ndarray:
+        """(n,) bool: the compiled existence check (``hexa_exists``) on parameter rows (n, 8)."""
+        params = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, N_PARAMS)
+        out = np.empty(len(params))
+        if self._lib.hexa_design_ok(len(params), self._ptr(params), self._ptr(out)):
+            raise RuntimeError("hexa_design_ok failed")
+        return out == 1.0
 
     def eval_poses(self, params: np.ndarray, poses: np.ndarray) -> np.ndarray:
         """(n, N, 8) per-pose outputs; see hexa_batch.h for the fields."""

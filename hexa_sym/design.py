@@ -64,12 +64,10 @@ def _number(name: str, value) -> float:
     return v
 
 
-def _check_length(name: str, value: float) -> float:
-    v = _number(name, value)
-    if v <= 0.0:
-        what, unit = QUANTITIES[name]
-        raise InvalidDesignError(f"{name} [{unit}] must be {what}, got {v}; give a value > 0")
-    return v
+def _contract():
+    """The Hexa's robot contract (:class:`hexa_sym.robots.hexa.HexaModel`), home of its existence rule."""
+    from .robots.hexa import hexa_model     # imported here: the contract is built on this module's constants
+    return hexa_model()
 
 
 @dataclass(frozen=True)
@@ -108,20 +106,10 @@ class Design:
     platform_thickness: float = PAPER_PLATFORM_THICKNESS
 
     def __post_init__(self) -> None:
-        for name in ("r_B", "r_P", "l1", "l2", "link_radius", "platform_thickness", "density"):
-            object.__setattr__(self, name, _check_length(name, getattr(self, name)))
-        th = _number("theta_P", self.theta_P_deg)
-        if not (0.0 < th < 180.0):
-            raise InvalidDesignError(
-                f"theta_P must lie strictly between 0 and 180 degrees (it is the angle between the two "
-                f"platform joints of a pair), got {th}")
-        object.__setattr__(self, "theta_P_deg", th)
-        chord_half = self.r_P * math.sin(math.radians(th) / 2.0)
-        if chord_half > self.r_B:
-            raise InvalidDesignError(
-                f"theta_B does not exist: r_P*sin(theta_P/2) = {chord_half:.6g} m exceeds r_B = {self.r_B:.6g} m "
-                f"(the base joint pair must span the same chord as the platform pair); increase r_B or "
-                f"decrease r_P or theta_P")
+        for f in fields(self):
+            object.__setattr__(self, f.name, _number("theta_P" if f.name == "theta_P_deg" else f.name,
+                                                     getattr(self, f.name)))
+        _contract().check_params(self.params())       # raises quoting the broken existence rule
 
     # ------------------------------------------------------------------ derived geometry
     @property
@@ -244,19 +232,6 @@ def parse_assignments(text: str) -> dict[str, float]:
     return values
 
 
-def params_valid(params: np.ndarray) -> np.ndarray:
-    """Design's existence rules on parameter rows (..., 8) (θ_P in rad): True where a design exists.
-
-    The same rules as :class:`Design` and as ``design_ok`` in ``codegen/hexa_batch.c``; the batch
-    evaluators use it to skip rows that do not describe a robot.
-    """
-    params = np.asarray(params, float)
-    with np.errstate(invalid="ignore"):
-        return (np.isfinite(params).all(axis=-1) & (params[..., [0, 1, 3, 4]] > 0).all(axis=-1)
-                & (params[..., 2] > 0) & (params[..., 2] < np.pi)
-                & (params[..., 1] * np.sin(params[..., 2] / 2) <= params[..., 0]))
-
-
 def design_params_array(designs, **mass) -> tuple[np.ndarray, np.ndarray]:
     """Turn designs into a parameter matrix.
 
@@ -290,17 +265,9 @@ def design_params_array(designs, **mass) -> tuple[np.ndarray, np.ndarray]:
         raise InvalidDesignError(
             f"designs must be a Design, a list of Designs or an (n, 5) array [r_B, r_P, theta_P_deg, l1, l2]; "
             f"got an array of shape {X.shape}")
-    # the same rules as Design.__post_init__, vectorised (optimisers pass thousands of rows per call)
-    mass_values = {"density": ALUMINIUM_DENSITY, "link_radius": PAPER_LINK_RADIUS,
-                   "platform_thickness": PAPER_PLATFORM_THICKNESS, **mass}
-    Design(0.2, 0.1, 90.0, 0.2, 0.3, **mass_values)    # validates the mass model once, raising if bad
-    with np.errstate(invalid="ignore"):
-        th = np.radians(X[:, 2])
-        valid = (np.isfinite(X).all(axis=1) & (X[:, [0, 1, 3, 4]] > 0).all(axis=1)
-                 & (X[:, 2] > 0) & (X[:, 2] < 180) & (X[:, 1] * np.sin(th / 2) <= X[:, 0]))
-    P = np.full((X.shape[0], N_PARAMS), np.nan)
-    P[valid] = np.column_stack([X[:, 0], X[:, 1], th, X[:, 3], X[:, 4],
-                                np.full(len(X), float(mass_values["density"])),
-                                np.full(len(X), float(mass_values["link_radius"])),
-                                np.full(len(X), float(mass_values["platform_thickness"]))])[valid]
+    Design(0.2, 0.1, 90.0, 0.2, 0.3, **mass)    # validates the mass model once, raising if bad
+    hexa = _contract()
+    P = hexa.params(X, **mass)
+    valid = hexa.params_valid(P)                # the rule of Design, vectorised (thousands of rows per call)
+    P[~valid] = np.nan
     return P, valid

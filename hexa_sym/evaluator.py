@@ -22,11 +22,12 @@ from typing import Literal
 import numpy as np
 
 from . import model
-from .design import N_PARAMS, params_valid
+from .design import N_PARAMS
 from .errors import CompilerUnavailableError, InvalidOptionError
 from .options import ModelOptions, as_options
 from .poses import nonsingular
 from .reduce import GLOBAL_FIELDS, POSE_FIELDS, global_reduce, inv_cond, pose_reduce
+from .robots.hexa import hexa_model
 from .workspace import mirror_fold
 
 log = logging.getLogger(__name__)
@@ -88,7 +89,7 @@ class Evaluator:
             out = {k: raw[..., i] for i, k in enumerate(POSE_FIELDS)}
             out["reachable"] = out["reachable"] == 1.0
             return out
-        ok = params_valid(params)
+        ok = hexa_model().params_valid(params)
         safe = np.where(ok[:, None], params, _SAFE_PARAMS)
         K = n * N
         D = self._funcs["design"](safe.T).full()          # (63, n)
@@ -162,7 +163,7 @@ class Evaluator:
         if self._lib is not None:
             return self._lib.eval_local(p, poses)
         N = len(poses)
-        valid = bool(params_valid(p[None, :])[0])
+        valid = bool(hexa_model().params_valid(p))
         D = self._funcs["design"](p if valid else _SAFE_PARAMS).full()
         X = self._funcs["pose"](poses.T).full()
         r = dict(zip(model.LOCAL_OUTPUTS, self._funcs["local"](X, np.tile(D, (1, N)))))

@@ -20,7 +20,8 @@ def test_bundle_builds_and_matches_python(tmp_path):
     r = subprocess.run([sys.executable, "-m", "hexa_sym.cli", "codegen", "--out", str(out)],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    for name in ("hexa_gen.c", "hexa_gen.h", "hexa_batch.h", "hexa_kernels.c", "Makefile", "example.c"):
+    for name in ("hexa_gen.c", "hexa_gen.h", "hexa_batch.h", "hexa_kernels.c", "hexa_refine.c", "hexa_jacobi.h",
+                 "batch_common.h", "Makefile", "example.c"):
         assert (out / name).is_file(), name
     subprocess.run(["make", "-s", "-C", str(out)], check=True, capture_output=True)
     printed = subprocess.run([str(out / "example")], check=True, capture_output=True, text=True).stdout

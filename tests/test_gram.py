@@ -20,7 +20,8 @@ def lib(request, tmp_path_factory):
     mp.setenv("HEXA_SYM_CACHE_DIR", str(tmp_path_factory.mktemp("gram_cache")))
     try:
         src = {n: (CODEGEN / n).read_text() for n in
-               ("hexa_gram.c", "hexa_gram.h", "hexa_kernels.c", "hexa_kernels.h")}
+               ("hexa_gram.c", "hexa_gram.h", "hexa_kernels.c", "hexa_kernels.h", "hexa_jacobi.h",
+                "hexa_refine.c")}
         extra = {"hexa_gram.c": ["-DHEXA_GRAM_NO_SIMD"]} if request.param == "scalar" else {}
         path = hc.build_shared_library(src, name="hexa_gram_test_" + request.param, file_cflags=extra)
     except CompilerUnavailableError as exc:

@@ -24,6 +24,7 @@ import pytest
 REPO = pathlib.Path(__file__).resolve().parents[1]
 C_TEST = REPO / "codegen" / "tests" / "test_kernels.c"
 TOL = 1e-10
+KERNEL_SOURCES = ("hexa_kernels.c", "hexa_refine.c")      # the kernel's translation units
 EPS = np.finfo(float).eps
 
 FLAG_SETS = {
@@ -72,9 +73,9 @@ def kernel(request, tmp_path_factory):
     cc = _compiler()
     if cc is None:
         pytest.skip("no C compiler (cc/gcc/clang or $CC) to build hexa_kernels.c")
-    src = _kernel_dir() / "hexa_kernels.c"
+    src = [str(_kernel_dir() / f) for f in KERNEL_SOURCES]
     out = tmp_path_factory.mktemp(f"kernel-{request.param}") / "libhexa_kernels.so"
-    proc = subprocess.run([*cc, *FLAG_SETS[request.param], "-o", str(out), str(src), "-lm"],
+    proc = subprocess.run([*cc, *FLAG_SETS[request.param], "-o", str(out), *src, "-lm"],
                           capture_output=True, text=True)
     if proc.returncode != 0:
         if request.param != "default":
@@ -323,7 +324,7 @@ def test_c_test_program(tmp_path):
     else:
         exe = tmp_path / "test_kernels"
         subprocess.run([*cc, "-O2", "-std=c99", f"-I{codegen}", "-o", str(exe), str(C_TEST),
-                        str(codegen / "hexa_kernels.c"), "-lm"], check=True)
+                        *(str(codegen / f) for f in KERNEL_SOURCES), "-lm"], check=True)
         cmd = [str(exe)]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     sys.stdout.write(proc.stdout[-3000:])

@@ -2,7 +2,7 @@
 (hexa_sym.robots.hexa) gives the Hexa evaluator's global indices and constraint quantities."""
 import numpy as np
 
-from hexa_sym.design import design_params_array, params_valid
+from hexa_sym.design import design_params_array
 from hexa_sym.evaluator import get_evaluator
 from hexa_sym.robots.generic_eval import RobotEvaluator
 from hexa_sym.robots.hexa import hexa_model
@@ -16,7 +16,7 @@ def test_hexa_through_the_contract_matches_the_hexa_evaluator(rng):
     P, _ = design_params_array(designs)
     P = np.vstack([P, P[0] * [1, 4, 1, 1, 1, 1, 1, 1]])      # r_P sin(θ_P/2) > r_B: does not exist
     hx = hexa_model()
-    np.testing.assert_array_equal(hx.params_valid(P), params_valid(P))
+    assert hx.params_valid(P).tolist() == [True] * 8 + [False]
     g = make_grid("paper")
     ref = get_evaluator(None, "compiled").global_quantities(P, g.poses, g.weights)
     got = RobotEvaluator(hx, "casadi").global_quantities(P, g.poses, g.weights)

@@ -6,10 +6,12 @@ A robot is described by a :class:`RobotModel` (one instance per robot type, froz
 * its design parameters (:class:`Parameter`: name, unit, optimisation bounds, default) and fixed mass
   properties, which together form the numeric parameter vector ``p`` fed to every symbolic function
   (angles in radians there; :meth:`RobotModel.params` converts a design row in user units);
-* its existence rule, stated once as CasADi expressions ``g(p) <= 0`` (:meth:`RobotModel.existence`);
-  the numpy check (:meth:`RobotModel.params_valid`), the C check (the generated function
-  ``robot_exists``, see :mod:`hexa_sym.robots.generic_eval`) and the IPOPT constraints
-  (:meth:`RobotModel.existence_constraints`) all evaluate these same expressions;
+* its existence rule, stated once as CasADi expressions, each ``g(p) <= 0`` or, strict, ``g(p) < 0``
+  (:class:`ExistenceRule`, :meth:`RobotModel.existence`); the numpy check
+  (:meth:`RobotModel.params_valid`, the expressions run on numpy columns by
+  :func:`hexa_sym.robots.sx_numpy.numpy_function`), the C check (the same expressions generated as
+  ``robot_exists`` / ``hexa_exists`` and compared by ``exist_rules_hold`` of ``codegen/batch_common.h``)
+  and the IPOPT constraints (:meth:`RobotModel.existence_constraints`) all evaluate them;
 * its symbolic model with the design as an input (:meth:`RobotModel.pose_expressions`): per-leg
   reach margins (>= 0 where the leg reaches), the actuated variables, J (θ̇ = J Ẋ, Ẋ = [v; ω] in the
   world frame), J_d (J with its rotational columns divided by the characteristic length), M from the
@@ -32,9 +34,10 @@ import numpy as np
 
 from ..errors import InvalidDesignError
 from ..model import pose_vector, rotation_matrix
+from .sx_numpy import numpy_function
 
-#: Tolerance that turns a strict inequality a < b into the closed rule a - b + STRICT_MARGIN <= 0, so that
-#: every existence rule is a closed inequality g(p) <= 0, evaluated identically in numpy, C and IPOPT.
+#: Tolerance that turns a strict rule g(p) < 0 into the closed constraint g(p) + STRICT_MARGIN <= 0 that
+#: IPOPT can take (it has no strict inequalities); numpy and C decide strict rules exactly.
 STRICT_MARGIN = 1e-12
 
 
@@ -71,15 +74,18 @@ class Parameter:
 
 @dataclass(frozen=True)
 class ExistenceRule:
-    """One rule g(p) <= 0 of a robot's existence (``p`` the model parameter vector, SX).
+    """One rule of a robot's existence: g(p) <= 0, or g(p) < 0 when ``strict`` (``p`` the model
+    parameter vector, SX).
 
-    ``expr`` maps the parameter vector to one scalar expression; ``message`` says, in user terms, what
-    must hold (it is quoted when a design breaks the rule).
+    ``expr`` maps the parameter vector to one scalar expression. ``message`` says, in user terms, what
+    must hold; it is quoted when a design breaks the rule, formatted (``str.format``) with the design's
+    values in user units by parameter name and the rule's value ``g``.
     """
 
     name: str
     expr: object
     message: str
+    strict: bool = False
 
 
 @dataclass(frozen=True)
@@ -192,36 +198,73 @@ class RobotModel(abc.ABC):
     # ------------------------------------------------------------------ existence
     @abc.abstractmethod
     def existence_rules(self) -> tuple:
-        """The existence rule as a tuple of :class:`ExistenceRule` (each g_k(p) <= 0)."""
+        """The existence rule as a tuple of :class:`ExistenceRule`."""
 
     def existence(self, p: ca.SX) -> ca.SX:
-        """g(p) (n_rules,) as SX; the design exists iff every entry is <= 0 (and p is finite)."""
+        """g(p) (n_rules,) as SX: the design exists iff p is finite and every g_k holds (< 0 for a strict
+        rule, <= 0 otherwise)."""
         return ca.vertcat(*[r.expr(p) for r in self.existence_rules()])
 
+    @property
+    def existence_strict(self) -> tuple[bool, ...]:
+        """Which rules are strict, in rule order."""
+        return tuple(r.strict for r in self.existence_rules())
+
     def existence_constraints(self, p) -> tuple:
-        """(g, lbg, ubg) for an IPOPT problem in the parameter vector ``p`` (SX or MX): the same rule."""
-        g = ca.vertcat(*[r.expr(p) for r in self.existence_rules()])
+        """(g, lbg, ubg) for an IPOPT problem in the parameter vector ``p`` (SX or MX): the same rule, each
+        strict g_k < 0 closed as g_k + :data:`STRICT_MARGIN` <= 0."""
+        g = ca.vertcat(*[r.expr(p) + STRICT_MARGIN if r.strict else r.expr(p) for r in self.existence_rules()])
         n = g.shape[0]
         return g, -np.inf * np.ones(n), np.zeros(n)
+
+    def existence_values(self, P, closed: bool = False) -> np.ndarray:
+        """g(p) (n, n_rules) of model parameter rows P (n, n_params), evaluated in numpy from the rule's
+        expressions (:func:`~hexa_sym.robots.sx_numpy.numpy_function`); ``closed`` adds
+        :data:`STRICT_MARGIN` to the strict rules, giving the values IPOPT's constraints take."""
+        P = np.atleast_2d(np.asarray(P, float))
+        g = self._existence_numpy()(P).T
+        return g + STRICT_MARGIN * np.array(self.existence_strict) if closed else g
+
+    def existence_function(self, name: str) -> ca.Function:
+        """g(p) as the CasADi function ``name`` (p (n_params,) -> g (n_rules,)), for code generation."""
+        p = ca.SX.sym("p", self.n_params)
+        return ca.Function(name, [p], [self.existence(p)], ["p"], ["g"], {"cse": True})
+
+    @functools.lru_cache(maxsize=None)  # noqa: B019 - one model instance per robot, kept for the process
+    def _existence_numpy(self):
+        return numpy_function(self.functions()["exists"])
+
+    def rules_hold(self, P) -> np.ndarray:
+        """(n, n_rules) bool: which existence rules the parameter rows P (n, n_params) satisfy (NaN fails
+        every comparison, so a non-finite value breaks every rule it enters)."""
+        g = self.existence_values(P)
+        return np.where(np.array(self.existence_strict), g < 0, g <= 0)
 
     def params_valid(self, P) -> np.ndarray:
         """True where a row of model parameters P (..., n_params) describes a robot that exists."""
         P = np.asarray(P, float)
         flat = P.reshape(-1, self.n_params)
-        ok = np.isfinite(flat).all(axis=1)
-        out = np.zeros(len(flat), bool)
-        if ok.any():
-            g = np.asarray(self.functions()["exists"](flat[ok].T)).reshape(-1, ok.sum())
-            out[ok] = (g <= 0).all(axis=0)
-        return out.reshape(P.shape[:-1])
+        ok = np.isfinite(flat).all(axis=1) & self.rules_hold(flat).all(axis=1)
+        return ok.reshape(P.shape[:-1])
 
     def check_params(self, p) -> None:
-        """Raise :class:`InvalidDesignError` quoting the first broken existence rule of row ``p``."""
-        p = np.asarray(p, float).ravel()
-        g = np.asarray(self.functions()["exists"](p)).ravel()
-        for rule, value in zip(self.existence_rules(), g):
-            if not value <= 0:
-                raise InvalidDesignError(f"{self.name} design does not exist: {rule.message}")
+        """Raise :class:`InvalidDesignError` quoting the first existence rule the row ``p`` breaks.
+
+        ``p`` is a model parameter row (n_params,); a non-finite entry is named first.
+        """
+        p = np.asarray(p, float).reshape(1, self.n_params)
+        bad = [par.name for par, v in zip(self.parameters, p[0]) if not np.isfinite(v)]
+        if bad:
+            raise InvalidDesignError(f"{self.name} design does not exist: {', '.join(bad)} must be finite; "
+                                     f"give finite numbers")
+        hold = self.rules_hold(p)[0]
+        if hold.all():
+            return
+        k = int(np.argmin(hold))
+        values = {par.name: v / par.to_model for par, v in zip(self.parameters, p[0])}
+        rule = self.existence_rules()[k]
+        raise InvalidDesignError(f"{self.name} design does not exist: "
+                                 + rule.message.format(g=self.existence_values(p)[0, k], **values))
 
     # ------------------------------------------------------------------ symbolic model
     @abc.abstractmethod
@@ -253,7 +296,7 @@ class RobotModel(abc.ABC):
         p = ca.SX.sym("p", self.n_params)
         q = ca.SX.sym("q", 6)
         X = ca.SX.sym("X", 12)
-        exists = ca.Function("robot_exists", [p], [self.existence(p)], ["p"], ["g"], {"cse": True})
+        exists = self.existence_function("robot_exists")
         pose = ca.Function("robot_pose", [q], [pose_vector(q)], ["q"], ["X"], {"cse": True})
         e = self.pose_expressions(X[0:3], ca.reshape(X[3:12], 3, 3), p)
         core = ca.Function("robot_core", [X, p], [e.reach, e.J_d, e.MJ, e.quantities],

@@ -11,15 +11,12 @@ from __future__ import annotations
 import ctypes
 import functools
 import logging
-import os
-import tempfile
 import warnings
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
-from ..codegen import csrc_dir
+from ..codegen import KERNELS, csrc_dir, existence_defines, generate_c
 from ..compile import build_shared_library, load_library
 from ..errors import CompilerUnavailableError, InvalidOptionError
 from ..reduce import inv_cond
@@ -28,8 +25,7 @@ from .base import MIRROR_Y, RobotModel
 
 log = logging.getLogger(__name__)
 
-HAND_WRITTEN = ("robot_batch.c", "robot_batch.h", "hexa_gram.c", "hexa_gram.h", "hexa_kernels.c",
-                "hexa_kernels.h")
+HAND_WRITTEN = ("robot_batch.c", "robot_batch.h") + KERNELS
 BACKENDS = ("compiled", "casadi")
 
 
@@ -48,18 +44,13 @@ def generated_sources(model: RobotModel) -> dict[str, str]:
     """Every C source of the robot's library: generated functions, sizes header, hand-written loops."""
     f = model.functions()
     gen = [f["exists"], f["pose"], f["core"]]
-    with tempfile.TemporaryDirectory() as tmp:
-        cg = ca.CodeGenerator("robot_gen", {"with_header": True})
-        for fn in gen:
-            cg.add(fn)
-        cg.generate(tmp + os.sep)
-        src = {n: Path(tmp, n).read_text() for n in ("robot_gen.c", "robot_gen.h")}
+    src = generate_c("robot_gen", gen)
     mx = lambda attr: max(getattr(fn, attr)() for fn in gen)  # noqa: E731
     src["robot_sizes.h"] = "\n".join([
         "/* sizes of the generated robot functions (written by hexa_sym.robots.generic_eval) */",
         "#ifndef ROBOT_SIZES_H", "#define ROBOT_SIZES_H", f"/* robot: {model.name} */",
         f"#define ROBOT_NPARAM {model.n_params}", f"#define ROBOT_NLEG {model.n_legs}",
-        f"#define ROBOT_NQUANT {len(model.quantities)}", f"#define ROBOT_NEXIST {f['exists'].size1_out(0)}",
+        f"#define ROBOT_NQUANT {len(model.quantities)}", *existence_defines("ROBOT", model),
         f"#define ROBOT_SZ_ARG {mx('sz_arg')}", f"#define ROBOT_SZ_RES {mx('sz_res')}",
         f"#define ROBOT_SZ_IW {mx('sz_iw')}", f"#define ROBOT_SZ_W {mx('sz_w')}", "#endif", ""])
     for name in HAND_WRITTEN:

@@ -71,8 +71,7 @@ import numpy as np
 from ..design import ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS, parse_assignments
 from ..errors import InvalidDesignError
 from ..model import joint_angle_pattern
-from .base import (MIRROR_Y, STRICT_MARGIN, ExistenceRule, Parameter, PoseExpressions, PoseQuantity,
-                   RobotModel)
+from .base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel
 from .segments import segment_distance_sx
 
 THIRD = 2.0 * math.pi / 3.0
@@ -121,25 +120,25 @@ class GoughStewartModel(RobotModel):
 
     # ------------------------------------------------------------------ existence
     def existence_rules(self) -> tuple:
-        e = STRICT_MARGIN
         third = THIRD
         return (
-            ExistenceRule("r_B", lambda p: e - p[0], "r_B must be a positive length in metres"),
-            ExistenceRule("r_P", lambda p: e - p[1], "r_P must be a positive length in metres"),
-            ExistenceRule("theta_B_pos", lambda p: e - p[2], "theta_B must be above 0 degrees"),
-            ExistenceRule("theta_B_max", lambda p: p[2] - third + e,
-                          "theta_B must be below 120 degrees (joints of neighbouring pairs would swap)"),
-            ExistenceRule("theta_P_pos", lambda p: e - p[3], "theta_P must be above 0 degrees"),
-            ExistenceRule("theta_P_max", lambda p: p[3] - third + e,
-                          "theta_P must be below 120 degrees (joints of neighbouring pairs would swap)"),
-            ExistenceRule("l_min", lambda p: e - p[4], "l_min must be a positive length in metres"),
-            ExistenceRule("stroke", lambda p: p[4] - p[5] + e, "l_max must exceed l_min (metres)"),
+            ExistenceRule("r_B", lambda p: -p[0], "r_B must be a positive length in metres", strict=True),
+            ExistenceRule("r_P", lambda p: -p[1], "r_P must be a positive length in metres", strict=True),
+            ExistenceRule("theta_B_pos", lambda p: -p[2], "theta_B must be above 0 degrees", strict=True),
+            ExistenceRule("theta_B_max", lambda p: p[2] - third,
+                          "theta_B must be below 120 degrees (joints of neighbouring pairs would swap)", strict=True),
+            ExistenceRule("theta_P_pos", lambda p: -p[3], "theta_P must be above 0 degrees", strict=True),
+            ExistenceRule("theta_P_max", lambda p: p[3] - third,
+                          "theta_P must be below 120 degrees (joints of neighbouring pairs would swap)", strict=True),
+            ExistenceRule("l_min", lambda p: -p[4], "l_min must be a positive length in metres", strict=True),
+            ExistenceRule("stroke", lambda p: p[4] - p[5], "l_max must exceed l_min (metres)", strict=True),
             ExistenceRule("single_stage", lambda p: p[5] - 2 * p[4],
                           "l_max must not exceed 2*l_min (a single-stage actuator: the piston is l_min long)"),
-            ExistenceRule("density", lambda p: e - p[6], "density must be positive (kg/m^3)"),
-            ExistenceRule("link_radius", lambda p: e - p[7], "link_radius must be a positive length in metres"),
-            ExistenceRule("platform_thickness", lambda p: e - p[8],
-                          "platform_thickness must be a positive length in metres"),
+            ExistenceRule("density", lambda p: -p[6], "density must be positive (kg/m^3)", strict=True),
+            ExistenceRule("link_radius", lambda p: -p[7], "link_radius must be a positive length in metres",
+                          strict=True),
+            ExistenceRule("platform_thickness", lambda p: -p[8],
+                          "platform_thickness must be a positive length in metres", strict=True),
         )
 
     def quantity_floors(self, P: np.ndarray) -> np.ndarray:

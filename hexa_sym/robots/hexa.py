@@ -19,9 +19,9 @@ import numpy as np
 
 from .. import model
 from ..design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
-                      PAPER_PLATFORM_THICKNESS)
+                      PAPER_PLATFORM_THICKNESS, QUANTITIES)
 from ..options import ModelOptions, as_options
-from .base import MIRROR_Y, STRICT_MARGIN, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel
+from .base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel
 from .segments import segment_distance_sx
 
 _UNITS = ("m", "m", "deg", "m", "m")
@@ -50,16 +50,23 @@ class HexaModel(RobotModel):
         self.options = as_options(options)
 
     def existence_rules(self) -> tuple:
-        e = STRICT_MARGIN
-        rules = [ExistenceRule(n, (lambda k: lambda p: e - p[k])(k), f"{n} must be a positive length in metres")
-                 for k, n in ((0, "r_B"), (1, "r_P"), (3, "l1"), (4, "l2"), (6, "link_radius"),
-                              (7, "platform_thickness"))]
-        rules += [ExistenceRule("density", lambda p: e - p[5], "density must be positive (kg/m^3)"),
-                  ExistenceRule("theta_P_pos", lambda p: e - p[2], "theta_P must be above 0 degrees"),
-                  ExistenceRule("theta_P_max", lambda p: p[2] - math.pi + e, "theta_P must be below 180 degrees"),
-                  ExistenceRule("theta_B", lambda p: p[1] * ca.sin(p[2] / 2) - p[0],
-                                "theta_B does not exist: r_P*sin(theta_P/2) must not exceed r_B")]
-        return tuple(rules)
+        """The Hexa's existence, the one home of the rule that :class:`~hexa_sym.design.Design`, the
+        design arrays, the compiled evaluator (``hexa_exists`` in ``codegen/hexa_batch.c``) and IPOPT
+        apply: positive lengths and density, 0 < θ_P < π, and r_P sin(θ_P/2) <= r_B (θ_B exists)."""
+        def positive(k, name):
+            what, unit = QUANTITIES[name]
+            return ExistenceRule(name, lambda p: -p[k], f"{name} [{unit}] must be {what}, got {{{name}}}; give a "
+                                 "value > 0", strict=True)
+        theta = ("theta_P must lie strictly between 0 and 180 degrees (it is the angle between the two platform "
+                 "joints of a pair), got {theta_P_deg:.10g}")
+        return (*(positive(k, n) for k, n in ((0, "r_B"), (1, "r_P"), (3, "l1"), (4, "l2"), (6, "link_radius"),
+                                              (7, "platform_thickness"), (5, "density"))),
+                ExistenceRule("theta_P_pos", lambda p: -p[2], theta, strict=True),
+                ExistenceRule("theta_P_max", lambda p: p[2] - math.pi, theta, strict=True),
+                ExistenceRule("theta_B", lambda p: p[1] * ca.sin(p[2] / 2) - p[0],
+                              "r_P*sin(theta_P/2) exceeds r_B = {r_B:.6g} m by {g:.3g} m, so theta_B does not exist "
+                              "(the base joint pair must span the same chord as the platform pair); increase "
+                              "r_B or decrease r_P or theta_P"))
 
     def quantity_floors(self, P: np.ndarray) -> np.ndarray:
         """Paper limits: α1 <= 90°, α2 >= 30°, rod distance >= 2 link radii (both distance columns)."""

@@ -4,10 +4,11 @@ Every column is normalised as the Hexa's are (0.1 means "10 % past the limit"), 
 not exist for a design (it does not exist, or it misses part of the workspace) gets
 :data:`hexa_sym.constraints.MISSING_PENALTY`, so an optimiser always receives finite numbers.
 
-Columns (:func:`robot_constraint_names`): ``exists`` (max of the existence rule g(p)), ``bounds`` (the
-largest excursion from the optimisation box, relative to its span), ``reach`` (max(−reach_min,
-1 − frac_reachable)), one column per per-pose quantity (``(floor − q) / |floor|`` (absolute for a zero floor), the floors of
-``model.quantity_floors``), then ``inv_kJ`` and ``inv_kM`` against ``model.index_floors``.
+Columns (:func:`robot_constraint_names`): ``exists`` (max of the existence rule g(p), its strict rules
+closed as IPOPT sees them), ``bounds`` (the largest excursion from the optimisation box, relative to its
+span), ``reach`` (max(−reach_min, 1 − frac_reachable)), one column per per-pose quantity
+(``(floor − q) / |floor|`` (absolute for a zero floor), the floors of ``model.quantity_floors``), then
+``inv_kJ`` and ``inv_kM`` against ``model.index_floors``.
 """
 from __future__ import annotations
 
@@ -39,10 +40,7 @@ def robot_constraint_matrix(model: RobotModel, ix, X: np.ndarray, P: np.ndarray,
     kJ, kM = model.index_floors if index_floors is None else index_floors
     lo, hi = model.bounds
     fin = np.isfinite(P).all(axis=1)
-    g_exist = np.full(len(P), MISSING_PENALTY)
-    if fin.any():
-        g = np.asarray(model.functions()["exists"](P[fin].T)).reshape(-1, fin.sum())
-        g_exist[fin] = g.max(axis=0)
+    g_exist = np.where(fin, model.existence_values(P, closed=True).max(axis=1), MISSING_PENALTY)
     floors = model.quantity_floors(np.where(fin[:, None], P, 0.0))
     with np.errstate(invalid="ignore", divide="ignore"):
         cols = [g_exist, np.max(np.maximum(lo - X, X - hi) / (hi - lo), axis=1),
