@@ -6,6 +6,11 @@
 
 #include <math.h>
 
+/* Call the generated CasADi function f of one input and one output with the work arrays of *wk (a struct
+ * with arg, res, iw and w sized for every generated function the loop calls). */
+#define CALL_GENERATED(f, wk, in, out) \
+    ((wk)->arg[0] = (in), (wk)->res[0] = (out), f((wk)->arg, (wk)->res, (wk)->iw, (wk)->w, 0))
+
 /* A design exists iff its n_param parameters are finite and every existence rule holds: g[k] < 0 where
  * strict[k], g[k] <= 0 otherwise. g comes from the generated hexa_exists / robot_exists, the expressions
  * of the robot contract (RobotModel.existence_rules), which numpy and IPOPT evaluate too. */

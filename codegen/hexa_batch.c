@@ -63,19 +63,8 @@ static const unsigned char EXIST_STRICT[HEXA_NEXIST] = HEXA_EXIST_STRICT;
 /* the Hexa's existence rule, generated from its robot contract (hexa_sym.robots.hexa) */
 static int design_ok(const double *p, work_t *wk) {
     double g[HEXA_NEXIST];
-    wk->arg[0] = p; wk->res[0] = g;
-    hexa_exists(wk->arg, wk->res, wk->iw, wk->w, 0);
+    CALL_GENERATED(hexa_exists, wk, p, g);
     return design_exists(p, HEXA_NPARAM, g, EXIST_STRICT, HEXA_NEXIST);
-}
-
-static void pose_vector(const double *q, double *X, work_t *wk) {
-    wk->arg[0] = q; wk->res[0] = X;
-    hexa_pose(wk->arg, wk->res, wk->iw, wk->w, 0);
-}
-
-static void design_vector(const double *p, double *D, work_t *wk) {
-    wk->arg[0] = p; wk->res[0] = D;
-    hexa_design(wk->arg, wk->res, wk->iw, wk->w, 0);
 }
 
 /* X: pose vector [x; vec(R)], D: design vector; o: HEXA_POSE_NOUT outputs */
@@ -146,9 +135,9 @@ static int eval_poses_impl(long n_designs, const double *params, long n_poses, c
             if (nout > 2) for (k = 0; k < n_poses; ++k) od[nout * k + 2] = 0.0;
             continue;
         }
-        design_vector(p, D, &wk);
+        CALL_GENERATED(hexa_design, &wk, p, D);
         for (k = 0; k < n_poses; ++k) {
-            pose_vector(poses + 6 * k, X, &wk);
+            CALL_GENERATED(hexa_pose, &wk, poses + 6 * k, X);
             eval_pose(X, D, o, &wk, nout > 6);
             for (m = 0; m < nout; ++m) od[nout * k + m] = o[m];
         }
@@ -173,13 +162,13 @@ int hexa_eval_global(long n_designs, const double *params, long n_poses, const d
     double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
     double n_total = grid_total(counts, n_poses);
     if (!X) return -2;
-    for (k = 0; k < n_poses; ++k) pose_vector(poses + 6 * k, X + 12 * k, &wk);
+    for (k = 0; k < n_poses; ++k) CALL_GENERATED(hexa_pose, &wk, poses + 6 * k, X + 12 * k);
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + HEXA_NPARAM * d;
         double *g = out + HEXA_GLOBAL_NOUT * d;
         for (k = 0; k < HEXA_GLOBAL_NOUT; ++k) g[k] = NAN;
         if (!design_ok(p, &wk)) { g[4] = 0.0; continue; }
-        design_vector(p, D, &wk);
+        CALL_GENERATED(hexa_design, &wk, p, D);
         index_sums s;
         double c1min = INFINITY, c2max = -INFINITY, dp = INFINITY, da = INFINITY, dr = INFINITY;
         index_sums_start(&s);
@@ -213,7 +202,7 @@ int hexa_eval_local(const double *params, long n_poses, const double *poses, con
     int i;
     if (n_poses < 0 || !params || !poses || !out) return -1;
     int valid = design_ok(params, &wk);
-    if (valid) design_vector(params, D, &wk);
+    if (valid) CALL_GENERATED(hexa_design, &wk, params, D);
     for (k = 0; k < n_poses; ++k) {
         double *th = out->theta ? out->theta + 6 * k : th_s;
         double *JX = out->J_X ? out->J_X + 36 * k : JX_s;
@@ -224,7 +213,7 @@ int hexa_eval_local(const double *params, long n_poses, const double *poses, con
         double *MJ = out->MJ ? out->MJ + 36 * k : MJ_s;
         double kj = NAN, km = NAN, rmin = -INFINITY;
         if (valid) {
-            pose_vector(poses + 6 * k, X, &wk);
+            CALL_GENERATED(hexa_pose, &wk, poses + 6 * k, X);
             wk.arg[0] = X; wk.arg[1] = D;
             /* hexa_local writes J_X^T, J^T, J_d^T, (M J)^T column-major = J_X, J, J_d, M J row-major */
             wk.res[0] = th; wk.res[1] = reach; wk.res[2] = JX; wk.res[3] = J; wk.res[4] = Jq;

@@ -226,7 +226,7 @@ HEXA_INLINE double inv_cond_n(const double *A, const int n)
 {
     double S[MAXN * MAXN];
     svd_work wk;
-    int idx[MAXN];
+    int idx[MAXN] = {0}; /* filled before use; initialised for -Wmaybe-uninitialized */
     double smin, smax;
     int e, k, m, st;
 
@@ -277,7 +277,7 @@ void hexa_singular_values(const double *A, int n, double *s)
 {
     double S[MAXN * MAXN];
     svd_work wk;
-    int idx[MAXN];
+    int idx[MAXN] = {0}; /* filled before use; initialised for -Wmaybe-uninitialized */
     int e, k, st, m;
     double smax;
     if (n < 1 || n > MAXN)

@@ -26,14 +26,8 @@ static const unsigned char EXIST_STRICT[ROBOT_NEXIST] = ROBOT_EXIST_STRICT;
 /* the existence rule, generated from the same CasADi expressions as the numpy check and IPOPT */
 static int design_ok(const double *p, work_t *wk) {
     double g[ROBOT_NEXIST];
-    wk->arg[0] = p; wk->res[0] = g;
-    robot_exists(wk->arg, wk->res, wk->iw, wk->w, 0);
+    CALL_GENERATED(robot_exists, wk, p, g);
     return design_exists(p, ROBOT_NPARAM, g, EXIST_STRICT, ROBOT_NEXIST);
-}
-
-static void pose_vector(const double *q, double *X, work_t *wk) {
-    wk->arg[0] = q; wk->res[0] = X;
-    robot_pose(wk->arg, wk->res, wk->iw, wk->w, 0);
 }
 
 /* X: pose vector [x; vec(R)], p: parameters; o: POSE_NOUT outputs */
@@ -73,7 +67,7 @@ int robot_eval_poses(long n_designs, const double *params, long n_poses, const d
             continue;
         }
         for (k = 0; k < n_poses; ++k) {
-            pose_vector(poses + 6 * k, X, &wk);
+            CALL_GENERATED(robot_pose, &wk, poses + 6 * k, X);
             eval_pose(X, p, od + POSE_NOUT * k, &wk);
         }
     }
@@ -90,7 +84,7 @@ int robot_eval_global(long n_designs, const double *params, long n_poses, const 
     double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
     double n_total = grid_total(counts, n_poses);
     if (!X) return -2;
-    for (k = 0; k < n_poses; ++k) pose_vector(poses + 6 * k, X + 12 * k, &wk);
+    for (k = 0; k < n_poses; ++k) CALL_GENERATED(robot_pose, &wk, poses + 6 * k, X + 12 * k);
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + ROBOT_NPARAM * d;
         double *g = out + GLOBAL_NOUT * d;

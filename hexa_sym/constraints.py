@@ -43,6 +43,7 @@ from .errors import InvalidOptionError
 from .evaluator import Backend, get_evaluator
 from .indices import GlobalIndices
 from .options import as_options
+from .robots.hexa import hexa_model
 from .workspace import make_grid
 
 Mode = Literal["paper", "realistic"]
@@ -83,6 +84,19 @@ def joint_spacing(params: np.ndarray) -> np.ndarray:
     plat = 2 * r_P * np.minimum(np.sin(th_P / 2), np.abs(np.sin((third - th_P) / 2)))
     base = 2 * r_B * np.minimum(np.sin(th_B / 2), np.abs(np.sin((third - th_B) / 2)))
     return np.minimum(plat, base)
+
+
+def existence_margin(X: np.ndarray) -> np.ndarray:
+    """The ``exists`` constraint value (n,) of design rows X (n, 5): the θ_B rule of the Hexa's contract,
+    (r_P sin(θ_P/2) − r_B) / r_B (≤ 0 where θ_B exists), and :data:`MISSING_PENALTY` where another of its
+    existence rules fails or the value is not finite."""
+    hexa = hexa_model()
+    P = hexa.params(X)
+    k = [r.name for r in hexa.existence_rules()].index("theta_B")
+    others = np.delete(hexa.rules_hold(P), k, axis=1).all(axis=1)
+    with np.errstate(all="ignore"):
+        g = hexa.existence_values(P)[:, k] / np.abs(X[:, 0])
+    return np.where(others & np.isfinite(g), g, MISSING_PENALTY)
 
 
 def reach_margin(indices: GlobalIndices) -> np.ndarray:
@@ -129,9 +143,7 @@ def evaluate_constraints(indices: GlobalIndices, X: np.ndarray, params: np.ndarr
     X = np.asarray(X, float).reshape(-1, 5)
     span = BOUNDS_UPPER - BOUNDS_LOWER
     with np.errstate(invalid="ignore", divide="ignore"):
-        exists = (X[:, 1] * np.sin(np.radians(X[:, 2]) / 2) - X[:, 0]) / np.abs(X[:, 0])
-        exists = np.where(np.isfinite(exists) & (X[:, [0, 1, 3, 4]] > 0).all(axis=1)
-                          & (X[:, 2] > 0) & (X[:, 2] < 180), exists, MISSING_PENALTY)
+        exists = existence_margin(X)
         bounds = np.max(np.maximum(BOUNDS_LOWER - X, X - BOUNDS_UPPER) / span, axis=1)
         ix = indices
         reach = reach_margin(ix)

@@ -10,6 +10,7 @@ import pytest
 
 import hexa_sym as hx
 from hexa_sym.codegen import compiled_library
+from hexa_sym.constraints import MISSING_PENALTY, existence_margin
 from hexa_sym.design import QUANTITIES, Design, design_params_array
 from hexa_sym.errors import InvalidDesignError
 from hexa_sym.evaluator import get_evaluator
@@ -143,3 +144,14 @@ def test_local_indices_of_a_design_that_does_not_exist_is_nan_everywhere(lib):
     assert np.isnan(out["J"]).all() and not out["reachable"].any()
     with pytest.raises(InvalidDesignError, match="theta_B"):
         hx.local_indices(p[:5] * [1, 1, 180 / np.pi, 1, 1], [[0, 0, 0.3, 0, 0, 0]])
+
+
+def test_exists_constraint_is_the_theta_B_rule_normalised(rng):
+    P = boundary_rows(rng)
+    X = np.column_stack([P[:, 0], P[:, 1], np.degrees(P[:, 2]), P[:, 3], P[:, 4]])
+    with np.errstate(all="ignore"):
+        value = (X[:, 1] * np.sin(np.radians(X[:, 2]) / 2) - X[:, 0]) / np.abs(X[:, 0])
+        others = (X[:, [0, 1, 3, 4]] > 0).all(axis=1) & (X[:, 2] > 0) & (X[:, 2] < 180)
+    expected = np.where(others & np.isfinite(value), value, MISSING_PENALTY)
+    np.testing.assert_array_equal(existence_margin(X), expected)
+    assert (expected <= 0).sum() > 100 and (expected == MISSING_PENALTY).sum() > 50
