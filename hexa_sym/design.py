@@ -37,7 +37,8 @@ _ALIASES = {"theta_p": "theta_P_deg", "theta_p_deg": "theta_P_deg", "r_b": "r_B"
             "rb": "r_B", "rp": "r_P", "thetap": "theta_P_deg"}
 
 
-#: What each numeric design parameter is, and its unit, for the messages of :class:`Design`.
+#: What each numeric design parameter is, and its unit, for the messages of :class:`Design` and of the
+#: existence rules of the Hexa's contract (:meth:`hexa_sym.robots.hexa.HexaModel.existence_rules`).
 QUANTITIES: dict[str, tuple[str, str]] = {
     "r_B": ("a positive length (base radius)", "m"),
     "r_P": ("a positive length (platform radius)", "m"),
