@@ -9,6 +9,8 @@ Measured in this one run, on the same random designs (paper bounds, seed 1) and 
 * for a LocalCluster of 1 and of 2 single-threaded worker processes and every chunk size:
   :func:`hexa_sym.distributed.evaluate_population` of the same population (results checked bitwise
   against the baseline), as designs/s and as a ratio against the baseline;
+* the time the tasks spent computing (Dask's task stream), summed over the workers, against the
+  baseline: it separates a slower computation inside the worker processes from the cost of distribution;
 * the overhead per task: the slope of the time on 1 worker against the number of tasks (a least-squares
   line through the chunk sizes), which leaves out the fixed cost per population;
 * the chunk size above which distribution pays: the smallest chunk size from which on 2 workers beat
@@ -61,6 +63,8 @@ def main() -> None:
     ap.add_argument("--json", help="also write the results to this JSON file")
     args = ap.parse_args()
 
+    from distributed import get_task_stream
+
     from hexa_sym.distributed import evaluate_population, local_cluster
     from hexa_sym.problems.hexa_problem import HexaProblem
 
@@ -84,19 +88,27 @@ def main() -> None:
                 F, G = evaluate_population(client, problem, X, chunk_size=size)
                 assert F.tobytes() == F0.tobytes() and G.tobytes() == G0.tobytes(), "not bitwise equal"
                 t = best_time(lambda: evaluate_population(client, problem, X, chunk_size=size), args.repeat)
+                with get_task_stream(client) as stream:        # one more pass, for the time inside the tasks
+                    evaluate_population(client, problem, X, chunk_size=size)
+                compute = sum(s["stop"] - s["start"] for r in stream.data for s in r["startstops"]
+                              if s["action"] == "compute" and str(r["key"]).startswith("_evaluate_chunk"))
                 n_tasks = -(-n // size)
                 out["runs"].append({"workers": workers, "chunk_size": size, "tasks": n_tasks, "seconds": t,
-                                    "designs_per_s": n / t, "ratio_vs_baseline": t_base / t})
+                                    "designs_per_s": n / t, "ratio_vs_baseline": t_base / t,
+                                    "compute_s": compute, "compute_vs_baseline": compute / t_base})
     # overhead per task: the slope of the 1-worker time against the number of tasks (a least-squares line
     # through the chunk sizes); the intercept is the fixed cost per population plus the worker's compute
     one = [r for r in out["runs"] if r["workers"] == 1]
     slope, icpt = np.polyfit([r["tasks"] for r in one], [r["seconds"] for r in one], 1)
     out["overhead_per_task_ms"] = 1e3 * float(slope)
     out["one_worker_fixed_s"] = float(icpt)
-    print(f"\n{'workers':>7s} {'chunk':>6s} {'tasks':>6s} {'designs/s':>12s} {'vs 1 process':>13s}")
+    print(f"\n{'workers':>7s} {'chunk':>6s} {'tasks':>6s} {'designs/s':>12s} {'vs 1 process':>13s} "
+          f"{'task compute / baseline':>24s}")
     for r in out["runs"]:
         print(f"{r['workers']:7d} {r['chunk_size']:6d} {r['tasks']:6d} {r['designs_per_s']:12,.0f} "
-              f"{r['ratio_vs_baseline']:12.2f}x")
+              f"{r['ratio_vs_baseline']:12.2f}x {r['compute_vs_baseline']:23.2f}x")
+    print("(task compute / baseline: the time the tasks spent computing, summed over workers, against the same "
+          "work in this process; above 1 the workers compute slower, the rest of the gap is distribution)")
     # chunks that give both workers work (at least two tasks)
     two = sorted((r for r in out["runs"] if r["workers"] == 2 and r["tasks"] >= 2), key=lambda r: r["chunk_size"])
     pays = None

@@ -56,8 +56,14 @@ def csv_text(header, rows) -> str:
 
 
 def package_versions(packages=PACKAGES) -> dict[str, str | None]:
+    """Versions of ``packages`` (None where not installed); hexa_sym's is the imported package's own
+    ``__version__`` (also right when it runs from a source checkout that is not installed)."""
+    from hexa_sym import __version__
     out = {}
     for pkg in packages:
+        if pkg == "hexa_sym":
+            out[pkg] = __version__
+            continue
         try:
             out[pkg] = metadata.version(pkg)
         except metadata.PackageNotFoundError:
