@@ -82,6 +82,7 @@ nav:
       - The Hexa robot: robots/hexa.md
       - The Gough–Stewart platform: robots/gough-stewart.md
   - Problem suite: problems.md
+  - Architecture and adding a robot: architecture.md
   - Task workspaces with orientation: workspaces.md
   - Interpretation decisions: decisions.md
   - Optimisers:
