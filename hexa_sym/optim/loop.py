@@ -24,7 +24,7 @@ from hexa_sym.optim.peers import PenalisedProblem
 from hexa_sym.optim.result import OptimizeResult
 from hexa_sym.optim.rundir import HISTORY, atomic_write_text, save_checkpoint
 
-__all__ = ["BudgetTermination", "make_run_algorithm", "hexa_problem", "run_pymoo", "run_eps", "write_history",
+__all__ = ["BudgetTermination", "make_run_algorithm", "design_problem", "run_pymoo", "run_eps", "write_history",
            "HISTORY_COLUMNS"]
 
 log = logging.getLogger("hexa_sym.optim.runner")
@@ -75,7 +75,7 @@ def make_run_algorithm(algo: str, opts: dict, seed: int, budget: int):
     return alg, term
 
 
-def hexa_problem(problem) -> HexaProblem:
+def design_problem(problem) -> HexaProblem:
     """The design problem behind an algorithm's problem (itself, or the one a penalty wraps): a
     :class:`HexaProblem`, or another robot's :class:`~hexa_sym.problems.robot_problem.RobotProblem`."""
     return problem.inner if isinstance(problem, PenalisedProblem) else problem
@@ -89,10 +89,10 @@ def _true_arrays(pop):
     return X, np.asarray(pop.get("F"), float), np.asarray(pop.get("G"), float)
 
 
-def _pop_front(pop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _pop_front(pop, n_var: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(X, F minimised, G) of the feasible non-dominated distinct members of a pymoo Population."""
     if pop is None or len(pop) == 0:
-        return np.zeros((0, 5)), np.zeros((0, 2)), None
+        return np.zeros((0, n_var)), np.zeros((0, 2)), None
     X, F, G = _true_arrays(pop)
     feas = (G <= 0.0).all(axis=1)
     X, F, G = X[feas], F[feas], G[feas]
@@ -104,7 +104,7 @@ def _pop_front(pop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def _merge_archive(archive, pop):
     """Non-dominated feasible union of the runner archive (X, F, G) and an evaluated Population."""
-    Xn, Fn, Gn = _pop_front(pop)
+    Xn, Fn, Gn = _pop_front(pop, pop.get("X").shape[1] if pop is not None and len(pop) else 0)
     if archive is None:
         return Xn, Fn, Gn
     X, F, G = archive
@@ -121,13 +121,13 @@ def _current_front(algo: str, opts: dict, alg, archive):
     if hasattr(alg, "archive_arrays"):          # MOBA's own archive (the runner's, unless capped)
         return alg.archive_arrays()
     if opts.get("front", "archive") == "archive":
-        return archive if archive is not None else _pop_front(None)
-    return _pop_front(alg.opt)
+        return archive if archive is not None else _pop_front(None, alg.problem.n_var)
+    return _pop_front(alg.opt, alg.problem.n_var)
 
 
 def _check_count(algo: str, alg, budget: int) -> int:
     """The true evaluation count (rows the problem evaluated); a mismatch or overrun is a bug."""
-    n_true = int(hexa_problem(alg.problem).n_evaluated)
+    n_true = int(design_problem(alg.problem).n_evaluated)
     if n_true != int(alg.evaluator.n_eval):
         raise RuntimeError(f"{algo}: the problem evaluated {n_true} designs but pymoo counted "
                            f"{alg.evaluator.n_eval}")
@@ -142,8 +142,8 @@ def run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_th
     snaps = sorted(int(b) for b in cfg.get("snapshots") or [])
     state.setdefault("snapshots", {})
     alg = state["algorithm"]
-    hexa_problem(alg.problem).n_threads = int(n_threads)   # threads do not change results; may differ on resume
-    ref = np.asarray(getattr(hexa_problem(alg.problem), "ref_point", REF_POINT), float)
+    design_problem(alg.problem).n_threads = int(n_threads)   # threads do not change results; may differ on resume
+    ref = np.asarray(getattr(design_problem(alg.problem), "ref_point", REF_POINT), float)
     t_start = time.perf_counter() - state["elapsed"]
     bar = tqdm(total=budget, initial=int(alg.evaluator.n_eval), unit="eval", file=sys.stderr,
                disable=not progress, desc=f"{algo} seed {cfg['seed']}", dynamic_ncols=True, leave=True)
@@ -187,11 +187,11 @@ def run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_th
         stop = "n_nondominated"
     info = {"n_gen": len(state["history"]), "budget": budget, "options": opts, "stop_reason": stop,
             "ref_point": ref.tolist(), "problem": cfg.get("problem"),
-            "backend": getattr(hexa_problem(alg.problem), "evaluator", hexa_problem(alg.problem)).backend,
+            "backend": getattr(design_problem(alg.problem), "evaluator", design_problem(alg.problem)).backend,
             "run_dir": None if run_dir is None else str(run_dir), "penalised": check_algo(algo).penalised,
             "snapshots": dict(state["snapshots"])}
     if algo == "nsga2":
-        info["n_final_population_front"] = len(_pop_front(alg.opt)[1])
+        info["n_final_population_front"] = len(_pop_front(alg.opt, alg.problem.n_var)[1])
     res = OptimizeResult(X, -F, G, n_evals, float(state["elapsed"]), algo, cfg["seed"],
                          list(state["history"]), info).sorted()
     return res

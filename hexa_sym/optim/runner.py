@@ -68,7 +68,7 @@ from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.serialize import ensure_output_dir, package_versions
 from hexa_sym.workspace import Grid, make_grid
 from hexa_sym.optim.algorithms import ALGOS, check_algo, default_options
-from hexa_sym.optim.loop import (HISTORY_COLUMNS, BudgetTermination, hexa_problem, make_run_algorithm, run_eps,
+from hexa_sym.optim.loop import (HISTORY_COLUMNS, BudgetTermination, design_problem, make_run_algorithm, run_eps,
                                  run_pymoo)
 from hexa_sym.optim.metrics import REF_POINT, front_history_record, hypervolume
 from hexa_sym.optim.options import canonical, resolve_options
@@ -82,7 +82,7 @@ from hexa_sym.optim.rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G
 
 __all__ = ["optimize", "load_run", "read_manifest", "default_options", "hypervolume", "front_history_record", "BudgetTermination",
            "REF_POINT", "ALGOS", "ALGO_OPTIONS", "DEFAULT_BUDGET", "FRONT_COLUMNS", "HISTORY_COLUMNS",
-           "RunDirError", "resolve_options", "hexa_problem"]
+           "RunDirError", "resolve_options", "design_problem"]
 
 log = logging.getLogger(__name__)
 
@@ -325,11 +325,11 @@ def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool
             if run_dir is not None:
                 save_checkpoint(run_dir, state)
         # the Dask client is never pickled with the problem: (re)attach it to a fresh or resumed run
-        hp = hexa_problem(state["algorithm"].problem)
+        hp = design_problem(state["algorithm"].problem)
         hp.executor, hp.chunk_size = dask
         res = run_pymoo(cfg, state, run_dir, progress, n_threads)
-        names = hexa_problem(state["algorithm"].problem).constraint_names
-        var_names = hexa_problem(state["algorithm"].problem).var_names
+        names = design_problem(state["algorithm"].problem).constraint_names
+        var_names = design_problem(state["algorithm"].problem).var_names
     res.info["constraint_names"] = list(names)
     if run_dir is not None:
         write_outputs(run_dir, res, names, *([] if cfg["algo"] == "eps-ipopt" else [var_names]))
