@@ -15,7 +15,7 @@ import pytest
 from hexa_sym.cli import main
 from hexa_sym.errors import CheckpointError, CheckpointKeyError, RunDirBusyError, RunDirError
 from hexa_sym.optim import load_run, optimize
-from hexa_sym.optim import rundir
+from hexa_sym.optim import loop, rundir
 from hexa_sym.problems.hexa_problem import HexaProblem
 
 REPO = Path(__file__).resolve().parents[1]
@@ -178,6 +178,35 @@ def test_old_unsigned_checkpoint_names_the_writing_version(run, capsys):
     assert np.array_equal(optimize(resume=d, trust=True).F, res.F)
 
 
+def test_checkpoint_of_the_0_1_layout_resumes(tmp_path, key, monkeypatch):
+    """An interrupted run whose checkpoint names its classes by their 0.1 modules (hexa_sym.problem.HexaProblem,
+    ...) loads with the classes of the 0.2 layout and resumes to the uninterrupted run's front."""
+    kw = dict(budget=300, seed=3, backend=BACKEND, **SMALL)
+    full = optimize("nsga2", out=tmp_path / "full", **kw)
+    real = loop.save_checkpoint
+
+    def crashing(run_dir, state):
+        real(run_dir, state)
+        raise KeyboardInterrupt
+
+    with monkeypatch.context() as m:
+        m.setattr(loop, "save_checkpoint", crashing)
+        with pytest.raises(KeyboardInterrupt):
+            optimize("nsga2", out=tmp_path / "cut", **kw)
+    d = tmp_path / "cut"
+    state = rundir.load_checkpoint(d)
+    text = pickle.dumps(state, protocol=0)                   # protocol 0: module names are plain text lines
+    for old, new in rundir.MOVED_MODULES.items():
+        text = text.replace(f"c{new}\n".encode(), f"c{old}\n".encode())
+    assert b"chexa_sym.problem\n" in text                   # the old name is really in the file
+    with monkeypatch.context() as m:
+        m.setattr(rundir.pickle, "dumps", lambda *a, **k: text)
+        rundir.save_checkpoint(d, state)
+    assert b"hexa_sym.problems.hexa_problem" not in (d / rundir.CHECKPOINT).read_bytes()
+    res = optimize(resume=d)
+    assert np.array_equal(res.X, full.X) and np.array_equal(res.F, full.F) and res.n_evals == full.n_evals
+
+
 def test_checkpoint_of_a_moved_module_names_the_writing_version(run, capsys, monkeypatch):
     """A checkpoint pickled with a class whose module this version no longer has (the 0.2.0 layout moved
     modules): a clear error naming the writing version, not a traceback."""
@@ -260,7 +289,7 @@ def test_lock_held_by_another_process_and_stale_lock(run, tmp_path):
     holder = subprocess.Popen(
         [sys.executable, "-c", textwrap.dedent(f"""
             import sys, time
-            from hexa_sym.optim import rundir
+            from hexa_sym.optim import loop, rundir
             with rundir.run_lock({str(d)!r}):
                 print("locked", flush=True)
                 time.sleep(60)

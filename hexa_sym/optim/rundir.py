@@ -33,6 +33,7 @@ import hashlib
 import hmac
 import json
 import logging
+import io
 import os
 import pickle
 import secrets
@@ -242,10 +243,43 @@ def load_checkpoint(run_dir, trust: bool = False) -> dict | None:
     return _unpickle(p, payload)
 
 
+#: Modules of hexa_sym 0.1 that 0.2 moved (the folders became the layers): a checkpoint pickled by 0.1
+#: names its classes by the old module, and loads with the class from the new one.
+MOVED_MODULES = {
+    "hexa_sym.model": "hexa_sym.robots.hexa.model",
+    "hexa_sym.design": "hexa_sym.robots.hexa.design",
+    "hexa_sym.numpy_model": "hexa_sym.robots.hexa.numpy_model",
+    "hexa_sym.paper": "hexa_sym.robots.hexa.paper",
+    "hexa_sym.options": "hexa_sym.robots.hexa.options",
+    "hexa_sym.robots.hexa": "hexa_sym.robots.hexa.contract",
+    "hexa_sym.robots.gough_stewart": "hexa_sym.robots.gough_stewart.model",
+    "hexa_sym.robots.gs_numpy": "hexa_sym.robots.gough_stewart.numpy_model",
+    "hexa_sym.poses": "hexa_sym.robots.poses",
+    "hexa_sym.codegen": "hexa_sym.compiled.codegen",
+    "hexa_sym.compile": "hexa_sym.compiled.compile",
+    "hexa_sym.cache": "hexa_sym.compiled.cache",
+    "hexa_sym.toolchain": "hexa_sym.compiled.toolchain",
+    "hexa_sym.evaluator": "hexa_sym.compiled.evaluator",
+    "hexa_sym.reduce": "hexa_sym.compiled.reduce",
+    "hexa_sym.robots.generic_eval": "hexa_sym.compiled.generic",
+    "hexa_sym.constraints": "hexa_sym.indices.constraints",
+    "hexa_sym.capability": "hexa_sym.indices.capability",
+    "hexa_sym.robots.robot_indices": "hexa_sym.indices.robot_indices",
+    "hexa_sym.robots.robot_constraints": "hexa_sym.indices.robot_constraints",
+    "hexa_sym.orientation": "hexa_sym.workspace.orientation",
+    "hexa_sym.problem": "hexa_sym.problems.hexa_problem",
+}
+
+
+class _Unpickler(pickle.Unpickler):
+    def find_class(self, module, name):
+        return super().find_class(MOVED_MODULES.get(module, module), name)
+
+
 def _unpickle(p: Path, payload: bytes) -> dict:
     redo = _RESTART.format(d=p.parent)
     try:
-        state = pickle.loads(payload)
+        state = _Unpickler(io.BytesIO(payload)).load()
     except (ImportError, AttributeError) as exc:    # a class the writing version had and this one has not
         from hexa_sym import __version__
         raise CheckpointError(f"checkpoint {p} was written by {_writer_version(p.parent)}, whose classes this "
