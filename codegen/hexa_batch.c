@@ -60,7 +60,7 @@ typedef struct {
 
 static const unsigned char EXIST_STRICT[HEXA_NEXIST] = HEXA_EXIST_STRICT;
 
-/* the Hexa's existence rule, generated from its robot contract (hexa_sym.robots.hexa) */
+/* the Hexa's existence rule, generated from its robot contract (hexa_sym.robots.hexa.contract) */
 static int design_ok(const double *p, work_t *wk) {
     double g[HEXA_NEXIST];
     CALL_GENERATED(hexa_exists, wk, p, g);

@@ -56,8 +56,14 @@ def csv_text(header, rows) -> str:
 
 
 def package_versions(packages=PACKAGES) -> dict[str, str | None]:
+    """Versions of ``packages`` (None where not installed); hexa_sym's is the imported package's own
+    ``__version__`` (also right when it runs from a source checkout that is not installed)."""
+    from hexa_sym import __version__
     out = {}
     for pkg in packages:
+        if pkg == "hexa_sym":
+            out[pkg] = __version__
+            continue
         try:
             out[pkg] = metadata.version(pkg)
         except metadata.PackageNotFoundError:
@@ -85,7 +91,7 @@ def ensure_output_dir(path, option: str = "--out"):
         ``path`` is an existing file, lies below a file, or cannot be created or written (read-only or
         permission denied); the message names the path and what to change.
     """
-    from .errors import OutputPathError
+    from hexa_sym.errors import OutputPathError
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise OutputPathError(f"{option} {p} is an existing file, not a folder; "

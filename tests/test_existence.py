@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 
 import hexa_sym as hx
-from hexa_sym.codegen import compiled_library
-from hexa_sym.constraints import MISSING_PENALTY, existence_margin
-from hexa_sym.design import QUANTITIES, Design, design_params_array
+from hexa_sym.compiled.codegen import compiled_library
+from hexa_sym.indices.constraints import MISSING_PENALTY, existence_margin
+from hexa_sym.robots.hexa.design import QUANTITIES, Design, design_params_array
 from hexa_sym.errors import InvalidDesignError
-from hexa_sym.evaluator import get_evaluator
+from hexa_sym.compiled.evaluator import get_evaluator
 from hexa_sym.robots.base import STRICT_MARGIN
-from hexa_sym.robots.hexa import hexa_model
+from hexa_sym.robots.hexa.contract import hexa_model
 from hexa_sym.workspace import make_grid
 
 HEXA = hexa_model()

@@ -28,7 +28,7 @@ KERNEL_SOURCES = ("hexa_kernels.c", "hexa_refine.c")      # the kernel's transla
 EPS = np.finfo(float).eps
 
 FLAG_SETS = {
-    # the defaults of hexa_sym.compile
+    # the defaults of hexa_sym.compiled.compile
     "default": ["-O2", "-fPIC", "-shared", "-fno-math-errno", "-ffp-contract=off"],
     # FMA hardware and contraction: exercises the fma() branch of the error-free product
     "native-fma": ["-O3", "-fPIC", "-shared", "-march=native", "-ffp-contract=fast"],
@@ -45,7 +45,7 @@ def _compiler() -> list[str] | None:
 
 
 def _kernel_dir() -> pathlib.Path:
-    from hexa_sym.codegen import csrc_dir
+    from hexa_sym.compiled.codegen import csrc_dir
     return csrc_dir()
 
 

@@ -15,8 +15,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from hexa_sym import Design, GoughStewart  # noqa: E402
-from hexa_sym.numpy_model import numpy_geometry  # noqa: E402
-from hexa_sym.robots.gs_numpy import gs_joints  # noqa: E402
+from hexa_sym.robots.gough_stewart.numpy_model import gs_joints  # noqa: E402
+from hexa_sym.robots.hexa.numpy_model import numpy_geometry  # noqa: E402
 
 HERE = Path(__file__).parent
 HEXA = Design(r_B=0.20, r_P=0.12, theta_P_deg=50.0, l1=0.22, l2=0.40)

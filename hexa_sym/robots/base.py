@@ -10,7 +10,7 @@ A robot is described by a :class:`RobotModel` (one instance per robot type, froz
   (:class:`ExistenceRule`, :meth:`RobotModel.existence`); the numpy check
   (:meth:`RobotModel.params_valid`, the expressions run on numpy columns by
   :func:`hexa_sym.robots.sx_numpy.numpy_function`), the C check (the same expressions generated as
-  ``robot_exists`` / ``hexa_exists`` and compared by ``exist_rules_hold`` of ``codegen/batch_common.h``)
+  ``robot_exists`` / ``hexa_exists`` and compared by ``design_exists`` of ``codegen/batch_common.h``, see :mod:`hexa_sym.compiled.generic`)
   and the IPOPT constraints (:meth:`RobotModel.existence_constraints`) all evaluate them;
 * its symbolic model with the design as an input (:meth:`RobotModel.pose_expressions`): per-leg
   reach margins (>= 0 where the leg reaches), the actuated variables, J (θ̇ = J Ẋ, Ẋ = [v; ω] in the
@@ -32,9 +32,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..errors import InvalidDesignError
-from ..model import pose_vector, rotation_matrix
-from .sx_numpy import numpy_function
+from hexa_sym.errors import InvalidDesignError
+from hexa_sym.robots.hexa.model import pose_vector, rotation_matrix
+from hexa_sym.robots.sx_numpy import numpy_function
 
 #: Tolerance that turns a strict rule g(p) < 0 into the closed constraint g(p) + STRICT_MARGIN <= 0 that
 #: IPOPT can take (it has no strict inequalities); numpy and C decide strict rules exactly.

@@ -14,7 +14,7 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
-from ..errors import InvalidOptionError
+from hexa_sym.errors import InvalidOptionError
 
 #: The instructions :func:`numpy_function` evaluates, by CasADi operation code.
 _UNARY = {ca.OP_ASSIGN: lambda a: a, ca.OP_NEG: np.negative, ca.OP_SIN: np.sin, ca.OP_COS: np.cos,
