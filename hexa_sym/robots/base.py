@@ -10,8 +10,9 @@ A robot is described by a :class:`RobotModel` (one instance per robot type, froz
   (:class:`ExistenceRule`, :meth:`RobotModel.existence`); the numpy check
   (:meth:`RobotModel.params_valid`, the expressions run on numpy columns by
   :func:`hexa_sym.robots.sx_numpy.numpy_function`), the C check (the same expressions generated as
-  ``robot_exists`` / ``hexa_exists`` and compared by ``design_exists`` of ``codegen/batch_common.h``, see :mod:`hexa_sym.compiled.generic`)
-  and the IPOPT constraints (:meth:`RobotModel.existence_constraints`) all evaluate them;
+  ``robot_exists`` / ``hexa_exists`` and compared by ``design_exists`` of ``codegen/batch_common.h``,
+  see :mod:`hexa_sym.compiled.generic`) and the IPOPT constraints
+  (:meth:`RobotModel.existence_constraints`) all evaluate them;
 * its symbolic model with the design as an input (:meth:`RobotModel.pose_expressions`): per-leg
   reach margins (>= 0 where the leg reaches), the actuated variables, J (θ̇ = J Ẋ, Ẋ = [v; ω] in the
   world frame), J_d (J with its rotational columns divided by the characteristic length), M from the
