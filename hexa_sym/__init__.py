@@ -1,4 +1,5 @@
-"""hexa_sym: symbolic model, generated-C evaluator and design optimisation of the 6-RUS Hexa robot.
+"""hexa_sym: symbolic models, generated-C evaluators and design optimisation of parallel robots (the 6-RUS Hexa
+and the 6-UPS Gough–Stewart platform, as plug-ins of one robot contract).
 
 The model and the indices import eagerly; the optimisers (which pull in pymoo) load on first use of
 ``hexa_sym.optimize``, ``hexa_sym.compare``, ``hexa_sym.reference_front``, ``hexa_sym.HexaProblem`` or

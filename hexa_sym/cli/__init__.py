@@ -169,7 +169,7 @@ def nonnegative_int(text: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     from hexa_sym import __version__
-    ap = _Parser(prog="hexa", description="hexa_sym: Hexa (6-RUS) parallel robot design tools")
+    ap = _Parser(prog="hexa", description="hexa_sym: design tools for parallel robots (the 6-RUS Hexa and the 6-UPS Gough–Stewart platform)")
     ap.add_argument("--version", action="version", version=f"hexa (hexa_sym) {__version__}")
     ap.add_argument("-v", "--verbose", action="count", default=0,
                     help="log more (-v info of every module and tracebacks of internal errors, -vv debug)")
