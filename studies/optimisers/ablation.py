@@ -169,7 +169,7 @@ def write_md(path, configs, table, budgets, args, ref_text, hv_ref, load0, load1
         "# Bees Algorithm ablation",
         "",
         "Hypervolume of each run's archive front divided by the reference front's (1 = as good as the "
-        f"reference), seeds 0, 1, … (count in the table), on the paper's Hexa problem "
+        "reference), seeds 0, 1, … (count in the table), on the paper's Hexa problem "
         "(grid `paper`, constraint mode `paper`). Each `moba` row below the first switches one idea off; "
         "`moba-paper` and NSGA-II are the yardsticks. Front = median number of points; time = median wall "
         "time of one run (n_threads = 1).",
