@@ -4,10 +4,10 @@
 #include <stdlib.h>
 #include <float.h>
 #include "hexa_batch.h"
-#include "hexa_kernels.h"
 #include "hexa_gram.h"
 #include "hexa_gen.h"
 #include "hexa_sizes.h"
+#include "batch_common.h"
 
 #define PI_ 3.14159265358979323846
 
@@ -41,13 +41,6 @@ static double seg_dist(const double *p1, const double *d1, double a, double inv_
     return sqrt(dd);
 }
 
-static int design_ok(const double *p) {
-    int k;
-    for (k = 0; k < HEXA_NPARAM; ++k) if (!isfinite(p[k])) return 0;
-    if (!(p[0] > 0 && p[1] > 0 && p[3] > 0 && p[4] > 0 && p[2] > 0 && p[2] < PI_)) return 0;
-    return p[1] * sin(p[2] / 2.0) <= p[0];
-}
-
 /* a reachable pose is singular unless both local indices are finite and >= HEXA_SINGULAR_INV_K */
 static inline int nonsingular(double kj, double km) {
     return isfinite(kj) && isfinite(km) && kj >= HEXA_SINGULAR_INV_K && km >= HEXA_SINGULAR_INV_K;
@@ -65,14 +58,13 @@ typedef struct {
     casadi_real w[HEXA_SZ_W > 0 ? HEXA_SZ_W : 1];
 } work_t;
 
-static void pose_vector(const double *q, double *X, work_t *wk) {
-    wk->arg[0] = q; wk->res[0] = X;
-    hexa_pose(wk->arg, wk->res, wk->iw, wk->w, 0);
-}
+static const unsigned char EXIST_STRICT[HEXA_NEXIST] = HEXA_EXIST_STRICT;
 
-static void design_vector(const double *p, double *D, work_t *wk) {
-    wk->arg[0] = p; wk->res[0] = D;
-    hexa_design(wk->arg, wk->res, wk->iw, wk->w, 0);
+/* the Hexa's existence rule, generated from its robot contract (hexa_sym.robots.hexa.contract) */
+static int design_ok(const double *p, work_t *wk) {
+    double g[HEXA_NEXIST];
+    CALL_GENERATED(hexa_exists, wk, p, g);
+    return design_exists(p, HEXA_NPARAM, g, EXIST_STRICT, HEXA_NEXIST);
 }
 
 /* X: pose vector [x; vec(R)], D: design vector; o: HEXA_POSE_NOUT outputs */
@@ -119,6 +111,14 @@ static void eval_pose(const double *X, const double *D, double *o, work_t *wk, i
     o[4] = c1min; o[5] = c2max; o[6] = dp; o[7] = da; o[8] = dr;
 }
 
+int hexa_design_ok(long n_designs, const double *params, double *out) {
+    work_t wk;
+    long d;
+    if (n_designs < 0 || !params || !out) return -1;
+    for (d = 0; d < n_designs; ++d) out[d] = design_ok(params + HEXA_NPARAM * d, &wk) ? 1.0 : 0.0;
+    return 0;
+}
+
 /* shared loop of hexa_eval_poses (all HEXA_POSE_NOUT outputs) and hexa_eval_indices (the first two) */
 static int eval_poses_impl(long n_designs, const double *params, long n_poses, const double *poses,
                            double *out, int nout) {
@@ -130,14 +130,14 @@ static int eval_poses_impl(long n_designs, const double *params, long n_poses, c
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + HEXA_NPARAM * d;
         double *od = out + (size_t)nout * n_poses * d;
-        if (!design_ok(p)) {
+        if (!design_ok(p, &wk)) {
             for (k = 0; k < n_poses * nout; ++k) od[k] = NAN;
             if (nout > 2) for (k = 0; k < n_poses; ++k) od[nout * k + 2] = 0.0;
             continue;
         }
-        design_vector(p, D, &wk);
+        CALL_GENERATED(hexa_design, &wk, p, D);
         for (k = 0; k < n_poses; ++k) {
-            pose_vector(poses + 6 * k, X, &wk);
+            CALL_GENERATED(hexa_pose, &wk, poses + 6 * k, X);
             eval_pose(X, D, o, &wk, nout > 6);
             for (m = 0; m < nout; ++m) od[nout * k + m] = o[m];
         }
@@ -160,33 +160,26 @@ int hexa_eval_global(long n_designs, const double *params, long n_poses, const d
     long d, k;
     if (n_designs < 0 || n_poses <= 0 || !params || !poses || !weights || !out) return -1;
     double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
-    double n_total = 0.0;
+    double n_total = grid_total(counts, n_poses);
     if (!X) return -2;
-    for (k = 0; k < n_poses; ++k) n_total += counts ? counts[k] : 1.0;
-    for (k = 0; k < n_poses; ++k) pose_vector(poses + 6 * k, X + 12 * k, &wk);
+    for (k = 0; k < n_poses; ++k) CALL_GENERATED(hexa_pose, &wk, poses + 6 * k, X + 12 * k);
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + HEXA_NPARAM * d;
         double *g = out + HEXA_GLOBAL_NOUT * d;
         for (k = 0; k < HEXA_GLOBAL_NOUT; ++k) g[k] = NAN;
-        if (!design_ok(p)) { g[4] = 0.0; continue; }
-        design_vector(p, D, &wk);
-        double sj = 0, sm = 0, mj = INFINITY, mm = INFINITY, rmin = INFINITY;
+        if (!design_ok(p, &wk)) { g[4] = 0.0; continue; }
+        CALL_GENERATED(hexa_design, &wk, p, D);
+        index_sums s;
         double c1min = INFINITY, c2max = -INFINITY, dp = INFINITY, da = INFINITY, dr = INFINITY;
-        double n_ok = 0.0;
+        index_sums_start(&s);
         for (k = 0; k < n_poses; ++k) {
             eval_pose(X + 12 * k, D, o, &wk, 1);
-            rmin = fmin(rmin, o[3]);
-            if (o[2] != 1.0) continue;
-            n_ok += counts ? counts[k] : 1.0;
-            sj += weights[k] * o[0]; sm += weights[k] * o[1];
-            mj = fmin(mj, o[0]); mm = fmin(mm, o[1]);
+            if (!index_sums_add(&s, o, weights[k], counts ? counts[k] : 1.0)) continue;
             c1min = fmin(c1min, o[4]); c2max = fmax(c2max, o[5]);
             dp = fmin(dp, o[6]); da = fmin(da, o[7]); dr = fmin(dr, o[8]);
         }
-        g[4] = n_ok / n_total;
-        g[5] = rmin;
-        if (n_ok == n_total) { g[0] = sj; g[1] = sm; g[2] = mj; g[3] = mm; }
-        if (n_ok > 0) {
+        index_sums_store(&s, n_total, g);
+        if (s.n_ok > 0) {
             g[6] = acos(fmax(-1.0, fmin(1.0, c1min))) * 180.0 / PI_;
             g[7] = acos(fmax(-1.0, fmin(1.0, c2max))) * 180.0 / PI_;
             g[8] = dp; g[9] = da; g[10] = dr;
@@ -208,8 +201,8 @@ int hexa_eval_local(const double *params, long n_poses, const double *poses, con
     long k;
     int i;
     if (n_poses < 0 || !params || !poses || !out) return -1;
-    int valid = design_ok(params);
-    if (valid) design_vector(params, D, &wk);
+    int valid = design_ok(params, &wk);
+    if (valid) CALL_GENERATED(hexa_design, &wk, params, D);
     for (k = 0; k < n_poses; ++k) {
         double *th = out->theta ? out->theta + 6 * k : th_s;
         double *JX = out->J_X ? out->J_X + 36 * k : JX_s;
@@ -220,7 +213,7 @@ int hexa_eval_local(const double *params, long n_poses, const double *poses, con
         double *MJ = out->MJ ? out->MJ + 36 * k : MJ_s;
         double kj = NAN, km = NAN, rmin = -INFINITY;
         if (valid) {
-            pose_vector(poses + 6 * k, X, &wk);
+            CALL_GENERATED(hexa_pose, &wk, poses + 6 * k, X);
             wk.arg[0] = X; wk.arg[1] = D;
             /* hexa_local writes J_X^T, J^T, J_d^T, (M J)^T column-major = J_X, J, J_d, M J row-major */
             wk.res[0] = th; wk.res[1] = reach; wk.res[2] = JX; wk.res[3] = J; wk.res[4] = Jq;
