@@ -10,7 +10,7 @@ from hexa_sym.optim import compare, optimize
 from hexa_sym.optim import loop
 from hexa_sym.optim.algorithms import ALGOS, algo_label, check_algo
 from hexa_sym.optim.compare import check_budgets
-from hexa_sym.optim.metrics import evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread
+from hexa_sym.optim.metrics import REF_POINT, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread
 from hexa_sym.optim.result import OptimizeResult
 from hexa_sym.problems.hexa_problem import HexaProblem
 
@@ -152,6 +152,18 @@ def test_igd_plus_by_hand():
     # normalised by the reference range (0.03, 0.01): (0.42, 0.07) sits at (1, 1), the reference at (0, 1), (1, 0)
     assert igd_plus([(0.42, 0.07)], [A, B]) == pytest.approx(1.0, rel=1e-12)
     assert igd_plus(np.zeros((0, 2)), [A, B]) == math.inf
+    # the Hexa's HV reference point leaves a normal front's range alone (1 % of the box is below it)
+    assert igd_plus([(0.42, 0.07)], [A, B], REF_POINT) == igd_plus([(0.42, 0.07)], [A, B])
+
+
+def test_igd_plus_range_floor_on_a_degenerate_front():
+    """A one-point reference front has no range: the span is 1 % of the distance from it to the HV
+    reference point. Reference (0.4, 0.06), HV point (-0.3, -0.03) minimised: box (0.1, 0.03), span
+    (1e-3, 3e-4); a point 1e-3 short in eta_J is one span away."""
+    ref = [(0.4, 0.06)]
+    assert igd_plus([(0.399, 0.06)], ref, (-0.3, -0.03)) == pytest.approx(1.0, rel=1e-9)
+    assert igd_plus([(0.4, 0.0597)], ref, (-0.3, -0.03)) == pytest.approx(1.0, rel=1e-9)
+    assert igd_plus([(0.399, 0.06)], ref) == pytest.approx(1e-3, rel=1e-9)      # no HV point: span 1
 
 
 def test_evals_to_reach_spread_and_rank_test():

@@ -87,7 +87,9 @@ def test_cli_optimize_and_compare_with_problem(tmp_path, capsys, monkeypatch):
                  "--out", str(tmp_path / "cmp"), "--no-plots", "--quiet"]) == 0
     out = capsys.readouterr().out
     assert "FALLBACK" not in out
-    assert "problem 'gough-stewart'" in (tmp_path / "cmp" / "compare.md").read_text()
+    assert "Table 2" not in out                         # the paper's Hexa designs: not scored on another robot
+    md = (tmp_path / "cmp" / "compare.md").read_text()
+    assert "problem 'gough-stewart'" in md and "Table 2" not in md
     man = (tmp_path / "cmp" / "runs" / "nsga2-seed0" / "manifest.json").read_text()
     assert '"problem": "gough-stewart"' in man and '"grid": "paper"' in man
     assert "reference point (-0.3, -0.03)" in (tmp_path / "cmp" / "compare.md").read_text()

@@ -189,8 +189,9 @@ def cmd_compare(args) -> int:
               f"{s['hv_rel']['worst']:9.5f} {s['hv_subset_rel']['median']:10.5f} {s['igd_plus']['median']:9.2e} "
               f"{_fmt(s['evals_to_99']['median'], 0):>8s} {s['wall_time']['median']:8.1f}")
     t2 = c.table2
-    print(f"{'Table 2 (re-evaluated)':22s} {'':4s} {'':7s} {t2['hv_rel']:9.5f} {'':9s} {'':10s} "
-          f"{t2['igd_plus']:9.2e}")
+    if t2 is not None:
+        print(f"{'Table 2 (re-evaluated)':22s} {'':4s} {'':7s} {t2['hv_rel']:9.5f} {'':9s} {'':10s} "
+              f"{t2['igd_plus']:9.2e}")
     print(f"medians over seeds; {c.reference_label}: {len(c.reference_front)} points, "
           f"hypervolume {c.reference_hv:.5e}")
     print(f"files in {args.out}: " + ", ".join(sorted(c.files)) + " (runs in runs/)")

@@ -79,7 +79,7 @@ class CompareResult:
     reference_label : where the reference front comes from (true reference or the union fallback)
     reference_hv : its hypervolume
     table2 : the paper's Table 2 points re-evaluated: ``F`` (9, 2), ``feasible`` (9,), ``hv``, ``hv_rel``,
-        ``igd_plus``
+        ``igd_plus``; None on a problem of another robot than the Hexa
     rank_tests : one dict per algorithm pair: ``a``, ``b`` and the p-value of each tested metric
     budget : the evaluation budget
     results : {(algo, seed): OptimizeResult}
@@ -94,7 +94,7 @@ class CompareResult:
     reference_front: np.ndarray
     reference_label: str
     reference_hv: float
-    table2: dict[str, Any]
+    table2: dict[str, Any] | None
     rank_tests: list[dict[str, Any]]
     budget: int
     results: dict[tuple[str, int | None], OptimizeResult] = field(repr=False, default_factory=dict)
@@ -214,7 +214,7 @@ def score_run(r: OptimizeResult, ref_front: np.ndarray, ref_hv: float, subset_k:
     return {"algo": r.algo, "label": algo_label(r.algo), "seed": "" if r.seed is None else r.seed,
             "n_evals": r.n_evals, "budget": r.info.get("budget"), "wall_time": r.wall_time,
             "n_gen": r.info.get("n_gen", len(r.history)), "n_front": len(r.F), "hv": hv, "hv_rel": rel(hv),
-            "hv_subset": hs, "hv_subset_rel": rel(hs), "igd_plus": igd_plus(r.F, ref_front),
+            "hv_subset": hs, "hv_subset_rel": rel(hs), "igd_plus": igd_plus(r.F, ref_front, hv_ref),
             "evals_to_99": evals_to_reach(r.history, 0.99 * ref_hv),
             "evals_to_999": evals_to_reach(r.history, 0.999 * ref_hv),
             "best_eta_J": float(r.F[:, 0].max()) if len(r.F) else math.nan,
@@ -342,19 +342,18 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
         raise InvalidOptionError("no run found a feasible design: there is no front to score; raise the budget")
     ref_hv = hypervolume(ref_front, hv_ref)
 
+    t2 = None                           # Table 2 holds Hexa designs: nothing to score on another robot
     if spec is None or spec.robot == "hexa":
         F2, G2, _ = HexaProblem(grid=grid, mode=mode, backend=backend,
                                 n_threads=n_threads).evaluate_designs(TABLE2[:, 3:])
         F2 = -F2
         feas2 = (G2 <= 0).all(axis=1)
-    else:                               # Table 2 holds Hexa designs: nothing to score on another robot
-        F2, feas2 = np.zeros((0, 2)), np.zeros(0, bool)
-    t2 = {"F": F2, "feasible": feas2, "hv": hypervolume(F2[feas2], hv_ref),
-          "igd_plus": igd_plus(F2[feas2], ref_front)}
-    t2["hv_rel"] = t2["hv"] / ref_hv
-    if len(feas2) and not feas2.all():
-        log.warning("compare: Table 2 points %s are infeasible in mode %r; left out of their HV/IGD+",
-                    TABLE2[~feas2, 0].astype(int).tolist(), mode)
+        t2 = {"F": F2, "feasible": feas2, "hv": hypervolume(F2[feas2], hv_ref),
+              "igd_plus": igd_plus(F2[feas2], ref_front, hv_ref)}
+        t2["hv_rel"] = t2["hv"] / ref_hv
+        if not feas2.all():
+            log.warning("compare: Table 2 points %s are infeasible in mode %r; left out of their HV/IGD+",
+                        TABLE2[~feas2, 0].astype(int).tolist(), mode)
 
     rows = [score_run(r, ref_front, ref_hv, int(subset_k), hv_ref) for r in results.values()]
     summary, tests = summarise(rows, algos)

@@ -81,10 +81,10 @@ def plot_fronts(path: Path, c, algos=None, snapshot: int | None = None, title: s
         which = "deterministic" if med is None else f"median-HV seed {med}"
         ax.plot(F[:, 0], F[:, 1], marker=mk, ls="-", ms=3, lw=0.6, color=col, mew=0, alpha=0.9,
                 label=f"{algo_label(algo)} ({which}, {len(F)} pts)")
-    T = c.table2["F"]
-    feas = c.table2["feasible"]
-    ax.plot(TABLE2[:, 1], TABLE2[:, 2], **TABLE2_PRINTED, zorder=5, label="Table 2, printed")
-    ax.plot(T[feas, 0], T[feas, 1], **TABLE2_REEVALUATED, zorder=6, label="Table 2, re-evaluated")
+    if c.table2 is not None:
+        T, feas = c.table2["F"], c.table2["feasible"]
+        ax.plot(TABLE2[:, 1], TABLE2[:, 2], **TABLE2_PRINTED, zorder=5, label="Table 2, printed")
+        ax.plot(T[feas, 0], T[feas, 1], **TABLE2_REEVALUATED, zorder=6, label="Table 2, re-evaluated")
     ax.set_xlabel(ETA_J_LABEL)
     ax.set_ylabel(ETA_M_LABEL)
     ev = f"after {snapshot} evaluations" if snapshot is not None else f"budget {c.budget} evaluations"
@@ -129,7 +129,7 @@ def plot_anytime(path: Path, c, algos=None) -> Path:
         if algo == "eps-ipopt":
             r = runs[0]
             gap = max(1.0 - hypervolume(r.F) / c.reference_hv, GAP_FLOOR)
-            for ax, val in ((a1, gap), (a2, max(igd_plus(r.F, c.reference_front), GAP_FLOOR))):
+            for ax, val in ((a1, gap), (a2, max(igd_plus(r.F, c.reference_front, c.ref_point), GAP_FLOOR))):
                 ax.plot([r.n_evals], [val], marker=mk, color=col, ms=7, ls="none",
                         label=f"{lab} (final, {r.n_evals} evaluations)")
             continue
@@ -137,7 +137,7 @@ def plot_anytime(path: Path, c, algos=None) -> Path:
         _band(a1, grid, np.vstack([_hv_gap_curve(r.history, grid, c.reference_hv) for r in runs]), col, lab, mk)
         snaps = sorted(set.intersection(*[set(int(k) for k in (r.info.get("snapshots") or {})) for r in runs]))
         if snaps:
-            V = np.array([[max(igd_plus(run_front(r, b), c.reference_front), GAP_FLOOR) for b in snaps]
+            V = np.array([[max(igd_plus(run_front(r, b), c.reference_front, c.ref_point), GAP_FLOOR) for b in snaps]
                           for r in runs])
             _band(a2, np.array(snaps, float), V, col, lab, mk)
     for ax, ylab in ((a1, "hypervolume gap 1 − HV/HV_ref [–]"), (a2, "IGD+ to the reference front [–]")):

@@ -100,9 +100,10 @@ def markdown(c, seeds, grid, mode, subset_k: int) -> str:
                      f"{_cell(s['evals_to_99'], '.0f')} | {_cell(s['evals_to_999'], '.0f')} | "
                      f"{_cell(s['n_front'], '.0f')} | {_cell(s['wall_time'], '.1f')} |")
     t2 = c.table2
-    nfeas = int(np.count_nonzero(t2["feasible"]))
-    lines.append(f"| Table 2 (paper's 9 designs, re-evaluated; {nfeas} feasible) | – | – | {t2['hv_rel']:.5f} | "
-                 f"– | {t2['igd_plus']:.2e} | – | – | {nfeas} | – |")
+    if t2 is not None:
+        nfeas = int(np.count_nonzero(t2["feasible"]))
+        lines.append(f"| Table 2 (paper's 9 designs, re-evaluated; {nfeas} feasible) | – | – | {t2['hv_rel']:.5f} | "
+                     f"– | {t2['igd_plus']:.2e} | – | – | {nfeas} | – |")
     if c.rank_tests:
         lines += ["", "## Rank tests", "",
                   "Two-sided Mann–Whitney U test (scipy) over the seeds; p < 0.05 means the two samples differ.",

@@ -87,21 +87,38 @@ def union_front(fronts: Iterable[np.ndarray]) -> np.ndarray:
     return P[np.lexsort((P[:, 0], -P[:, 1]))]
 
 
-def normaliser(ref_front_eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(ideal, nadir, span) of a reference front in minimised objectives (span 1 where the range is 0)."""
+#: Smallest normalising span of an objective, as a fraction of the distance from the reference front's ideal
+#: point to the hypervolume reference point. A front far narrower than its problem (the Gough–Stewart
+#: front spans 2e-5 in η_J) would otherwise make IGD+ a measure of that tiny extent; the Hexa's fronts are
+#: some 40 times wider than the floor, so it never applies to them.
+MIN_SPAN_FRACTION = 0.01
+
+
+def normaliser(ref_front_eta: np.ndarray, ref_point=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ideal, nadir, span) of a reference front in minimised objectives.
+
+    ``span`` is the front's range, at least :data:`MIN_SPAN_FRACTION` of the distance from its ideal point
+    to ``ref_point`` (the hypervolume reference point in minimised objectives) when that is given; 1 where
+    both are 0.
+    """
     R = -_as_front(ref_front_eta)
     ideal, nadir = R.min(axis=0), R.max(axis=0)
-    span = np.where(nadir - ideal > 0, nadir - ideal, 1.0)
+    span = nadir - ideal
+    if ref_point is not None:
+        span = np.maximum(span, MIN_SPAN_FRACTION * np.abs(np.asarray(ref_point, float) - ideal))
+    span = np.where(span > 0, span, 1.0)
     return ideal, nadir, span
 
 
-def igd_plus(F_eta: np.ndarray, ref_front_eta: np.ndarray) -> float:
+def igd_plus(F_eta: np.ndarray, ref_front_eta: np.ndarray, ref_point=None) -> float:
     """IGD+ (moocore) of a front against a reference front, objectives normalised by the reference's range.
 
     Parameters
     ----------
     F_eta : (k, 2) positive (η_J, η_M)
     ref_front_eta : (r, 2) positive reference front, r ≥ 1
+    ref_point : (2,) hypervolume reference point in minimised objectives, optional
+        Floors the normalising range (:func:`normaliser`).
 
     Returns
     -------
@@ -115,7 +132,7 @@ def igd_plus(F_eta: np.ndarray, ref_front_eta: np.ndarray) -> float:
         raise ValueError("igd_plus needs a non-empty reference front")
     if len(F) == 0:
         return math.inf
-    ideal, _, span = normaliser(R)
+    ideal, _, span = normaliser(R, ref_point)
     return float(moocore.igd_plus((-F - ideal) / span, ref=(-R - ideal) / span))
 
 
