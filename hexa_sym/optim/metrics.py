@@ -90,7 +90,7 @@ def union_front(fronts: Iterable[np.ndarray]) -> np.ndarray:
 #: Smallest normalising span of an objective, as a fraction of the distance from the reference front's ideal
 #: point to the hypervolume reference point. A front far narrower than its problem (the Gough–Stewart
 #: front spans 2e-5 in η_J) would otherwise make IGD+ a measure of that tiny extent; the Hexa's fronts are
-#: some 40 times wider than the floor, so it never applies to them.
+#: more than 40 times wider than the floor, so it never applies to them.
 MIN_SPAN_FRACTION = 0.01
 
 
