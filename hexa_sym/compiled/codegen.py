@@ -62,14 +62,15 @@ def _csrc(name: str) -> str:
     return (csrc_dir() / name).read_text()
 
 
-def generate_c(name: str, functions) -> dict[str, str]:
-    """C source and header of CasADi ``functions``, generated together as ``name.c`` and ``name.h``."""
+def generate_c(name: str, functions, header: bool = True) -> dict[str, str]:
+    """C source of CasADi ``functions`` generated together as ``name.c``, and their header ``name.h``
+    unless ``header`` is False (file name -> text)."""
     with tempfile.TemporaryDirectory() as tmp:
-        cg = ca.CodeGenerator(name, {"with_header": True})
+        cg = ca.CodeGenerator(name, {"with_header": bool(header)})
         for f in functions:
             cg.add(f)
         cg.generate(tmp + os.sep)
-        return {n: Path(tmp, n).read_text() for n in (name + ".c", name + ".h")}
+        return {n: Path(tmp, n).read_text() for n in (name + ".c",) + ((name + ".h",) if header else ())}
 
 
 def existence_defines(prefix: str, robot) -> list[str]:

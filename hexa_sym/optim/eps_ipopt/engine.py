@@ -22,14 +22,12 @@ import ctypes
 import functools
 import logging
 import math
-import os
-import tempfile
 import warnings
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from hexa_sym.compiled.codegen import generate_c
 from hexa_sym.compiled.compile import build_shared_library, load_library
 from hexa_sym.errors import CompilerUnavailableError
 from hexa_sym.optim.eps_ipopt.models import EngineModel, HexaEngineModel, engine_model
@@ -126,12 +124,7 @@ class _CompiledPair:
 
     def __init__(self, funcs, prefix: str, tag: str):
         gen = f"{prefix}_gen"
-        with tempfile.TemporaryDirectory() as tmp:
-            cg = ca.CodeGenerator(gen, {"with_header": False})
-            for f in funcs:
-                cg.add(f)
-            cg.generate(tmp + os.sep)
-            src = {f"{gen}.c": Path(tmp, f"{gen}.c").read_text()}
+        src = generate_c(gen, funcs, header=False)
         # generated straight-line code: -O1 compiles several times faster than -O2 and runs as fast
         path = build_shared_library(src, name=f"{prefix}_{tag}", file_cflags={f"{gen}.c": ["-O1"]})
         self._lib = load_library(path)
