@@ -83,6 +83,10 @@ PROBLEM_SETTINGS: dict[str, dict[str, Any]] = {
 #: Designs interpolated between neighbouring front points (and evaluated exactly) per gap.
 DENSIFY = 19
 
+#: Grids above this many poses make a reference front slow to compute (the paper grid's 27 take about a minute);
+#: computing one then warns, since it may start unasked inside ``compare``.
+SLOW_REFERENCE_POSES = 200
+
 #: Version of the cache file layout (part of the key).
 CACHE_FORMAT = 1
 
@@ -215,6 +219,10 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
         res = _load(path, key)
         if res is not None:
             return res
+    n_poses = len(make_grid(spec["grid"]).poses)
+    (log.warning if n_poses > SLOW_REFERENCE_POSES else log.info)(
+        "reference front of %s not cached: computing it (%d grid poses per evaluation%s); it is cached afterwards",
+        problem, n_poses, "; this takes tens of minutes on 2 cores" if n_poses > SLOW_REFERENCE_POSES else "")
     t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
     sweep_settings = {k: v for k, v in full.items() if k != "densify"}
     raw = eps_constraint_front(grid=spec["grid"], mode=spec["mode"], options=options, limits=lim,
