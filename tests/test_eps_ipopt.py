@@ -84,7 +84,7 @@ def test_callback_jacobian_is_what_casadi_uses(grid):
     for x in GRADIENT_DESIGNS:
         u0 = np.clip(to_scaled(x), 0.01, 0.99)
         np.testing.assert_allclose(np.asarray(f(u0)), engine.values_and_jacobian(u0)[1][:2], rtol=1e-14)
-    assert engine.n_jac == len(GRADIENT_DESIGNS)
+    assert engine.counter.by_kind["jac"] == len(GRADIENT_DESIGNS)
 
 
 def test_engine_reproduces_exact_indices(grid):

@@ -55,7 +55,6 @@ class Evaluator:
         if backend not in BACKENDS:
             raise InvalidOptionError(f"backend must be one of {BACKENDS}, got {backend!r}")
         self.options = as_options(options)
-        self.requested_backend = backend
         self._funcs = model.functions(self.options)
         self._lib = None
         if backend == "compiled":

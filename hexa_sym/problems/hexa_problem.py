@@ -3,7 +3,7 @@
 The problem is stated in docs/optimisers/index.md#the-design-problem.
 
 Variables x = [r_B, r_P, theta_P_deg, l1, l2] within the paper's bounds; objectives minimise
-[−η_J, −η_M] (pymoo minimises; :func:`objectives_to_eta` turns them back); inequality constraints
+[−η_J, −η_M] (pymoo minimises; negate them for the indices); inequality constraints
 ``G ≤ 0`` from :mod:`hexa_sym.indices.constraints`. A design that does not exist or cannot reach the workspace
 is an infeasible candidate with a positive violation and finite objectives (0, the worst value), never
 a crash and never a NaN handed to the optimiser.
@@ -103,7 +103,3 @@ class HexaProblem(Problem):
         out["F"] = F
         out["G"] = G
 
-
-def objectives_to_eta(F: np.ndarray) -> np.ndarray:
-    """pymoo's minimised objectives (−η_J, −η_M) → positive (η_J, η_M)."""
-    return -np.asarray(F, float)

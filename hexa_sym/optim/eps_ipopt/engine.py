@@ -220,14 +220,6 @@ class IndexEngine:
         self._cache_jac: tuple | None = None
         self._last_kink = math.inf
 
-    @property
-    def n_fun(self) -> int:
-        return self.counter.by_kind["fun"]
-
-    @property
-    def n_jac(self) -> int:
-        return self.counter.by_kind["jac"]
-
     def set_smoothing(self, kappa: float) -> None:
         """Change κ (clears the cached values, which depend on it)."""
         if float(kappa) != self.smoothing:

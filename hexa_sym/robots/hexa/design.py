@@ -174,10 +174,6 @@ class Design:
         values.update(changes)
         return Design(**values)
 
-    def in_bounds(self) -> bool:
-        x = self.as_array()
-        return bool(np.all(x >= BOUNDS_LOWER) and np.all(x <= BOUNDS_UPPER))
-
     @classmethod
     def from_array(cls, x: Iterable[float], **mass) -> "Design":
         x = list(x)
