@@ -15,6 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from hexa_sym.errors import CliError, HexaError
+from hexa_sym.robots import get_robot
 from hexa_sym.serialize import jsonable
 
 log = logging.getLogger("hexa_sym")
@@ -46,7 +47,7 @@ def format_number(v, nd=6):
 # --------------------------------------------------------------------------- evaluate
 def cmd_evaluate(args) -> int:
     from hexa_sym import Design, global_indices, local_indices
-    if args.robot != "hexa":
+    if not get_robot(args.robot).hand_tuned:
         from hexa_sym.cli.robots import evaluate_robot
         return evaluate_robot(args)
     design = Design.parse(args.design)
@@ -114,7 +115,7 @@ def cmd_table2(args) -> int:
 
 # --------------------------------------------------------------------------- codegen
 def cmd_codegen(args) -> int:
-    if args.robot != "hexa":
+    if not get_robot(args.robot).hand_tuned:
         from hexa_sym.cli.robots import codegen_robot
         return codegen_robot(args)
     from hexa_sym.compiled.codegen import write_bundle

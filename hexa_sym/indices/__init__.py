@@ -9,6 +9,7 @@ from hexa_sym.robots.hexa.design import Design, design_params_array
 from hexa_sym.errors import InvalidDesignError
 from hexa_sym.compiled.evaluator import Backend, get_evaluator
 from hexa_sym.robots.hexa.options import ModelOptions, as_options, check_n_threads
+from hexa_sym.robots import get_robot
 from hexa_sym.robots.poses import as_poses, check_pose_domain
 from hexa_sym.workspace import Grid, make_grid
 
@@ -148,7 +149,7 @@ def local_indices(design, poses, *, options: ModelOptions | dict | None = None,
     """
     from hexa_sym.indices.robot_indices import resolve_robot, robot_local_indices
     name = resolve_robot(design, robot)
-    if name != "hexa":
+    if not get_robot(name).hand_tuned:
         return robot_local_indices(design, poses, name, backend=backend, options=options, **option_kwargs)
     d = _as_design(design)
     q = check_pose_domain(as_poses(poses))
@@ -180,7 +181,7 @@ def global_indices(designs, grid="paper", *, options: ModelOptions | dict | None
     """
     from hexa_sym.indices.robot_indices import resolve_robot, robot_global_indices
     name = resolve_robot(designs, robot)
-    if name != "hexa":
+    if not get_robot(name).hand_tuned:
         return robot_global_indices(designs, grid, name, backend=backend, options=options, **option_kwargs)
     n_threads = check_n_threads(n_threads)
     P, valid = design_params_array(designs)

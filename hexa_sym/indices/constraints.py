@@ -186,12 +186,12 @@ def constraint_values(designs, grid="paper", *, mode: Mode = "paper", limits: Co
         ``G`` (n, k) with names :func:`constraint_names` (``mode``), ≤ 0 where satisfied.
     """
     from hexa_sym.indices.robot_indices import resolve_robot
+    from hexa_sym.robots import get_robot
     name = resolve_robot(designs, robot)
-    if name != "hexa":
+    if not get_robot(name).hand_tuned:
         if mode != "paper" or limits is not None or options is not None:
             raise InvalidOptionError(f"mode, limits and options are the Hexa's constraint settings; robot "
                                      f"{name!r} has its own (hexa_sym.indices.robot_constraints)")
-        from hexa_sym.robots import get_robot
         from hexa_sym.indices.robot_constraints import robot_constraint_values
         G, names, ix = robot_constraint_values(designs, grid, name, backend=backend)
         return ConstraintValues(G, names, ix, name, getattr(get_robot(name).model(), "limits", None))
