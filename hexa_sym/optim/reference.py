@@ -133,10 +133,9 @@ def _exact_problem(spec: dict, options, limits, backend: str):
     return RobotProblem(spec["robot"], grid=spec["grid"], backend=backend)
 
 
-def _description(problem: str, settings: dict, options, limits: ConstraintLimits | None, backend: str) -> dict:
+def _description(problem: str, g, settings: dict, options, limits: ConstraintLimits | None, backend: str) -> dict:
     from hexa_sym import __version__
     spec = _problem(problem)
-    g = make_grid(spec["grid"])
     grid_digest = hashlib.sha256(np.ascontiguousarray(g.poses).tobytes()
                                  + np.ascontiguousarray(g.weights).tobytes()).hexdigest()
     return {"format": CACHE_FORMAT, "problem": problem, "robot": spec["robot"], "mode": spec["mode"],
@@ -212,14 +211,15 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
     if not hexa and limits is not None:
         raise InvalidOptionError(f"limits= are the Hexa's; problem {problem!r} takes its floors from its robot")
     lim = (limits or ConstraintLimits()) if hexa else None
-    desc = _description(problem, full, options, lim, backend)
+    grid = make_grid(spec["grid"])
+    desc = _description(problem, grid, full, options, lim, backend)
     key = reference_key(desc)
     path = cache_dir() / _CACHE_SUBDIR / f"{problem}-{key[:24]}.json"
     if cache and not refresh:
         res = _load(path, key)
         if res is not None:
             return res
-    n_poses = len(make_grid(spec["grid"]).poses)
+    n_poses = len(grid.poses)
     (log.warning if n_poses > SLOW_REFERENCE_POSES else log.info)(
         "reference front of %s not cached: computing it (%d grid poses per evaluation%s); it is cached afterwards",
         problem, n_poses, "; this takes tens of minutes on 2 cores" if n_poses > SLOW_REFERENCE_POSES else "")
