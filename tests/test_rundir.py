@@ -163,13 +163,18 @@ def test_foreign_key_refused_then_trust_or_restart(run, tmp_path, monkeypatch, c
     assert np.array_equal(optimize(resume=d).F, res.F)                      # now signed with this key
 
 
+def _set_writer_version(d, version: str) -> None:
+    """Record ``version`` as the hexa_sym that wrote run directory ``d`` (its manifest's versions)."""
+    man = json.loads((d / rundir.MANIFEST).read_text())
+    man["versions"]["hexa_sym"] = version
+    (d / rundir.MANIFEST).write_text(json.dumps(man))
+
+
 def test_old_unsigned_checkpoint_names_the_writing_version(run, capsys):
     d, res = run
     state = rundir.load_checkpoint(d)
     (d / rundir.CHECKPOINT).write_bytes(pickle.dumps(state))                  # what hexa_sym 0.1.0 wrote
-    man = json.loads((d / rundir.MANIFEST).read_text())
-    man["versions"]["hexa_sym"] = "0.0.9"
-    (d / rundir.MANIFEST).write_text(json.dumps(man))
+    _set_writer_version(d, "0.0.9")
     with pytest.raises(CheckpointError, match=r"unsigned checkpoint \(format 1\) written by hexa_sym 0\.0\.9"):
         optimize(resume=d)
     assert main(["optimize", "--resume", str(d)]) == 2
@@ -221,9 +226,7 @@ def test_checkpoint_of_a_moved_module_names_the_writing_version(run, capsys, mon
     state = rundir.load_checkpoint(d)
     rundir.save_checkpoint(d, {**state, "old": Old()})
     monkeypatch.delitem(sys.modules, gone.__name__)
-    man = json.loads((d / rundir.MANIFEST).read_text())
-    man["versions"]["hexa_sym"] = "0.1.0"
-    (d / rundir.MANIFEST).write_text(json.dumps(man))
+    _set_writer_version(d, "0.1.0")
     with pytest.raises(CheckpointError, match=r"written by hexa_sym 0\.1\.0, whose classes"):
         optimize(resume=d)
     assert main(["optimize", "--resume", str(d)]) == 2
