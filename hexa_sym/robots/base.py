@@ -166,6 +166,13 @@ class RobotModel(abc.ABC):
     quantities: tuple = ()
     symmetries: tuple = ()
     n_legs: int = 6
+    #: Points per leg that :meth:`leg_points` returns, from the base joint to the platform joint (e.g. 3 for
+    #: a leg base joint -> elbow -> platform joint, 2 for a prismatic leg).
+    chain_points: int = 2
+    #: The side of the base plane z = 0 on which the platform centre must lie: +1 above it (z > 0), -1
+    #: below it (z < 0). A pose on the plane or on the other side is outside the model's domain, for
+    #: every robot alike.
+    domain_side: int = 1
 
     # ------------------------------------------------------------------ parameters
     @property
@@ -291,6 +298,16 @@ class RobotModel(abc.ABC):
     @abc.abstractmethod
     def pose_expressions(self, x: ca.SX, R: ca.SX, p: ca.SX) -> PoseExpressions:
         """Everything at one pose (position x (3,), rotation R (3, 3)) for parameters p (SX)."""
+
+    def leg_points(self, x: ca.SX, R: ca.SX, p: ca.SX) -> ca.SX:
+        """Joint positions of every leg at a pose (position x (3,), rotation R (3, 3)), parameters p (SX).
+
+        Returns (3, n_legs * chain_points) SX, leg-major: columns ``i*k .. i*k + k - 1`` (k =
+        :attr:`chain_points`) are leg i's joints, from its base joint to its platform joint, in the world
+        frame [m], on the branch the inverse kinematics takes. Drawings, exports and the footprint (the
+        radius of the smallest vertical cylinder about the z axis holding every joint) use them.
+        """
+        raise NotImplementedError(f"robot {self.name!r} does not state its joint positions (leg_points)")
 
     @functools.lru_cache(maxsize=None)  # noqa: B019 - one model instance per robot, kept for the process
     def functions(self) -> dict:
