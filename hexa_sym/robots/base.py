@@ -310,6 +310,46 @@ class RobotModel(abc.ABC):
         raise NotImplementedError(f"robot {self.name!r} does not state its joint positions (leg_points)")
 
     @functools.lru_cache(maxsize=None)  # noqa: B019 - one model instance per robot, kept for the process
+    def points_function(self) -> ca.Function:
+        """:meth:`leg_points` as the CasADi function ``robot_points`` (q[6], p -> points (3, n_legs *
+        chain_points)), q = [x, y, z (m), rx, ry, rz (rad)] with R = Rz Ry Rx (built once per model)."""
+        q = ca.SX.sym("q", 6)
+        p = ca.SX.sym("p", self.n_params)
+        pts = self.leg_points(q[0:3], rotation_matrix(q[3], q[4], q[5]), p)
+        if pts.shape != (3, self.n_legs * self.chain_points):
+            raise RuntimeError(f"{self.name}.leg_points returned shape {pts.shape}, expected "
+                               f"(3, {self.n_legs * self.chain_points})")
+        return ca.Function("robot_points", [q, p], [pts], ["q", "p"], ["points"], {"cse": True})
+
+    def joint_positions(self, params, poses) -> np.ndarray:
+        """Joint positions of every leg at every pose, numerically (:meth:`leg_points`).
+
+        Parameters
+        ----------
+        params : (n_params,) or (N, n_params)
+            Model parameter row(s) (:meth:`params`; angles in radians): one row for every pose, or one
+            per pose.
+        poses : (6,) or (N, 6)
+            Poses [x, y, z (m), rx, ry, rz (rad)], R = Rz(rz) Ry(ry) Rx(rx).
+
+        Returns
+        -------
+        (N, n_legs, chain_points, 3) ndarray
+            ``[k, i, j]`` is joint j of leg i (0 the base joint, ``chain_points - 1`` the platform joint)
+            at pose k, in the world frame [m], on the inverse kinematics' branch.
+        """
+        from hexa_sym.robots.poses import as_poses
+        q = as_poses(poses)
+        P = np.atleast_2d(np.asarray(params, float))
+        if P.shape[1] != self.n_params or len(P) not in (1, len(q)):
+            raise InvalidDesignError(f"{self.name} parameter rows must have shape ({self.n_params},) or "
+                                     f"({len(q)}, {self.n_params}), got {np.shape(params)}")
+        P = np.broadcast_to(P, (len(q), self.n_params))
+        out = np.asarray(self.points_function().map(len(q))(q.T, P.T))      # (3, N * n_legs * k)
+        k = self.chain_points
+        return out.reshape(3, len(q), self.n_legs, k).transpose(1, 2, 3, 0).copy()
+
+    @functools.lru_cache(maxsize=None)  # noqa: B019 - one model instance per robot, kept for the process
     def functions(self) -> dict:
         """CasADi functions of the model (built once per model).
 

@@ -112,6 +112,7 @@ class GoughStewartModel(RobotModel):
         PoseQuantity("leg_distance", "m", "min distance between two leg axes over the 15 pairs"),
     )
     symmetries = (MIRROR_Y,)
+    chain_points = 2
     #: 1/k_J and 1/k_M floors (the 1/k_M floor from the survey in the module docstring).
     index_floors = (0.2, 0.025)
 
@@ -160,6 +161,11 @@ class GoughStewartModel(RobotModel):
         B = [ca.vertcat(r_B * ca.cos(t), r_B * ca.sin(t), 0) for t in joint_angle_pattern(p[2])]
         pp = [ca.vertcat(r_P * ca.cos(t), r_P * ca.sin(t), 0) for t in joint_angle_pattern(p[3])]
         return B, pp
+
+    def leg_points(self, x, R, p) -> ca.SX:
+        """Per leg the base joint B_i and the platform joint P_i = x + R p_i (world frame), (3, 12) SX."""
+        B, pp = self.joints(p)
+        return ca.horzcat(*[c for i in range(6) for c in (B[i], x + R @ pp[i])])
 
     def pose_expressions(self, x, R, p) -> PoseExpressions:
         r_P, l_min, l_max, rho, r_link, t_plat = p[1], p[4], p[5], p[6], p[7], p[8]

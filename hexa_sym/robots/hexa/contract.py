@@ -78,6 +78,15 @@ class HexaModel(RobotModel):
     def characteristic_length(self, p):
         return p[1]
 
+    chain_points = 3
+
+    def leg_points(self, x, R, p) -> ca.SX:
+        """Per leg the base revolute joint B_i, the elbow (universal joint) U_i and the platform joint P_i
+        (the model's own IK expressions, :func:`~hexa_sym.robots.hexa.model.kinematics_from`), (3, 18) SX.
+        Where a leg does not reach, U_i is the clamped IK solution (the rod is then not l2 long)."""
+        e = model.kinematics_from(x, R, model.design_geometry(p, self.options), self.options)
+        return ca.horzcat(*[c for i in range(6) for c in (e.B[i], e.U[i], e.P[i])])
+
     def pose_expressions(self, x, R, p) -> PoseExpressions:
         g = model.design_geometry(p, self.options)
         e = model.kinematics_from(x, R, g, self.options)
