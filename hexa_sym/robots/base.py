@@ -35,6 +35,7 @@ import numpy as np
 
 from hexa_sym.errors import InvalidDesignError
 from hexa_sym.robots.hexa.model import pose_vector, rotation_matrix
+from hexa_sym.robots.hexa.paper import WORKSPACE_CENTRE
 from hexa_sym.robots.sx_numpy import numpy_function
 
 #: Tolerance that turns a strict rule g(p) < 0 into the closed constraint g(p) + STRICT_MARGIN <= 0 that
@@ -173,6 +174,9 @@ class RobotModel(abc.ABC):
     #: below it (z < 0). A pose on the plane or on the other side is outside the model's domain, for
     #: every robot alike.
     domain_side: int = 1
+    #: Centre of the robot's task workspace [x, y, z] [m]: the default pose (with R = I) of drawings and
+    #: exports (the paper's cube centre for the robots solving the Hexa's task).
+    workspace_centre: tuple = tuple(float(v) for v in WORKSPACE_CENTRE)
 
     # ------------------------------------------------------------------ parameters
     @property
@@ -308,6 +312,24 @@ class RobotModel(abc.ABC):
         radius of the smallest vertical cylinder about the z axis holding every joint) use them.
         """
         raise NotImplementedError(f"robot {self.name!r} does not state its joint positions (leg_points)")
+
+    def mechanism(self, p, q):
+        """Every moving body at one reachable pose, as numbers (for simulator exports, :mod:`hexa_sym.mjcf`).
+
+        Parameters
+        ----------
+        p : (n_params,) ndarray
+            Model parameter row (:meth:`params`).
+        q : (6,) ndarray
+            A reachable pose [x, y, z (m), rx, ry, rz (rad)].
+
+        Returns
+        -------
+        hexa_sym.robots.mechanism.Mechanism
+            The platform and, per leg, its chain of bodies (joint kind, axis, reading, inertial), with exactly
+            the bodies and values of the robot's mass model, on the branch of the inverse kinematics.
+        """
+        raise NotImplementedError(f"robot {self.name!r} does not describe its bodies (mechanism)")
 
     @functools.lru_cache(maxsize=None)  # noqa: B019 - one model instance per robot, kept for the process
     def points_function(self) -> ca.Function:

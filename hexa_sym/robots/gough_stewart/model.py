@@ -162,21 +162,61 @@ class GoughStewartModel(RobotModel):
         pp = [ca.vertcat(r_P * ca.cos(t), r_P * ca.sin(t), 0) for t in joint_angle_pattern(p[3])]
         return B, pp
 
+    @staticmethod
+    def masses(p) -> tuple:
+        """The mass model (see the module docstring): platform disk mass m_P and moments I_a (in-plane axis),
+        I_c (normal), and one leg cylinder's (housing or piston) mass m_c and moment I_perp about a
+        perpendicular axis through its centre."""
+        r_P, l_min, rho, r_link, t_plat = p[1], p[4], p[6], p[7], p[8]
+        m_P = rho * math.pi * r_P ** 2 * t_plat
+        I_a = m_P * (3 * r_P ** 2 + t_plat ** 2) / 12
+        I_c = m_P * r_P ** 2 / 2
+        m_c = rho * math.pi * r_link ** 2 * l_min    # housing and piston: same cylinder
+        I_perp = m_c * (3 * r_link ** 2 + l_min ** 2) / 12
+        return m_P, I_a, I_c, m_c, I_perp
+
+    def mechanism(self, p, q):
+        """Platform and per leg a housing (ball at B_i, along n_i) and a piston (slide along n_i, actuated,
+        reading the leg length l_i; its frame origin is the platform joint P_i), with the mass model's values.
+        The legs do not spin in the model; their axial moment (the solid cylinder's, never entering M) is
+        free to spin through the ball joints, so it stores no energy in any motion of the platform."""
+        from hexa_sym.robots.hexa.model import rotation_matrix
+        from hexa_sym.robots.mechanism import Inertial, Link, Mechanism, frame_from_z, numeric, scalar
+        p = np.asarray(p, float)
+        q = np.asarray(q, float)
+        pd = ca.DM(p)
+        R = numeric(rotation_matrix(*q[3:])).reshape(3, 3)
+        m_P, I_a, I_c, m_c, I_perp = (scalar(m) for m in self.masses(pd))
+        l_min, r_link = float(p[4]), float(p[7])
+        B, pp = self.joints(pd)
+        B = [numeric(b) for b in B]
+        pp = np.array([numeric(a) for a in pp])
+        ax = m_c * r_link ** 2 / 2
+        housing = Inertial(m_c, np.array([0, 0, l_min / 2]), np.array([I_perp, I_perp, ax]))
+        piston = Inertial(m_c, np.array([0, 0, -l_min / 2]), np.array([I_perp, I_perp, ax]))
+        legs = []
+        for i in range(6):
+            P = q[:3] + R @ pp[i]
+            L = P - B[i]
+            length = float(np.linalg.norm(L))
+            F = frame_from_z(L)
+            legs.append((Link("housing", B[i], F, "ball", np.zeros(3), 0.0, False, housing, np.array([0, 0, l_min])),
+                         Link("piston", P, F, "slide", np.array([0.0, 0.0, 1.0]), length, True, piston,
+                              np.array([0, 0, -l_min]), closes_at=np.zeros(3))))
+        return Mechanism(q[:3].copy(), R, Inertial(m_P, np.zeros(3), np.array([I_a, I_a, I_c])), pp, tuple(legs),
+                         r_link, float(p[8]))
+
     def leg_points(self, x, R, p) -> ca.SX:
         """Per leg the base joint B_i and the platform joint P_i = x + R p_i (world frame), (3, 12) SX."""
         B, pp = self.joints(p)
         return ca.horzcat(*[c for i in range(6) for c in (B[i], x + R @ pp[i])])
 
     def pose_expressions(self, x, R, p) -> PoseExpressions:
-        r_P, l_min, l_max, rho, r_link, t_plat = p[1], p[4], p[5], p[6], p[7], p[8]
+        l_min, l_max = p[4], p[5]
         B, pp = self.joints(p)
         xd = ca.SX.sym("xd", 6)                      # Ẋ = [v; ω], only to form the kinetic energy
         v, w = xd[0:3], xd[3:6]
-        m_P = rho * math.pi * r_P ** 2 * t_plat
-        I_a = m_P * (3 * r_P ** 2 + t_plat ** 2) / 12
-        I_c = m_P * r_P ** 2 / 2
-        m_c = rho * math.pi * r_link ** 2 * l_min    # housing and piston: same cylinder
-        I_perp = m_c * (3 * r_link ** 2 + l_min ** 2) / 12
+        m_P, I_a, I_c, m_c, I_perp = self.masses(p)
         nz = R[:, 2]
         w_body = R.T @ w
         T = 0.5 * m_P * ca.dot(v, v) + 0.5 * (I_a * (w_body[0] ** 2 + w_body[1] ** 2) + I_c * w_body[2] ** 2)

@@ -87,6 +87,42 @@ class HexaModel(RobotModel):
         e = model.kinematics_from(x, R, model.design_geometry(p, self.options), self.options)
         return ca.horzcat(*[c for i in range(6) for c in (e.B[i], e.U[i], e.P[i])])
 
+    def mechanism(self, p, q):
+        """Platform, 6 arms (hinge at B_i, actuated, reading θ_i) and 6 rods (ball at U_i, closing at P_i), with
+        the mass model's values (:func:`~hexa_sym.robots.hexa.model.design_geometry`): the arm's moment about
+        its revolute axis is IM, the rod's are I_perp and I_ax about its centre. The arm's axial moment, which
+        never enters the model (the arm turns about a perpendicular axis only), is the solid cylinder's."""
+        from hexa_sym.errors import InvalidOptionError
+        from hexa_sym.robots.mechanism import Inertial, Link, Mechanism, frame_from_z, numeric, scalar
+        if self.options.inertia_frame != "RIRt":
+            raise InvalidOptionError("the platform inertia R^T I R (inertia_frame='RtIR') is not a rigid body; "
+                                     "describe the robot with inertia_frame='RIRt'")
+        pd = ca.DM(np.asarray(p, float))
+        q = np.asarray(q, float)
+        R = numeric(model.rotation_matrix(*q[3:])).reshape(3, 3)
+        g = model.design_geometry(pd, self.options)
+        e = model.kinematics_from(ca.DM(q[:3]), ca.DM(R), g, self.options)
+        v = {k: scalar(g[k]) for k in ("l1", "l2", "m_P", "I_Pa", "I_Pc", "m_a", "IM", "m_r", "I_perp", "I_ax")}
+        r_link = float(pd[6])
+        arm_perp = v["IM"] - v["m_a"] * v["l1"] ** 2 / 4     # about the arm's centre, perpendicular to it
+        arm_in = Inertial(v["m_a"], np.array([v["l1"] / 2, 0, 0]),
+                          np.array([v["m_a"] * r_link ** 2 / 2, arm_perp, arm_perp]))
+        rod_in = Inertial(v["m_r"], np.array([0, 0, v["l2"] / 2]), np.array([v["I_perp"], v["I_perp"], v["I_ax"]]))
+        theta = numeric(e.theta)
+        ez = np.array([0.0, 0.0, 1.0])
+        legs = []
+        for i in range(6):
+            B, U, P, ei = (numeric(a) for a in (e.B[i], e.U[i], e.P[i], g["e"][i]))
+            xa = (U - B) / np.linalg.norm(U - B)
+            ya = np.cross(ez, ei)
+            Ra = np.column_stack([xa, ya, np.cross(xa, ya)])      # the hinge axis e_i x e_z is -y
+            legs.append((Link("arm", B, Ra, "hinge", np.array([0.0, -1.0, 0.0]), float(theta[i]), True, arm_in,
+                              np.array([v["l1"], 0, 0])),
+                         Link("rod", U, frame_from_z(P - U), "ball", np.zeros(3), 0.0, False, rod_in,
+                              np.array([0, 0, v["l2"]]), closes_at=np.array([0, 0, v["l2"]]))))
+        return Mechanism(q[:3].copy(), R, Inertial(v["m_P"], np.zeros(3), np.array([v["I_Pa"], v["I_Pa"], v["I_Pc"]])),
+                         np.array([numeric(a) for a in g["pp"]]), tuple(legs), r_link, float(pd[7]))
+
     def pose_expressions(self, x, R, p) -> PoseExpressions:
         g = model.design_geometry(p, self.options)
         e = model.kinematics_from(x, R, g, self.options)

@@ -71,8 +71,9 @@ def design_geometry(p, options: ModelOptions) -> dict:
 
     Returns a dict with lists ``B``, ``pp`` (platform joints in the platform frame), ``e`` (arm
     in-plane directions) of six (3,) expressions and scalars ``l1``, ``l2``, ``r_P``, ``m_P``,
-    ``I_Pa`` (platform inertia about an in-plane axis), ``I_Pc`` (about its normal), ``IM``, ``m_r``,
-    ``I_perp`` (rod, about a perpendicular axis).
+    ``I_Pa`` (platform inertia about an in-plane axis), ``I_Pc`` (about its normal), ``m_a`` (arm mass),
+    ``IM`` (arm, about its revolute axis), ``m_r``, ``I_perp`` (rod, about a perpendicular axis through its
+    centre), ``I_ax`` (rod, about its own axis).
     """
     r_B, r_P, th_P, l1, l2, rho, r_link, t_plat = (p[k] for k in range(N_PARAMS))
     ratio = r_P * ca.sin(th_P / 2) / r_B
@@ -89,7 +90,7 @@ def design_geometry(p, options: ModelOptions) -> dict:
     m_P = rho * math.pi * r_P ** 2 * t_plat
     m_a = rho * math.pi * r_link ** 2 * l1
     m_r = rho * math.pi * r_link ** 2 * l2
-    return dict(B=B, pp=pp, e=e, l1=l1, l2=l2, r_P=r_P, m_P=m_P,
+    return dict(B=B, pp=pp, e=e, l1=l1, l2=l2, r_P=r_P, m_P=m_P, m_a=m_a,
                 I_Pa=m_P * (3 * r_P ** 2 + t_plat ** 2) / 12, I_Pc=m_P * r_P ** 2 / 2,
                 IM=m_a * (3 * r_link ** 2 + l1 ** 2) / 12 + m_a * l1 ** 2 / 4,
                 m_r=m_r, I_perp=m_r * (3 * r_link ** 2 + l2 ** 2) / 12, I_ax=m_r * r_link ** 2 / 2)

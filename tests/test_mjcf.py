@@ -1,0 +1,181 @@
+"""The MJCF export proved in the real MuJoCo: at many poses the loops close, the platform sits at the pose and
+the actuated joints read the IK values; MuJoCo's joint-space inertia (the minimum-energy completion over the
+passive joints) is hexa_sym's M and its actuated rates are J Ẋ; the servos hold the robot under gravity."""
+import math
+
+import numpy as np
+import pytest
+
+from hexa_sym.errors import InvalidDesignError, InvalidPoseError
+from hexa_sym.mjcf import default_pose, export_mjcf, mjcf_text
+from hexa_sym.robots import ROBOTS, RobotModel, get_robot
+from hexa_sym.robots.hexa.numpy_model import rotation_matrix
+
+from conftest import random_poses
+
+mujoco = pytest.importorskip("mujoco")
+
+#: Every registered robot: its contract must describe its bodies (RobotModel.mechanism).
+EXPORTABLE = list(ROBOTS)
+
+
+def _example(name):
+    e = get_robot(name)
+    if type(e.model()).mechanism is RobotModel.mechanism:
+        pytest.skip(f"robot {name} does not describe its bodies (RobotModel.mechanism) yet")
+    return e.model(), e.design.parse(e.example)
+
+
+def _reachable_poses(model, design, rng, n):
+    """n poses around the workspace centre that every leg reaches (random position and tilt up to 8°)."""
+    full = model.functions()["full"]
+    c = default_pose(model)
+    out = [c]
+    while len(out) < n:
+        q = random_poses(rng, 1, max_rot_deg=8.0)[0]
+        q[:3] += c[:3] - np.array([0.0, 0.0, 0.30])
+        if (np.asarray(full(q, design.params())[1]) >= 0).all():
+            out.append(q)
+    return np.array(out)
+
+
+def _load(design, q):
+    m = mujoco.MjModel.from_xml_string(mjcf_text(design, q))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+    mujoco.mj_forward(m, d)
+    return m, d
+
+
+def _act_qpos(m, n):
+    return np.array([d_ for d_ in (m.jnt_qposadr[m.joint(f"act{i}").id] for i in range(1, n + 1))])
+
+
+def _loop_jacobian(m, d, n):
+    rows = []
+    for i in range(1, n + 1):
+        ja, jb = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        mujoco.mj_jacSite(m, d, ja, None, m.site(f"leg{i}_end").id)
+        mujoco.mj_jacSite(m, d, jb, None, m.site(f"platform_joint{i}").id)
+        rows.append(ja - jb)
+    return np.vstack(rows)
+
+
+@pytest.mark.parametrize("name", EXPORTABLE)
+def test_structure_and_mass(name):
+    model, design = _example(name)
+    m, d = _load(design, None)
+    n = model.n_legs
+    kind = {"gough-stewart": mujoco.mjtJoint.mjJNT_SLIDE}.get(name, mujoco.mjtJoint.mjJNT_HINGE)  # the issue's
+    assert [int(m.joint(f"act{i}").type[0]) for i in range(1, n + 1)] == [kind] * n
+    assert m.jnt_type[m.body("platform").jntadr[0]] == mujoco.mjtJoint.mjJNT_FREE
+    assert m.body("base").jntnum[0] == 0 and m.body("base").parentid[0] == 0
+    assert m.neq == n and all(m.eq_type == mujoco.mjtEq.mjEQ_CONNECT)
+    assert all(m.eq_objtype == mujoco.mjtObj.mjOBJ_SITE)
+    assert m.nu == n and [m.actuator(i).trnid[0] for i in range(n)] == [m.joint(f"act{i}").id for i in range(1, n + 1)]
+    assert not m.dof_armature.any()
+    # total mass from the mass model's definition: ρ π (r_P² t + r² Σ link lengths)
+    a = dict(zip([v.name for v in model.parameters], design.params()))
+    links = 6 * (a["l1"] + a["l2"]) if name == "hexa" else 12 * a["l_min"]
+    expect = a["density"] * math.pi * (a["r_P"] ** 2 * a["platform_thickness"] + a["link_radius"] ** 2 * links)
+    assert m.body_mass.sum() == pytest.approx(expect, rel=1e-14)
+
+
+@pytest.mark.parametrize("name", EXPORTABLE)
+def test_loops_close_at_the_pose_with_ik_values(name, rng):
+    model, design = _example(name)
+    full = model.functions()["full"]
+    worst = 0.0
+    for q in _reachable_poses(model, design, rng, 12):
+        m, d = _load(design, q)
+        eq = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+        assert eq.sum() == 3 * model.n_legs
+        worst = max(worst, np.abs(d.efc_pos[:d.nefc][eq]).max())
+        np.testing.assert_allclose(d.body("platform").xpos, q[:3], atol=1e-14)
+        np.testing.assert_allclose(d.body("platform").xmat.reshape(3, 3), rotation_matrix(*q[3:]), atol=1e-14)
+        theta = np.asarray(full(q, design.params())[0]).ravel()
+        np.testing.assert_allclose(d.qpos[_act_qpos(m, model.n_legs)], theta, atol=1e-13)
+        pts = model.joint_positions(design.params(), q)[0]
+        for i in range(model.n_legs):
+            np.testing.assert_allclose(d.xpos[m.body(f"leg{i + 1}_{_first(m, i + 1)}").id], pts[i, 0], atol=1e-14)
+            np.testing.assert_allclose(d.site(f"leg{i + 1}_end").xpos, pts[i, -1], atol=1e-12)
+    assert worst <= 1e-9, worst
+
+
+def _first(m, leg):
+    """Name suffix of leg ``leg``'s first body (the child of ``base``)."""
+    base = m.body("base").id
+    for b in range(m.nbody):
+        if m.body_parentid[b] == base and m.body(b).name.startswith(f"leg{leg}_"):
+            return m.body(b).name.split("_", 1)[1]
+    raise AssertionError(f"no body of leg {leg}")
+
+
+def joint_space_inertia(m, d, n):
+    """MuJoCo's inertia in the actuated rates: the minimum-energy completion over the passive joints of the
+    closed loops, M_θ = (A M_N⁻¹ Aᵀ)⁻¹ with N a basis of the loop constraints' null space, M_N = Nᵀ M_q N and
+    A the actuated rows of N; also the map Z: θ̇ -> q̇ of that completion."""
+    Mq = np.zeros((m.nv, m.nv))
+    col = np.zeros(m.nv)
+    for k, e in enumerate(np.eye(m.nv)):      # mj_mulM column by column (its signature is stable across versions)
+        mujoco.mj_mulM(m, d, col, e)
+        Mq[:, k] = col
+    Jc = _loop_jacobian(m, d, n)
+    _, s, Vt = np.linalg.svd(Jc)
+    rank = int((s > 1e-10 * s[0]).sum())
+    N = Vt[rank:].T
+    act = [m.jnt_dofadr[m.joint(f"act{i}").id] for i in range(1, n + 1)]
+    A = N[act]
+    MN = N.T @ Mq @ N
+    X = np.linalg.solve(MN, A.T)
+    Mth = np.linalg.inv(A @ X)
+    return 0.5 * (Mth + Mth.T), N @ X @ Mth
+
+
+@pytest.mark.parametrize("name", EXPORTABLE)
+def test_joint_space_inertia_and_rates(name, rng):
+    model, design = _example(name)
+    full = model.functions()["full"]
+    worst = worst_rate = 0.0
+    for q in _reachable_poses(model, design, rng, 6):
+        m, d = _load(design, q)
+        Mth, Z = joint_space_inertia(m, d, model.n_legs)
+        out = full(q, design.params())
+        J, M = np.asarray(out[2]), np.asarray(out[4])
+        worst = max(worst, np.linalg.norm(Mth - M) / np.linalg.norm(M))
+        # the completion's platform twist [v; ω] (world) gives back θ̇ through hexa_sym's J: act rate = θ̇
+        jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        mujoco.mj_jacBody(m, d, jp, jr, m.body("platform").id)
+        twist = np.vstack([jp, jr]) @ Z
+        worst_rate = max(worst_rate, np.abs(J @ twist - np.eye(model.n_legs)).max())
+    assert worst <= 1e-8, worst
+    assert worst_rate <= 1e-9, worst_rate
+
+
+@pytest.mark.parametrize("name", EXPORTABLE)
+def test_servos_hold_home_under_gravity(name):
+    model, design = _example(name)
+    m, d = _load(design, None)
+    x0, R0 = d.body("platform").xpos.copy(), d.body("platform").xmat.copy()
+    drift = 0.0
+    for _ in range(500):                      # 0.5 s
+        mujoco.mj_step(m, d)
+        drift = max(drift, np.linalg.norm(d.body("platform").xpos - x0))
+    assert np.isfinite(d.qpos).all()
+    assert drift <= 1e-3, drift
+    assert np.abs(d.body("platform").xmat - R0).max() <= 1e-2
+
+
+def test_file_and_errors(tmp_path):
+    model, design = _example("hexa")
+    path = export_mjcf(design, tmp_path / "hexa.xml")
+    assert path.read_text() == mjcf_text(design)
+    mujoco.MjModel.from_xml_path(str(path))
+    with pytest.raises(InvalidPoseError, match="reach"):
+        mjcf_text(design, [0.0, 0.0, 1.5, 0.0, 0.0, 0.0])
+    with pytest.raises(InvalidPoseError, match="base plane"):
+        mjcf_text(design, [0.0, 0.0, -0.3, 0.0, 0.0, 0.0])
+    with pytest.raises(InvalidPoseError, match="single"):
+        mjcf_text(design, np.zeros((2, 6)) + [0, 0, 0.3, 0, 0, 0])
+    with pytest.raises(InvalidDesignError, match="design object"):
+        mjcf_text("r_B=0.2", None)
