@@ -46,3 +46,8 @@ def __getattr__(name):
 # robots as plug-ins (the Gough–Stewart platform beside the Hexa), loaded on first use
 _LAZY["GoughStewart"] = ("hexa_sym.robots", "GoughStewart")
 __all__ += ["GoughStewart"]
+
+# MuJoCo export (MJCF) of one design at one pose, for every robot
+_LAZY["export_mjcf"] = ("hexa_sym.mjcf", "export_mjcf")
+_LAZY["mjcf_text"] = ("hexa_sym.mjcf", "mjcf_text")
+__all__ += ["export_mjcf", "mjcf_text"]

@@ -31,7 +31,7 @@ from hexa_sym.robots.poses import as_poses
 
 log = logging.getLogger(__name__)
 
-__all__ = ["export_mjcf", "mjcf_text", "default_pose", "SERVO_HZ", "TIMESTEP", "SERVO_STEP"]
+__all__ = ["export_mjcf", "mjcf_text", "SERVO_HZ", "TIMESTEP", "SERVO_STEP"]
 
 #: Natural frequency [Hz] of each position servo about the pose, on the diagonal of M: kp = ω² M_ii,
 #: kv = 2 ω M_ii (critically damped). The static sag under gravity is then about g/ω² ≈ 0.1 mm.
@@ -95,14 +95,9 @@ def _resolve(design):
     return get_robot(name).model(), np.asarray(design.params(), float)
 
 
-def default_pose(model) -> np.ndarray:
-    """The default pose of drawings and exports: the robot's workspace centre with R = I, (6,)."""
-    return np.concatenate([np.asarray(model.workspace_centre, float), np.zeros(3)])
-
-
 def _check_pose(model, p, pose) -> tuple[np.ndarray, dict]:
     """The pose as (6,), refused unless it lies on the model's side of the base and every leg reaches."""
-    q = default_pose(model) if pose is None else as_poses(pose)
+    q = model.default_pose() if pose is None else as_poses(pose)
     if q.ndim == 2:
         if len(q) != 1:
             raise InvalidPoseError(f"one pose is exported, got {len(q)}; give a single [x, y, z, rx, ry, rz]")
@@ -114,8 +109,8 @@ def _check_pose(model, p, pose) -> tuple[np.ndarray, dict]:
     vals = dict(zip(model.functions()["full"].name_out(), (np.asarray(o, float) for o in out)))
     reach = vals["reach"].ravel()
     if not (reach >= 0).all():
-        legs = [i + 1 for i in np.flatnonzero(~(reach >= 0))]
-        raise InvalidPoseError(f"{model.name} cannot reach pose {q.tolist()}: leg(s) {legs} fall short; choose a "
+        legs = [int(i) + 1 for i in np.flatnonzero(~(reach >= 0))]
+        raise InvalidPoseError(f"{model.name} cannot reach pose {q.tolist()} (m, rad): leg(s) {legs} fall short; choose a "
                                "pose in the workspace")
     return q, vals
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from hexa_sym.errors import InvalidDesignError, InvalidPoseError
-from hexa_sym.mjcf import default_pose, export_mjcf, mjcf_text
+from hexa_sym.mjcf import export_mjcf, mjcf_text
 from hexa_sym.robots import ROBOTS, RobotModel, get_robot
 from hexa_sym.robots.hexa.numpy_model import rotation_matrix
 
@@ -29,7 +29,7 @@ def _example(name):
 def _reachable_poses(model, design, rng, n):
     """n poses around the workspace centre that every leg reaches (random position and tilt up to 8°)."""
     full = model.functions()["full"]
-    c = default_pose(model)
+    c = model.default_pose()
     out = [c]
     while len(out) < n:
         q = random_poses(rng, 1, max_rot_deg=8.0)[0]
@@ -158,7 +158,7 @@ def test_servos_hold_home_under_gravity(name):
     m, d = _load(design, None)
     x0, R0 = d.body("platform").xpos.copy(), d.body("platform").xmat.copy()
     drift = 0.0
-    for _ in range(500):                      # 0.5 s
+    for _ in range(int(round(0.5 / m.opt.timestep))):      # 0.5 s
         mujoco.mj_step(m, d)
         drift = max(drift, np.linalg.norm(d.body("platform").xpos - x0))
     assert np.isfinite(d.qpos).all()
@@ -179,3 +179,37 @@ def test_file_and_errors(tmp_path):
         mjcf_text(design, np.zeros((2, 6)) + [0, 0, 0.3, 0, 0, 0])
     with pytest.raises(InvalidDesignError, match="design object"):
         mjcf_text("r_B=0.2", None)
+
+
+@pytest.mark.parametrize("name", EXPORTABLE)
+def test_cli_export_pose_in_degrees(name, tmp_path, capsys):
+    from hexa_sym.cli import main
+    model, design = _example(name)
+    out = tmp_path / "robot.xml"
+    c = model.default_pose()
+    text = f"{c[0] + 0.01},{c[1]},{c[2]},2,-1,5"
+    assert main(["export", "--robot", name, "--design", get_robot(name).example, "--pose", text, "--out", str(out)]) == 0
+    assert str(out) in capsys.readouterr().out
+    m = mujoco.MjModel.from_xml_path(str(out))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+    mujoco.mj_forward(m, d)
+    np.testing.assert_allclose(d.body("platform").xpos, [c[0] + 0.01, c[1], c[2]], atol=1e-14)
+    np.testing.assert_allclose(d.body("platform").xmat.reshape(3, 3), rotation_matrix(*np.radians([2, -1, 5])),
+                               atol=1e-14)
+    assert out.read_text() == mjcf_text(design, [c[0] + 0.01, c[1], c[2], *np.radians([2, -1, 5])])
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--pose", "0,0,1.5,0,0,0", "--out", "{tmp}/a.xml"], ["reach"]),
+    (["--out", "{tmp}/missing/a.xml"], ["does not exist"]),
+    (["--out", "{tmp}/a.txt"], [".xml"]),
+    (["--pose", "0,0,0.3", "--out", "{tmp}/a.xml"], ["--pose"]),
+])
+def test_cli_export_errors(args, words, tmp_path, capsys):
+    from hexa_sym.cli import main
+    from test_cli_errors import _one_error_line
+    argv = ["export", "--design", get_robot("hexa").example] + [a.format(tmp=tmp_path) for a in args]
+    assert main(argv) == 2
+    _one_error_line(capsys, *words)
+    assert not (tmp_path / "a.xml").exists()

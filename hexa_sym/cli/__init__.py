@@ -1,4 +1,5 @@
-"""Command line interface: ``hexa evaluate | table2 | codegen | optimize | compare | figures``.
+"""Command line interface: ``hexa evaluate | table2 | codegen | optimize | compare | figures | export`` (and the
+commands other modules register).
 
 The CLI prints; the library logs. Bad input exits with status 2 and a one-line message.
 """
@@ -46,6 +47,15 @@ def format_number(v, nd=6):
 
 # --------------------------------------------------------------------------- evaluate
 def cmd_evaluate(args) -> int:
+    from hexa_sym.cli.export import check_plot, write_plot
+    plot = check_plot(args)
+    status = _evaluate(args)
+    if plot is not None:
+        write_plot(args, plot)
+    return status
+
+
+def _evaluate(args) -> int:
     from hexa_sym import Design, global_indices, local_indices
     if not get_robot(args.robot).hand_tuned:
         from hexa_sym.cli.robots import evaluate_robot
@@ -186,6 +196,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--grid", default="paper", help="paper | N | cells:N | gauss:N (global indices)")
     p.add_argument("--json", action="store_true", help="one JSON object (NaN as null)")
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
+    p.add_argument("--plot", metavar="FILE.png", default=None,
+                   help="also draw the robot in 3-D at the (first) --pose, default the workspace centre (.png, .pdf "
+                        "or .svg)")
     _add_robot_option(p)
     _add_model_options(p)
     p.set_defaults(func=cmd_evaluate)
@@ -225,7 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 # modules that add sub-commands: each has register(subparsers); their commands' functions return an exit code
-_EXTRA_COMMANDS = ("cli.optim", "cli.figures", "cli.reference")
+_EXTRA_COMMANDS = ("cli.optim", "cli.figures", "cli.reference", "cli.export")
 
 
 #: Loggers whose INFO lines are the CLI's progress lines (one per stage) without -v.

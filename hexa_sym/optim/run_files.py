@@ -6,6 +6,7 @@ The signed checkpoint container, the manifest checks and the lock are :mod:`hexa
 from __future__ import annotations
 
 import datetime as dt
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -17,12 +18,17 @@ from hexa_sym.optim.options import manifest_value
 from hexa_sym.optim.result import OptimizeResult
 from hexa_sym.optim.rundir import (CHECKPOINT, FRONT, FRONT_G, SUMMARY, atomic_write_text, load_checkpoint,
                                    read_manifest, write_json)
-from hexa_sym.serialize import csv_text
+from hexa_sym.serialize import atomic_write_bytes, csv_text
 
-__all__ = ["RUN_FORMAT", "FRONT_COLUMNS", "load_run", "load_state", "write_outputs", "write_manifest_json", "now_utc"]
+log = logging.getLogger(__name__)
+
+__all__ = ["RUN_FORMAT", "FRONT_COLUMNS", "FRONT_PNG", "write_front_png", "load_run", "load_state", "write_outputs", "write_manifest_json", "now_utc"]
 
 #: Layout of the manifest and of the pickled run state (the checkpoint container's format is rundir's).
 RUN_FORMAT = 1
+
+#: The front's scatter in a finished run directory (:func:`write_front_png`).
+FRONT_PNG = "front.png"
 
 #: Columns of a run's ``front.csv`` for the Hexa (another robot's design columns replace the first five).
 FRONT_COLUMNS = ("r_B", "r_P", "theta_P_deg", "l1", "l2", "eta_J", "eta_M")
@@ -70,7 +76,7 @@ def load_run(run_dir, trust: bool = False) -> OptimizeResult:
 
 
 def write_outputs(run_dir: Path, res: OptimizeResult, names, var_names=FRONT_COLUMNS[:5]) -> None:
-    """Write a finished run's front.csv, front_constraints.csv, history.csv and summary.json."""
+    """Write a finished run's front.csv, front_constraints.csv, history.csv, summary.json and front.png."""
     ref = np.asarray(res.info.get("ref_point", REF_POINT), float)
     rows = np.hstack([res.X, res.F]) if len(res.X) else np.zeros((0, len(var_names) + 2))
     atomic_write_text(run_dir / FRONT, csv_text(tuple(var_names) + FRONT_COLUMNS[5:], rows.tolist()))
@@ -83,3 +89,18 @@ def write_outputs(run_dir: Path, res: OptimizeResult, names, var_names=FRONT_COL
         "best_eta_J": float(res.F[:, 0].max()) if len(res.F) else None,
         "best_eta_M": float(res.F[:, 1].max()) if len(res.F) else None,
         "n_gen": res.info.get("n_gen"), "stop_reason": res.info.get("stop_reason"), "finished": now_utc()})
+    write_front_png(run_dir, res)
+
+
+def write_front_png(run_dir: Path, res: OptimizeResult) -> None:
+    """Write ``front.png`` (:data:`FRONT_PNG`), the front's scatter (:func:`hexa_sym.draw.front_figure`).
+
+    A picture that cannot be drawn is logged as a warning: the run's results are already on disk."""
+    from hexa_sym.draw import front_png_bytes
+    F = np.asarray(res.F, float).reshape(len(res.F), -1)
+    names = FRONT_COLUMNS[5:] if F.shape[1] == 2 else tuple(f"f{k + 1}" for k in range(F.shape[1]))
+    try:
+        data = front_png_bytes(F, names, title=f"{res.algo}: {len(F)} designs, {res.n_evals} evaluations")
+        atomic_write_bytes(run_dir / FRONT_PNG, data)
+    except (ValueError, RuntimeError, OSError) as exc:
+        log.warning("could not write %s: %s", run_dir / FRONT_PNG, exc)

@@ -42,7 +42,8 @@ With ``out=DIR``: ``manifest.json`` (configuration, package versions, platform, 
 algorithm object, the runner's archive, the history and the elapsed time; the final result once done),
 ``lock`` (held while a process works in the directory), ``history.csv`` (one row per
 generation), and at the end ``front.csv`` (r_B, r_P, theta_P_deg, l1, l2, eta_J, eta_M),
-``front_constraints.csv`` (the constraint values G ≤ 0 of the front) and ``summary.json``.
+``front_constraints.csv`` (the constraint values G ≤ 0 of the front), ``summary.json`` and ``front.png``
+(the front's scatter).
 ``resume=DIR`` continues from the last checkpoint and ends with exactly (bitwise) the front of an
 uninterrupted run with the same configuration: the random state lives inside the pickled algorithm and
 nothing else feeds the search. The file formats, the lock and the checks made before a checkpoint is

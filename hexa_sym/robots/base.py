@@ -178,6 +178,10 @@ class RobotModel(abc.ABC):
     #: exports (the paper's cube centre for the robots solving the Hexa's task).
     workspace_centre: tuple = tuple(float(v) for v in WORKSPACE_CENTRE)
 
+    def default_pose(self) -> np.ndarray:
+        """The default pose of drawings and exports: :attr:`workspace_centre` with R = I, (6,) [m, rad]."""
+        return np.concatenate([np.asarray(self.workspace_centre, float), np.zeros(3)])
+
     # ------------------------------------------------------------------ parameters
     @property
     def parameters(self) -> tuple:
