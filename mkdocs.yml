@@ -94,5 +94,6 @@ nav:
   - Scale-out on Dask: distributed.md
   - C API: c-api.md
   - Command line: cli.md
+  - Pictures and MuJoCo export: export.md
   - Paper study: paper-study.md
   - API reference: api.md
