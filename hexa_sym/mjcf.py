@@ -120,6 +120,48 @@ def _body(out: list, indent: str, name: str, pos, R, parent_R) -> None:
     out.append(f'{indent}<body name="{name}" pos="{_v(pos)}" quat="{_v(_quat(Rl))}">')
 
 
+def _legs_xml(mech):
+    """The legs' bodies below ``base`` (each leg a tree of links, written depth first, which is MuJoCo's body
+    and qpos order), and what goes with them: (lines, qpos, actuated (leg, joint name, value), closures
+    (equality name, leg site, platform site, platform point or None for the leg's platform joint))."""
+    rl = mech.link_radius
+    out, qpos, acts, closures = [], [], [], []
+    for i, leg in enumerate(mech.legs, start=1):
+        children, n_closed = {k: [] for k in range(-1, len(leg))}, [0]
+        for k, lk in enumerate(leg):
+            children[k - 1 if lk.parent is None else lk.parent].append(k)
+
+        def emit(k, depth, parent_R, parent_pos):
+            lk, ind = leg[k], "      " + "  " * depth
+            _body(out, ind, f"leg{i}_{lk.name}", parent_R.T @ (lk.pos - parent_pos), lk.R, parent_R)
+            jname = f"act{i}" if lk.actuated else f"leg{i}_{lk.name}"
+            if lk.joint == "ball":
+                out.append(f'{ind}  <joint name="{jname}" type="ball"/>')
+                qpos.extend([1.0, 0.0, 0.0, 0.0])
+            else:
+                out.append(f'{ind}  <joint name="{jname}" type="{lk.joint}" axis="{_v(lk.axis)}" ref="{_f(lk.value)}"/>')
+                qpos.append(lk.value)
+            if lk.actuated:
+                acts.append((i, jname, lk.value))
+            ine = lk.inertial
+            out.append(f'{ind}  <inertial pos="{_v(ine.com)}" mass="{_f(ine.mass)}" diaginertia="{_v(ine.inertia)}"/>')
+            out.append(f'{ind}  <geom type="capsule" fromto="0.0 0.0 0.0 {_v(lk.tip)}" size="{_f(rl)}"/>')
+            if lk.closes_at is not None:
+                n_closed[0] += 1
+                tag = "" if n_closed[0] == 1 else f"_{n_closed[0]}"
+                out.append(f'{ind}  <site name="leg{i}_end{tag}" pos="{_v(lk.closes_at)}"/>')
+                to = None if lk.closes_to is None else np.asarray(lk.closes_to, float)
+                closures.append((f"loop{i}{tag}", f"leg{i}_end{tag}",
+                                 f"platform_joint{i}" if to is None else f"platform_joint{i}{tag}", to))
+            for child in children[k]:
+                emit(child, depth + 1, lk.R, lk.pos)
+            out.append(ind + "</body>")
+
+        for k in children[-1]:
+            emit(k, 0, np.eye(3), np.zeros(3))
+    return out, qpos, acts, closures
+
+
 def mjcf_text(design, pose=None) -> str:
     """The MJCF model (XML text) of ``design`` at ``pose`` (see :mod:`hexa_sym.mjcf` for the conventions).
 
@@ -153,7 +195,6 @@ def mjcf_text(design, pose=None) -> str:
     kp = [omega ** 2 * M[k, k] for k in range(model.n_legs)]
     kv = [2 * omega * M[k, k] for k in range(model.n_legs)]
     dt = _timestep(kp, [_own_inertia(lk) for lk in driven])
-    rl = mech.link_radius
     names = ", ".join(f"{v.name}={_f(x)}" for v, x in zip(model.variables, design.as_array()))
     out = ['<mujoco model="hexa_sym ' + model.name + '">',
            f"  <!-- hexa_sym export of {model.name}: {names}; pose x, y, z [m], rx, ry, rz [rad] = {_v(q)} -->",
@@ -168,29 +209,8 @@ def mjcf_text(design, pose=None) -> str:
     base_r = max(float(np.linalg.norm(leg[0].pos[:2])) for leg in mech.legs)
     out.append(f'      <geom name="base" type="cylinder" size="{_f(base_r)} {_f(mech.platform_thickness / 2)}" '
                f'pos="0.0 0.0 {_f(-mech.platform_thickness / 2)}" rgba="0.4 0.4 0.45 1"/>')
-    qpos, ctrl, acts = [], [], []
-    for i, leg in enumerate(mech.legs, start=1):
-        parent_R, parent_pos = np.eye(3), np.zeros(3)
-        for depth, lk in enumerate(leg):
-            ind = "      " + "  " * depth
-            _body(out, ind, f"leg{i}_{lk.name}", parent_R.T @ (lk.pos - parent_pos), lk.R, parent_R)
-            jname = f"act{i}" if lk.actuated else f"leg{i}_{lk.name}"
-            if lk.joint == "ball":
-                out.append(f'{ind}  <joint name="{jname}" type="ball"/>')
-                qpos += [1.0, 0.0, 0.0, 0.0]
-            else:
-                out.append(f'{ind}  <joint name="{jname}" type="{lk.joint}" axis="{_v(lk.axis)}" ref="{_f(lk.value)}"/>')
-                qpos.append(lk.value)
-            if lk.actuated:
-                acts.append((i, jname, lk.value))
-            ine = lk.inertial
-            out.append(f'{ind}  <inertial pos="{_v(ine.com)}" mass="{_f(ine.mass)}" diaginertia="{_v(ine.inertia)}"/>')
-            out.append(f'{ind}  <geom type="capsule" fromto="0.0 0.0 0.0 {_v(lk.tip)}" size="{_f(rl)}"/>')
-            if lk.closes_at is not None:
-                out.append(f'{ind}  <site name="leg{i}_end" pos="{_v(lk.closes_at)}"/>')
-            parent_R, parent_pos = lk.R, lk.pos
-        for depth in reversed(range(len(leg))):
-            out.append("      " + "  " * depth + "</body>")
+    legs, qpos, acts, closures = _legs_xml(mech)
+    out += legs
     out.append("    </body>")
     out.append(f'    <body name="platform" pos="{_v(mech.x)}" quat="{_v(_quat(mech.R))}">')
     out.append('      <freejoint name="platform"/>')
@@ -201,10 +221,11 @@ def mjcf_text(design, pose=None) -> str:
                'rgba="0.2 0.45 0.8 1"/>')
     for i, c in enumerate(mech.platform_joints, start=1):
         out.append(f'      <site name="platform_joint{i}" pos="{_v(c)}"/>')
+    out += [f'      <site name="{site}" pos="{_v(c)}"/>' for _, _, site, c in closures if c is not None]
     out += ["    </body>", "  </worldbody>", "  <equality>"]
-    out += [f'    <connect name="loop{i}" site1="leg{i}_end" site2="platform_joint{i}"/>'
-            for i in range(1, len(mech.legs) + 1)]
+    out += [f'    <connect name="{name}" site1="{s1}" site2="{s2}"/>' for name, s1, s2, _ in closures]
     out += ["  </equality>", "  <actuator>"]
+    ctrl = []
     for k, (i, jname, value) in enumerate(acts):
         out.append(f'    <position name="{jname}" joint="{jname}" kp="{_f(kp[k])}" kv="{_f(kv[k])}"/>')
         ctrl.append(value)

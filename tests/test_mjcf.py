@@ -51,12 +51,13 @@ def _act_qpos(m, n):
     return np.array([d_ for d_ in (m.jnt_qposadr[m.joint(f"act{i}").id] for i in range(1, n + 1))])
 
 
-def _loop_jacobian(m, d, n):
+def _loop_jacobian(m, d):
+    """The Jacobian (3 neq, nv) of every connect's site1 - site2 (the loop constraints)."""
     rows = []
-    for i in range(1, n + 1):
+    for k in range(m.neq):
         ja, jb = np.zeros((3, m.nv)), np.zeros((3, m.nv))
-        mujoco.mj_jacSite(m, d, ja, None, m.site(f"leg{i}_end").id)
-        mujoco.mj_jacSite(m, d, jb, None, m.site(f"platform_joint{i}").id)
+        mujoco.mj_jacSite(m, d, ja, None, m.eq_obj1id[k])
+        mujoco.mj_jacSite(m, d, jb, None, m.eq_obj2id[k])
         rows.append(ja - jb)
     return np.vstack(rows)
 
@@ -70,7 +71,7 @@ def test_structure_and_mass(name):
     assert [int(m.joint(f"act{i}").type[0]) for i in range(1, n + 1)] == [kind] * n
     assert m.jnt_type[m.body("platform").jntadr[0]] == mujoco.mjtJoint.mjJNT_FREE
     assert m.body("base").jntnum[0] == 0 and m.body("base").parentid[0] == 0
-    assert m.neq == n and all(m.eq_type == mujoco.mjtEq.mjEQ_CONNECT)
+    assert m.neq >= n and all(m.eq_type == mujoco.mjtEq.mjEQ_CONNECT)
     assert all(m.eq_objtype == mujoco.mjtObj.mjOBJ_SITE)
     assert m.nu == n and [m.actuator(i).trnid[0] for i in range(n)] == [m.joint(f"act{i}").id for i in range(1, n + 1)]
     assert not m.dof_armature.any()
@@ -89,7 +90,7 @@ def test_loops_close_at_the_pose_with_ik_values(name, rng):
     for q in _reachable_poses(model, design, rng, 12):
         m, d = _load(design, q)
         eq = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
-        assert eq.sum() == 3 * model.n_legs
+        assert eq.sum() == 3 * m.neq
         worst = max(worst, np.abs(d.efc_pos[:d.nefc][eq]).max())
         np.testing.assert_allclose(d.body("platform").xpos, q[:3], atol=1e-14)
         np.testing.assert_allclose(d.body("platform").xmat.reshape(3, 3), rotation_matrix(*q[3:]), atol=1e-14)
@@ -120,7 +121,7 @@ def joint_space_inertia(m, d, n):
     for k, e in enumerate(np.eye(m.nv)):      # mj_mulM column by column (its signature is stable across versions)
         mujoco.mj_mulM(m, d, col, e)
         Mq[:, k] = col
-    Jc = _loop_jacobian(m, d, n)
+    Jc = _loop_jacobian(m, d)
     _, s, Vt = np.linalg.svd(Jc)
     rank = int((s > 1e-10 * s[0]).sum())
     N = Vt[rank:].T
@@ -141,12 +142,12 @@ def test_joint_space_inertia_and_rates(name, rng):
         m, d = _load(design, q)
         Mth, Z = joint_space_inertia(m, d, model.n_legs)
         out = full(q, design.params())
-        J, M = np.asarray(out[2]), np.asarray(out[4])
+        J, M = np.asarray(out[2]), np.asarray(out[4]).reshape(model.n_legs, model.n_legs)
         worst = max(worst, np.linalg.norm(Mth - M) / np.linalg.norm(M))
         # the completion's platform twist [v; ω] (world) gives back θ̇ through hexa_sym's J: act rate = θ̇
         jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
         mujoco.mj_jacBody(m, d, jp, jr, m.body("platform").id)
-        twist = np.vstack([jp, jr]) @ Z
+        twist = (np.vstack([jp, jr]) @ Z)[:J.shape[1]]        # [v; ω], or v for a translational robot
         worst_rate = max(worst_rate, np.abs(J @ twist - np.eye(model.n_legs)).max())
     assert worst <= 1e-8, worst
     assert worst_rate <= 1e-9, worst_rate
@@ -164,6 +165,53 @@ def test_servos_hold_home_under_gravity(name):
     assert np.isfinite(d.qpos).all()
     assert drift <= 1e-3, drift
     assert np.abs(d.body("platform").xmat - R0).max() <= 1e-2
+
+
+def test_a_leg_may_be_a_tree(monkeypatch, rng):
+    """Each Hexa rod split into two half rods on the arm (a parallelogram of zero width: the second hangs from
+    the arm by ``parent`` and meets the platform at ``closes_to``): the same robot, so the loops close and
+    MuJoCo's inertia is still hexa_sym's M; the redundant loops leave the completion unchanged."""
+    import dataclasses
+
+    from hexa_sym.robots.hexa.contract import HexaModel
+    from hexa_sym.robots.mechanism import Inertial
+    plain = HexaModel.mechanism
+
+    def split(self, p, q):
+        mech = plain(self, p, q)
+        legs = []
+        for i, (arm, rod) in enumerate(mech.legs):
+            half = Inertial(rod.inertial.mass / 2, rod.inertial.com, rod.inertial.inertia / 2)
+            legs.append((arm, dataclasses.replace(rod, inertial=half),
+                         dataclasses.replace(rod, name="rod_b", inertial=half, parent=0,
+                                             closes_to=mech.platform_joints[i])))
+        return dataclasses.replace(mech, legs=tuple(legs))
+
+    monkeypatch.setattr(HexaModel, "mechanism", split)
+    model, design = _example("hexa")
+    q = _reachable_poses(model, design, rng, 2)[1]
+    m, d = _load(design, q)
+    assert m.neq == 12 and m.body("leg3_rod_b").parentid[0] == m.body("leg3_arm").id
+    eq = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+    assert np.abs(d.efc_pos[:d.nefc][eq]).max() <= 1e-9
+    Mth, _ = joint_space_inertia(m, d, 6)
+    M = np.asarray(model.functions()["full"](q, design.params())[4])
+    assert np.linalg.norm(Mth - M) / np.linalg.norm(M) <= 1e-8
+
+
+def test_six_digits_would_not_do(rng):
+    """The loop-closure check has teeth: the same file with every number rounded to 6 significant digits (what
+    MuJoCo's own writer keeps) leaves loops open by more than 1e-9 m."""
+    import re
+    model, design = _example("hexa")
+    q = _reachable_poses(model, design, rng, 2)[1]
+    text = re.sub(r"-?\d+\.\d+(?:e[-+]?\d+)?", lambda mt: f"{float(mt.group()):.6g}", mjcf_text(design, q))
+    m = mujoco.MjModel.from_xml_string(text)
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+    mujoco.mj_forward(m, d)
+    eq = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+    assert np.abs(d.efc_pos[:d.nefc][eq]).max() > 1e-9
 
 
 def test_file_and_errors(tmp_path):

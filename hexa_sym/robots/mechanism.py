@@ -1,10 +1,11 @@
 """A robot's bodies at one pose, as numbers: what a simulator export needs (:meth:`RobotModel.mechanism`).
 
-A :class:`Mechanism` is the platform plus one serial chain of moving bodies (:class:`Link`) per leg,
-from the base to the platform, each body with its frame in the world at the pose, the joint that
-connects it to the previous body (or to the base), and its inertial: exactly the bodies and values of
-the robot's mass model. The last body of each leg meets the platform at a point (``closes_at``); the
-loop is closed there by a spherical contact between that point and the leg's platform joint.
+A :class:`Mechanism` is the platform plus the moving bodies (:class:`Link`) of each leg, from the base to
+the platform (a serial chain, or a tree), each body with its frame in the world at the pose, the joint
+that connects it to its parent body (or to the base), and its inertial: exactly the bodies and values of
+the robot's mass model. A body that meets the platform does so at a point (``closes_at``); the loop is
+closed there by a spherical constraint between that point and the leg's platform joint (or another
+point of the platform, ``closes_to``).
 
 The description names no simulator; :mod:`hexa_sym.mjcf` writes it as MuJoCo XML.
 """
@@ -65,8 +66,14 @@ class Link:
     tip : (3,) ndarray
         The far end of the body in its frame [m] (the next body's origin, or ``closes_at``), for drawing.
     closes_at : (3,) ndarray or None
-        For the last body of a leg: the point in the body frame that coincides with the leg's platform
-        joint.
+        For a body that meets the platform (the last body of a serial leg): the point in the body frame that
+        coincides with the leg's platform joint (or with ``closes_to``).
+    closes_to : (3,) ndarray or None
+        The point in the platform frame that ``closes_at`` meets, when it is not the leg's platform joint (e.g.
+        the two rods of a parallelogram).
+    parent : int or None
+        Index in the leg of the body this one hangs from: None for the previous body of the tuple (a serial
+        chain; the base for the first), -1 for the base (a leg may be a tree, e.g. two rods on one arm).
     """
 
     name: str
@@ -79,6 +86,8 @@ class Link:
     inertial: Inertial
     tip: np.ndarray
     closes_at: np.ndarray | None = None
+    closes_to: np.ndarray | None = None
+    parent: int | None = None
 
 
 @dataclass(frozen=True)
