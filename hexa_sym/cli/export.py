@@ -47,9 +47,8 @@ def write_plot(args, path: Path) -> None:
     """Draw the design of ``hexa evaluate`` at its first ``--pose`` (default the workspace centre) into ``path``."""
     from hexa_sym.draw import save_robot_figure
     pose = parse_pose(args.pose[0]) if args.pose else None
-    opts = None
-    if args.robot == "hexa":     # the CLI's model options are the Hexa's (other robots refuse them)
-        opts = dict(branch=args.branch, arm_planes=args.arm_planes, inertia_frame=args.inertia_frame)
+    # the model options (the Hexa's; `hexa evaluate` has refused them for a robot without options)
+    opts = dict(branch=args.branch, arm_planes=args.arm_planes, inertia_frame=args.inertia_frame)
     save_robot_figure(_design(args), path, pose, options=opts)
     log.info("wrote the drawing %s", path)
 
