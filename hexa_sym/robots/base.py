@@ -35,6 +35,7 @@ import numpy as np
 
 from hexa_sym.errors import InvalidDesignError
 from hexa_sym.robots.hexa.model import pose_vector, rotation_matrix
+from hexa_sym.robots.hexa.paper import WORKSPACE_CENTRE
 from hexa_sym.robots.sx_numpy import numpy_function
 
 #: Tolerance that turns a strict rule g(p) < 0 into the closed constraint g(p) + STRICT_MARGIN <= 0 that
@@ -173,6 +174,13 @@ class RobotModel(abc.ABC):
     #: below it (z < 0). A pose on the plane or on the other side is outside the model's domain, for
     #: every robot alike.
     domain_side: int = 1
+    #: Centre of the robot's task workspace [x, y, z] [m]: the default pose (with R = I) of drawings and
+    #: exports (the paper's cube centre for the robots solving the Hexa's task).
+    workspace_centre: tuple = tuple(float(v) for v in WORKSPACE_CENTRE)
+
+    def default_pose(self) -> np.ndarray:
+        """The default pose of drawings and exports: :attr:`workspace_centre` with R = I, (6,) [m, rad]."""
+        return np.concatenate([np.asarray(self.workspace_centre, float), np.zeros(3)])
 
     # ------------------------------------------------------------------ parameters
     @property
@@ -308,6 +316,64 @@ class RobotModel(abc.ABC):
         radius of the smallest vertical cylinder about the z axis holding every joint) use them.
         """
         raise NotImplementedError(f"robot {self.name!r} does not state its joint positions (leg_points)")
+
+    def mechanism(self, p, q):
+        """Every moving body at one reachable pose, as numbers (for simulator exports, :mod:`hexa_sym.mjcf`).
+
+        Parameters
+        ----------
+        p : (n_params,) ndarray
+            Model parameter row (:meth:`params`).
+        q : (6,) ndarray
+            A reachable pose [x, y, z (m), rx, ry, rz (rad)].
+
+        Returns
+        -------
+        hexa_sym.robots.mechanism.Mechanism
+            The platform and, per leg, its chain of bodies (joint kind, axis, reading, inertial), with exactly
+            the bodies and values of the robot's mass model, on the branch of the inverse kinematics.
+        """
+        raise NotImplementedError(f"robot {self.name!r} does not describe its bodies (mechanism)")
+
+    @functools.lru_cache(maxsize=None)  # noqa: B019 - one model instance per robot, kept for the process
+    def points_function(self) -> ca.Function:
+        """:meth:`leg_points` as the CasADi function ``robot_points`` (q[6], p -> points (3, n_legs *
+        chain_points)), q = [x, y, z (m), rx, ry, rz (rad)] with R = Rz Ry Rx (built once per model)."""
+        q = ca.SX.sym("q", 6)
+        p = ca.SX.sym("p", self.n_params)
+        pts = self.leg_points(q[0:3], rotation_matrix(q[3], q[4], q[5]), p)
+        if pts.shape != (3, self.n_legs * self.chain_points):
+            raise RuntimeError(f"{self.name}.leg_points returned shape {pts.shape}, expected "
+                               f"(3, {self.n_legs * self.chain_points})")
+        return ca.Function("robot_points", [q, p], [pts], ["q", "p"], ["points"], {"cse": True})
+
+    def joint_positions(self, params, poses) -> np.ndarray:
+        """Joint positions of every leg at every pose, numerically (:meth:`leg_points`).
+
+        Parameters
+        ----------
+        params : (n_params,) or (N, n_params)
+            Model parameter row(s) (:meth:`params`; angles in radians): one row for every pose, or one
+            per pose.
+        poses : (6,) or (N, 6)
+            Poses [x, y, z (m), rx, ry, rz (rad)], R = Rz(rz) Ry(ry) Rx(rx).
+
+        Returns
+        -------
+        (N, n_legs, chain_points, 3) ndarray
+            ``[k, i, j]`` is joint j of leg i (0 the base joint, ``chain_points - 1`` the platform joint)
+            at pose k, in the world frame [m], on the inverse kinematics' branch.
+        """
+        from hexa_sym.robots.poses import as_poses
+        q = as_poses(poses)
+        P = np.atleast_2d(np.asarray(params, float))
+        if P.shape[1] != self.n_params or len(P) not in (1, len(q)):
+            raise InvalidDesignError(f"{self.name} parameter rows must have shape ({self.n_params},) or "
+                                     f"({len(q)}, {self.n_params}), got {np.shape(params)}")
+        P = np.broadcast_to(P, (len(q), self.n_params))
+        out = np.asarray(self.points_function().map(len(q))(q.T, P.T))      # (3, N * n_legs * k)
+        k = self.chain_points
+        return out.reshape(3, len(q), self.n_legs, k).transpose(1, 2, 3, 0).copy()
 
     @functools.lru_cache(maxsize=None)  # noqa: B019 - one model instance per robot, kept for the process
     def functions(self) -> dict:
