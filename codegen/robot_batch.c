@@ -3,10 +3,20 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include "robot_batch.h"
-#include "hexa_gram.h"
 #include "robot_gen.h"
 #include "robot_sizes.h"
 #include "batch_common.h"
+
+/* 1/cond_2 of J_d and M J (ROBOT_NDOF x ROBOT_NDOF, column-major) into k2[0], k2[1] */
+#if ROBOT_NDOF == 6
+#include "hexa_gram.h"
+#define INV_COND_PAIR(A, B, k2) hexa_inv_cond_fast6x2((A), (B), (k2))
+#elif ROBOT_NDOF == 3
+#include "cond_small.h"
+#define INV_COND_PAIR(A, B, k2) ((k2)[0] = inv_cond3(A), (k2)[1] = inv_cond3(B))
+#else
+#error "robot_batch.c has condition kernels for ROBOT_NDOF 6 and 3 only"
+#endif
 
 #define POSE_NOUT (4 + ROBOT_NQUANT)
 #define GLOBAL_NOUT (6 + ROBOT_NQUANT)
@@ -32,7 +42,7 @@ static int design_ok(const double *p, work_t *wk) {
 
 /* X: pose vector [x; vec(R)], p: parameters; o: POSE_NOUT outputs */
 static void eval_pose(const double *X, const double *p, double *o, work_t *wk) {
-    double reach[ROBOT_NLEG], Jd[36], MJ[36];
+    double reach[ROBOT_NLEG], Jd[ROBOT_NDOF * ROBOT_NDOF], MJ[ROBOT_NDOF * ROBOT_NDOF];
     int i;
     wk->arg[0] = X; wk->arg[1] = p;
     wk->res[0] = reach; wk->res[1] = Jd; wk->res[2] = MJ; wk->res[3] = o + 4;
@@ -40,7 +50,7 @@ static void eval_pose(const double *X, const double *p, double *o, work_t *wk) {
     double rmin = reach[0];
     for (i = 1; i < ROBOT_NLEG; ++i) rmin = reach[i] < rmin ? reach[i] : rmin;
     double kj = NAN, km = NAN;
-    if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
+    if (rmin >= 0.0) { double k2[2]; INV_COND_PAIR(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
     int ok = rmin >= 0.0 && isfinite(kj) && isfinite(km) && kj > 0.0 && km > 0.0;
     o[0] = ok ? kj : NAN; o[1] = ok ? km : NAN; o[2] = ok ? 1.0 : 0.0; o[3] = rmin;
 }

@@ -45,4 +45,5 @@ def __getattr__(name):
 
 # robots as plug-ins (the Gough–Stewart platform beside the Hexa), loaded on first use
 _LAZY["GoughStewart"] = ("hexa_sym.robots", "GoughStewart")
-__all__ += ["GoughStewart"]
+_LAZY["Delta"] = ("hexa_sym.robots", "Delta")
+__all__ += ["GoughStewart", "Delta"]

@@ -2,7 +2,8 @@
 
 The robot's CasADi functions ``robot_exists``, ``robot_pose`` and ``robot_core`` are generated into
 ``robot_gen.c`` and compiled, with the hand-written loops of ``codegen/robot_batch.c`` and the
-project's inverse-condition-number kernels (``codegen/hexa_gram.c``, ``hexa_kernels.c``), into one
+project's inverse-condition-number kernels (``codegen/hexa_gram.c``, ``hexa_kernels.c`` for 6 DOF,
+``codegen/cond_small.h`` for 3 DOF), into one
 shared library per robot, cached by :func:`hexa_sym.compiled.compile.build_shared_library`. The CasADi virtual
 machine with numpy's SVD is the fallback (and the second path the tests compare against).
 """
@@ -25,7 +26,7 @@ from hexa_sym.robots.base import RobotModel
 
 log = logging.getLogger(__name__)
 
-HAND_WRITTEN = ("robot_batch.c", "robot_batch.h") + KERNELS
+HAND_WRITTEN = ("robot_batch.c", "robot_batch.h", "cond_small.h") + KERNELS
 BACKENDS = ("compiled", "casadi")
 
 
@@ -50,6 +51,7 @@ def generated_sources(model: RobotModel) -> dict[str, str]:
         "/* sizes of the generated robot functions (written by hexa_sym.compiled.generic) */",
         "#ifndef ROBOT_SIZES_H", "#define ROBOT_SIZES_H", f"/* robot: {model.name} */",
         f"#define ROBOT_NPARAM {model.n_params}", f"#define ROBOT_NLEG {model.n_legs}",
+        f"#define ROBOT_NDOF {model.n_dof}",
         f"#define ROBOT_NQUANT {len(model.quantities)}", *existence_defines("ROBOT", model),
         f"#define ROBOT_SZ_ARG {mx('sz_arg')}", f"#define ROBOT_SZ_RES {mx('sz_res')}",
         f"#define ROBOT_SZ_IW {mx('sz_iw')}", f"#define ROBOT_SZ_W {mx('sz_w')}", "#endif", ""])
@@ -198,7 +200,8 @@ class RobotEvaluator:
         safe = np.where(ok[:, None], P, _safe_row(m))
         X = np.asarray(f["pose"](Q.T))                          # (12, N)
         reach, J_d, MJ, quant = f["core"](np.tile(X, (1, n)), np.repeat(safe.T, N, axis=1))
-        blocks = lambda a: np.asarray(a).reshape(6, K, 6).transpose(1, 0, 2)  # noqa: E731
+        d = m.n_dof
+        blocks = lambda a: np.asarray(a).reshape(d, K, d).transpose(1, 0, 2)  # noqa: E731
         rmin = np.asarray(reach).min(axis=0)
         kj, km = inv_cond(blocks(J_d)), inv_cond(blocks(MJ))
         valid = np.repeat(ok, N)

@@ -15,7 +15,6 @@ import numpy as np
 from hexa_sym.errors import InvalidDesignError, InvalidOptionError
 from hexa_sym.indices import ResultMapping
 from hexa_sym.robots.hexa.options import ModelOptions, as_options
-from hexa_sym.robots.poses import as_poses
 from hexa_sym.workspace import make_grid
 from hexa_sym.robots import ROBOTS, get_robot, robot_of
 from hexa_sym.robots.base import RobotModel
@@ -28,11 +27,13 @@ class RobotLocalIndices(ResultMapping):
 
     Attributes
     ----------
-    theta : (N, 6) actuated joint variables (leg lengths [m] for the Gough–Stewart platform)
-    J, J_d, M, MJ : (N, 6, 6) Jacobian (θ̇ = J Ẋ), homogenised Jacobian, joint-space mass matrix, M·J
+    theta : (N, n_legs) actuated joint variables (leg lengths [m] for the Gough–Stewart platform)
+    J, J_d, M, MJ : (N, n, n) Jacobian (θ̇ = J Ẋ), homogenised Jacobian, joint-space mass matrix, M·J
+        (n = the model's ``n_dof``: 6, or 3 for a translational robot)
     inv_kJ, inv_kM : (N,) 1/cond₂(J_d), 1/cond₂(M J)
     reachable : (N,) bool
     reach_min : (N,) smallest per-leg reach margin (>= 0 where every leg reaches)
+    singular : (N,) bool, every leg reaches but J_d or M J is singular (1/k zero or not finite)
     quantities : dict name -> (N,) the robot's per-pose constraint quantities (``model.quantities``)
     robot : registry name
     """
@@ -46,6 +47,7 @@ class RobotLocalIndices(ResultMapping):
     inv_kM: np.ndarray
     reachable: np.ndarray
     reach_min: np.ndarray
+    singular: np.ndarray
     quantities: dict
     robot: str
 
@@ -129,15 +131,17 @@ def robot_local_indices(design, poses, robot: str, *, backend: str = "compiled",
         raise InvalidDesignError(f"local_indices takes one design, got {len(P)}")
     if not valid[0]:
         model.check_params(P[0])        # raises quoting the broken rule
-    q = as_poses(poses)
+    q = model.model_poses(poses)
     N = len(q)
     pq = _evaluator(model, backend).pose_quantities(P, q)
     full = model.functions()["full"].map(N)
     theta, _, J, J_d, M, MJ, quant = (np.asarray(a) for a in full(q.T, np.repeat(P.T, N, axis=1)))
     ok = pq["reachable"][0]
 
+    d = model.n_dof
+
     def blocks(a):
-        a = a.reshape(6, N, 6).transpose(1, 0, 2).copy()
+        a = a.reshape(d, N, d).transpose(1, 0, 2).copy()
         a[~ok] = np.nan
         return a
 
@@ -150,7 +154,8 @@ def robot_local_indices(design, poses, robot: str, *, backend: str = "compiled",
         quants[qd.name] = v
     return RobotLocalIndices(theta=th, J=blocks(J), J_d=blocks(J_d), M=blocks(M), MJ=blocks(MJ),
                              inv_kJ=pq["inv_kJ"][0], inv_kM=pq["inv_kM"][0], reachable=ok,
-                             reach_min=pq["reach_min"][0], quantities=quants, robot=robot)
+                             reach_min=pq["reach_min"][0], singular=(pq["reach_min"][0] >= 0) & ~ok,
+                             quantities=quants, robot=robot)
 
 
 def robot_global_indices(designs, grid, robot: str, *, backend: str = "compiled", fold: bool = True,
@@ -160,7 +165,7 @@ def robot_global_indices(designs, grid, robot: str, *, backend: str = "compiled"
     model = get_robot(robot).model()
     P, valid = design_rows(designs, model)
     g = make_grid(grid)
-    res = _evaluator(model, backend).global_quantities(P, g.poses, g.weights, fold=fold)
+    res = _evaluator(model, backend).global_quantities(P, model.model_poses(g.poses), g.weights, fold=fold)
     names = [q.name for q in model.quantities]
     return RobotGlobalIndices(**{k: v for k, v in res.items() if k not in names},
                               quantities={k: res[k] for k in names}, valid=valid, grid=g.name, robot=robot)

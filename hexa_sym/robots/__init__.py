@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from hexa_sym.robots.base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel, Symmetry
+from hexa_sym.robots.delta.model import DELTA, Delta, DeltaModel
 from hexa_sym.robots.gough_stewart.model import GOUGH_STEWART, GoughStewart, GoughStewartLimits, GoughStewartModel
 from hexa_sym.robots.hexa.contract import HexaModel, hexa_model
 
@@ -20,9 +21,10 @@ class RobotEntry:
     Attributes
     ----------
     name : registry name (the ``robot=`` / ``--robot`` value)
-    design : the design class (``Design`` or ``GoughStewart``); ``design.parse(text)`` reads a design string
+    design : the design class (``Design``, ``GoughStewart`` or ``Delta``); ``design.parse(text)`` reads a design string
     model : ``model(options=None) -> RobotModel``, the robot's contract model
-    example : a design string of a design that reaches the paper grid (the C bundle's example)
+    example : a design string of a design that reaches its task grid (``model().task_grid``; the C bundle's
+        example)
     hand_tuned : True for the Hexa, whose indices go through its own hand-tuned evaluator
     """
 
@@ -43,6 +45,7 @@ ROBOTS: dict[str, RobotEntry] = {
                        hand_tuned=True),
     "gough-stewart": RobotEntry("gough-stewart", GoughStewart, lambda options=None: GOUGH_STEWART,
                                 "r_B=0.27,r_P=0.28,theta_B=85,theta_P=12,l_min=0.26,l_max=0.44"),
+    "delta": RobotEntry("delta", Delta, lambda options=None: DELTA, "r_B=0.2,r_P=0.05,l_A=0.2,l_B=0.45"),
 }
 
 
@@ -71,4 +74,4 @@ def robot_of(design) -> str | None:
 
 __all__ = ["ROBOTS", "RobotEntry", "get_robot", "robot_of", "RobotModel", "Parameter", "ExistenceRule",
            "Symmetry", "PoseQuantity", "PoseExpressions", "MIRROR_Y", "GOUGH_STEWART", "GoughStewart",
-           "GoughStewartModel", "GoughStewartLimits", "HexaModel", "hexa_model"]
+           "GoughStewartModel", "GoughStewartLimits", "HexaModel", "hexa_model", "DELTA", "Delta", "DeltaModel"]

@@ -33,8 +33,9 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from hexa_sym.errors import InvalidDesignError
+from hexa_sym.errors import InvalidDesignError, InvalidPoseError
 from hexa_sym.robots.hexa.model import pose_vector, rotation_matrix
+from hexa_sym.robots.poses import as_poses
 from hexa_sym.robots.sx_numpy import numpy_function
 
 #: Tolerance that turns a strict rule g(p) < 0 into the closed constraint g(p) + STRICT_MARGIN <= 0 that
@@ -127,14 +128,18 @@ class PoseQuantity:
 
 @dataclass
 class PoseExpressions:
-    """Symbolic outputs of a robot model at one pose (CasADi SX; 6 legs, 6 DOF)."""
+    """Symbolic outputs of a robot model at one pose (CasADi SX; n = the model's ``n_dof``).
+
+    A robot of 6 DOF has Ẋ = [v; ω]; a translational robot of 3 DOF (:attr:`RobotModel.translational`)
+    has Ẋ = v, and J has no rotational columns (J_d = J).
+    """
 
     theta: ca.SX        # (n_legs,) actuated joint variables
     reach: ca.SX        # (n_legs,) reach margins, >= 0 where the leg reaches
-    J: ca.SX            # (6, 6) θ̇ = J Ẋ, Ẋ = [v; ω] (world frame)
-    J_d: ca.SX          # (6, 6) J with rotational columns divided by the characteristic length
-    M: ca.SX            # (6, 6) joint-space mass matrix
-    MJ: ca.SX           # (6, 6) M·J
+    J: ca.SX            # (n, n) θ̇ = J Ẋ, Ẋ = [v; ω] (world frame), or Ẋ = v for a translational robot
+    J_d: ca.SX          # (n, n) J with rotational columns divided by the characteristic length
+    M: ca.SX            # (n, n) joint-space mass matrix
+    MJ: ca.SX           # (n, n) M·J
     quantities: ca.SX   # (k,) per-pose constraint quantities (see PoseQuantity)
     #: Smooth per-leg values of a quantity, by quantity name: the quantity is their minimum, and the
     #: ε-constraint NLP imposes each of them >= the quantity's floor (hexa_sym.optim.eps_ipopt.models).
@@ -158,6 +163,13 @@ class RobotModel(abc.ABC):
         Names of the per-pose constraint quantities, in output order.
     symmetries : tuple of Symmetry
     n_legs : int
+    n_dof : int
+        Degrees of freedom of the platform, the size of J, J_d, M and M J (6, or 3 for a translational
+        robot). Poses stay 6-vectors (x, y, z, rx, ry, rz) in every layer.
+    translational : bool
+        The platform only translates: a pose must have zero rotation (:meth:`model_poses`).
+    task_grid : str
+        The grid spec (:func:`hexa_sym.make_grid`) of the robot's task workspace.
     """
 
     name: str = ""
@@ -166,6 +178,9 @@ class RobotModel(abc.ABC):
     quantities: tuple = ()
     symmetries: tuple = ()
     n_legs: int = 6
+    n_dof: int = 6
+    translational: bool = False
+    task_grid: str = "paper"
     #: Points per leg that :meth:`leg_points` returns, from the base joint to the platform joint (e.g. 3 for
     #: a leg base joint -> elbow -> platform joint, 2 for a prismatic leg).
     chain_points: int = 2
@@ -173,6 +188,32 @@ class RobotModel(abc.ABC):
     #: below it (z < 0). A pose on the plane or on the other side is outside the model's domain, for
     #: every robot alike.
     domain_side: int = 1
+
+    # ------------------------------------------------------------------ poses
+    def model_poses(self, poses) -> np.ndarray:
+        """Validate poses for this robot as an (N, 6) array [x, y, z (m), rx, ry, rz (rad)].
+
+        A translational robot also takes (N, 3) positions (or one (3,) position) and refuses a pose
+        with a rotation.
+
+        Raises
+        ------
+        InvalidPoseError
+            a malformed pose array, or a rotation given to a translational robot.
+        """
+        if self.translational:
+            a = np.asarray(poses)
+            if a.dtype.kind in "iuf" and a.ndim in (1, 2) and a.shape[-1] == 3:
+                a = np.atleast_2d(np.asarray(a, float))
+                poses = np.hstack([a, np.zeros((len(a), 3))])
+        q = as_poses(poses)
+        if self.translational:
+            rot = np.flatnonzero((q[:, 3:] != 0.0).any(axis=1))
+            if rot.size:
+                raise InvalidPoseError(
+                    f"pose(s) {rot[:10].tolist()} have a rotation, but the {self.name} platform only translates; "
+                    f"give zero rx, ry, rz or (N, 3) positions")
+        return q
 
     # ------------------------------------------------------------------ parameters
     @property

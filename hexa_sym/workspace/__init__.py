@@ -20,6 +20,10 @@ Grid specifications
 ``"positions|tilt=T,torsion=S|rule"``
     a 6-D grid (the same as ``make_grid("positions", orientations="tilt=T,torsion=S",
     orientation_rule="rule")``); this is also the name of such a grid, so a name rebuilds its grid.
+``"positions@x=X,y=Y,z=Z"``
+    the position grid ``positions`` in the cube moved to the centre (X, Y, Z) [m] (components not given
+    keep the default centre), e.g. ``"paper@z=-0.3"``, the cube mirrored below the base (the task of a
+    robot hanging below its base); a grid's name carries its centre, so a name rebuilds its grid.
 ``"hexa-6d"``, ``"hexa-6d-avg"``
     the named task workspaces of :func:`task_grid`.
 """
@@ -29,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexa_sym.errors import InvalidOptionError
+from hexa_sym.errors import InvalidOptionError, PoseOutsideDomainError
 from hexa_sym.robots.hexa.paper import WORKSPACE_CENTRE, WORKSPACE_HALF_SIDE
 from hexa_sym.robots.poses import as_poses, check_pose_domain
 
@@ -38,7 +42,9 @@ from hexa_sym.robots.poses import as_poses, check_pose_domain
 class Grid:
     """Poses (N, 6) [x, y, z, rx, ry, rz] and weights (N,) summing to 1.
 
-    Raises :class:`~hexa_sym.errors.PoseOutsideDomainError` for a pose at or below the base plane.
+    ``side`` is the side of the base plane z = 0 the poses lie on (+1 above, −1 below: the task of a
+    robot whose platform hangs below its base, ``RobotModel.domain_side``). Raises
+    :class:`~hexa_sym.errors.PoseOutsideDomainError` for a pose on the plane or on the other side.
     """
 
     name: str
@@ -46,7 +52,12 @@ class Grid:
     weights: np.ndarray
 
     def __post_init__(self):
-        check_pose_domain(as_poses(self.poses))
+        q = as_poses(self.poses)
+        if self.side == 1:
+            check_pose_domain(q)
+        elif not (self.side == -1 and (q[:, 2] < 0.0).all()):
+            raise PoseOutsideDomainError(f"grid {self.name!r} of side {self.side} must lie below the base "
+                                         f"plane (every z < 0 m); give side=1 for a grid above it")
 
     @property
     def n(self) -> int:
@@ -58,6 +69,7 @@ class Grid:
     orientations: str = "level"
     n_orientations: int = 1
     angles: np.ndarray | None = None
+    side: int = 1
 
     @property
     def n_positions(self) -> int:
@@ -149,6 +161,8 @@ def make_grid(spec="paper", *, orientations=None, orientation_rule: str = "gauss
     if orientations is not None:
         return _with_orientations(make_grid(spec, centre=centre, half_side=half_side), orientations,
                                   orientation_rule)
+    if isinstance(spec, str) and "@" in spec:      # "positions@x=X,y=Y,z=Z": the cube moved to that centre
+        spec, centre = _parse_centre(spec, centre)
     kind, n = _parse(spec)
     t, w = _axis_nodes(kind, n)
     X, Y, Z = np.meshgrid(t, t, t, indexing="ij")
@@ -160,7 +174,25 @@ def make_grid(spec="paper", *, orientations=None, orientation_rule: str = "gauss
     poses[:, 2] = c[2] + half_side * Z.ravel()
     weights = (WX * WY * WZ).ravel()
     name = "paper" if (isinstance(spec, str) and spec.strip().lower() == "paper") else f"{kind}:{n}"
-    return Grid(name, poses, weights / weights.sum())
+    moved = [f"{k}={v:g}" for k, v, v0 in zip("xyz", c, WORKSPACE_CENTRE) if v != v0]
+    name += "@" + ",".join(moved) if moved else ""
+    return Grid(name, poses, weights / weights.sum(), side=-1 if c[2] < 0 else 1)
+
+
+def _parse_centre(spec: str, centre) -> tuple[str, tuple]:
+    """("positions", centre) from ``"positions@x=X,y=Y,z=Z"`` (any of x, y, z [m]; the others from centre)."""
+    base, _, text = spec.partition("@")
+    c = dict(zip("xyz", (float(v) for v in centre)))
+    for item in filter(None, (t.strip() for t in text.split(","))):
+        key, eq, val = (t.strip() for t in item.partition("="))
+        try:
+            if key not in c or not eq:
+                raise ValueError
+            c[key] = float(val)
+        except ValueError:
+            raise InvalidOptionError(f"grid {spec!r} not understood: write the centre as 'positions@x=X,y=Y,z=Z' "
+                                     "(metres, e.g. 'paper@z=-0.3')") from None
+    return base.strip(), (c["x"], c["y"], c["z"])
 
 
 def _with_orientations(pos: Grid, orientations, rule: str) -> Grid:
@@ -173,7 +205,7 @@ def _with_orientations(pos: Grid, orientations, rule: str) -> Grid:
     weights = np.outer(pos.weights, w_o).ravel()
     label = f"tilt={T:g},torsion={S:g}"
     rule = "".join(str(rule).lower().split())
-    return Grid(f"{pos.name}|{label}|{rule}", poses, weights / weights.sum(), label, K, angles)
+    return Grid(f"{pos.name}|{label}|{rule}", poses, weights / weights.sum(), label, K, angles, pos.side)
 
 
 TASK_GRIDS = ("hexa-6d", "hexa-6d-avg")

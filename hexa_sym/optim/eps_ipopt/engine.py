@@ -241,23 +241,24 @@ class IndexEngine:
 
     def _compute(self, u: np.ndarray, with_jac: bool):
         out, dout = self._model(u, with_jac)
-        K, nv = self.K, self.n_var
+        K, nv, d = self.K, self.n_var, self.model.n_dof
+        nm = 2 * d * d                                          # vec(J_d), vec(M J)
         # both matrix stacks in one SVD call: [J_d at every pose, then M J at every pose]
-        A = out[:72].reshape(6, 6, 2, K, order="F").transpose(2, 3, 0, 1).reshape(2 * K, 6, 6)
+        A = out[:nm].reshape(d, d, 2, K, order="F").transpose(2, 3, 0, 1).reshape(2 * K, d, d)
         dA = None if dout is None else \
-            dout[:72].reshape(6, 6, 2, nv, K, order="F").transpose(2, 4, 3, 0, 1).reshape(2 * K, nv, 6, 6)
+            dout[:nm].reshape(d, d, 2, nv, K, order="F").transpose(2, 4, 3, 0, 1).reshape(2 * K, nv, d, d)
         val, grad, self._last_kink = smooth_extremes(A, dA, self.smoothing)
         smax, smin = val[:, 0].reshape(2, K), val[:, 1].reshape(2, K)
         with np.errstate(invalid="ignore", divide="ignore"):
             ik = smin / smax                                     # (2, K): 1/k_J, 1/k_M (smoothed)
-        v = np.concatenate([ik @ self.weights, ik.ravel(), out[72:].T.ravel()])
+        v = np.concatenate([ik @ self.weights, ik.ravel(), out[nm:].T.ravel()])
         if not with_jac:
             return v, None
         dmax, dmin = grad[:, 0].reshape(2, K, nv), grad[:, 1].reshape(2, K, nv)
         with np.errstate(invalid="ignore", divide="ignore"):
             dik = dmin / smax[..., None] - (smin / smax ** 2)[..., None] * dmax      # (2, K, nv)
         J = np.vstack([np.einsum("k,ikj->ij", self.weights, dik), dik.reshape(-1, nv),
-                       dout[72:].transpose(2, 0, 1).reshape(-1, nv)])
+                       dout[nm:].transpose(2, 0, 1).reshape(-1, nv)])
         return v, J
 
     def values(self, u: np.ndarray) -> np.ndarray:

@@ -3,8 +3,8 @@
 An engine model gives, for a scaled design u ∈ [0, 1]^n (x = x_l + u (x_u − x_l) within the robot's
 bounds):
 
-* the per-pose model function (:meth:`EngineModel.pose_outputs`): vec(J_d) (36), vec(M J) (36), then the
-  smooth per-pose rows (``n_rows`` values);
+* the per-pose model function (:meth:`EngineModel.pose_outputs`): vec(J_d) (n²), vec(M J) (n²), n =
+  ``n_dof`` (6, or 3 for a translational robot), then the smooth per-pose rows (``n_rows`` values);
 * how those rows are imposed (:meth:`EngineModel.row_blocks`: blocks of rows, each ``sign · value − floor``
   ≥ margin), the floors of 1/k_J and 1/k_M (:meth:`EngineModel.index_floors`) and the design rows
   (:meth:`EngineModel.design_rows`, ≥ 0 where feasible);
@@ -63,6 +63,8 @@ class EngineModel:
     prefix: str = ""
     #: Number of per-pose rows after vec(J_d) and vec(M J).
     n_rows: int = 0
+    #: Size of J_d and M J (n_dof × n_dof).
+    n_dof: int = 6
 
     @property
     def lower(self) -> np.ndarray:
@@ -83,7 +85,7 @@ class EngineModel:
     @property
     def n_pose_out(self) -> int:
         """Entries per pose of the model function: vec(J_d), vec(M J), the rows."""
-        return 72 + self.n_rows
+        return 2 * self.n_dof ** 2 + self.n_rows
 
     def to_scaled(self, X) -> np.ndarray:
         """Designs (..., n_var) in user units → scaled u ∈ [0, 1]^n_var (within the bounds)."""
@@ -231,6 +233,10 @@ class RobotEngineModel(EngineModel):
     def n_rows(self) -> int:
         m = self.model
         return m.n_legs * (1 + len(self._smooth()))
+
+    @property
+    def n_dof(self) -> int:
+        return self.model.n_dof
 
     def tag(self, n_poses: int) -> str:
         return f"{n_poses}"

@@ -1,4 +1,5 @@
-"""Smooth bounds of the extreme singular values of 6×6 matrices, with derivatives (the kinks' treatment).
+"""Smooth bounds of the extreme singular values of m×m matrices (m = 6, or 3 for a translational robot;
+the formulas name the 6×6 case: σ₅, σ₆ are the two smallest), with derivatives (the kinks' treatment).
 
 At symmetric poses two singular values can cross exactly, so σ_max (σ_min) is the max (min) of two smooth
 branches, kinked where they cross. With a = (σ₁+σ₂)/2, b = (σ₁−σ₂)/2, c = (σ₅+σ₆)/2, e = (σ₅−σ₆)/2,
@@ -25,8 +26,8 @@ def smooth_extremes(A: np.ndarray, dA: np.ndarray | None, kappa: float):
 
     Parameters
     ----------
-    A : ndarray (N, 6, 6)
-    dA : ndarray (N, n, 6, 6) or None
+    A : ndarray (N, m, m)
+    dA : ndarray (N, n, m, m) or None
         Derivatives of A w.r.t. n variables.
     kappa : float
         Smoothing κ (0: the exact σ_max, σ_min).
@@ -53,10 +54,11 @@ def smooth_extremes(A: np.ndarray, dA: np.ndarray | None, kappa: float):
         s, ds = np.linalg.svd(A[ok], compute_uv=False), None
     else:
         Uu, s, Vh = np.linalg.svd(A[ok])
-        idx = [0, 1, 4, 5]
-        # dσ_i = u_iᵀ dA v_i for σ₁, σ₂, σ₅, σ₆: (N_ok, n, 4)
+        m = A.shape[-1]
+        idx = [0, 1, m - 2, m - 1]
+        # dσ_i = u_iᵀ dA v_i for the two largest and the two smallest: (N_ok, n, 4)
         ds = np.einsum("nia,njik,nak->nja", Uu[:, :, idx], dA[ok], Vh[:, idx, :])
-    s0, s1, s4, s5 = s[:, 0], s[:, 1], s[:, 4], s[:, 5]
+    s0, s1, s4, s5 = s[:, 0], s[:, 1], s[:, -2], s[:, -1]
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         if kappa > 0:
             a, b, c, e = (s0 + s1) / 2, (s0 - s1) / 2, (s4 + s5) / 2, (s4 - s5) / 2
