@@ -106,7 +106,7 @@ def test_gough_stewart_refuses_the_hexa_settings():
     with pytest.raises(ValueError, match=r"x0 must be \(6,\)"):
         eps_constraint_front(robot="gough-stewart", x0=np.zeros(5))
     with pytest.raises(ValueError, match="unknown robot"):
-        eps_constraint_front(robot="delta")
+        eps_constraint_front(robot="tripteron")
 
 
 def test_optimize_eps_ipopt_on_the_gough_stewart_problem_keeps_the_budget():

@@ -19,8 +19,8 @@ def test_names_and_unknown():
     if "hexa-6d" in problems.NAMES:      # the 6-D task: the cube with tilt <= 10 deg and torsion +-15 deg
         assert problems.get("gough-stewart-6d").grid.name == problems.get("hexa-6d").grid.name == \
             hs.make_grid("hexa-6d").name
-    with pytest.raises(ValueError, match="unknown problem 'delta'; choose one of hexa-paper, hexa-realistic"):
-        problems.get("delta")
+    with pytest.raises(ValueError, match="unknown problem 'tripteron'; choose one of hexa-paper, hexa-realistic"):
+        problems.get("tripteron")
 
 
 @pytest.mark.parametrize("name", problems.NAMES)

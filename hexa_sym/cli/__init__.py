@@ -69,7 +69,7 @@ def cmd_evaluate(args) -> int:
             print(f"{q[0]:8.4f} {q[1]:8.4f} {q[2]:8.4f} {math.degrees(q[3]):7.2f} {math.degrees(q[4]):7.2f} "
                   f"{math.degrees(q[5]):7.2f} {'yes' if ok else 'sing.' if sg else 'no':>6} {format_number(kj):>10} {format_number(km):>10}   {ths}")
         return 0
-    g = global_indices(design, grid=parse_grid(args.grid), backend=backend, **opts)
+    g = global_indices(design, grid=parse_grid(args.grid or "paper"), backend=backend, **opts)
     keys = ("eta_J", "eta_M", "min_inv_kJ", "min_inv_kM", "frac_reachable")
     vals = {k: float(g[k][0]) for k in keys}
     if args.json:
@@ -183,7 +183,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="r_B=..,r_P=..,theta_P=..(deg),l1=..,l2=.. e.g. r_B=0.1912,r_P=0.1498,"
                         "theta_P=119.9891,l1=0.25,l2=0.4162")
     p.add_argument("--pose", action="append", help="x,y,z[m],rx,ry,rz[deg]; repeatable; local indices")
-    p.add_argument("--grid", default="paper", help="paper | N | cells:N | gauss:N (global indices)")
+    p.add_argument("--grid", default=None, help="paper | N | cells:N | gauss:N, '@z=Z' moves the cube (global "
+                                               "indices; default the robot's task grid: paper for the Hexa)")
     p.add_argument("--json", action="store_true", help="one JSON object (NaN as null)")
     p.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
     _add_robot_option(p)

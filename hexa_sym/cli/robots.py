@@ -51,7 +51,7 @@ def evaluate_robot(args) -> int:
             print(f"{q[0]:8.4f} {q[1]:8.4f} {q[2]:8.4f} {math.degrees(q[3]):7.2f} {math.degrees(q[4]):7.2f} "
                   f"{math.degrees(q[5]):7.2f} {'yes' if ok else 'no':>6} {format_number(kj):>10} {format_number(km):>10}   {ths}")
         return 0
-    g = global_indices(design, grid=parse_grid(args.grid), backend=args.backend)
+    g = global_indices(design, grid=parse_grid(args.grid or design.model.task_grid), backend=args.backend)
     keys = ("eta_J", "eta_M", "min_inv_kJ", "min_inv_kM", "frac_reachable")
     vals = {k: float(g[k][0]) for k in keys}
     vals.update({k: float(v[0]) for k, v in g.quantities.items()})

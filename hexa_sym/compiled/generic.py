@@ -129,14 +129,21 @@ def write_robot_bundle(model: RobotModel, out_dir, design) -> list[Path]:
 
     ``make`` in that folder builds ``librobot.so``, ``librobot.a`` and the ``example`` program, which
     prints the local indices of ``design`` (a row of the robot's variables in user units, (n_vars,)) at
-    the workspace centre and its global indices on the paper grid.
+    the centre of the robot's task cube (``model.task_grid``) and its global indices on the cube's 3×3×3
+    nodes.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     files = generated_sources(model)
     row = model.params(np.asarray(design, float)[None, :])[0]
+    from hexa_sym.workspace import make_grid
+    moved = model.task_grid.split("|")[0].partition("@")[2]          # the task cube's centre, if moved
+    task = make_grid("paper@" + moved if moved else "paper")
+    lo, centre = task.poses[:, :3].min(axis=0), task.poses[13, :3]     # the 3x3x3 nodes of the task cube
     subs = {"@ROBOT@": model.name, "@PARAMS@": ", ".join(f"{v!r}" for v in row.tolist()),
-            "@PARAM_NAMES@": ", ".join(p.name for p in model.parameters)}
+            "@PARAM_NAMES@": ", ".join(p.name for p in model.parameters),
+            **{f"@C{a}@": repr(float(v)) for a, v in zip("XYZ", centre)},
+            **{f"@{a}0@": repr(float(v)) for a, v in zip("XYZ", lo)}}
     for target, template in (("Makefile", "robot_Makefile.in"), ("example.c", "robot_example.c.in")):
         text = (csrc_dir() / template).read_text()
         for key, val in subs.items():

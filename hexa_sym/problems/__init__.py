@@ -14,6 +14,10 @@ and ``ref_point`` (the hypervolume reference point in minimised objectives). Its
     The 6-UPS Gough–Stewart platform (:mod:`hexa_sym.robots.gough_stewart.model`) on the same task, the
     Hexa's workspace cube on the paper grid, within its surveyed bounds, with the floors 1/k_J >= 0.2
     and 1/k_M >= 0.025 (the value that plays the role of the Hexa's 0.04; see the robot's docs).
+``"delta"``
+    Clavel's Delta robot (:mod:`hexa_sym.robots.delta.model`) on its task, the Hexa's cube mirrored below
+    the base (grid ``"paper@z=-0.3"``), forearm swing <= 40°, elbow within 70° of square, 1/k_J >= 0.2
+    and 1/k_M >= 0.6 (see the robot's docs).
 ``"hexa-6d"``, ``"gough-stewart-6d"``
     The same two robots on the 6-D task workspace (the cube with tilt <= 10° and torsion ±15°), listed
     when the installed :func:`hexa_sym.make_grid` knows the task grid ``"hexa-6d"``.
@@ -56,6 +60,8 @@ _HEXA_REF = (-0.40, -0.060)
 #: Gough–Stewart reference point: just worse than the nadir of its optimised fronts (η_J 0.30, η_M 0.030),
 #: as the Hexa's is (see studies/robot_comparison/README.md).
 _GS_REF = (-0.30, -0.030)
+#: Delta reference point, likewise just worse than the nadir of its optimised fronts (docs/robots/delta.md).
+_DELTA_REF = (-0.60, -0.80)
 
 
 def _specs() -> dict[str, ProblemSpec]:
@@ -70,6 +76,10 @@ def _specs() -> dict[str, ProblemSpec]:
                                      "The 6-UPS Gough-Stewart platform on the Hexa's task (paper grid), "
                                      "joint angles <= 45 deg, legs 2 link radii apart, 1/k_J >= 0.2, "
                                      "1/k_M >= 0.025."),
+        "delta": ProblemSpec("delta", "delta", "paper@z=-0.3", None, _DELTA_REF,
+                             "Clavel's Delta robot on the Hexa's cube mirrored below the base (paper@z=-0.3), "
+                             "forearm swing <= 40 deg, elbow within 70 deg of square, 1/k_J >= 0.2, "
+                             "1/k_M >= 0.6."),
     }
     from hexa_sym.workspace import make_grid
     try:

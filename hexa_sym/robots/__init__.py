@@ -45,7 +45,7 @@ ROBOTS: dict[str, RobotEntry] = {
                        hand_tuned=True),
     "gough-stewart": RobotEntry("gough-stewart", GoughStewart, lambda options=None: GOUGH_STEWART,
                                 "r_B=0.27,r_P=0.28,theta_B=85,theta_P=12,l_min=0.26,l_max=0.44"),
-    "delta": RobotEntry("delta", Delta, lambda options=None: DELTA, "r_B=0.2,r_P=0.05,l_A=0.2,l_B=0.45"),
+    "delta": RobotEntry("delta", Delta, lambda options=None: DELTA, "r_B=0.2,r_P=0.1,l_A=0.3,l_B=0.45"),
 }
 
 

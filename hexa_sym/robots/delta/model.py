@@ -68,8 +68,8 @@ class DeltaModel(RobotModel):
 
     name = "delta"
     variables = (
-        Parameter("r_B", "m", 0.05, 0.30, 0.20, "radius of the circle of the actuated joints"),
-        Parameter("r_P", "m", 0.02, 0.15, 0.05, "radius of the circle of the platform joints"),
+        Parameter("r_B", "m", 0.10, 0.30, 0.20, "radius of the circle of the actuated joints"),
+        Parameter("r_P", "m", 0.03, 0.15, 0.05, "radius of the circle of the platform joints"),
         Parameter("l_A", "m", 0.10, 0.40, 0.20, "arm length"),
         Parameter("l_B", "m", 0.20, 0.60, 0.40, "forearm (parallelogram rod) length"),
     )
@@ -92,8 +92,9 @@ class DeltaModel(RobotModel):
     chain_points = 3
     domain_side = -1
     task_grid = "paper@z=-0.3"
-    #: 1/k_J and 1/k_M floors (docs/robots/delta.md).
-    index_floors = (0.2, 0.04)
+    #: 1/k_J and 1/k_M floors: the Hexa's 0.2, and the 1/k_M floor by the Gough–Stewart's rule (the same
+    #: share of otherwise feasible designs removed as the Hexa's 0.04 removes; docs/robots/delta.md).
+    index_floors = (0.2, 0.6)
 
     def __init__(self, limits: DeltaLimits | None = None):
         self.limits = limits or DeltaLimits()
