@@ -86,7 +86,10 @@ def jacobian(p, x):
 
 
 def skew(v):
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    """[v×] of vectors v (..., 3), (..., 3, 3)."""
+    z = np.zeros(v.shape[:-1])
+    return np.stack([np.stack([z, -v[..., 2], v[..., 1]], -1), np.stack([v[..., 2], z, -v[..., 0]], -1),
+                     np.stack([-v[..., 1], v[..., 0], z], -1)], -2)
 
 
 def mass_matrices(p, x):
@@ -100,30 +103,33 @@ def mass_matrices(p, x):
     x = np.atleast_2d(x)
     theta = ik(p, x)
     E, b = elbows(p, theta)
-    n = platform_joints(p, x) - E
+    n = platform_joints(p, x) - E                               # (N, legs, 3)
     J = jacobian(p, x)
     I3 = np.eye(3)
-    Ms, MJs = [], []
-    for k in range(len(x)):
-        MX = m_P * I3
-        for i in range(3):
-            j = J[k, i]
-            B = np.outer(b[k, i], j)
-            W = skew(n[k, i] / l_B) @ (I3 - B) / l_B
-            MX = MX + I_A * np.outer(j, j) + 2 * (m_B * (I3 + B).T @ (I3 + B) / 4 + I_B * W.T @ W)
-        Jinv = np.linalg.inv(J[k])
-        Ms.append(Jinv.T @ MX @ Jinv)
-        MJs.append(Jinv.T @ MX)
-    return np.array(Ms), np.array(MJs)
+    B = b[..., :, None] * J[..., None, :]                       # Ė_i = B_i ẋ, (N, legs, 3, 3)
+    W = skew(n / l_B) @ (I3 - B) / l_B                          # rod angular velocity = W_i ẋ
+    IpB = I3 + B
+    MX = m_P * I3 + np.sum(I_A * J[..., :, None] * J[..., None, :]
+                           + 2 * (m_B / 4 * np.swapaxes(IpB, -1, -2) @ IpB + I_B * np.swapaxes(W, -1, -2) @ W),
+                           axis=1)
+    Jinv = np.linalg.inv(J)
+    MJ = np.swapaxes(Jinv, -1, -2) @ MX
+    return MJ @ Jinv, MJ
 
 
 def inv_cond(A):
-    s = np.linalg.svd(A, compute_uv=False)
-    return s[..., -1] / s[..., 0]
+    """σ_min/σ_max of (N, 3, 3) matrices by numpy's SVD, NaN where A is not finite."""
+    out = np.full(len(A), np.nan)
+    ok = np.isfinite(A).all(axis=(1, 2))
+    s = np.linalg.svd(A[ok], compute_uv=False)
+    out[ok] = s[:, -1] / s[:, 0]
+    return out
 
 
 def local(p, x):
-    """dict theta, J, M, inv_kJ, inv_kM at positions x (N, 3) (every pose assumed reachable)."""
+    """dict theta, J, M, inv_kJ, inv_kM, reachable at positions x (N, 3) (NaN where a leg does not reach)."""
     J = jacobian(p, x)
     M, MJ = mass_matrices(p, x)
-    return {"theta": ik(p, x), "J": J, "M": M, "inv_kJ": inv_cond(J), "inv_kM": inv_cond(MJ)}
+    theta = ik(p, x)
+    return {"theta": theta, "J": J, "M": M, "inv_kJ": inv_cond(J), "inv_kM": inv_cond(MJ),
+            "reachable": np.isfinite(theta).all(axis=1)}
