@@ -81,6 +81,7 @@ nav:
   - Robots:
       - The Hexa robot: robots/hexa.md
       - The Gough–Stewart platform: robots/gough-stewart.md
+      - The Delta robot: robots/delta.md
   - Problem suite: problems.md
   - Architecture and adding a robot: architecture.md
   - Task workspaces with orientation: workspaces.md

@@ -1,10 +1,11 @@
-"""Draw the joint-layout figures of both robots, top and side view, into docs/figures/:
-hexa_joint_layout.png and gough_stewart_joint_layout.png.
+"""Draw the joint-layout figures of the robots, top and side view, into docs/figures/:
+hexa_joint_layout.png, gough_stewart_joint_layout.png and delta_joint_layout.png.
 
 Run from the repository root:  python docs/figures/make_joint_layout.py
 The designs are illustrative: the Hexa at θ_P = 50°, so that its six platform joints are visibly apart,
 the Gough–Stewart platform inside its problem's bounds. The joints come from hexa_sym's numpy models
-(numpy_geometry, gs_joints) with the platform at the centre of the task workspace and R = I.
+(numpy_geometry, gs_joints) with the platform at the centre of the task workspace and R = I; the
+Delta's from its contract model (``DELTA.leg_points``), at the centre of its task cube below the base.
 """
 from pathlib import Path
 
@@ -14,13 +15,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from hexa_sym import Design, GoughStewart  # noqa: E402
+import casadi as ca  # noqa: E402
+
+from hexa_sym import Delta, Design, GoughStewart  # noqa: E402
+from hexa_sym.robots import DELTA  # noqa: E402
 from hexa_sym.robots.gough_stewart.numpy_model import gs_joints  # noqa: E402
 from hexa_sym.robots.hexa.numpy_model import numpy_geometry  # noqa: E402
 
 HERE = Path(__file__).parent
 HEXA = Design(r_B=0.20, r_P=0.12, theta_P_deg=50.0, l1=0.22, l2=0.40)
 GS = GoughStewart(r_B=0.30, r_P=0.20, theta_B_deg=20.0, theta_P_deg=100.0, l_min=0.30, l_max=0.55)
+DELTA_DESIGN = Delta(r_B=0.20, r_P=0.10, l_A=0.30, l_B=0.45)
 Z = 0.30                                    # platform height, the centre of the workspace [m]
 COLOURS = ["C0", "C0", "C1", "C1", "C2", "C2"]
 
@@ -46,16 +51,16 @@ def _top_joints(ax, i: int, B, P, out: float, inner: float, U=None) -> None:
                 fontsize=8)
 
 
-def _finish(fig, ax, bx, r_B: float, r_P: float, top: str, side: str, title: str, out: Path) -> None:
-    """Axes frames, base and platform in the side view, the workspace box, titles; save to ``out``."""
+def _finish(fig, ax, bx, r_B: float, r_P: float, top: str, side: str, title: str, out: Path, z: float = Z) -> None:
+    """Axes frames, base and platform (at height z) in the side view, the workspace box, titles; save."""
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(top, fontsize=8)
     bx.plot([-r_B, r_B], [0, 0], "k-", lw=0.8)
-    bx.plot([-r_P, r_P], [Z, Z], "k-", lw=2)
-    bx.add_patch(plt.Rectangle((-0.05, 0.25), 0.1, 0.1, fill=False, ls=":", ec="0.4"))
-    bx.text(0.0, 0.357, "workspace", ha="center", fontsize=7, color="0.4")
+    bx.plot([-r_P, r_P], [z, z], "k-", lw=2)
+    bx.add_patch(plt.Rectangle((-0.05, z - 0.05), 0.1, 0.1, fill=False, ls=":", ec="0.4"))
+    bx.text(0.0, z + (0.057 if z > 0 else -0.068), "workspace", ha="center", fontsize=7, color="0.4")
     bx.set_aspect("equal")
     bx.set_xlabel("x [m]")
     bx.set_ylabel("z [m]")
@@ -119,9 +124,36 @@ def gough_stewart_layout(out: Path) -> None:
             f"θ_P = {d.theta_P_deg:g}°, l ∈ [{d.l_min}, {d.l_max}] m", out)
 
 
+def delta_layout(out: Path) -> None:
+    d, z = DELTA_DESIGN, -0.30
+    f = ca.Function("legs", [], [DELTA.leg_points(ca.DM([0.0, 0.0, z]), ca.DM.eye(3), ca.DM(d.params()))])
+    pts = np.asarray(f()["o0"]).T.reshape(3, 3, 3)          # leg, (A, E, C), xyz
+    fig, ax, bx = _figure(d.r_B, d.r_P)
+    colours = ["C0", "C1", "C2"]
+    for i, (A, E, C) in enumerate(pts):
+        c = colours[i]
+        for view, (a, b) in ((ax, (0, 1)), (bx, (0, 2))):
+            view.plot([A[a], E[a]], [A[b], E[b]], "-", color=c, lw=2.5)
+            view.plot([E[a], C[a]], [E[b], C[b]], "-", color=c, lw=1.0)
+            view.plot(A[a], A[b], "s", color=c, ms=6)
+            view.plot(E[a], E[b], "o", color=c, ms=4, mfc="white")
+            view.plot(C[a], C[b], "^", color=c, ms=6)
+        u = A[:2] / np.linalg.norm(A[:2])
+        t = np.array([-u[1], u[0]])
+        ax.annotate("", xy=A[:2] + 0.06 * t, xytext=A[:2], arrowprops=dict(arrowstyle="->", color="0.3"))
+        ax.text(*(A[:2] + 0.08 * t), f"t{i + 1}", fontsize=7, ha="center", va="center", color="0.3")
+        ax.annotate(f"A{i + 1}", A[:2], xytext=1.25 * A[:2] - 0.02 * t, ha="center", va="center", fontsize=8)
+        ax.annotate(f"E{i + 1}", E[:2], xytext=E[:2] + 0.035 * u, ha="center", va="center", fontsize=8)
+        ax.annotate(f"C{i + 1}", C[:2], xytext=0.55 * C[:2], ha="center", va="center", fontsize=8)
+    _finish(fig, ax, bx, d.r_B, d.r_P, "top view: actuated joints A (■) with axes t, elbows E (○), platform C (▲)",
+            f"side view (arms thick, forearms thin), platform at z = {z:.2f} m", f"Delta joint layout: r_B = "
+            f"{d.r_B} m, r_P = {d.r_P} m, l_A = {d.l_A} m, l_B = {d.l_B} m (elbow-out branch)", out, z=z)
+
+
 def main() -> None:
     hexa_layout(HERE / "hexa_joint_layout.png")
     gough_stewart_layout(HERE / "gough_stewart_joint_layout.png")
+    delta_layout(HERE / "delta_joint_layout.png")
 
 
 if __name__ == "__main__":

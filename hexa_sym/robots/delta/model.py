@@ -22,8 +22,8 @@ Mass model (density ρ, link radius r): the platform, a solid disk of radius r_P
 thickness, translates (½ m_P |ẋ|²); arm i, a solid cylinder of length l_A, turns about t_i through A_i
 (½ I_A θ̇_i², I_A = m_A (r²/4 + l_A²/3)); each forearm is two solid cylinders of length l_B, both moving
 like the line E_i → C_i without spin about their own axis (centre velocity (Ė_i + ẋ)/2, angular velocity
-n̂_i × (ẋ − Ė_i)/l_B, I_⊥ = m_B (3 r² + l_B²)/12). With Ė_i = b_i θ̇_i and θ̇ = J ẋ the kinetic energy is
-½ ẋᵀ M_X ẋ, M = J⁻ᵀ M_X J⁻¹ (T = ½ θ̇ᵀ M θ̇) and M J = J⁻ᵀ M_X.
+n̂_i × (ẋ − Ė_i)/l_B, I_⊥ = m_B (3 r² + l_B²)/12). With Ė_i = b_i θ̇_i and θ̇ = J ẋ the kinetic energy
+is ½ ẋᵀ M_X ẋ, M = J⁻ᵀ M_X J⁻¹ (T = ½ θ̇ᵀ M θ̇) and M J = J⁻ᵀ M_X.
 
 Constraints over the workspace (:class:`DeltaLimits`, chosen in docs/robots/delta.md from the bound
 survey): the reach margin; two passive-joint angles of each forearm, as per-pose quantities >= a floor:
@@ -43,7 +43,8 @@ import numpy as np
 from hexa_sym.errors import InvalidDesignError
 from hexa_sym.robots.base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel, Symmetry
 from hexa_sym.robots.gough_stewart.model import _check_number
-from hexa_sym.robots.hexa.design import ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS, parse_assignments
+from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS,
+                                         parse_assignments)
 
 #: Leg angles φ_i [rad].
 LEG_ANGLES = (0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0)
@@ -238,7 +239,7 @@ class Delta:
         DELTA.check_params(self.params())
 
     def as_array(self) -> np.ndarray:
-        """The four design variables [r_B, r_P, l_A, l_B] [m], (4,)."""
+        """The four design variables (r_B, r_P, l_A, l_B) in metres, shape (4,)."""
         return np.array([getattr(self, v.name) for v in DELTA.variables])
 
     def mass_properties(self) -> dict:
@@ -250,7 +251,7 @@ class Delta:
 
     @classmethod
     def from_array(cls, x, **mass) -> "Delta":
-        """From [r_B, r_P, l_A, l_B] [m] and optional mass properties by name."""
+        """From the four design variables (r_B, r_P, l_A, l_B) in metres and optional mass properties by name."""
         x = list(np.asarray(x, float).ravel()) if not isinstance(x, (list, tuple)) else list(x)
         if len(x) != len(DELTA.variables):
             raise InvalidDesignError(f"a Delta design array needs 4 values [r_B, r_P, l_A, l_B], got {len(x)}")
