@@ -359,7 +359,7 @@ class RobotModel(abc.ABC):
         dict of casadi.Function
             ``exists`` (p -> g); ``pose`` (q[6] -> X[12] = [x; vec(R)]); ``core`` (X[12], p ->
             reach, J_d, MJ, quant): what the batch evaluator needs per (design, pose); ``full``
-            (q[6], p -> theta, reach, J, J_d, M, MJ, quant).
+            (q[6], p -> theta, reach, J, J_d, M, MJ, quant); the matrices are (n_dof, n_dof).
         """
         p = ca.SX.sym("p", self.n_params)
         q = ca.SX.sym("q", 6)
