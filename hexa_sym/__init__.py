@@ -45,7 +45,8 @@ def __getattr__(name):
 
 # robots as plug-ins (the Gough–Stewart platform beside the Hexa), loaded on first use
 _LAZY["GoughStewart"] = ("hexa_sym.robots", "GoughStewart")
-__all__ += ["GoughStewart"]
+_LAZY["Delta"] = ("hexa_sym.robots", "Delta")
+__all__ += ["GoughStewart", "Delta"]
 
 # MuJoCo export (MJCF) of one design at one pose, for every robot
 _LAZY["export_mjcf"] = ("hexa_sym.mjcf", "export_mjcf")
