@@ -18,12 +18,21 @@ def _theta(model, P, q):
     return np.asarray(full(q.T, np.repeat(P[:, None], len(q), axis=1))[0]).T
 
 
+def task_poses(model, rng, n):
+    """n random poses in the robot's task cube (about ``workspace_centre``), rotated unless it only translates."""
+    q = random_poses(rng, n)
+    q[:, :3] += np.asarray(model.workspace_centre) - np.array([0.0, 0.0, 0.30])
+    if model.translational:
+        q[:, 3:] = 0.0
+    return q
+
+
 @pytest.mark.parametrize("name", list(ROBOTS))
 def test_shape_base_fixed_platform_rigid(name, rng):
     entry = get_robot(name)
     model = entry.model()
     P = entry.design.parse(entry.example).params()
-    q = random_poses(rng, 25)
+    q = task_poses(model, rng, 25)
     pts = model.joint_positions(P, q)
     assert pts.shape == (25, model.n_legs, model.chain_points, 3)
     # base joints do not move; they lie in the base plane z = 0
