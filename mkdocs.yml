@@ -1,11 +1,14 @@
 site_name: hexa_sym
 site_description: Symbolic model, generated-C evaluator and multi-objective design optimisation of the 6-RUS Hexa parallel robot
-repo_name: hexa_sym
+repo_name: hexa-sym/hexa_sym
+repo_url: https://github.com/hexa-sym/hexa_sym
+edit_uri: ""
 docs_dir: docs
 strict: true
 
 theme:
   name: material
+  custom_dir: docs/overrides   # the header's repository link without the GitHub API call (partials/source.html)
   font: false            # no web fonts: nothing is fetched at build time, and the pages load none
   features:
     - navigation.sections
@@ -13,12 +16,16 @@ theme:
     - content.code.copy
     - toc.follow
 
-# The build is offline: the hooks render the CLI reference from argparse and serve the study figures.
+# The build is offline: the hooks render the CLI and API references from the code, serve MathJax from
+# the django-static-mathjax package and put the studies' READMEs and figures on the site.
 hooks:
   - docs/hooks/build_hooks.py
+  - docs/hooks/site_assets.py
+  - docs/hooks/api_pages.py
 
 exclude_docs: |
   hooks/
+  overrides/
   figures/*.py
 
 validation:
@@ -47,10 +54,11 @@ markdown_extensions:
   - pymdownx.arithmatex:
       generic: true
 
-# MathJax renders the equations in the reader's browser (loaded when a page is viewed, not at build time).
+# MathJax renders the equations in the reader's browser, from the site's own copy (no CDN: the pages
+# make no network request; docs/hooks/site_assets.py adds assets/mathjax from django-static-mathjax).
 extra_javascript:
   - javascripts/mathjax.js
-  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+  - assets/mathjax/tex-chtml.js
 
 plugins:
   - search
@@ -95,4 +103,20 @@ nav:
   - C API: c-api.md
   - Command line: cli.md
   - Paper study: paper-study.md
-  - API reference: api.md
+  - Results:
+      - results.md
+      - Paper study: studies/paper_2016/index.md
+      - Optimiser benchmark: studies/optimisers/index.md
+      - Robot comparison: studies/robot_comparison/index.md
+      - Orientation: studies/orientation/index.md
+  - API reference:
+      - api/index.md
+      - Robots: api/robots.md
+      - Workspace grids: api/workspace.md
+      - Indices and constraints: api/indices.md
+      - Problems: api/problems.md
+      - Optimisers: api/optim.md
+      - Compiled evaluator: api/compiled.md
+      - Paper study: api/study.md
+      - Command line: api/cli.md
+      - Errors and support: api/support.md

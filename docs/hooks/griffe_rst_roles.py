@@ -1,9 +1,17 @@
-"""Griffe extension of the docs build: Sphinx roles in docstrings rendered as plain code.
+"""Griffe extension of the docs build: the package's docstrings, written for ``help()``, made fit for the site.
 
-The package's numpydoc docstrings use Sphinx roles (:func:`hexa_sym.make_grid`, :class:`~x.y.Z`) for
-readers of the source and of ``help()``. Markdown does not know them, so this extension rewrites each
-role to an inline code span of the name (the last component for a ``~`` target, as Sphinx shows it).
-Loaded by mkdocstrings (mkdocs.yml, ``extensions:``).
+The docstrings are numpydoc, written for readers of the source and of ``help()``. This extension (loaded by
+mkdocstrings, mkdocs.yml ``extensions:``) changes only what the site shows, never the source:
+
+* Sphinx roles (:func:`hexa_sym.make_grid`, :class:`~x.y.Z`) become inline code spans of the name (the
+  last component for a ``~`` target, as Sphinx shows it).
+* RST double backticks become Markdown code spans (``x`` → `x`), so type cells and prose show code, not
+  doubled backquotes.
+* ``docs/<page>.md#anchor`` (plain or in backticks) becomes a link to that page of the site. The API pages
+  sit one folder below the docs root (``api/<layer>.md``), so the link is ``../<page>.md#anchor`` and
+  ``mkdocs build --strict`` checks it like any other link.
+* A default given as the "not given" sentinel, ``_Default(X)``, shows as its value ``X`` (the value of
+  the constant when ``X`` names one), as ``help()`` shows it.
 """
 from __future__ import annotations
 
@@ -12,6 +20,11 @@ import re
 import griffe
 
 ROLE = re.compile(r":(?:py:)?(?:func|class|meth|mod|data|attr|obj|exc|const|ref|term):`(~?)([^`<]+?)(?:\s*<[^>]*>)?`")
+DOUBLE_TICKS = re.compile(r"``([^`]+?)``")
+DOC_REF = re.compile(r"(?<![\w/\[])(?<!\]\()`?docs/((?:[\w-]+/)*[\w-]+\.md)(#[\w-]+)?`?(?![\w/])")
+SENTINEL = re.compile(r"_Default\((.*)\)")
+#: Where the API pages sit relative to the docs root (one folder down: api/<layer>.md).
+API_PAGE_PREFIX = "../"
 
 
 def strip_roles(text: str) -> str:
@@ -19,9 +32,50 @@ def strip_roles(text: str) -> str:
     return ROLE.sub(lambda m: f"`{m.group(2).rsplit('.', 1)[-1] if m.group(1) else m.group(2)}`", text)
 
 
+def link_doc_refs(text: str, prefix: str = API_PAGE_PREFIX) -> str:
+    """``docs/robots/hexa.md#geometry`` → ``[robots/hexa.md#geometry](../robots/hexa.md#geometry)``."""
+    return DOC_REF.sub(lambda m: f"[{m.group(1)}{m.group(2) or ''}]({prefix}{m.group(1)}{m.group(2) or ''})", text)
+
+
+def site_docstring(text: str) -> str:
+    """The docstring as the site shows it (roles, double backticks and docs/ references rewritten)."""
+    return link_doc_refs(DOUBLE_TICKS.sub(r"`\1`", strip_roles(text)))
+
+
+def sentinel_default(default: str, module) -> str | None:
+    """``_Default(DEFAULT_BUDGET)`` → ``20000`` (the constant's value), ``_Default("paper")`` → ``"paper"``."""
+    m = SENTINEL.fullmatch(default)
+    if not m:
+        return None
+    inner = m.group(1).strip()
+    if inner.isidentifier() and module is not None and inner in module.members:
+        try:
+            value = module.members[inner].value
+        except (AttributeError, griffe.AliasResolutionError, griffe.CyclicAliasError):
+            value = None
+        if value is not None:
+            return str(value)
+    return inner
+
+
 class RstRoles(griffe.Extension):
-    """Replace Sphinx roles by code spans in every docstring griffe loads."""
+    """Rewrite every docstring griffe loads for the site, and show the sentinel defaults as their values."""
 
     def on_instance(self, *, node, obj, agent, **kwargs) -> None:
         if obj.docstring is not None:
-            obj.docstring.value = strip_roles(obj.docstring.value)
+            obj.docstring.value = site_docstring(obj.docstring.value)
+
+    def on_package(self, *, pkg, **kwargs) -> None:
+        def walk(obj):
+            for member in list(obj.members.values()):
+                if member.is_alias:
+                    continue
+                if member.is_function:
+                    for p in member.parameters:
+                        if p.default is not None:
+                            shown = sentinel_default(str(p.default), member.module)
+                            if shown is not None:
+                                p.default = shown
+                if member.is_module or member.is_class:
+                    walk(member)
+        walk(pkg)
