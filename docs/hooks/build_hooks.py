@@ -22,11 +22,12 @@ from pathlib import Path
 from mkdocs.structure.files import File
 
 MARKER = "<!-- hexa-cli-reference -->"
+COLUMNS = 80                     # a code block of the page shows about 83 characters without scrolling
 STUDY_FIGURES = ("studies/paper_2016/figures", "figures/paper_2016")
 
 
 @contextlib.contextmanager
-def _fixed_terminal(columns: int = 80):
+def _fixed_terminal(columns: int = COLUMNS):
     """argparse wraps help to the terminal width; fix it (and switch colour off) for a reproducible page.
 
     80 columns: a code block of the page shows about 83 characters without scrolling."""
@@ -50,14 +51,33 @@ def _subcommands(parser: argparse.ArgumentParser) -> dict[str, argparse.Argument
     return {}
 
 
+def fold(text: str, width: int = COLUMNS) -> str:
+    """Fold the lines argparse could not wrap (a long ``{a,b,c}`` choice list is one token to it).
+
+    A line longer than ``width`` is cut after the last comma or space that fits, and goes on below,
+    indented two more than the line's own indentation.
+    """
+    out = []
+    for line in text.splitlines():
+        indent = " " * (len(line) - len(line.lstrip()) + 2)
+        while len(line) > width:
+            cut = max(line.rfind(",", 0, width), line.rfind(" ", len(indent), width))
+            if cut <= len(indent):
+                break
+            out.append(line[:cut + 1].rstrip())
+            line = indent + line[cut + 1:].lstrip()
+        out.append(line)
+    return "\n".join(out)
+
+
 def cli_reference_markdown() -> str:
     """Markdown of ``hexa --help`` and every ``hexa <command> --help``, one section per command."""
     from hexa_sym.cli import build_parser
     with _fixed_terminal():
         parser = build_parser()
-        parts = ["## hexa {#hexa}", "", "```text", parser.format_help().rstrip(), "```", ""]
+        parts = ["## hexa {#hexa}", "", "```text", fold(parser.format_help().rstrip()), "```", ""]
         for name, sub in _subcommands(parser).items():
-            parts += [f"## hexa {name} {{#hexa-{name}}}", "", "```text", sub.format_help().rstrip(), "```", ""]
+            parts += [f"## hexa {name} {{#hexa-{name}}}", "", "```text", fold(sub.format_help().rstrip()), "```", ""]
     return "\n".join(parts)
 
 

@@ -169,6 +169,14 @@ def global_indices(designs, grid="paper", *, options: ModelOptions | dict | None
         theta_B_deg, theta_P_deg, l_min, l_max]). An invalid array row gives NaN for that row
         (``valid`` False), not an exception.
     grid : "paper" (3×3×3 nodes, default), int n (n³ nodes), "cells:n", "gauss:n", or a Grid
+        Any spec :func:`hexa_sym.workspace.make_grid` accepts (also 6-D grids with orientations).
+    options, **option_kwargs
+        :class:`~hexa_sym.robots.hexa.options.ModelOptions` (branch, arm_planes, inertia_frame), as a
+        ModelOptions, a dict or keyword arguments; the Hexa only.
+    backend : {"compiled", "casadi"}
+        "compiled" (default): generated C, compiled on first use and cached (falls back to "casadi" with a
+        warning when no C compiler works); "casadi": CasADi's virtual machine, slower, no compiler needed
+        (:mod:`hexa_sym.compiled.evaluator`).
     n_threads : int
         Threads for the Hexa's compiled backend (designs are split between them).
     robot : {"hexa", "gough-stewart"}, optional

@@ -124,6 +124,12 @@ def make_grid(spec="paper", *, orientations=None, orientation_rule: str = "gauss
     orientation_rule : str
         Quadrature of the orientation set: ``"gauss:n"`` (interior nodes, for averages), ``"lobatto:n"``
         (boundary tilt and torsions on the grid) or ``"kind:nu,na,ns"``.
+    centre : array_like (3,)
+        Centre of the position cube, x, y, z [m]. Default: the paper's task workspace centre
+        (0, 0, 0.30) m (:data:`hexa_sym.robots.hexa.paper.WORKSPACE_CENTRE`).
+    half_side : float
+        Half the side of the position cube [m]: every position axis spans ``centre ± half_side``.
+        Default: the paper's 0.05 m (:data:`hexa_sym.robots.hexa.paper.WORKSPACE_HALF_SIDE`).
 
     Returns
     -------
