@@ -4,16 +4,13 @@
   does not match its own check).
 * Every ``docs/<page>.md#anchor`` written in the code, tests, READMEs or generated text names an existing
   page and one of its headings (the heading ids are computed as MkDocs' toc extension computes them).
-* ``mkdocs build --strict`` passes (broken links, missing anchors and unresolved API references fail it),
-  and the generated CLI reference lists every sub-command of the real parser.
+* The built site (``mkdocs build --strict``, once per session) is checked in ``test_docs_site.py``.
 """
 from __future__ import annotations
 
 import importlib.util
-import os
 import re
 import subprocess
-import sys
 import unicodedata
 from pathlib import Path
 
@@ -98,34 +95,6 @@ def test_docs_references_point_to_existing_pages_and_headings():
                     bad.append(f"{where} (no such heading)")
     assert refs > 20, "the code should point readers to the docs"
     assert not bad, "broken references into docs/:\n" + "\n".join(bad)
-
-
-def _mkdocs_available() -> bool:
-    return all(importlib.util.find_spec(m) is not None
-               for m in ("mkdocs", "material", "mkdocstrings", "mkdocstrings_handlers.python"))
-
-
-@pytest.mark.slow
-@pytest.mark.skipif(not _mkdocs_available(), reason="the docs extra (pip install '.[docs]') is not installed")
-def test_mkdocs_build_strict(tmp_path):
-    from hexa_sym.cli import build_parser
-    site = tmp_path / "site"
-    env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
-    r = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(site)],
-                       cwd=ROOT, capture_output=True, text=True, env=env, timeout=300)
-    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
-    cli_page = (site / "cli" / "index.html").read_text(encoding="utf-8")
-    sub = next(a for a in build_parser()._actions if hasattr(a, "choices") and isinstance(a.choices, dict))
-    for name, parser in sub.choices.items():
-        assert f'id="hexa-{name}"' in cli_page, name
-        for action in parser._actions:
-            for opt in action.option_strings:
-                assert opt in cli_page, (name, opt)
-    api_page = (site / "api" / "index.html").read_text(encoding="utf-8")
-    for name in ("hexa_sym.global_indices", "hexa_sym.robots.hexa.design.Design", "hexa_sym.optim.runner.optimize"):
-        assert name in api_page or name.rsplit(".", 1)[-1] in api_page, name
-    for fig in (ROOT / "studies" / "paper_2016" / "figures").glob("*.png"):
-        assert (site / "figures" / "paper_2016" / fig.name).is_file(), fig.name
 
 
 @pytest.mark.skipif(importlib.util.find_spec("griffe") is None, reason="griffe (docs extra) is not installed")

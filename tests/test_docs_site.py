@@ -161,6 +161,8 @@ def test_results_are_on_the_site(site):
         assert len(imgs) == len(readme_imgs), name
         for u in imgs:
             assert (page.parent / u).resolve().is_file(), (name, u)
+    for fig in (ROOT / "studies" / "paper_2016" / "figures").glob("*.png"):     # the paper-study page's figures
+        assert (site / "figures" / "paper_2016" / fig.name).is_file(), fig.name
     # the benchmark page shows the study's numbers (read from the README at build time) and its figures
     readme = (ROOT / "studies" / "optimisers" / "README.md").read_text(encoding="utf-8")
     row = next(line for line in readme.splitlines() if line.startswith("| MOBA |"))
@@ -211,8 +213,15 @@ def test_api_reference_is_split_and_documents_each_object_once(site):
 
 @pytest.mark.slow
 @needs_mkdocs
-def test_cli_page_fits_80_columns(site):
+def test_cli_page_lists_every_command_and_option_within_80_columns(site):
+    from hexa_sym.cli import build_parser
     page = (site / "cli" / "index.html").read_text(encoding="utf-8")
+    sub = next(a for a in build_parser()._actions if hasattr(a, "choices") and isinstance(a.choices, dict))
+    for name, parser in sub.choices.items():
+        assert f'id="hexa-{name}"' in page, name
+        for action in parser._actions:
+            for opt in action.option_strings:
+                assert opt in page, (name, opt)
     blocks = re.findall(r"<pre[^>]*>(.*?)</pre>", page, re.S)
     assert blocks
     long = [line for b in blocks for line in html.unescape(re.sub(r"<[^>]+>", "", b)).splitlines() if len(line) > 80]
