@@ -157,7 +157,7 @@ def plan(pkg) -> dict:
             pages[page]["modules"].append((name, members))
     for name in sorted(set(modules) & INTERNAL):
         doc = modules[name].docstring
-        summary = doc.value.strip().splitlines()[0] if doc else ""
+        summary = " ".join(doc.value.strip().split("\n\n")[0].split()) if doc else ""
         pages[layer_of(name)]["internal"].append((name, summary))
     return {"pages": pages, "where": where}
 
@@ -165,8 +165,9 @@ def plan(pkg) -> dict:
 def page_markdown(page: str, title: str, intro: str, content: dict) -> str:
     parts = [f"# {title}", "", intro, ""]
     for module, members in content["modules"]:
+        label = module.removeprefix("hexa_sym.") if module != "hexa_sym" else module
         parts += [f"::: {module}", "    options:", "      members: false", "      show_root_full_path: true",
-                  "      heading_level: 2", ""]
+                  f"      toc_label: {label}", "      heading_level: 2", ""]
         for member in members:
             parts += [f"::: {module}.{member}", "    options:", "      heading_level: 3",
                       "      show_root_full_path: false", ""]
@@ -186,7 +187,7 @@ def top_level_names(pkg, where: dict) -> str:
     for the names that load on first use, from the imported object (``__module__`` and ``__qualname__``).
     """
     import hexa_sym
-    rows = ["| name | what it is | documented at |", "|---|---|---|"]
+    rows = ["| name | what it is | defined in |", "|---|---|---|"]
     for name in hexa_sym.__all__:
         member = pkg.members.get(name)
         if member is not None and member.is_alias:
@@ -201,8 +202,8 @@ def top_level_names(pkg, where: dict) -> str:
             summary = doc.value.strip().splitlines()[0] if doc else ""
         except (KeyError, AttributeError, ValueError):
             pass
-        cell = f"[`{target}`][{target}]" if target else f"`{canonical}`"
-        rows.append(f"| `hexa_sym.{name}` | {summary.replace('|', '&#124;')} | {cell} |")
+        cell = f"[`hexa_sym.{name}`][{target}]" if target else f"`hexa_sym.{name}`"
+        rows.append(f"| {cell} | {summary.replace('|', '&#124;')} | `{canonical.rsplit('.', 1)[0]}` |")
     return "\n".join(rows)
 
 

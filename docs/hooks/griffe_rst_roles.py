@@ -7,6 +7,8 @@ mkdocstrings, mkdocs.yml ``extensions:``) changes only what the site shows, neve
   last component for a ``~`` target, as Sphinx shows it).
 * RST double backticks become Markdown code spans (``x`` → `x`), so type cells and prose show code, not
   doubled backquotes.
+* An item ``name : text`` whose "type" is prose with code in it gets that text as its description
+  (the site shows types as code, where the backquotes would show).
 * ``docs/<page>.md#anchor`` (plain or in backticks) becomes a link to that page of the site. The API pages
   sit one folder below the docs root (``api/<layer>.md``), so the link is ``../<page>.md#anchor`` and
   ``mkdocs build --strict`` checks it like any other link.
@@ -23,6 +25,8 @@ ROLE = re.compile(r":(?:py:)?(?:func|class|meth|mod|data|attr|obj|exc|const|ref|
 DOUBLE_TICKS = re.compile(r"``([^`]+?)``")
 DOC_REF = re.compile(r"(?<![\w/\[])(?<!\]\()`?docs/((?:[\w-]+/)*[\w-]+\.md)(#[\w-]+)?`?(?![\w/])")
 SENTINEL = re.compile(r"_Default\((.*)\)")
+#: A numpydoc item line ``name : text`` whose "type" is prose with code in it (``name : the ``x`` value``).
+PROSE_TYPE = re.compile(r"^(\s*)(\*{0,2}[A-Za-z_]\w*(?:, \*{0,2}[A-Za-z_]\w*)*) : (.*`.*)$")
 #: Where the API pages sit relative to the docs root (one folder down: api/<layer>.md).
 API_PAGE_PREFIX = "../"
 
@@ -37,9 +41,31 @@ def link_doc_refs(text: str, prefix: str = API_PAGE_PREFIX) -> str:
     return DOC_REF.sub(lambda m: f"[{m.group(1)}{m.group(2) or ''}]({prefix}{m.group(1)}{m.group(2) or ''})", text)
 
 
+def prose_types_to_descriptions(text: str) -> str:
+    """``name : the `x` value`` → ``name`` with ``the `x` value`` as the first line of its description.
+
+    Several docstrings use numpydoc's type slot for a short description. The site shows a type as code,
+    where the backquotes of the prose would show as they are, so such an item's text moves to the
+    description column (which renders Markdown).
+    """
+    lines = text.splitlines()
+    out = []
+    for i, line in enumerate(lines):
+        m = PROSE_TYPE.match(line)
+        if not m:
+            out.append(line)
+            continue
+        indent = m.group(1)
+        following = lines[i + 1] if i + 1 < len(lines) else ""
+        body = re.match(r"\s*", following).group() if following.strip() and \
+            len(following) - len(following.lstrip()) > len(indent) else indent + "    "
+        out += [f"{indent}{m.group(2)}", f"{body}{m.group(3)}"]
+    return "\n".join(out) + ("\n" if text.endswith("\n") else "")
+
+
 def site_docstring(text: str) -> str:
     """The docstring as the site shows it (roles, double backticks and docs/ references rewritten)."""
-    return link_doc_refs(DOUBLE_TICKS.sub(r"`\1`", strip_roles(text)))
+    return link_doc_refs(prose_types_to_descriptions(DOUBLE_TICKS.sub(r"`\1`", strip_roles(text))))
 
 
 def sentinel_default(default: str, module) -> str | None:

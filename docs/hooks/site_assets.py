@@ -6,8 +6,8 @@
   demand are added to the site as ``assets/mathjax/...`` (mkdocs.yml lists the script), so a page viewed
   offline or behind a firewall renders its formulas. Nothing is copied into docs/.
 * **Results.** Each study's README (``studies/<name>/README.md``, written by the study's ``run.py``) becomes
-  the page ``studies/<name>/index.md`` of the site, with the figures the README shows (every PNG of the
-  study folder, at the same relative path). Links from a README into ``../../docs/`` become links between
+  the page ``studies/<name>/index.md`` of the site, with the figures and data of the study folder (PNG,
+  CSV, JSON, at the same relative path). Links from a README into ``../../docs/`` become links between
   site pages, and links to other files of the repository point to the repository (``repo_url``).
 * **Mentions become links.** In every page, an inline code span naming a path under ``studies/`` becomes a
   link: to the study's page for the folder or its README, to the repository for any other file.
@@ -31,9 +31,13 @@ MATHJAX_SITE_DIR = "assets/mathjax"
 MATHJAX_FILES = ("tex-chtml.js", "output/chtml/", "input/tex/extensions/", "ui/", "a11y/", "sre/")
 
 BRANCH = "main"
+#: Files of a study folder served beside its page: figures, and the data the study writes.
+STUDY_FILES = (".png", ".svg", ".jpg", ".gif", ".csv", ".json")
+STUDY_FILE_MAX_BYTES = 5_000_000
+MD_LINK = re.compile(r"(\]\()([^)\s]+)(\))")
+LOCAL_FILE = re.compile(r"(?<![\[`\w])`([\w.-]+\.(?:csv|json|png))`(?!\]\()")
 FENCE = re.compile(r"^\s*(```|~~~)")
 CODE_PATH = re.compile(r"(?<![\[`])`(studies/[\w./-]*)`(?!\]\()")
-DOCS_LINK = re.compile(r"\]\((?:\.\./)+docs/")
 INCLUDE = re.compile(r'<!--\s*hexa-include\s+(\S+)\s+"([^"]+)"\s*-->')
 
 
@@ -71,9 +75,15 @@ def on_files(files, config):
     for name in studies(root):
         folder = root / "studies" / name
         files.append(File.generated(config, f"studies/{name}/index.md", content=_study_page(folder, config)))
-        for png in sorted(folder.rglob("*.png")):
-            _add(files, config, f"studies/{name}/{png.relative_to(folder).as_posix()}", png)
+        for path in sorted(study_files(folder)):
+            _add(files, config, f"studies/{name}/{path.relative_to(folder).as_posix()}", path)
     return files
+
+
+def study_files(folder: Path) -> list[Path]:
+    """The files of a study folder that the site serves (figures and data, below a size limit)."""
+    return [p for p in folder.rglob("*") if p.is_file() and p.suffix.lower() in STUDY_FILES
+            and p.stat().st_size <= STUDY_FILE_MAX_BYTES]
 
 
 def _repo_url(config, path: str) -> str:
@@ -81,12 +91,47 @@ def _repo_url(config, path: str) -> str:
 
 
 def _study_page(folder: Path, config) -> str:
-    text = folder.joinpath("README.md").read_text(encoding="utf-8")
-    # the page sits at studies/<name>/ in the site as the README does in the repository: ../../docs/x -> ../../x
-    text = DOCS_LINK.sub(lambda m: m.group(0).replace("docs/", ""), text)
+    """The README of a study as a site page at ``studies/<name>/index.md``.
+
+    The page sits in the site where the README sits in the repository, so its relative links keep working:
+    a link into ``docs/`` becomes a link between pages, a link to a served file stays, and a link to any
+    other file of the repository points to the repository. Code spans naming a served file of the folder
+    (```fronts.csv```) become links to it.
+    """
+    root = folder.parent.parent
+    served = {p.resolve() for p in study_files(folder)}
+
+    def link(m):
+        target = m.group(2)
+        if re.match(r"^(?:[a-z][\w+.-]*:|#|/)", target):
+            return m.group(0)
+        path, _, anchor = target.partition("#")
+        resolved = (folder / path).resolve()
+        try:
+            rel = resolved.relative_to(root).as_posix()
+        except ValueError:
+            return m.group(0)
+        if rel.startswith("docs/"):
+            new = posixpath.relpath(rel[len("docs/"):], f"studies/{folder.name}") + (f"#{anchor}" if anchor else "")
+        elif resolved in served:
+            new = target
+        else:
+            new = _repo_url(config, rel) + (f"#{anchor}" if anchor else "")
+        return f"{m.group(1)}{new}{m.group(3)}"
+
+    def code_file(m):
+        return f"[`{m.group(1)}`]({m.group(1)})" if (folder / m.group(1)).resolve() in served else m.group(0)
+
+    out, fenced = [], False
+    for line in folder.joinpath("README.md").read_text(encoding="utf-8").splitlines():
+        if FENCE.match(line):
+            fenced = not fenced
+        elif not fenced and not line.startswith("    "):
+            line = LOCAL_FILE.sub(code_file, MD_LINK.sub(link, line))
+        out.append(line)
     source = f"studies/{folder.name}/README.md"
-    return text.rstrip() + f"\n\n---\n\n*This page is [{source}]({_repo_url(config, source)}), " \
-                           f"written by the study's `run.py`.*\n"
+    return "\n".join(out).rstrip() + f"\n\n---\n\n*This page is [{source}]({_repo_url(config, source)}), " \
+                                     f"written by the study's `run.py`.*\n"
 
 
 def _link_target(path: str, page_src: str, root: Path, config) -> str:
@@ -96,7 +141,7 @@ def _link_target(path: str, page_src: str, root: Path, config) -> str:
         rest = "/".join(parts[2:])
         if rest in ("", "README.md"):
             return posixpath.relpath(f"studies/{parts[1]}/index.md", posixpath.dirname(page_src) or ".")
-        if rest.endswith(".png"):
+        if (root / path).is_file() and (root / path).suffix.lower() in STUDY_FILES:
             return posixpath.relpath(f"studies/{parts[1]}/{rest}", posixpath.dirname(page_src) or ".")
     return _repo_url(config, path)
 
