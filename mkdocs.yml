@@ -105,7 +105,7 @@ nav:
   - Paper study: paper-study.md
   - Results:
       - results.md
-      - Paper study: studies/paper_2016/index.md
+      - Paper study (results): studies/paper_2016/index.md
       - Optimiser benchmark: studies/optimisers/index.md
       - Robot comparison: studies/robot_comparison/index.md
       - Orientation: studies/orientation/index.md

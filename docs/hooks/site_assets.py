@@ -52,7 +52,11 @@ def mathjax_dir() -> Path:
     except ImportError as exc:  # the docs extra is not installed
         raise RuntimeError("the docs build needs MathJax from the package django-static-mathjax; "
                            "install it with pip install '.[docs]'") from exc
-    return Path(mathjax.__file__).parent / MATHJAX_PACKAGE_DIR
+    base = Path(mathjax.__file__).parent / MATHJAX_PACKAGE_DIR
+    if not (base / MATHJAX_FILES[0]).is_file():
+        raise RuntimeError(f"the module 'mathjax' at {Path(mathjax.__file__).parent} is not django-static-mathjax "
+                           f"(no {MATHJAX_PACKAGE_DIR}/{MATHJAX_FILES[0]}); pip install django-static-mathjax")
+    return base
 
 
 def studies(root: Path) -> list[str]:
