@@ -72,6 +72,52 @@ def test_no_control_characters_in_docstrings():
     assert not bad, "control characters in docstrings (use a raw string r\"\"\"...\"\"\" for LaTeX):\n" + "\n".join(bad)
 
 
+# ------------------------------------------------------------------------------------------- the build hooks
+def _hook(name: str):
+    spec = importlib.util.spec_from_file_location(name, DOCS / "hooks" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.skipif(importlib.util.find_spec("griffe") is None, reason="griffe (docs extra) is not installed")
+def test_docstrings_are_rewritten_for_the_site_only():
+    g = _hook("griffe_rst_roles")
+    assert g.link_doc_refs("the pose (docs/robots/hexa.md#geometry).") == \
+        "the pose ([robots/hexa.md#geometry](../robots/hexa.md#geometry))."
+    assert g.site_docstring("see ``docs/distributed.md``") == "see [distributed.md](../distributed.md)"
+    assert g.link_doc_refs("[x](docs/a.md) and hexa_sym/docs/a.md") == "[x](docs/a.md) and hexa_sym/docs/a.md"
+    assert g.site_docstring("x : ``int``\n    the ``n`` value") == "x : int\n    the `n` value"
+    assert g.prose_types_to_descriptions("name : the `robot=` value\nn : int\n    count") == \
+        "name\n    the `robot=` value\nn : int\n    count"
+    assert g.prose_types_to_descriptions("Returns\n-------\nGrid for `x`; another\n    more\n") == \
+        "Returns\n-------\nGrid\n    Grid for `x`; another\n    more\n"
+
+    class Module:
+        members = {"DEFAULT_BUDGET": type("A", (), {"value": 20000})()}
+    assert g.sentinel_default("_Default(DEFAULT_BUDGET)", Module) == "20000"
+    assert g.sentinel_default("_Default('paper')", Module) == "'paper'"
+    assert g.sentinel_default("None", Module) is None
+
+
+def test_cli_help_is_folded_to_80_columns():
+    fold = _hook("build_hooks").fold
+    line = "  [--algo {" + ",".join(f"algorithm{i}" for i in range(12)) + "}]"
+    folded = fold(line).splitlines()
+    assert len(folded) > 1 and all(len(x) <= 80 for x in folded)
+    assert "".join(x.strip() for x in folded) == line.strip()        # nothing lost, only line breaks
+    assert all(x.startswith("    ") for x in folded[1:])              # continued two columns further in
+    assert fold("short line") == "short line"
+
+
+def test_a_study_readme_section_is_included_whole():
+    section = _hook("site_assets")._section
+    text = "# T\n\n## A\n\n| x |\n|---|\n| 1 |\n\n### A.1\n\nmore\n\n## B\n\nother\n"
+    assert section(text, "A") == "## A\n\n| x |\n|---|\n| 1 |\n\n### A.1\n\nmore\n"
+    with pytest.raises(ValueError, match="no heading"):
+        section(text, "C")
+
+
 # ------------------------------------------------------------------------------------------- the built site
 def _mkdocs_available() -> bool:
     return all(importlib.util.find_spec(m) is not None
@@ -194,7 +240,7 @@ def test_api_reference_is_split_and_documents_each_object_once(site):
         assert objects.count(name) == 1, (name, [i for i in ids if i.endswith("." + name)])
     text = {k: _text(site / "api" / k / "index.html") for k in pages}
     for k, t in text.items():
-        assert "``" not in t, k                            # RST double backticks
+        assert "`" not in t, (k, re.findall(r".{40}`.{20}", t)[:3])      # RST double backticks, code shown raw
         assert "_Default(" not in t, k                      # the sentinel's source text
         assert not re.search(r"(?<![\w/])docs/[\w/-]+\.md", t), (k, re.findall(r".{40}docs/[\w/-]+\.md.{20}", t)[:3])
     signatures = [html.unescape(re.sub(r"<[^>]+>", "", b)) for b in

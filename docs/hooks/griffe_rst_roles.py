@@ -44,19 +44,35 @@ def link_doc_refs(text: str, prefix: str = API_PAGE_PREFIX) -> str:
 def prose_types_to_descriptions(text: str) -> str:
     """``name : the `x` value`` → ``name`` with ``the `x` value`` as the first line of its description.
 
+    A type that is one code span (``n : `int```) loses its backquotes instead. An unnamed item of a Returns
+    or Yields section whose line is prose with code in it gets its first word as the type and the line
+    as its description.
+
     Several docstrings use numpydoc's type slot for a short description. The site shows a type as code,
     where the backquotes of the prose would show as they are, so such an item's text moves to the
     description column (which renders Markdown).
     """
     lines = text.splitlines()
-    out = []
+    out, section, base = [], None, ""
     for i, line in enumerate(lines):
+        following = lines[i + 1] if i + 1 < len(lines) else ""
+        if line.strip() and re.fullmatch(r"\s*-{3,}\s*", following):          # a numpydoc section title
+            section, base = line.strip(), line[:len(line) - len(line.lstrip())]
         m = PROSE_TYPE.match(line)
+        if not m and section in ("Returns", "Yields") and "`" in line and line.strip() \
+                and line[:len(line) - len(line.lstrip())] == base:
+            # an unnamed return whose "type" line is prose: its first word as the type, the line as description
+            kind = re.match(r"[\w.\[\]]+", line.strip())
+            if kind:
+                out += [f"{base}{kind.group()}", f"{base}    {line.strip()}"]
+                continue
         if not m:
             out.append(line)
             continue
-        indent = m.group(1)
-        following = lines[i + 1] if i + 1 < len(lines) else ""
+        indent, kind = m.group(1), m.group(3).strip()
+        if re.fullmatch(r"`[^`]+`", kind):           # a type written as code: plain text in the type cell
+            out.append(f"{indent}{m.group(2)} : {kind.strip('`')}")
+            continue
         body = re.match(r"\s*", following).group() if following.strip() and \
             len(following) - len(following.lstrip()) > len(indent) else indent + "    "
         out += [f"{indent}{m.group(2)}", f"{body}{m.group(3)}"]

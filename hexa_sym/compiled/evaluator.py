@@ -148,10 +148,11 @@ class Evaluator:
 
         Returns
         -------
-        dict with theta, J_q, alpha1_deg, alpha2_deg (N, 6) [rad, m²/rad, deg, deg]; J_X, J, J_d, M, MJ
-        (N, 6, 6); inv_kJ, inv_kM (N,); reachable, singular (N,) bool. ``reachable`` is False where a
-        leg does not reach or the pose is singular (``singular`` True: every leg reaches but 1/k_J or
-        1/k_M < :data:`hexa_sym.robots.poses.SINGULAR_INV_K`); every float output is NaN there.
+        dict
+            theta, J_q, alpha1_deg, alpha2_deg (N, 6) [rad, m²/rad, deg, deg]; J_X, J, J_d, M, MJ
+            (N, 6, 6); inv_kJ, inv_kM (N,); reachable, singular (N,) bool. ``reachable`` is False where a
+            leg does not reach or the pose is singular (``singular`` True: every leg reaches but 1/k_J or
+            1/k_M < :data:`hexa_sym.robots.poses.SINGULAR_INV_K`); every float output is NaN there.
 
         The compiled backend runs ``hexa_eval_local`` (C, straight into numpy arrays); the VM backend
         evaluates the same generated expressions (``hexa_local``) in CasADi's virtual machine, with

@@ -64,8 +64,9 @@ def pose_reduce(J_d, MJ, reach, cos1, cos2, U, P, design_ok, B=None) -> dict[str
 
     Returns
     -------
-    dict of (...) arrays named :data:`POSE_FIELDS`. ``reachable`` is False where a leg does not reach
-    or the pose is singular (:func:`nonsingular`); the indices and distances are NaN there.
+    dict
+        (...) arrays named :data:`POSE_FIELDS`. ``reachable`` is False where a leg does not reach
+        or the pose is singular (:func:`nonsingular`); the indices and distances are NaN there.
     """
     kj, km = inv_cond(J_d), inv_cond(MJ)
     rmin = reach.min(axis=-1)

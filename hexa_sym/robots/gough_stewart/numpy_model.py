@@ -39,9 +39,10 @@ def gs_local_xR(P, x, R) -> dict[str, np.ndarray]:
 
     Returns
     -------
-    dict of arrays over (n, N): ``lengths``, ``reach`` (…, 6); ``J``, ``J_d``, ``M_X``, ``M``, ``MJ``
-    (…, 6, 6); ``B``, ``Pj`` (…, 6, 3) leg end points; ``base_joint_cos``, ``platform_joint_cos``,
-    ``leg_distance`` (…).
+    dict
+        Arrays over (n, N): ``lengths``, ``reach`` (…, 6); ``J``, ``J_d``, ``M_X``, ``M``, ``MJ``
+        (…, 6, 6); ``B``, ``Pj`` (…, 6, 3) leg end points; ``base_joint_cos``, ``platform_joint_cos``,
+        ``leg_distance`` (…).
     """
     P = np.atleast_2d(np.asarray(P, float))
     x = np.asarray(x, float).reshape(-1, 3)

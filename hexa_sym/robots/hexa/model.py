@@ -260,21 +260,18 @@ def functions(options: ModelOptions | None = None) -> dict[str, ca.Function]:
 
     Returns
     -------
-    dict of casadi.Function. ``full`` and ``full_fast`` take ``(q[6], p[8])``:
+    dict of casadi.Function
+        Keyed by name; ``full`` and ``full_fast`` take ``(q[6], p[8])``.
 
-    ``full``
-        theta (6), reach (6), J_X, J (6×6), J_q (6), J_d, M, MJ (6×6), cos_alpha1, cos_alpha2 (6),
-        U, P (3×6, columns are legs). M by the direct construction.
-    ``full_fast``
-        the same with M, MJ from the Cartesian-first construction.
-    ``design`` (p[8] → D[63]) and ``pose`` (q[6] → X[12] = [x; vec(R)])
-        the design-only and pose-only geometry, evaluated once per design and once per pose;
-    ``core`` (X[12], D[63])
-        what the batch evaluator needs per (design, pose): J_d, MJ (6×6), reach, cos_alpha1,
-        cos_alpha2 (6), U, P (3×6). No trigonometric function is left in it.
-    ``local`` (X[12], D[63])
-        every matrix of :func:`hexa_sym.local_indices` from the same reduced-operation expressions as
-        ``core`` (see :func:`local_function`).
+        - ``full``: theta (6), reach (6), J_X, J (6×6), J_q (6), J_d, M, MJ (6×6), cos_alpha1,
+          cos_alpha2 (6), U, P (3×6, columns are legs). M by the direct construction.
+        - ``full_fast``: the same with M, MJ from the Cartesian-first construction.
+        - ``design`` (p[8] → D[63]) and ``pose`` (q[6] → X[12] = [x; vec(R)]): the design-only and
+          pose-only geometry, evaluated once per design and once per pose.
+        - ``core`` (X[12], D[63]): what the batch evaluator needs per (design, pose): J_d, MJ (6×6),
+          reach, cos_alpha1, cos_alpha2 (6), U, P (3×6). No trigonometric function is left in it.
+        - ``local`` (X[12], D[63]): every matrix of :func:`hexa_sym.local_indices` from the same
+          reduced-operation expressions as ``core`` (see :func:`local_function`).
     """
     options = as_options(options)
     q = ca.SX.sym("q", 6)
