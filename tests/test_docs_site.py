@@ -86,7 +86,7 @@ def test_docstrings_are_rewritten_for_the_site_only():
     assert g.link_doc_refs("the pose (docs/robots/hexa.md#geometry).") == \
         "the pose ([robots/hexa.md#geometry](../robots/hexa.md#geometry))."
     assert g.site_docstring("see ``docs/distributed.md``") == "see [distributed.md](../distributed.md)"
-    assert g.link_doc_refs("[x](docs/a.md) and hexa_sym/docs/a.md") == "[x](docs/a.md) and hexa_sym/docs/a.md"
+    assert g.link_doc_refs("[x](docs/units.md) and hexa_sym/docs/units.md") == "[x](docs/units.md) and hexa_sym/docs/units.md"
     assert g.site_docstring("x : ``int``\n    the ``n`` value") == "x : int\n    the `n` value"
     assert g.prose_types_to_descriptions("name : the `robot=` value\nn : int\n    count") == \
         "name\n    the `robot=` value\nn : int\n    count"
