@@ -170,7 +170,7 @@ class RobotModel(abc.ABC):
     translational : bool
         The platform only translates: a pose must have zero rotation (:meth:`model_poses`).
     workspace_centre : tuple
-        Centre [x, y, z] [m] of the robot's task cube (the paper's cube, of half-side 0.05 m, moved there).
+        Centre (x, y, z), in metres, of the robot's task cube (the paper's cube, of half-side 0.05 m, moved there).
     """
 
     name: str = ""
@@ -188,7 +188,7 @@ class RobotModel(abc.ABC):
     #: below it (z < 0). A pose on the plane or on the other side is outside the model's domain, for
     #: every robot alike.
     domain_side: int = 1
-    #: Centre of the robot's task workspace [x, y, z] [m], the one home of where the task lies: the
+    #: Centre (x, y, z) of the robot's task workspace, in metres, the one home of where the task lies: the
     #: default pose (with R = I) of drawings and exports, and the centre of :attr:`task_grid` (the
     #: paper's cube centre for the robots solving the Hexa's task).
     workspace_centre: tuple = tuple(float(v) for v in WORKSPACE_CENTRE)
