@@ -5,6 +5,7 @@
 #include <float.h>
 #include "hexa_batch.h"
 #include "hexa_gram.h"
+#include "hexa_simd.h"
 #include "hexa_gen.h"
 #include "hexa_sizes.h"
 #include "batch_common.h"
@@ -67,21 +68,11 @@ static int design_ok(const double *p, work_t *wk) {
     return design_exists(p, HEXA_NPARAM, g, EXIST_STRICT, HEXA_NEXIST);
 }
 
-/* X: pose vector [x; vec(R)], D: design vector; o: HEXA_POSE_NOUT outputs */
-/* with_distances = 0 skips the rod distances (outputs 6, 7 NaN): local indices do not need them */
-static void eval_pose(const double *X, const double *D, double *o, work_t *wk, int with_distances) {
-    double Jd[36], MJ[36], reach[6], c1[6], c2[6], U[18], P[18];
+/* o: HEXA_POSE_NOUT outputs of a pose from its indices, reach margin, extreme joint cosines and (with
+ * with_distances) its joints U, P (3 x 6 column-major) of the design vector D */
+static void pose_outputs(double kj, double km, double rmin, double c1min, double c2max, const double *U,
+                         const double *P, const double *D, double *o, int with_distances) {
     int i, j;
-    wk->arg[0] = X; wk->arg[1] = D;
-    wk->res[0] = Jd; wk->res[1] = MJ; wk->res[2] = reach; wk->res[3] = c1; wk->res[4] = c2;
-    wk->res[5] = U; wk->res[6] = P;
-    hexa_core(wk->arg, wk->res, wk->iw, wk->w, 0);
-    double rmin = reach[0], c1min = c1[0], c2max = c2[0];
-    for (i = 1; i < 6; ++i) {
-        rmin = mn(rmin, reach[i]); c1min = mn(c1min, c1[i]); c2max = mx(c2max, c2[i]);
-    }
-    double kj = NAN, km = NAN;
-    if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
     int ok = rmin >= 0.0 && nonsingular(kj, km);
     double dp = NAN, da = NAN, dr = NAN;
     if (ok && with_distances) {   /* rod and arm distances only where the links exist (|P - U| = l2) */
@@ -111,6 +102,39 @@ static void eval_pose(const double *X, const double *D, double *o, work_t *wk, i
     o[4] = c1min; o[5] = c2max; o[6] = dp; o[7] = da; o[8] = dr;
 }
 
+/* X: pose vector [x; vec(R)], D: design vector; o: HEXA_POSE_NOUT outputs */
+/* with_distances = 0 skips the rod distances (outputs 6, 7 NaN): local indices do not need them */
+static void eval_pose(const double *X, const double *D, double *o, work_t *wk, int with_distances) {
+    double Jd[36], MJ[36], reach[6], c1[6], c2[6], U[18], P[18];
+    int i;
+    wk->arg[0] = X; wk->arg[1] = D;
+    wk->res[0] = Jd; wk->res[1] = MJ; wk->res[2] = reach; wk->res[3] = c1; wk->res[4] = c2;
+    wk->res[5] = U; wk->res[6] = P;
+    hexa_core(wk->arg, wk->res, wk->iw, wk->w, 0);
+    double rmin = reach[0], c1min = c1[0], c2max = c2[0];
+    for (i = 1; i < 6; ++i) {
+        rmin = mn(rmin, reach[i]); c1min = mn(c1min, c1[i]); c2max = mx(c2max, c2[i]);
+    }
+    double kj = NAN, km = NAN;
+    if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
+    pose_outputs(kj, km, rmin, c1min, c2max, U, P, D, o, with_distances);
+}
+
+/* nb poses X + 12 q of design D into o + HEXA_POSE_NOUT q: one SIMD block (hexa_simd.h) when w > 1 (the
+ * block width, nb <= w), else pose by pose on the scalar path; the same results either way */
+static void eval_block(int nb, const double *X, const double *D, double *o, work_t *wk, int with_distances,
+                       int w) {
+    hexa_block_out b;
+    int q;
+    if (w > 1 && hexa_block(nb, X, D, with_distances, &b) == 0) {
+        for (q = 0; q < nb; ++q)
+            pose_outputs(b.kj[q], b.km[q], b.rmin[q], b.c1min[q], b.c2max[q], b.U + 18 * q, b.P + 18 * q, D,
+                         o + HEXA_POSE_NOUT * q, with_distances);
+        return;
+    }
+    for (q = 0; q < nb; ++q) eval_pose(X + 12 * q, D, o + HEXA_POSE_NOUT * q, wk, with_distances);
+}
+
 int hexa_design_ok(long n_designs, const double *params, double *out) {
     work_t wk;
     long d;
@@ -123,10 +147,13 @@ int hexa_design_ok(long n_designs, const double *params, double *out) {
 static int eval_poses_impl(long n_designs, const double *params, long n_poses, const double *poses,
                            double *out, int nout) {
     work_t wk;
-    double D[HEXA_NDESIGN], X[12], o[HEXA_POSE_NOUT];
+    double D[HEXA_NDESIGN], o[HEXA_POSE_NOUT * HEXA_SIMD_MAXW];
     long d, k;
-    int m;
+    int m, q, w = hexa_simd_width();
     if (n_designs < 0 || n_poses < 0 || !params || !poses || !out) return -1;
+    double *X = (double *)malloc(sizeof(double) * 12 * (size_t)(n_poses > 0 ? n_poses : 1));
+    if (!X) return -2;
+    for (k = 0; k < n_poses; ++k) CALL_GENERATED(hexa_pose, &wk, poses + 6 * k, X + 12 * k);
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + HEXA_NPARAM * d;
         double *od = out + (size_t)nout * n_poses * d;
@@ -136,12 +163,14 @@ static int eval_poses_impl(long n_designs, const double *params, long n_poses, c
             continue;
         }
         CALL_GENERATED(hexa_design, &wk, p, D);
-        for (k = 0; k < n_poses; ++k) {
-            CALL_GENERATED(hexa_pose, &wk, poses + 6 * k, X);
-            eval_pose(X, D, o, &wk, nout > 6);
-            for (m = 0; m < nout; ++m) od[nout * k + m] = o[m];
+        for (k = 0; k < n_poses; k += w) {
+            int nb = n_poses - k < w ? (int)(n_poses - k) : w;
+            eval_block(nb, X + 12 * k, D, o, &wk, nout > 6, w);
+            for (q = 0; q < nb; ++q)
+                for (m = 0; m < nout; ++m) od[nout * (k + q) + m] = o[HEXA_POSE_NOUT * q + m];
         }
     }
+    free(X);
     return 0;
 }
 
@@ -156,8 +185,9 @@ int hexa_eval_indices(long n_designs, const double *params, long n_poses, const 
 int hexa_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
                      const double *weights, const double *counts, double *out) {
     work_t wk;
-    double D[HEXA_NDESIGN], o[HEXA_POSE_NOUT];
+    double D[HEXA_NDESIGN], ob[HEXA_POSE_NOUT * HEXA_SIMD_MAXW];
     long d, k;
+    int q, w = hexa_simd_width();
     if (n_designs < 0 || n_poses <= 0 || !params || !poses || !weights || !out) return -1;
     double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
     double n_total = grid_total(counts, n_poses);
@@ -172,11 +202,15 @@ int hexa_eval_global(long n_designs, const double *params, long n_poses, const d
         index_sums s;
         double c1min = INFINITY, c2max = -INFINITY, dp = INFINITY, da = INFINITY, dr = INFINITY;
         index_sums_start(&s);
-        for (k = 0; k < n_poses; ++k) {
-            eval_pose(X + 12 * k, D, o, &wk, 1);
-            if (!index_sums_add(&s, o, weights[k], counts ? counts[k] : 1.0)) continue;
-            c1min = fmin(c1min, o[4]); c2max = fmax(c2max, o[5]);
-            dp = fmin(dp, o[6]); da = fmin(da, o[7]); dr = fmin(dr, o[8]);
+        for (k = 0; k < n_poses; k += w) {
+            int nb = n_poses - k < w ? (int)(n_poses - k) : w;
+            eval_block(nb, X + 12 * k, D, ob, &wk, 1, w);
+            for (q = 0; q < nb; ++q) {
+                const double *o = ob + HEXA_POSE_NOUT * q;
+                if (!index_sums_add(&s, o, weights[k + q], counts ? counts[k + q] : 1.0)) continue;
+                c1min = fmin(c1min, o[4]); c2max = fmax(c2max, o[5]);
+                dp = fmin(dp, o[6]); da = fmin(da, o[7]); dr = fmin(dr, o[8]);
+            }
         }
         index_sums_store(&s, n_total, g);
         if (s.n_ok > 0) {

@@ -25,6 +25,8 @@ import numpy as np
 
 from hexa_sym.robots.hexa import model
 from hexa_sym.compiled.compile import build_shared_library, load_library
+from hexa_sym.compiled.lanes import lanes_c
+from hexa_sym.compiled.simd import SimdSwitch, simd_file_cflags
 from hexa_sym.robots.hexa.design import N_PARAMS
 from hexa_sym.robots.hexa.options import ModelOptions, as_options
 from hexa_sym.robots.poses import SINGULAR_INV_K
@@ -37,7 +39,10 @@ GLOBAL_NOUT = 11
 #: Hand-written C compiled with every robot's generated code (hexa_sym.compiled.generic adds its own loops).
 KERNELS = ("hexa_kernels.c", "hexa_kernels.h", "hexa_jacobi.h", "hexa_refine.c", "hexa_gram.c", "hexa_gram.h",
            "batch_common.h")
-HAND_WRITTEN = KERNELS + ("hexa_batch.c", "hexa_batch.h")
+#: The Hexa's kernels across poses (SIMD lanes, run-time dispatch; see codegen/hexa_simd.h).
+SIMD_KERNELS = ("simd_lanes.h", "hexa_gram_lanes.h", "hexa_simd.h", "hexa_simd.c", "hexa_simd_block.h",
+                "hexa_simd_avx2.c", "hexa_simd_avx512.c")
+HAND_WRITTEN = KERNELS + SIMD_KERNELS + ("hexa_batch.c", "hexa_batch.h")
 
 
 def csrc_dir() -> Path:
@@ -110,6 +115,7 @@ def generated_sources(options: ModelOptions | None = None) -> dict[str, str]:
         lines.append(f"#define HEXA_SZ_{what} {expr}")
     lines += ["#endif", ""]
     src["hexa_sizes.h"] = "\n".join(lines)
+    src["hexa_core_lanes.h"] = lanes_c(funcs["core"], "hexa_core_lanes")
     for name in HAND_WRITTEN:
         src[name] = _csrc(name)
     return src
@@ -145,6 +151,7 @@ class CompiledLibrary:
                                                      ctypes.POINTER(_LocalOut)])):
             fn = getattr(self._lib, fname)
             fn.argtypes, fn.restype = argtypes, ctypes.c_int
+        self.simd = SimdSwitch(self._lib, "hexa")
 
     @staticmethod
     def _ptr(a: np.ndarray):
@@ -256,7 +263,7 @@ def compiled_library(options: ModelOptions | None = None) -> CompiledLibrary:
     """
     options = as_options(options)
     src = generated_sources(options)
-    path = build_shared_library(src, name=f"hexa_{options.key()}")
+    path = build_shared_library(src, name=f"hexa_{options.key()}", file_cflags=simd_file_cflags("hexa"))
     return CompiledLibrary(path, options)
 
 

@@ -1,0 +1,168 @@
+/* hexa_gram_lanes.h -- the fast 6x6 inverse condition number of hexa_gram.c (Gram matrix, unrolled
+ * tred2, root-free QL, algorithm and accuracy in hexa_gram.h) on SIMD_W matrices at once, one per lane
+ * of the simd_lanes.h vectors, from a structure-of-arrays layout: entry i (column-major) of the matrix
+ * of lane q is A[i * SIMD_W + q].  The same operations as the 2-lane path of hexa_gram.c, in the same
+ * order; lanes that have converged are frozen by selects, so every lane's result is bitwise the one of
+ * hexa_gram.c's paired routine (which the default build uses) for that matrix.  The QL loop runs while any
+ * lane still has an undeflated off-diagonal entry (at most QL_MAXIT sweeps per eigenvalue).
+ * Internal to the SIMD translation units (simd_block.h); needs simd_lanes.h first. */
+#ifndef HEXA_GRAM_LANES_H
+#define HEXA_GRAM_LANES_H
+
+#include <float.h>
+
+#if defined(__GNUC__) && !defined(__clang__)
+#define GL_UNROLL _Pragma("GCC unroll 8")
+#else
+#define GL_UNROLL
+#endif
+
+#define GL_TR_LO 1e-120
+#define GL_TR_HI 1e120
+#define GL_H_TINY 1e-280
+#define GL_QL_MAXIT 30
+
+SIMD_INLINE vd gl_sum(const vd *x, int n) {
+    switch (n) {
+    case 1: return x[0];
+    case 2: return x[0] + x[1];
+    case 3: return (x[0] + x[1]) + x[2];
+    case 4: return (x[0] + x[1]) + (x[2] + x[3]);
+    default: return ((x[0] + x[1]) + (x[2] + x[3])) + x[4];
+    }
+}
+
+SIMD_INLINE void gl_hh_step(vd g[6][6], int i, vd e2[6]) {
+    vd u[6], t[6], w[6], h, K, rH, gg;
+    int j, k;
+    const int l = i - 1;
+    GL_UNROLL for (k = 0; k < i; ++k) { u[k] = g[i][k]; w[k] = u[k] * u[k]; }
+    h = gl_sum(w, i);
+    GL_UNROLL for (j = 0; j < i; ++j) {
+        vd a[6];
+        GL_UNROLL for (k = 0; k <= j; ++k) a[k] = g[j][k] * u[k];
+        GL_UNROLL for (k = j + 1; k < i; ++k) a[k] = g[k][j] * u[k];
+        t[j] = gl_sum(a, i);
+    }
+    {
+        vd f = u[l], s = vsqrt(h);
+        vl act = (vl)(h > VB(GL_H_TINY));
+        gg = vsel((vl)(f >= VB(0.0)), -s, s);
+        e2[l] = vsel(act, h, f * f);
+        rH = vsel(act, VB(1.0) / (h - f * gg), VB(0.0));
+        u[l] = f - gg;
+    }
+    GL_UNROLL for (j = 0; j < l; ++j) t[j] -= g[l][j] * gg;
+    t[l] -= g[l][l] * gg;
+    GL_UNROLL for (j = 0; j < i; ++j) w[j] = u[j] * t[j];
+    K = gl_sum(w, i) * ((VB(0.5) * rH) * rH);
+    GL_UNROLL for (j = 0; j < i; ++j) t[j] = t[j] * rH - K * u[j];
+    GL_UNROLL for (j = 0; j < i; ++j)
+        GL_UNROLL for (k = 0; k <= j; ++k) g[j][k] -= u[j] * t[k] + t[j] * u[k];
+}
+
+SIMD_INLINE void gl_ql_sweep(vd d[6], vd e2[6], int l, vl act) {
+    vd nd[6], ne[6], c = VB(1.0), s = VB(0.0), sg, gam, p;
+    int i;
+    {
+        vd del = VB(0.5) * (d[l + 1] - d[l]);
+        vd r = vsqrt(del * del + e2[l]);
+        sg = (d[l] + del) - vsel((vl)(del >= VB(0.0)), r, -r);
+        gam = d[5] - sg;
+        p = gam * gam;
+    }
+    GL_UNROLL for (i = 4; i >= l; --i) {
+        vd bb = e2[i], r = p + bb;
+        vd ir = VB(1.0) / r, inv = VB(1.0) / (r * p);
+        vd am = d[i] - sg;
+        vd N = p * am - bb * gam;
+        vd oldc = c;
+        vl z = (vl)(p == VB(0.0));
+        if (i != 4) ne[i + 1] = s * r;
+        c = p * ir;
+        s = bb * ir;
+        vd gn = N * ir;
+        nd[i + 1] = gam + (d[i] - gn);
+        p = vsel(z, oldc * bb, (N * N) * inv);
+        gam = gn;
+    }
+    ne[l] = s * p;
+    nd[l] = sg + gam;
+    GL_UNROLL for (i = l; i < 6; ++i) {
+        d[i] = vsel(act, nd[i], d[i]);
+        if (i < 5) e2[i] = vsel(act, ne[i], e2[i]);
+    }
+}
+
+SIMD_INLINE void gl_ql_deflate(vd d[6], vd e2[6], int l, vd tol2, vl *fail) {
+    int it;
+    for (it = 0; it < GL_QL_MAXIT; ++it) {
+        vl act = (vl)(e2[l] > tol2);
+        if (!vany(act)) return;
+        gl_ql_sweep(d, e2, l, act);
+    }
+    *fail |= (vl)(e2[l] > tol2);
+}
+
+/* res[q] = sqrt(lambda_min / lambda_max) of A_q^T A_q, or -1 where hexa_gram.c would use the accurate
+   kernel (trace out of range, QL not converged, lambda_min <= 0, eigenvalues not adding up) */
+static void gram_ratio_lanes(const double *A, double *res) {
+    vd x[36], g[6][6], d[6], e2[6], tr, rtr, tol2;
+    vl fail, good;
+    int i, j;
+    GL_UNROLL for (i = 0; i < 36; ++i) x[i] = vld(A + SIMD_W * i);
+    GL_UNROLL for (i = 0; i < 6; ++i)
+        GL_UNROLL for (j = 0; j <= i; ++j) {
+            const vd *a = x + 6 * i, *b = x + 6 * j;
+            vd s0 = a[0] * b[0], s1 = a[1] * b[1];
+            s0 += a[2] * b[2]; s1 += a[3] * b[3];
+            s0 += a[4] * b[4]; s1 += a[5] * b[5];
+            g[i][j] = s0 + s1;
+        }
+    tr = ((g[0][0] + g[1][1]) + (g[2][2] + g[3][3])) + (g[4][4] + g[5][5]);
+    fail = ~((vl)(tr >= VB(GL_TR_LO)) & (vl)(tr <= VB(GL_TR_HI)));
+    if (vany(fail)) {
+        if (!vany(~fail)) { vst(res, VB(-1.0)); return; }
+        GL_UNROLL for (i = 0; i < 6; ++i)
+            GL_UNROLL for (j = 0; j <= i; ++j) g[i][j] = vsel(fail, VB(i == j ? 1.0 : 0.0), g[i][j]);
+        tr = vsel(fail, VB(6.0), tr);
+    }
+    gl_hh_step(g, 5, e2);
+    gl_hh_step(g, 4, e2);
+    gl_hh_step(g, 3, e2);
+    gl_hh_step(g, 2, e2);
+    e2[0] = g[1][0] * g[1][0];
+    rtr = VB(1.0) / tr;
+    GL_UNROLL for (i = 0; i < 6; ++i) d[i] = g[i][i] * rtr;
+    GL_UNROLL for (i = 0; i < 5; ++i) e2[i] = (e2[i] * rtr) * rtr;
+    tr *= rtr;
+    tol2 = VB(DBL_EPSILON) * tr;
+    tol2 *= tol2;
+    gl_ql_deflate(d, e2, 0, tol2, &fail);
+    gl_ql_deflate(d, e2, 1, tol2, &fail);
+    gl_ql_deflate(d, e2, 2, tol2, &fail);
+    gl_ql_deflate(d, e2, 3, tol2, &fail);
+    {
+        vd a = d[4], c = d[5], bb = e2[4];
+        vd df = a - c;
+        vd rt = vsqrt(df * df + VB(4.0) * bb);
+        vd hi = VB(0.5) * ((a + c) + rt);
+        d[4] = hi;
+        d[5] = vsel((vl)(hi > VB(0.0)), (a * c - bb) / hi, VB(0.0));
+    }
+    {
+        vd lmin = d[0], lmax = d[0], sum = d[0], ad;
+        GL_UNROLL for (i = 1; i < 6; ++i) {
+            lmin = vsel((vl)(d[i] < lmin), d[i], lmin);
+            lmax = vsel((vl)(d[i] > lmax), d[i], lmax);
+            sum += d[i];
+        }
+        ad = sum - tr;
+        ad = vsel((vl)(ad < VB(0.0)), -ad, ad);
+        good = (vl)(lmin > VB(0.0)) & (vl)(ad <= VB(1e-12) * tr) & ~fail;
+        lmin = vsqrt(lmin / lmax);
+        vst(res, vsel(good, lmin, VB(-1.0)));
+    }
+}
+
+#endif /* HEXA_GRAM_LANES_H */

@@ -1,0 +1,58 @@
+/* hexa_simd.h -- the Hexa's per-pose kernels across poses: the generated hexa_core and the fast inverse
+ * condition numbers of hexa_gram.c on blocks of 4 to 16 poses, one pose per SIMD lane (AVX2 or AVX-512),
+ * in a structure-of-arrays layout, with run-time dispatch from the CPU's features.
+ *
+ * Levels: HEXA_SIMD_OFF (0: the scalar path, pose by pose, hexa_core + hexa_inv_cond_fast6x2),
+ * HEXA_SIMD_AVX2 (2), HEXA_SIMD_AVX512 (3); HEXA_SIMD_AUTO (-1) picks the best level that was compiled
+ * (the translation units hexa_simd_avx2.c / hexa_simd_avx512.c need -mavx2 -mfma / -mavx512f) and that
+ * the CPU supports.  Every level gives bitwise the same results: each lane performs the operations of
+ * the scalar generated code and of hexa_gram.c's paired routine, in the same order (with
+ * -ffp-contract=off, as the library is built); poses whose fast result is below HEXA_GRAM_FAST_MIN go
+ * to the accurate kernel hexa_inv_cond one by one, as on the scalar path. */
+#ifndef HEXA_SIMD_H
+#define HEXA_SIMD_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define HEXA_SIMD_AUTO (-1)
+#define HEXA_SIMD_OFF 0
+#define HEXA_SIMD_AVX2 2
+#define HEXA_SIMD_AVX512 3
+/** Largest block (lanes) of any level. */
+#define HEXA_SIMD_MAXW 16
+
+/** What a block of poses gives the batch loops (index q: pose q of the block). */
+typedef struct {
+    double kj[HEXA_SIMD_MAXW], km[HEXA_SIMD_MAXW];   /* 1/k_J, 1/k_M; NaN where rmin < 0 */
+    double rmin[HEXA_SIMD_MAXW], c1min[HEXA_SIMD_MAXW], c2max[HEXA_SIMD_MAXW];
+    double U[18 * HEXA_SIMD_MAXW], P[18 * HEXA_SIMD_MAXW];  /* pose q: U + 18 q (only with with_links) */
+} hexa_block_out;
+
+/** Select the level (HEXA_SIMD_AUTO, _OFF, _AVX2, _AVX512); returns the level now in use, or -1 (and
+ *  nothing changes) when that level was not compiled or the CPU does not support it. */
+int hexa_simd_set(int level);
+/** The level in use (HEXA_SIMD_AUTO until the first call resolves it). */
+int hexa_simd_get(void);
+/** 1 when the level is compiled into this library and supported by the CPU (HEXA_SIMD_OFF: always). */
+int hexa_simd_available(int level);
+/** Poses per block at the level in use (1 for HEXA_SIMD_OFF). */
+int hexa_simd_width(void);
+/** nb (1 <= nb <= hexa_simd_width()) poses X + 12 q of the design vector D through the SIMD kernels of
+ *  the level in use; returns 0, or -1 when the level is HEXA_SIMD_OFF or nb is out of range. */
+int hexa_block(int nb, const double *X, const double *D, int with_links, hexa_block_out *out);
+
+/* the per-level implementations (hexa_simd_block.h) */
+int hexa_block_avx2(int nb, const double *X, const double *D, int with_links, hexa_block_out *out);
+int hexa_block_avx512(int nb, const double *X, const double *D, int with_links, hexa_block_out *out);
+int hexa_simd_built_avx2(void);
+int hexa_simd_built_avx512(void);
+int hexa_simd_width_avx2(void);
+int hexa_simd_width_avx512(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* HEXA_SIMD_H */
