@@ -1,6 +1,6 @@
-/* hexa_simd.c -- run-time choice of the SIMD level of the Hexa's pose kernels (see hexa_simd.h).
- * Compiled with the library's baseline flags; the kernels themselves are in hexa_simd_avx2.c and
- * hexa_simd_avx512.c. */
+/* hexa_simd.c -- run-time choice of the SIMD level of the pose kernels (see hexa_simd.h), in every
+ * library (the Hexa's and each contract robot's).  Compiled with the library's baseline flags; the
+ * kernels are in the per-level translation units (hexa_simd_avx2.c, robot_simd_avx2.c, ...). */
 #include "hexa_simd.h"
 
 static int g_level = HEXA_SIMD_AUTO;
@@ -37,16 +37,8 @@ int hexa_simd_get(void) {
 
 int hexa_simd_width(void) {
     switch (hexa_simd_get()) {
-    case HEXA_SIMD_AVX2: return hexa_simd_width_avx2();
-    case HEXA_SIMD_AVX512: return hexa_simd_width_avx512();
+    case HEXA_SIMD_AVX2: return HEXA_SIMD_W_AVX2;
+    case HEXA_SIMD_AVX512: return HEXA_SIMD_W_AVX512;
     default: return 1;
-    }
-}
-
-int hexa_block(int nb, const double *X, const double *D, int with_links, hexa_block_out *out) {
-    switch (hexa_simd_get()) {
-    case HEXA_SIMD_AVX2: return hexa_block_avx2(nb, X, D, with_links, out);
-    case HEXA_SIMD_AVX512: return hexa_block_avx512(nb, X, D, with_links, out);
-    default: return -1;
     }
 }

@@ -9,23 +9,14 @@
 #include "hexa_kernels.h"
 #include "hexa_sizes.h"
 #include "hexa_simd.h"
+#include "simd_finish.h"
 
 #if SIMD_W > HEXA_SIMD_MAXW
 #error "SIMD_W exceeds HEXA_SIMD_MAXW"
 #endif
 
 #include "hexa_core_lanes.h"
-
-int SIMD_NAME(hexa_simd_width)(void) { return SIMD_W; }
-
-/* the fast result where it is >= HEXA_GRAM_FAST_MIN, else the accurate kernel on lane q's matrix */
-static double finish_cond(double fast, const double *A, int q) {
-    double M[36];
-    int i;
-    if (fast >= HEXA_GRAM_FAST_MIN) return fast;
-    for (i = 0; i < 36; ++i) M[i] = A[i * SIMD_W + q];
-    return hexa_inv_cond(M, 6);
-}
+#define SIMD_BUILT 1
 
 int SIMD_NAME(hexa_block)(int nb, const double *X, const double *D, int with_links, hexa_block_out *out) {
     double Xs[12 * SIMD_W], Ds[HEXA_NDESIGN * SIMD_W], Jd[36 * SIMD_W], MJ[36 * SIMD_W];
@@ -56,8 +47,8 @@ int SIMD_NAME(hexa_block)(int nb, const double *X, const double *D, int with_lin
     if (any) { gram_ratio_lanes(Jd, rj); gram_ratio_lanes(MJ, rm); }
     for (q = 0; q < nb; ++q) {
         int reached = out->rmin[q] >= 0.0;
-        out->kj[q] = reached ? finish_cond(rj[q], Jd, q) : NAN;
-        out->km[q] = reached ? finish_cond(rm[q], MJ, q) : NAN;
+        out->kj[q] = reached ? simd_finish_cond(rj[q], Jd, q) : NAN;
+        out->km[q] = reached ? simd_finish_cond(rm[q], MJ, q) : NAN;
     }
     if (with_links)
         for (q = 0; q < nb; ++q)

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include "robot_batch.h"
 #include "hexa_gram.h"
+#include "robot_simd.h"
 #include "robot_gen.h"
 #include "robot_sizes.h"
 #include "batch_common.h"
@@ -30,6 +31,12 @@ static int design_ok(const double *p, work_t *wk) {
     return design_exists(p, ROBOT_NPARAM, g, EXIST_STRICT, ROBOT_NEXIST);
 }
 
+/* o[0..3] of a pose from its indices and reach margin */
+static void pose_store(double kj, double km, double rmin, double *o) {
+    int ok = rmin >= 0.0 && isfinite(kj) && isfinite(km) && kj > 0.0 && km > 0.0;
+    o[0] = ok ? kj : NAN; o[1] = ok ? km : NAN; o[2] = ok ? 1.0 : 0.0; o[3] = rmin;
+}
+
 /* X: pose vector [x; vec(R)], p: parameters; o: POSE_NOUT outputs */
 static void eval_pose(const double *X, const double *p, double *o, work_t *wk) {
     double reach[ROBOT_NLEG], Jd[36], MJ[36];
@@ -41,8 +48,22 @@ static void eval_pose(const double *X, const double *p, double *o, work_t *wk) {
     for (i = 1; i < ROBOT_NLEG; ++i) rmin = reach[i] < rmin ? reach[i] : rmin;
     double kj = NAN, km = NAN;
     if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
-    int ok = rmin >= 0.0 && isfinite(kj) && isfinite(km) && kj > 0.0 && km > 0.0;
-    o[0] = ok ? kj : NAN; o[1] = ok ? km : NAN; o[2] = ok ? 1.0 : 0.0; o[3] = rmin;
+    pose_store(kj, km, rmin, o);
+}
+
+/* nb poses X + 12 q into o + POSE_NOUT q: one SIMD block (robot_simd.h) when w > 1, else pose by pose
+ * (the same results either way) */
+static void eval_block(int nb, const double *X, const double *p, double *o, work_t *wk, int w) {
+    robot_block_out b;
+    int q, m;
+    if (w > 1 && robot_block(nb, X, p, &b) == 0) {
+        for (q = 0; q < nb; ++q) {
+            pose_store(b.kj[q], b.km[q], b.rmin[q], o + POSE_NOUT * q);
+            for (m = 0; m < ROBOT_NQUANT; ++m) o[POSE_NOUT * q + 4 + m] = b.quant[ROBOT_NQUANT * q + m];
+        }
+        return;
+    }
+    for (q = 0; q < nb; ++q) eval_pose(X + 12 * q, p, o + POSE_NOUT * q, wk);
 }
 
 int robot_design_ok(long n_designs, const double *params, double *out) {
@@ -55,8 +76,9 @@ int robot_design_ok(long n_designs, const double *params, double *out) {
 
 int robot_eval_poses(long n_designs, const double *params, long n_poses, const double *poses, double *out) {
     work_t wk;
-    double X[12];
+    double X[12 * HEXA_SIMD_MAXW];
     long d, k;
+    int q, w = hexa_simd_width();
     if (n_designs < 0 || n_poses < 0 || !params || !poses || !out) return -1;
     for (d = 0; d < n_designs; ++d) {
         const double *p = params + ROBOT_NPARAM * d;
@@ -66,9 +88,10 @@ int robot_eval_poses(long n_designs, const double *params, long n_poses, const d
             for (k = 0; k < n_poses; ++k) od[POSE_NOUT * k + 2] = 0.0;
             continue;
         }
-        for (k = 0; k < n_poses; ++k) {
-            CALL_GENERATED(robot_pose, &wk, poses + 6 * k, X);
-            eval_pose(X, p, od + POSE_NOUT * k, &wk);
+        for (k = 0; k < n_poses; k += w) {
+            int nb = n_poses - k < w ? (int)(n_poses - k) : w;
+            for (q = 0; q < nb; ++q) CALL_GENERATED(robot_pose, &wk, poses + 6 * (k + q), X + 12 * q);
+            eval_block(nb, X, p, od + POSE_NOUT * k, &wk, w);
         }
     }
     return 0;
@@ -77,9 +100,9 @@ int robot_eval_poses(long n_designs, const double *params, long n_poses, const d
 int robot_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
                       const double *weights, const double *counts, double *out) {
     work_t wk;
-    double o[POSE_NOUT], qmin[ROBOT_NQUANT > 0 ? ROBOT_NQUANT : 1];
+    double ob[POSE_NOUT * HEXA_SIMD_MAXW], qmin[ROBOT_NQUANT > 0 ? ROBOT_NQUANT : 1];
     long d, k;
-    int m;
+    int m, q, w = hexa_simd_width();
     if (n_designs < 0 || n_poses <= 0 || !params || !poses || !weights || !out) return -1;
     double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
     double n_total = grid_total(counts, n_poses);
@@ -93,10 +116,14 @@ int robot_eval_global(long n_designs, const double *params, long n_poses, const 
         if (!design_ok(p, &wk)) { g[4] = 0.0; continue; }
         index_sums_start(&s);
         for (m = 0; m < ROBOT_NQUANT; ++m) qmin[m] = INFINITY;
-        for (k = 0; k < n_poses; ++k) {
-            eval_pose(X + 12 * k, p, o, &wk);
-            if (!index_sums_add(&s, o, weights[k], counts ? counts[k] : 1.0)) continue;
-            for (m = 0; m < ROBOT_NQUANT; ++m) qmin[m] = fmin(qmin[m], o[4 + m]);
+        for (k = 0; k < n_poses; k += w) {
+            int nb = n_poses - k < w ? (int)(n_poses - k) : w;
+            eval_block(nb, X + 12 * k, p, ob, &wk, w);
+            for (q = 0; q < nb; ++q) {
+                const double *o = ob + POSE_NOUT * q;
+                if (!index_sums_add(&s, o, weights[k + q], counts ? counts[k + q] : 1.0)) continue;
+                for (m = 0; m < ROBOT_NQUANT; ++m) qmin[m] = fmin(qmin[m], o[4 + m]);
+            }
         }
         index_sums_store(&s, n_total, g);
         if (s.n_ok > 0) for (m = 0; m < ROBOT_NQUANT; ++m) g[6 + m] = qmin[m];

@@ -18,6 +18,8 @@ import numpy as np
 
 from hexa_sym.compiled.codegen import KERNELS, csrc_dir, existence_defines, generate_c
 from hexa_sym.compiled.compile import build_shared_library, load_library
+from hexa_sym.compiled.lanes import UnsupportedOperation, lanes_c
+from hexa_sym.compiled.simd import SimdSwitch, simd_file_cflags
 from hexa_sym.errors import CompilerUnavailableError, InvalidOptionError
 from hexa_sym.compiled.reduce import inv_cond
 from hexa_sym.workspace import mirror_fold
@@ -25,7 +27,10 @@ from hexa_sym.robots.base import RobotModel
 
 log = logging.getLogger(__name__)
 
-HAND_WRITTEN = ("robot_batch.c", "robot_batch.h") + KERNELS
+#: The pose kernels across poses (SIMD lanes; codegen/robot_simd.h, dispatch shared with the Hexa's).
+ROBOT_SIMD = ("simd_lanes.h", "hexa_gram_lanes.h", "simd_finish.h", "hexa_simd.h", "hexa_simd.c",
+              "robot_simd.h", "robot_simd_block.h", "robot_simd_avx2.c", "robot_simd_avx512.c")
+HAND_WRITTEN = ("robot_batch.c", "robot_batch.h") + KERNELS + ROBOT_SIMD
 BACKENDS = ("compiled", "casadi")
 
 
@@ -53,6 +58,11 @@ def generated_sources(model: RobotModel) -> dict[str, str]:
         f"#define ROBOT_NQUANT {len(model.quantities)}", *existence_defines("ROBOT", model),
         f"#define ROBOT_SZ_ARG {mx('sz_arg')}", f"#define ROBOT_SZ_RES {mx('sz_res')}",
         f"#define ROBOT_SZ_IW {mx('sz_iw')}", f"#define ROBOT_SZ_W {mx('sz_w')}", "#endif", ""])
+    try:
+        src["robot_core_lanes.h"] = lanes_c(f["core"], "robot_core_lanes")
+    except UnsupportedOperation as exc:       # the scalar path then serves every level
+        log.info("no SIMD lanes for %s: %s", model.name, exc)
+        src["robot_core_lanes.h"] = "#define ROBOT_CORE_NO_LANES 1\n"
     for name in HAND_WRITTEN:
         src[name] = (csrc_dir() / name).read_text()
     return src
@@ -69,6 +79,7 @@ class RobotLibrary:
                            ("robot_eval_global", [lg, dp, lg, dp, dp, dp, dp])):
             fn = getattr(self._lib, name)
             fn.argtypes, fn.restype = args, ctypes.c_int
+        self.simd = SimdSwitch(self._lib, "hexa")
         if self._lib.robot_nparam() != model.n_params:
             raise RuntimeError(f"{self.path} was built for another parameter vector")
 
@@ -118,7 +129,8 @@ def compiled_robot_library(model: RobotModel) -> RobotLibrary:
     CompilerUnavailableError
         when no working C compiler exists.
     """
-    path = build_shared_library(generated_sources(model), name="robot_" + model.name.replace("-", "_"))
+    path = build_shared_library(generated_sources(model), name="robot_" + model.name.replace("-", "_"),
+                                file_cflags=simd_file_cflags("robot"))
     return RobotLibrary(path, model)
 
 
