@@ -13,12 +13,13 @@ from __future__ import annotations
 import logging
 import os
 import platform
+import weakref
 
 from hexa_sym.errors import CompilerUnavailableError, InvalidOptionError
 
 log = logging.getLogger(__name__)
 
-__all__ = ["ENV_VAR", "MODES", "SimdSwitch", "simd_file_cflags"]
+__all__ = ["ENV_VAR", "MODES", "SimdSwitch", "set_all", "simd_file_cflags"]
 
 #: Environment variable read when a compiled library is loaded.
 ENV_VAR = "HEXA_SYM_SIMD"
@@ -73,6 +74,7 @@ class SimdSwitch:
     """
 
     def __init__(self, lib, prefix: str):
+        self.name = os.path.basename(getattr(lib, "_name", "") or prefix)
         self._set = getattr(lib, f"{prefix}_simd_set")
         self._get = getattr(lib, f"{prefix}_simd_get")
         self._avail = getattr(lib, f"{prefix}_simd_available")
@@ -83,6 +85,7 @@ class SimdSwitch:
             log.warning("%s=%s is not available here (compiled levels and CPU: %s); using 'auto'",
                         ENV_VAR, env, ", ".join(self.available()))
             self._set(_CODE["auto"])
+        _LOADED.add(self)
 
     def available(self) -> tuple[str, ...]:
         """The levels this library was compiled with and the CPU supports (``"off"`` always)."""
@@ -111,3 +114,27 @@ class SimdSwitch:
             raise InvalidOptionError(f"simd={mode!r} is not available here (have: {', '.join(self.available())}); "
                                      "use 'auto' or 'off'")
         return self.mode
+
+
+_LOADED: "weakref.WeakSet[SimdSwitch]" = weakref.WeakSet()
+
+
+def set_all(mode: str) -> dict[str, str]:
+    """Set level ``mode`` in every compiled library loaded so far (the Hexa's and each robot's).
+
+    Parameters
+    ----------
+    mode : one of :data:`MODES`
+
+    Returns
+    -------
+    dict
+        Library file name -> the level now in use there.
+
+    Raises
+    ------
+    InvalidOptionError
+        for an unknown level, or one a loaded library or the CPU does not have.
+    """
+    _check(mode)
+    return {sw.name: sw.set(mode) for sw in list(_LOADED)}
