@@ -19,7 +19,7 @@
 #define SIMD_BUILT 1
 
 int SIMD_NAME(hexa_block)(int nb, const double *X, const double *D, int with_links, hexa_block_out *out) {
-    double Xs[12 * SIMD_W], Ds[HEXA_NDESIGN * SIMD_W], Jd[36 * SIMD_W], MJ[36 * SIMD_W];
+    double Xs[12 * SIMD_W], Jd[36 * SIMD_W], MJ[36 * SIMD_W];
     double reach[6 * SIMD_W], c1[6 * SIMD_W], c2[6 * SIMD_W], U[18 * SIMD_W], P[18 * SIMD_W];
     double rj[SIMD_W], rm[SIMD_W];
     const double *arg[2];
@@ -30,8 +30,7 @@ int SIMD_NAME(hexa_block)(int nb, const double *X, const double *D, int with_lin
         const double *x = X + 12 * (q < nb ? q : nb - 1);
         for (i = 0; i < 12; ++i) Xs[i * SIMD_W + q] = x[i];
     }
-    for (i = 0; i < HEXA_NDESIGN; ++i) vst(Ds + i * SIMD_W, VB(D[i]));
-    arg[0] = Xs; arg[1] = Ds;
+    arg[0] = Xs; arg[1] = D;          /* D is uniform (the same for every lane) */
     res[0] = Jd; res[1] = MJ; res[2] = reach; res[3] = c1; res[4] = c2;
     res[5] = with_links ? U : 0; res[6] = with_links ? P : 0;
     hexa_core_lanes(arg, res);

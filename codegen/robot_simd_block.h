@@ -23,7 +23,7 @@ int SIMD_NAME(robot_block)(int nb, const double *X, const double *p, robot_block
 #else
 #define SIMD_BUILT 1
 int SIMD_NAME(robot_block)(int nb, const double *X, const double *p, robot_block_out *out) {
-    double Xs[12 * SIMD_W], Ps[ROBOT_NPARAM * SIMD_W], reach[ROBOT_NLEG * SIMD_W];
+    double Xs[12 * SIMD_W], reach[ROBOT_NLEG * SIMD_W];
     double Jd[36 * SIMD_W], MJ[36 * SIMD_W], quant[(ROBOT_NQUANT > 0 ? ROBOT_NQUANT : 1) * SIMD_W];
     double rj[SIMD_W], rm[SIMD_W];
     const double *arg[2];
@@ -34,8 +34,7 @@ int SIMD_NAME(robot_block)(int nb, const double *X, const double *p, robot_block
         const double *x = X + 12 * (q < nb ? q : nb - 1);
         for (i = 0; i < 12; ++i) Xs[i * SIMD_W + q] = x[i];
     }
-    for (i = 0; i < ROBOT_NPARAM; ++i) vst(Ps + i * SIMD_W, VB(p[i]));
-    arg[0] = Xs; arg[1] = Ps;
+    arg[0] = Xs; arg[1] = p;          /* p is uniform (the same for every lane) */
     res[0] = reach; res[1] = Jd; res[2] = MJ; res[3] = quant;
     robot_core_lanes(arg, res);
     for (q = 0; q < nb; ++q) {              /* the same reduction, in the same order, as eval_pose */

@@ -210,6 +210,9 @@ def _lane_test_function():
 
 _LANE_HARNESS = r"""
 #define SIMD_W 4
+#ifndef UNIFORM
+#define UNIFORM 0
+#endif
 #include "simd_lanes.h"
 #include "lanes_gen.h"
 /* n evaluations (n a multiple of 4), inputs and outputs point-major like CasADi's map */
@@ -218,7 +221,7 @@ int lt_lanes(int n, const double *x, const double *y, double *o1, double *o2) {
     int k, q, i;
     for (k = 0; k < n; k += 4) {
         for (q = 0; q < 4; ++q) { for (i = 0; i < 3; ++i) xs[i * 4 + q] = x[3 * (k + q) + i]; ys[q] = y[k + q]; }
-        const double *arg[2] = {xs, ys};
+        const double *arg[2] = {xs, UNIFORM ? y + k : ys};   /* uniform: y[k] serves the 4 lanes */
         double *res[2] = {r1, r2};
         lt(arg, res);
         for (q = 0; q < 4; ++q) for (i = 0; i < 3; ++i) { o1[3 * (k + q) + i] = r1[i * 4 + q]; o2[3 * (k + q) + i] = r2[i * 4 + q]; }
@@ -228,22 +231,24 @@ int lt_lanes(int n, const double *x, const double *y, double *o1, double *o2) {
 """
 
 
+@pytest.mark.parametrize("uniform", [False, True], ids=["lanes", "uniform_y"])
 @pytest.mark.parametrize("flags", [[], ["-mavx2", "-mfma"]], ids=["baseline", "avx2"])
-def test_lanes_writer_matches_casadi(flags):
+def test_lanes_writer_matches_casadi(flags, uniform):
     if flags and "avx2" not in compiled_library().simd.available():
         pytest.skip("no AVX2")
     import ctypes
 
     from hexa_sym.compiled.codegen import csrc_dir
     f = _lane_test_function()
-    src = {"lanes_test.c": _LANE_HARNESS, "lanes_gen.h": lanes_c(f, "lt"),
+    src = {"lanes_test.c": _LANE_HARNESS, "lanes_gen.h": lanes_c(f, "lt", uniform=(1,) if uniform else ()),
            "simd_lanes.h": (csrc_dir() / "simd_lanes.h").read_text()}
-    lib = load_library(build_shared_library(src, name="lanes_test", file_cflags={"lanes_test.c": flags}))
+    lib = load_library(build_shared_library(src, name="lanes_test", file_cflags={"lanes_test.c": flags + [f"-DUNIFORM={int(uniform)}"]}))
     rng = np.random.default_rng(11)
     n = 4000
     x = rng.normal(size=(n, 3))
-    y = rng.normal(size=n)
+    y = np.repeat(rng.normal(size=n // 4), 4) if uniform else rng.normal(size=n)
     x[::7, 1] = y[::7]                     # ties for the comparisons
+    x[::13, 2] = 0.0
     x[::11, 0] = np.nan                    # fmax/fmin NaN rules
     o1, o2 = np.empty((n, 3)), np.empty((n, 3))
     dp = ctypes.POINTER(ctypes.c_double)

@@ -115,7 +115,7 @@ def generated_sources(options: ModelOptions | None = None) -> dict[str, str]:
         lines.append(f"#define HEXA_SZ_{what} {expr}")
     lines += ["#endif", ""]
     src["hexa_sizes.h"] = "\n".join(lines)
-    src["hexa_core_lanes.h"] = lanes_c(funcs["core"], "hexa_core_lanes")
+    src["hexa_core_lanes.h"] = lanes_c(funcs["core"], "hexa_core_lanes", uniform=(1,))
     for name in HAND_WRITTEN:
         src[name] = _csrc(name)
     return src

@@ -59,7 +59,7 @@ def generated_sources(model: RobotModel) -> dict[str, str]:
         f"#define ROBOT_SZ_ARG {mx('sz_arg')}", f"#define ROBOT_SZ_RES {mx('sz_res')}",
         f"#define ROBOT_SZ_IW {mx('sz_iw')}", f"#define ROBOT_SZ_W {mx('sz_w')}", "#endif", ""])
     try:
-        src["robot_core_lanes.h"] = lanes_c(f["core"], "robot_core_lanes")
+        src["robot_core_lanes.h"] = lanes_c(f["core"], "robot_core_lanes", uniform=(1,))
     except UnsupportedOperation as exc:       # the scalar path then serves every level
         log.info("no SIMD lanes for %s: %s", model.name, exc)
         src["robot_core_lanes.h"] = "#define ROBOT_CORE_NO_LANES 1\n"

@@ -43,15 +43,26 @@ _LIBM2 = {ca.OP_POW: "pow", ca.OP_CONSTPOW: "pow", ca.OP_ATAN2: "atan2", ca.OP_H
           ca.OP_FMOD: "fmod"}
 
 
-def _const(v: float) -> str:
+_SBINARY = {ca.OP_ADD: "{0} + {1}", ca.OP_SUB: "{0} - {1}", ca.OP_MUL: "{0} * {1}", ca.OP_DIV: "{0} / {1}",
+            ca.OP_FMAX: "fmax({0}, {1})", ca.OP_FMIN: "fmin({0}, {1})", ca.OP_COPYSIGN: "copysign({0}, {1})",
+            ca.OP_LT: "({0} < {1} ? 1.0 : 0.0)", ca.OP_LE: "({0} <= {1} ? 1.0 : 0.0)",
+            ca.OP_EQ: "({0} == {1} ? 1.0 : 0.0)", ca.OP_NE: "({0} != {1} ? 1.0 : 0.0)",
+            ca.OP_AND: "({0} && {1} ? 1.0 : 0.0)", ca.OP_OR: "({0} || {1} ? 1.0 : 0.0)",
+            ca.OP_IF_ELSE_ZERO: "({0} ? {1} : 0.0)"}
+_SUNARY = {ca.OP_NEG: "-{0}", ca.OP_SQ: "{0} * {0}", ca.OP_TWICE: "2.0 * {0}", ca.OP_INV: "1.0 / {0}",
+           ca.OP_SQRT: "sqrt({0})", ca.OP_FABS: "fabs({0})", ca.OP_NOT: "({0} == 0.0 ? 1.0 : 0.0)",
+           ca.OP_ASSIGN: "{0}"}
+
+
+def _scalar_const(v: float) -> str:
     if v != v:
-        return "VB(NAN)"
+        return "NAN"
     if v in (float("inf"), float("-inf")):
-        return "VB(INFINITY)" if v > 0 else "VB(-INFINITY)"
-    return f"VB({float(v)!r})"
+        return "INFINITY" if v > 0 else "-INFINITY"
+    return repr(float(v))
 
 
-def lanes_c(f: ca.Function, name: str) -> str:
+def lanes_c(f: ca.Function, name: str, uniform: tuple[int, ...] = ()) -> str:
     """C text of ``static void name(const double *const *arg, double *const *res)``: ``f`` on SIMD_W lanes.
 
     Parameters
@@ -60,6 +71,10 @@ def lanes_c(f: ca.Function, name: str) -> str:
         An SX function (``SXFunction``) with dense or sparse inputs and outputs.
     name : str
         Name of the C function.
+    uniform : tuple of int, optional
+        Inputs that are the same for every lane (the design parameters of a block of poses): they are
+        passed as plain arrays (nonzero ``j`` at ``arg[i][j]``), and every operation that depends on them
+        alone is done once, in scalar code, instead of once per lane.
 
     Returns
     -------
@@ -73,28 +88,59 @@ def lanes_c(f: ca.Function, name: str) -> str:
     """
     if not f.is_a("SXFunction"):
         raise UnsupportedOperation(f"{f.name()} is not an SX function")
-    n_w = f.sz_w()
-    body = []
+    body, kind, used_s, used_w = [], {}, set(), set()   # kind[slot]: "s" scalar (uniform) or "w" vector
+
+    def opnd(slot: int, vector: bool) -> str:
+        if kind[slot] == "s":
+            return f"VB(s{slot})" if vector else f"s{slot}"
+        return f"w{slot}"
+
+    def assign(slot: int, k: str, expr: str) -> None:
+        (used_s if k == "s" else used_w).add(slot)
+        kind[slot] = k
+        body.append(f"{k}{slot} = {expr};")
+
     for k in range(f.n_instructions()):
         op = f.instruction_id(k)
         ins, outs = f.instruction_input(k), f.instruction_output(k)
         if op == ca.OP_INPUT:
-            body.append(f"w{outs[0]} = vld(arg[{ins[0]}] + {ins[1]} * SIMD_W);")
+            if ins[0] in uniform:
+                assign(outs[0], "s", f"arg[{ins[0]}][{ins[1]}]")
+            else:
+                assign(outs[0], "w", f"vld(arg[{ins[0]}] + {ins[1]} * SIMD_W)")
         elif op == ca.OP_OUTPUT:
-            body.append(f"if (res[{outs[0]}]) vst(res[{outs[0]}] + {outs[1]} * SIMD_W, w{ins[0]});")
+            body.append(f"if (res[{outs[0]}]) vst(res[{outs[0]}] + {outs[1]} * SIMD_W, {opnd(ins[0], True)});")
         elif op == ca.OP_CONST:
-            body.append(f"w{outs[0]} = {_const(f.instruction_constant(k))};")
-        elif op in _BINARY:
-            body.append(f"w{outs[0]} = " + _BINARY[op].format(f"w{ins[0]}", f"w{ins[1]}") + ";")
-        elif op in _UNARY:
-            body.append(f"w{outs[0]} = " + _UNARY[op].format(f"w{ins[0]}") + ";")
-        elif op in _LIBM1:
-            body.append(f"LANEWISE1(w{outs[0]}, {_LIBM1[op]}, w{ins[0]});")
-        elif op in _LIBM2:
-            body.append(f"LANEWISE2(w{outs[0]}, {_LIBM2[op]}, w{ins[0]}, w{ins[1]});")
+            assign(outs[0], "s", _scalar_const(f.instruction_constant(k)))
         else:
-            raise UnsupportedOperation(f"{f.name()}: SX operation {op} has no lane form")
-    decl = [f"vd {', '.join(f'w{i}' for i in range(j, min(j + 16, n_w)))};" for j in range(0, n_w, 16)]
-    head = [f"/* {f.name()} on SIMD_W lanes (written by hexa_sym.compiled.lanes from {f}) */",
+            vec = any(kind[i] == "w" for i in ins)
+            a = [opnd(i, vec) for i in ins]
+            if op in _BINARY:
+                expr = (_BINARY if vec else _SBINARY)[op].format(*a)
+            elif op in _UNARY:
+                expr = (_UNARY if vec else _SUNARY)[op].format(*a)
+            elif op in _LIBM1:
+                expr = f"{_LIBM1[op]}({a[0]})"
+                if vec:
+                    used_w.add(outs[0])
+                    kind[outs[0]] = "w"
+                    body.append(f"LANEWISE1(w{outs[0]}, {_LIBM1[op]}, {a[0]});")
+                    continue
+            elif op in _LIBM2:
+                expr = f"{_LIBM2[op]}({a[0]}, {a[1]})"
+                if vec:
+                    used_w.add(outs[0])
+                    kind[outs[0]] = "w"
+                    body.append(f"LANEWISE2(w{outs[0]}, {_LIBM2[op]}, {a[0]}, {a[1]});")
+                    continue
+            else:
+                raise UnsupportedOperation(f"{f.name()}: SX operation {op} has no lane form")
+            assign(outs[0], "w" if vec else "s", expr)
+    decl = []
+    for typ, pre, used in (("vd", "w", used_w), ("double", "s", used_s)):
+        names = [f"{pre}{i}" for i in sorted(used)]
+        decl += [f"{typ} {', '.join(names[j:j + 16])};" for j in range(0, len(names), 16)]
+    head = [f"/* {f.name()} on SIMD_W lanes (written by hexa_sym.compiled.lanes from {f}; uniform inputs: "
+            f"{list(uniform)}) */",
             f"static void {name}(const double *const *arg, double *const *res) {{"]
     return "\n".join(head + ["    " + s for s in decl + body] + ["}", ""])
