@@ -1,10 +1,12 @@
 /* hexa_gram_lanes.h -- the fast 6x6 inverse condition number of hexa_gram.c (Gram matrix, unrolled
- * tred2, root-free QL, algorithm and accuracy in hexa_gram.h) on SIMD_W matrices at once, one per lane
- * of the simd_lanes.h vectors, from a structure-of-arrays layout: entry i (column-major) of the matrix
- * of lane q is A[i * SIMD_W + q].  The same operations as the 2-lane path of hexa_gram.c, in the same
+ * tred2, root-free QL, algorithm and accuracy in hexa_gram.h) on 2 x SIMD_W matrices at once: two
+ * blocks A, B (the J_d and the M J of SIMD_W poses), one matrix per lane of the simd_lanes.h vectors,
+ * in a structure-of-arrays layout (entry i, column-major, of the matrix of lane q is A[i * SIMD_W + q]).
+ * Every step is done for A then B in the same basic block, so that the two independent latency chains
+ * (square roots, divisions) overlap.  The same operations as the 2-lane path of hexa_gram.c, in the same
  * order; lanes that have converged are frozen by selects, so every lane's result is bitwise the one of
  * hexa_gram.c's paired routine (which the default build uses) for that matrix.  The QL loop runs while any
- * lane still has an undeflated off-diagonal entry (at most QL_MAXIT sweeps per eigenvalue).
+ * lane of A or B still has an undeflated off-diagonal entry (at most QL_MAXIT sweeps per eigenvalue).
  * Internal to the SIMD translation units (simd_block.h); needs simd_lanes.h first. */
 #ifndef HEXA_GRAM_LANES_H
 #define HEXA_GRAM_LANES_H
@@ -94,74 +96,84 @@ SIMD_INLINE void gl_ql_sweep(vd d[6], vd e2[6], int l, vl act) {
     }
 }
 
-SIMD_INLINE void gl_ql_deflate(vd d[6], vd e2[6], int l, vd tol2, vl *fail) {
+SIMD_INLINE void gl_ql_deflate2(vd d[2][6], vd e2[2][6], int l, const vd tol2[2], vl fail[2]) {
     int it;
     for (it = 0; it < GL_QL_MAXIT; ++it) {
-        vl act = (vl)(e2[l] > tol2);
-        if (!vany(act)) return;
-        gl_ql_sweep(d, e2, l, act);
+        vl act0 = (vl)(e2[0][l] > tol2[0]), act1 = (vl)(e2[1][l] > tol2[1]);
+        if (!vany(act0 | act1)) return;
+        gl_ql_sweep(d[0], e2[0], l, act0);      /* a block whose lanes are all done is left unchanged */
+        gl_ql_sweep(d[1], e2[1], l, act1);
     }
-    *fail |= (vl)(e2[l] > tol2);
+    fail[0] |= (vl)(e2[0][l] > tol2[0]);
+    fail[1] |= (vl)(e2[1][l] > tol2[1]);
 }
 
-/* res[q] = sqrt(lambda_min / lambda_max) of A_q^T A_q, or -1 where hexa_gram.c would use the accurate
-   kernel (trace out of range, QL not converged, lambda_min <= 0, eigenvalues not adding up) */
-static void gram_ratio_lanes(const double *A, double *res) {
-    vd x[36], g[6][6], d[6], e2[6], tr, rtr, tol2;
-    vl fail, good;
-    int i, j;
-    GL_UNROLL for (i = 0; i < 36; ++i) x[i] = vld(A + SIMD_W * i);
-    GL_UNROLL for (i = 0; i < 6; ++i)
-        GL_UNROLL for (j = 0; j <= i; ++j) {
-            const vd *a = x + 6 * i, *b = x + 6 * j;
-            vd s0 = a[0] * b[0], s1 = a[1] * b[1];
-            s0 += a[2] * b[2]; s1 += a[3] * b[3];
-            s0 += a[4] * b[4]; s1 += a[5] * b[5];
-            g[i][j] = s0 + s1;
-        }
-    tr = ((g[0][0] + g[1][1]) + (g[2][2] + g[3][3])) + (g[4][4] + g[5][5]);
-    fail = ~((vl)(tr >= VB(GL_TR_LO)) & (vl)(tr <= VB(GL_TR_HI)));
-    if (vany(fail)) {
-        if (!vany(~fail)) { vst(res, VB(-1.0)); return; }
+/* ra[q], rb[q] = sqrt(lambda_min / lambda_max) of A_q^T A_q, B_q^T B_q, or -1 where hexa_gram.c would use
+   the accurate kernel (trace out of range, QL not converged, lambda_min <= 0, eigenvalues not adding up) */
+static void gram_ratio_lanes(const double *A, const double *B, double *ra, double *rb) {
+    vd g[2][6][6], d[2][6], e2[2][6], tr[2], tol2[2];
+    vl fail[2];
+    const double *M[2];
+    double *R[2];
+    int i, j, h;
+    M[0] = A; M[1] = B; R[0] = ra; R[1] = rb;
+    for (h = 0; h < 2; ++h) {
+        vd x[36];
+        GL_UNROLL for (i = 0; i < 36; ++i) x[i] = vld(M[h] + SIMD_W * i);
         GL_UNROLL for (i = 0; i < 6; ++i)
-            GL_UNROLL for (j = 0; j <= i; ++j) g[i][j] = vsel(fail, VB(i == j ? 1.0 : 0.0), g[i][j]);
-        tr = vsel(fail, VB(6.0), tr);
+            GL_UNROLL for (j = 0; j <= i; ++j) {
+                const vd *a = x + 6 * i, *b = x + 6 * j;
+                vd s0 = a[0] * b[0], s1 = a[1] * b[1];
+                s0 += a[2] * b[2]; s1 += a[3] * b[3];
+                s0 += a[4] * b[4]; s1 += a[5] * b[5];
+                g[h][i][j] = s0 + s1;
+            }
+        tr[h] = ((g[h][0][0] + g[h][1][1]) + (g[h][2][2] + g[h][3][3])) + (g[h][4][4] + g[h][5][5]);
+        fail[h] = ~((vl)(tr[h] >= VB(GL_TR_LO)) & (vl)(tr[h] <= VB(GL_TR_HI)));
+        if (vany(fail[h])) {     /* keep the arithmetic finite; those lanes give -1 anyway */
+            GL_UNROLL for (i = 0; i < 6; ++i)
+                GL_UNROLL for (j = 0; j <= i; ++j) g[h][i][j] = vsel(fail[h], VB(i == j ? 1.0 : 0.0), g[h][i][j]);
+            tr[h] = vsel(fail[h], VB(6.0), tr[h]);
+        }
     }
-    gl_hh_step(g, 5, e2);
-    gl_hh_step(g, 4, e2);
-    gl_hh_step(g, 3, e2);
-    gl_hh_step(g, 2, e2);
-    e2[0] = g[1][0] * g[1][0];
-    rtr = VB(1.0) / tr;
-    GL_UNROLL for (i = 0; i < 6; ++i) d[i] = g[i][i] * rtr;
-    GL_UNROLL for (i = 0; i < 5; ++i) e2[i] = (e2[i] * rtr) * rtr;
-    tr *= rtr;
-    tol2 = VB(DBL_EPSILON) * tr;
-    tol2 *= tol2;
-    gl_ql_deflate(d, e2, 0, tol2, &fail);
-    gl_ql_deflate(d, e2, 1, tol2, &fail);
-    gl_ql_deflate(d, e2, 2, tol2, &fail);
-    gl_ql_deflate(d, e2, 3, tol2, &fail);
-    {
-        vd a = d[4], c = d[5], bb = e2[4];
+    if (!vany(~fail[0]) && !vany(~fail[1])) { vst(ra, VB(-1.0)); vst(rb, VB(-1.0)); return; }
+    gl_hh_step(g[0], 5, e2[0]); gl_hh_step(g[1], 5, e2[1]);
+    gl_hh_step(g[0], 4, e2[0]); gl_hh_step(g[1], 4, e2[1]);
+    gl_hh_step(g[0], 3, e2[0]); gl_hh_step(g[1], 3, e2[1]);
+    gl_hh_step(g[0], 2, e2[0]); gl_hh_step(g[1], 2, e2[1]);
+    for (h = 0; h < 2; ++h) {
+        vd rtr = VB(1.0) / tr[h];
+        e2[h][0] = g[h][1][0] * g[h][1][0];
+        GL_UNROLL for (i = 0; i < 6; ++i) d[h][i] = g[h][i][i] * rtr;
+        GL_UNROLL for (i = 0; i < 5; ++i) e2[h][i] = (e2[h][i] * rtr) * rtr;
+        tr[h] *= rtr;
+        tol2[h] = VB(DBL_EPSILON) * tr[h];
+        tol2[h] *= tol2[h];
+    }
+    gl_ql_deflate2(d, e2, 0, tol2, fail);
+    gl_ql_deflate2(d, e2, 1, tol2, fail);
+    gl_ql_deflate2(d, e2, 2, tol2, fail);
+    gl_ql_deflate2(d, e2, 3, tol2, fail);
+    for (h = 0; h < 2; ++h) {
+        vd a = d[h][4], c = d[h][5], bb = e2[h][4];
         vd df = a - c;
         vd rt = vsqrt(df * df + VB(4.0) * bb);
         vd hi = VB(0.5) * ((a + c) + rt);
-        d[4] = hi;
-        d[5] = vsel((vl)(hi > VB(0.0)), (a * c - bb) / hi, VB(0.0));
-    }
-    {
-        vd lmin = d[0], lmax = d[0], sum = d[0], ad;
+        vd lmin, lmax, sum, ad;
+        vl good;
+        d[h][4] = hi;
+        d[h][5] = vsel((vl)(hi > VB(0.0)), (a * c - bb) / hi, VB(0.0));
+        lmin = lmax = sum = d[h][0];
         GL_UNROLL for (i = 1; i < 6; ++i) {
-            lmin = vsel((vl)(d[i] < lmin), d[i], lmin);
-            lmax = vsel((vl)(d[i] > lmax), d[i], lmax);
-            sum += d[i];
+            lmin = vsel((vl)(d[h][i] < lmin), d[h][i], lmin);
+            lmax = vsel((vl)(d[h][i] > lmax), d[h][i], lmax);
+            sum += d[h][i];
         }
-        ad = sum - tr;
+        ad = sum - tr[h];
         ad = vsel((vl)(ad < VB(0.0)), -ad, ad);
-        good = (vl)(lmin > VB(0.0)) & (vl)(ad <= VB(1e-12) * tr) & ~fail;
+        good = (vl)(lmin > VB(0.0)) & (vl)(ad <= VB(1e-12) * tr[h]) & ~fail[h];
         lmin = vsqrt(lmin / lmax);
-        vst(res, vsel(good, lmin, VB(-1.0)));
+        vst(R[h], vsel(good, lmin, VB(-1.0)));
     }
 }
 

@@ -43,7 +43,7 @@ int SIMD_NAME(hexa_block)(int nb, const double *X, const double *D, int with_lin
         out->rmin[q] = rmin; out->c1min[q] = c1min; out->c2max[q] = c2max;
         any |= rmin >= 0.0;
     }
-    if (any) { gram_ratio_lanes(Jd, rj); gram_ratio_lanes(MJ, rm); }
+    if (any) gram_ratio_lanes(Jd, MJ, rj, rm);
     for (q = 0; q < nb; ++q) {
         int reached = out->rmin[q] >= 0.0;
         out->kj[q] = reached ? simd_finish_cond(rj[q], Jd, q) : NAN;

@@ -44,7 +44,7 @@ int SIMD_NAME(robot_block)(int nb, const double *X, const double *p, robot_block
         any |= rmin >= 0.0;
         for (i = 0; i < ROBOT_NQUANT; ++i) out->quant[ROBOT_NQUANT * q + i] = quant[i * SIMD_W + q];
     }
-    if (any) { gram_ratio_lanes(Jd, rj); gram_ratio_lanes(MJ, rm); }
+    if (any) gram_ratio_lanes(Jd, MJ, rj, rm);
     for (q = 0; q < nb; ++q) {
         int reached = out->rmin[q] >= 0.0;
         out->kj[q] = reached ? simd_finish_cond(rj[q], Jd, q) : NAN;
