@@ -6,6 +6,7 @@
 #include "hexa_batch.h"
 #include "hexa_gram.h"
 #include "hexa_simd.h"
+#include "hexa_links.h"
 #include "hexa_gen.h"
 #include "hexa_sizes.h"
 #include "batch_common.h"
@@ -47,10 +48,8 @@ static inline int nonsingular(double kj, double km) {
     return isfinite(kj) && isfinite(km) && kj >= HEXA_SINGULAR_INV_K && km >= HEXA_SINGULAR_INV_K;
 }
 
-/* rod pairs whose platform joints coincide at theta_P = 120 deg: 0-based (1,2), (3,4), (0,5) */
-static const unsigned char COINCIDENT[6][6] = {
-    {0, 0, 0, 0, 0, 1}, {0, 0, 1, 0, 0, 0}, {0, 1, 0, 0, 0, 0},
-    {0, 0, 0, 0, 1, 0}, {0, 0, 0, 1, 0, 0}, {1, 0, 0, 0, 0, 0}};
+/* rod pairs whose platform joints coincide at theta_P = 120 deg (hexa_links.h) */
+static const unsigned char COINCIDENT[6][6] = HEXA_COINCIDENT_INIT;
 
 typedef struct {
     const casadi_real *arg[HEXA_SZ_ARG > 2 ? HEXA_SZ_ARG : 2];
@@ -69,13 +68,15 @@ static int design_ok(const double *p, work_t *wk) {
 }
 
 /* o: HEXA_POSE_NOUT outputs of a pose from its indices, reach margin, extreme joint cosines and (with
- * with_distances) its joints U, P (3 x 6 column-major) of the design vector D */
+ * with_distances) its link distances: dist3 = {rods, all rods, arms} when the SIMD block computed them,
+ * else (NULL) from its joints U, P (3 x 6 column-major) of the design vector D */
 static void pose_outputs(double kj, double km, double rmin, double c1min, double c2max, const double *U,
-                         const double *P, const double *D, double *o, int with_distances) {
+                         const double *P, const double *dist3, const double *D, double *o, int with_distances) {
     int i, j;
     int ok = rmin >= 0.0 && nonsingular(kj, km);
     double dp = NAN, da = NAN, dr = NAN;
-    if (ok && with_distances) {   /* rod and arm distances only where the links exist (|P - U| = l2) */
+    if (ok && with_distances && dist3) { dp = dist3[0]; da = dist3[1]; dr = dist3[2]; }
+    else if (ok && with_distances) {   /* rod and arm distances only where the links exist (|P - U| = l2) */
         double d[18], len2[6], inv[6];
         for (i = 0; i < 6; ++i) {
             d[3 * i] = P[3 * i] - U[3 * i]; d[3 * i + 1] = P[3 * i + 1] - U[3 * i + 1];
@@ -117,7 +118,7 @@ static void eval_pose(const double *X, const double *D, double *o, work_t *wk, i
     }
     double kj = NAN, km = NAN;
     if (rmin >= 0.0) { double k2[2]; hexa_inv_cond_fast6x2(Jd, MJ, k2); kj = k2[0]; km = k2[1]; }
-    pose_outputs(kj, km, rmin, c1min, c2max, U, P, D, o, with_distances);
+    pose_outputs(kj, km, rmin, c1min, c2max, U, P, NULL, D, o, with_distances);
 }
 
 /* nb poses X + 12 q of design D into o + HEXA_POSE_NOUT q: one SIMD block (hexa_simd.h) when w > 1 (the
@@ -128,7 +129,7 @@ static void eval_block(int nb, const double *X, const double *D, double *o, work
     int q;
     if (w > 1 && hexa_block(nb, X, D, with_distances, &b) == 0) {
         for (q = 0; q < nb; ++q)
-            pose_outputs(b.kj[q], b.km[q], b.rmin[q], b.c1min[q], b.c2max[q], b.U + 18 * q, b.P + 18 * q, D,
+            pose_outputs(b.kj[q], b.km[q], b.rmin[q], b.c1min[q], b.c2max[q], NULL, NULL, b.dist + 3 * q, D,
                          o + HEXA_POSE_NOUT * q, with_distances);
         return;
     }

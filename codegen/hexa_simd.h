@@ -31,7 +31,9 @@ extern "C" {
 typedef struct {
     double kj[HEXA_SIMD_MAXW], km[HEXA_SIMD_MAXW];   /* 1/k_J, 1/k_M; NaN where rmin < 0 */
     double rmin[HEXA_SIMD_MAXW], c1min[HEXA_SIMD_MAXW], c2max[HEXA_SIMD_MAXW];
-    double U[18 * HEXA_SIMD_MAXW], P[18 * HEXA_SIMD_MAXW];  /* pose q: U + 18 q (only with with_links) */
+    /* with with_links: the minimum distances between the rods (without the pairs of hexa_links.h),
+       between all rods, between the arms, of pose q at dist + 3 q (meaningful where the pose is reached) */
+    double dist[3 * HEXA_SIMD_MAXW];
 } hexa_block_out;
 
 /** Select the level (HEXA_SIMD_AUTO, _OFF, _AVX2, _AVX512); returns the level now in use, or -1 (and

@@ -41,7 +41,7 @@ KERNELS = ("hexa_kernels.c", "hexa_kernels.h", "hexa_jacobi.h", "hexa_refine.c",
            "batch_common.h")
 #: The Hexa's kernels across poses (SIMD lanes, run-time dispatch; see codegen/hexa_simd.h).
 SIMD_KERNELS = ("simd_lanes.h", "hexa_gram_lanes.h", "simd_finish.h", "hexa_simd.h", "hexa_simd.c",
-                "hexa_simd_block.h", "hexa_simd_avx2.c", "hexa_simd_avx512.c")
+                "hexa_simd_block.h", "hexa_simd_avx2.c", "hexa_simd_avx512.c", "hexa_links.h")
 HAND_WRITTEN = KERNELS + SIMD_KERNELS + ("hexa_batch.c", "hexa_batch.h")
 
 
