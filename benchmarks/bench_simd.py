@@ -6,8 +6,11 @@ Measures, for every SIMD level this machine and compiler have (``hexa_sym.compil
 scalar path, pose by pose, as before the SIMD kernels; "avx2"; "avx512"):
   * indices-only poses/s: both local indices (1/k_J, 1/k_M) of one Hexa design (Table 2, point 60) on
     13,310 poses (the 11^3 grid, ten times), ``CompiledLibrary.eval_indices``;
-  * designs/s of the problems ``hexa-6d`` and ``gough-stewart-6d`` (the 6-D task grid, 1,377 poses per
-    design): ``problem.evaluate`` on random designs of the problem's box, as an optimiser calls it;
+  * designs/s of the compiled global-index call alone (``eval_global`` of the Hexa's and of the
+    Gough-Stewart's library on the 6-D task grid, 1,377 poses, unfolded);
+  * designs/s of the problems ``hexa-6d`` and ``gough-stewart-6d`` (the same grid, folded by the mirror
+    symmetry): ``problem.evaluate`` on random designs of the problem's box, as an optimiser calls it
+    (this includes the Python work around the compiled call);
 each figure as a ratio against the scalar path measured in the same round. The levels are interleaved
 within every round (off, avx2, avx512, off, ...); the table gives the median and the range over the
 rounds. Times are best-of-``--repeat`` process CPU times (robust to other processes on a shared machine,
@@ -68,6 +71,17 @@ def main() -> None:
     p60 = paper.table2_point(60).params()[None, :]
     poses = np.tile(make_grid(11).poses, (10, 1))
     work = {"indices-only poses/s": (len(poses), lambda: lib.eval_indices(p60, poses))}
+    # the compiled calls alone (no Python around them): global indices on the 6-D task grid
+    from bench_evaluator import random_design_params
+    from hexa_sym.compiled.generic import compiled_robot_library
+    from hexa_sym.robots import GOUGH_STEWART as GS
+    g6 = make_grid("hexa-6d")
+    Ph = random_design_params(args.designs)
+    Pg = GS.params(np.random.default_rng(1).uniform(*GS.bounds, (args.designs, len(GS.bounds[0]))))
+    gs_lib = compiled_robot_library(GS)
+    work["hexa eval_global 6-D grid designs/s"] = (len(Ph), lambda: lib.eval_global(Ph, g6.poses, g6.weights))
+    work["gough-stewart eval_global 6-D grid designs/s"] = (
+        len(Pg), lambda: gs_lib.eval_global(Pg, g6.poses, g6.weights))
     for name in ("hexa-6d", "gough-stewart-6d"):
         try:
             work[f"{name} designs/s"] = (args.designs, problem_workload(name, args.designs, 1))

@@ -23,7 +23,9 @@ extern "C" {
 #define HEXA_SIMD_AVX2 2
 #define HEXA_SIMD_AVX512 3
 /** Lanes (poses per block) of each level, and the largest. */
+#ifndef HEXA_SIMD_W_AVX2     /* overridable (-D) to test the 8-lane logic on an AVX2 machine */
 #define HEXA_SIMD_W_AVX2 4
+#endif
 #define HEXA_SIMD_W_AVX512 8
 #define HEXA_SIMD_MAXW 8
 

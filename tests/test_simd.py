@@ -263,3 +263,22 @@ def test_lanes_writer_rejects_mx():
     x = ca.MX.sym("x")
     with pytest.raises(UnsupportedOperation):
         lanes_c(ca.Function("m", [x], [x * 2]), "m")
+
+
+@pytest.mark.slow
+def test_eight_lane_blocks_on_avx2(hexa_lib):
+    """The 8-lane block logic of the AVX-512 level (transposes, partial blocks, the QL loop over 8 lanes),
+    built for AVX2 registers (HEXA_SIMD_W_AVX2=8), so that machines without AVX-512 check it too."""
+    _need(hexa_lib, "avx2")
+    from hexa_sym.compiled.codegen import CompiledLibrary, generated_sources
+    from hexa_sym.compiled.toolchain import default_cflags
+    path = build_shared_library(generated_sources(hexa_lib.options), name="hexa_w8check",
+                                cflags=default_cflags() + ["-DHEXA_SIMD_W_AVX2=8"],
+                                file_cflags=simd.simd_file_cflags("hexa"))
+    lib = CompiledLibrary(path, hexa_lib.options)
+    P, Q = hexa_designs(3, 1), random_poses(20_003, 2)       # 20,003: a partial last block
+    g = make_grid("hexa-6d")
+    lib.simd.set("avx2")
+    assert lib.simd.width == 8
+    ref, got = _levels_vs_off(lib, "avx2", lambda: (lib.eval_poses(P, Q), lib.eval_global(P, g.poses, g.weights)))
+    assert _same(ref[0], got[0]) and _same(ref[1], got[1])

@@ -21,8 +21,8 @@ from hexa_sym.compiled.compile import build_shared_library, load_library
 from hexa_sym.compiled.lanes import UnsupportedOperation, lanes_c
 from hexa_sym.compiled.simd import SimdSwitch, simd_file_cflags
 from hexa_sym.errors import CompilerUnavailableError, InvalidOptionError
+from hexa_sym.compiled.evaluator import _folded
 from hexa_sym.compiled.reduce import inv_cond
-from hexa_sym.workspace import mirror_fold
 from hexa_sym.robots.base import RobotModel
 
 log = logging.getLogger(__name__)
@@ -232,7 +232,7 @@ class RobotEvaluator:
         w = np.ascontiguousarray(weights, float).ravel()
         counts = None
         if fold and self.model.mirror_foldable:
-            Q, w, counts = mirror_fold(Q, w)
+            Q, w, counts = _folded(Q, w)      # cached per grid: optimisers pass the same grid every call
         names = global_fields(self.model)
         if self._lib is not None:
             raw = self._lib.eval_global(P, Q, w, counts)
