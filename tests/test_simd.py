@@ -198,6 +198,28 @@ def test_switch(hexa_lib, monkeypatch):
     simd.set_all("auto")
 
 
+@pytest.mark.parametrize("value, expect", [("off", "off"), ("AVX2 ", "avx2"), ("sse9", "error")])
+def test_environment_variable(hexa_lib, value, expect):
+    import os
+    import subprocess
+    import sys
+    if expect == "avx2" and "avx2" not in hexa_lib.simd.available():
+        expect = "auto"             # an unavailable level falls back to auto with a warning
+    code = ("from hexa_sym.compiled.codegen import compiled_library\n"
+            "from hexa_sym.errors import InvalidOptionError\n"
+            "try:\n    print(compiled_library().simd.mode)\n"
+            "except InvalidOptionError as e:\n    print('error', e)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                       env=dict(os.environ, **{simd.ENV_VAR: value}))
+    out = r.stdout.strip()
+    if expect == "error":
+        assert out.startswith("error") and simd.ENV_VAR in out
+    elif expect == "auto":
+        assert out in hexa_lib.simd.available()
+    else:
+        assert out == expect
+
+
 # ------------------------------------------------------------------ the lane writer on its own
 
 def _lane_test_function():

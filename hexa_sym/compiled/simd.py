@@ -80,7 +80,8 @@ class SimdSwitch:
         self._avail = getattr(lib, f"{prefix}_simd_available")
         self._width = getattr(lib, f"{prefix}_simd_width")
         env = os.environ.get(ENV_VAR, "auto").strip().lower() or "auto"
-        _check(env)
+        if env not in MODES:
+            raise InvalidOptionError(f"{ENV_VAR}={env!r} is not a SIMD level; set it to one of {MODES} or unset it")
         if self._set(_CODE[env]) < 0:
             log.warning("%s=%s is not available here (compiled levels and CPU: %s); using 'auto'",
                         ENV_VAR, env, ", ".join(self.available()))
