@@ -11,8 +11,8 @@ HDR = hexa_gen.h hexa_sizes.h hexa_kernels.h hexa_jacobi.h hexa_gram.h batch_com
 # SIMD across poses (hexa_simd.h): on x86-64 the per-level units get their instruction sets, without
 # FMA contraction so that every level gives the scalar path's results; elsewhere they build as stubs.
 ifeq ($(shell uname -m),x86_64)
-hexa_simd_avx2.o: SIMD_FLAGS = -mavx2 -mfma -ffp-contract=off
-hexa_simd_avx512.o: SIMD_FLAGS = -mavx512f -ffp-contract=off
+hexa_simd_avx2.o: SIMD_FLAGS = -mavx2 -mfma -ffp-contract=off -Wno-psabi
+hexa_simd_avx512.o: SIMD_FLAGS = -mavx512f -ffp-contract=off -Wno-psabi
 endif
 
 all: libhexa.so libhexa.a example

@@ -28,7 +28,7 @@ MODES = ("auto", "off", "avx2", "avx512")
 _CODE = {"auto": -1, "off": 0, "avx2": 2, "avx512": 3}
 _NAME = {v: k for k, v in _CODE.items()}
 #: Extra flags of the per-level translation units (GCC / Clang on x86-64).
-_LEVEL_FLAGS = {"avx2": ["-mavx2", "-mfma"], "avx512": ["-mavx512f"]}
+_LEVEL_FLAGS = {"avx2": ["-mavx2", "-mfma", "-Wno-psabi"], "avx512": ["-mavx512f", "-Wno-psabi"]}
 
 
 def simd_file_cflags(prefix: str) -> dict[str, list[str]]:
