@@ -24,7 +24,9 @@
  * divisions independent), the shift uses no division, tred2 is reassociated for shorter latency,
  * and d, e^2 are scaled by 1/trace(G) before QL (so r p ~ lambda^4 cannot overflow); the single
  * routine runs the pair (A, A).  Otherwise the portable scalar code (dsterf's step as is) is used.
- * The two paths agree to rounding (~1e-13 relative), not bitwise.
+ * The two paths agree to rounding (~1e-13 relative), not bitwise.  hexa_gram_lanes.h is the SIMD path
+ * across poses (4 or 8 matrices per register, used by the batch loops through hexa_simd.h); each of its
+ * lanes is bitwise the 2-lane path above.
  *
  * Fallback: the accurate one-sided Jacobi kernel hexa_inv_cond(A, 6) (hexa_kernels.h) is returned
  * whenever the fast result is < HEXA_GRAM_FAST_MIN, or is not available (trace out of range,
