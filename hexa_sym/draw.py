@@ -18,7 +18,6 @@ import numpy as np
 
 from hexa_sym.errors import InvalidDesignError
 from hexa_sym.robots import get_robot, robot_of
-from hexa_sym.robots.poses import as_poses
 
 log = logging.getLogger(__name__)
 
@@ -66,7 +65,7 @@ def robot_figure(design, pose=None, *, options=None, ax=None):
     from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
     model, p = _model_and_params(design, options)
-    q = model.default_pose() if pose is None else as_poses(pose)[0]
+    q = model.model_pose(pose)
     pts = model.joint_positions(p, q)[0]                       # (n_legs, chain_points, 3)
     out = model.functions()["full"](q, p)
     reach = np.asarray(out[1], float).ravel()

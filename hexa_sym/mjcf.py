@@ -7,7 +7,9 @@ The writer is generic: it asks the robot's contract for its bodies at the pose
 * the platform (body ``platform``, a free joint ``platform``; its frame is the platform frame);
 * the actuated joints ``act1`` … ``act<n>`` in hexa_sym's leg order (a hinge reads θ_i, a slide the leg
   length; a positive rate is θ̇_i), the passive joints ``leg<i>_<name>``;
-* one ``<connect site1=… site2=…>`` per leg, between the leg's last body and its platform joint;
+* one ``<connect site1=… site2=…>`` per body that closes a loop: site1 ``leg<i>_end`` (``leg<i>_end_<k>`` for a
+  leg's k-th closing body, k >= 2) on the body, site2 its platform joint ``platform_joint<i>``, or
+  ``platform_joint<i>_<k>`` when the body meets another point of the platform (a parallelogram's rods);
 * explicit inertials for exactly the bodies of the mass model, with its values; geoms for viewing only
   (no mass, no contact); no armature;
 * position actuators on the ``act`` joints (natural frequency :data:`SERVO_HZ` and critical damping on
@@ -27,7 +29,6 @@ import numpy as np
 
 from hexa_sym.errors import InvalidDesignError, InvalidPoseError
 from hexa_sym.robots import get_robot, robot_of
-from hexa_sym.robots.poses import as_poses
 
 log = logging.getLogger(__name__)
 
@@ -96,15 +97,9 @@ def _resolve(design):
 
 
 def _check_pose(model, p, pose) -> tuple[np.ndarray, dict]:
-    """The pose as (6,), refused unless it lies on the model's side of the base and every leg reaches."""
-    q = model.default_pose() if pose is None else as_poses(pose)
-    if q.ndim == 2:
-        if len(q) != 1:
-            raise InvalidPoseError(f"one pose is exported, got {len(q)}; give a single [x, y, z, rx, ry, rz]")
-        q = q[0]
-    if not model.domain_side * q[2] > 0:
-        raise InvalidPoseError(f"pose z = {q[2]:g} m is on the wrong side of the base plane for {model.name} "
-                               f"(z must be {'>' if model.domain_side > 0 else '<'} 0)")
+    """The pose as (6,), refused unless it is valid for the model
+    (:meth:`~hexa_sym.robots.base.RobotModel.model_pose`) and every leg reaches."""
+    q = model.model_pose(pose)
     out = model.functions()["full"](q, p)
     vals = dict(zip(model.functions()["full"].name_out(), (np.asarray(o, float) for o in out)))
     reach = vals["reach"].ravel()
@@ -152,7 +147,7 @@ def _legs_xml(mech):
                 out.append(f'{ind}  <site name="leg{i}_end{tag}" pos="{_v(lk.closes_at)}"/>')
                 to = None if lk.closes_to is None else np.asarray(lk.closes_to, float)
                 closures.append((f"loop{i}{tag}", f"leg{i}_end{tag}",
-                                 f"platform_joint{i}" if to is None else f"platform_joint{i}{tag}", to))
+                                 f"platform_joint{i}" if to is None else f"platform_joint{i}_{n_closed[0]}", to))
             for child in children[k]:
                 emit(child, depth + 1, lk.R, lk.pos)
             out.append(ind + "</body>")

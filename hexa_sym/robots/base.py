@@ -36,7 +36,7 @@ import numpy as np
 from hexa_sym.errors import InvalidDesignError, InvalidPoseError
 from hexa_sym.robots.hexa.model import pose_vector, rotation_matrix
 from hexa_sym.robots.hexa.paper import WORKSPACE_CENTRE
-from hexa_sym.robots.poses import as_poses
+from hexa_sym.robots.poses import as_poses, check_pose_domain
 from hexa_sym.robots.sx_numpy import numpy_function
 
 #: Tolerance that turns a strict rule g(p) < 0 into the closed constraint g(p) + STRICT_MARGIN <= 0 that
@@ -230,6 +230,22 @@ class RobotModel(abc.ABC):
                     f"give zero rx, ry, rz or (N, 3) positions")
         return q
 
+    def model_pose(self, pose=None) -> np.ndarray:
+        """One pose of this robot, (6,) [m, rad], for a drawing or an export: ``pose`` (default
+        :meth:`default_pose`) validated by :meth:`model_poses` and by the domain rule
+        (:func:`~hexa_sym.robots.poses.check_pose_domain` on :attr:`domain_side`).
+
+        Raises
+        ------
+        InvalidPoseError
+            A malformed pose, more than one pose, a rotation for a translational robot;
+            :class:`~hexa_sym.errors.PoseOutsideDomainError` on the wrong side of the base plane.
+        """
+        q = self.model_poses(self.default_pose() if pose is None else pose)
+        if len(q) != 1:
+            raise InvalidPoseError(f"one pose is taken here, got {len(q)}; give a single [x, y, z, rx, ry, rz]")
+        return check_pose_domain(q, self)[0]
+
     # ------------------------------------------------------------------ parameters
     @property
     def parameters(self) -> tuple:
@@ -412,7 +428,7 @@ class RobotModel(abc.ABC):
             ``[k, i, j]`` is joint j of leg i (0 the base joint, ``chain_points - 1`` the platform joint)
             at pose k, in the world frame [m], on the inverse kinematics' branch.
         """
-        from hexa_sym.robots.poses import as_poses
+        from hexa_sym.robots.poses import as_poses, check_pose_domain
         q = as_poses(poses)
         P = np.atleast_2d(np.asarray(params, float))
         if P.shape[1] != self.n_params or len(P) not in (1, len(q)):

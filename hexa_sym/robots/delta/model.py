@@ -48,6 +48,11 @@ from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, P
 
 #: Leg angles φ_i [rad].
 LEG_ANGLES = (0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0)
+#: Half the spacing of a forearm's two rods, as a fraction of r_P (:meth:`DeltaModel.mechanism`): rod k of
+#: leg i joins E_i + s_k h t_i to C_i + s_k h t_i, s = ±1, h = PARALLELOGRAM_HALF_WIDTH r_P. It never enters
+#: hexa_sym's model (both rods move like the centre line); 0.5 keeps the three platform bars apart
+#: (they would touch at h = r_P tan 60°).
+PARALLELOGRAM_HALF_WIDTH = 0.5
 
 
 @dataclass(frozen=True)
@@ -152,20 +157,68 @@ class DeltaModel(RobotModel):
             out.append((A, E, x + r_P * u, b))
         return out
 
+    @staticmethod
+    def masses(p) -> tuple:
+        """(m_P, m_A, I_A, m_B, I_perp) of the mass model (module docstring): the platform disk's mass, the arm's
+        mass and moment about its hinge axis t_i through A_i (the cylinder's end), one rod's mass and its
+        moment about a perpendicular axis through its centre."""
+        r_P, l_A, l_B, rho, r, t_plat = p[1], p[2], p[3], p[4], p[5], p[6]
+        m_A = rho * math.pi * r ** 2 * l_A
+        m_B = rho * math.pi * r ** 2 * l_B
+        return (rho * math.pi * r_P ** 2 * t_plat, m_A, m_A * (r ** 2 / 4 + l_A ** 2 / 3), m_B,
+                m_B * (3 * r ** 2 + l_B ** 2) / 12)
+
+    def mechanism(self, p, q):
+        """Platform, 3 arms (hinge at A_i about t_i, actuated, reading θ_i) and per leg the parallelogram's two
+        rods (each a ball joint on the arm at E_i ± h t_i, closing at C_i ± h t_i on the platform, with h =
+        :data:`PARALLELOGRAM_HALF_WIDTH` r_P), with the mass model's values (:meth:`masses`).
+
+        The offset rods move exactly like the centre line E_i → C_i of the mass model: a point of the arm
+        on its hinge axis's direction from E_i moves like E_i (the arm turns about t_i), a point of the
+        translating platform moves like C_i, so each rod has the centre velocity (Ė_i + ẋ)/2 and the
+        angular velocity n̂_i × (ẋ − Ė_i)/l_B of the model, and the same kinetic energy. The offset is what
+        holds the platform's rotation in a simulator (with both rods on the centre line, three ball joints
+        would leave it free). The rods' axial moment (the solid cylinder's, never entering M) spins freely
+        through the ball joints; the arm's axial moment never enters (it turns about t_i only)."""
+        from hexa_sym.robots.mechanism import Inertial, Link, Mechanism, frame_from_z, numeric, scalar
+        p = np.asarray(p, float)
+        q = np.asarray(q, float)
+        pd = ca.DM(p)
+        r_B, r_P, l_A, l_B, r_link, t_plat = p[0], p[1], p[2], p[3], p[5], p[6]
+        m_P, m_A, I_A, m_B, I_perp = (scalar(v) for v in self.masses(pd))
+        theta = [scalar(t) for t in self.inverse_kinematics(ca.DM(q[:3]), pd)[0]]
+        h = PARALLELOGRAM_HALF_WIDTH * r_P
+        arm_perp = I_A - m_A * l_A ** 2 / 4                      # about the arm's centre, perpendicular to it
+        arm_in = Inertial(m_A, np.array([l_A / 2, 0, 0]), np.array([m_A * r_link ** 2 / 2, arm_perp, arm_perp]))
+        rod_in = Inertial(m_B, np.array([0, 0, l_B / 2]), np.array([I_perp, I_perp, m_B * r_link ** 2 / 2]))
+        ez = np.array([0.0, 0.0, 1.0])
+        legs = []
+        for i in range(3):
+            u, t = (numeric(a) for a in leg_frame(i))
+            A = r_B * u
+            xa = math.cos(theta[i]) * u - math.sin(theta[i]) * ez
+            E, C = A + l_A * xa, q[:3] + r_P * u
+            Ra = np.column_stack([xa, t, np.cross(xa, t)])        # the hinge axis t_i is the frame's y
+            F = frame_from_z(C - E)
+            rods = tuple(Link(f"rod{k + 1}", E + s * h * t, F, "ball", np.zeros(3), 0.0, False, rod_in,
+                              np.array([0, 0, l_B]), closes_at=np.array([0, 0, l_B]), closes_to=r_P * u + s * h * t,
+                              parent=0) for k, s in enumerate((1.0, -1.0)))
+            legs.append((Link("arm", A, Ra, "hinge", np.array([0.0, 1.0, 0.0]), theta[i], True, arm_in,
+                              np.array([l_A, 0, 0])), *rods))
+        disk = Inertial(m_P, np.zeros(3), np.array([m_P * (3 * r_P ** 2 + t_plat ** 2) / 12] * 2 + [m_P * r_P ** 2 / 2]))
+        return Mechanism(q[:3].copy(), np.eye(3), disk, np.array([r_P * numeric(leg_frame(i)[0]) for i in range(3)]),
+                         tuple(legs), float(r_link), float(t_plat))
+
     def leg_points(self, x, R, p):
         theta, _ = self.inverse_kinematics(x, p)
         return ca.horzcat(*[ca.horzcat(A, E, C) for A, E, C, _ in self._joints(x, p, theta)])
 
     def pose_expressions(self, x, R, p) -> PoseExpressions:
-        r_P, l_A, l_B, rho, r, t_plat = p[1], p[2], p[3], p[4], p[5], p[6]
+        l_A, l_B = p[2], p[3]
         theta, reach = self.inverse_kinematics(x, p)
         legs = self._joints(x, p, theta)
         xd = ca.SX.sym("xd", 3)                      # ẋ, only to form the kinetic energy
-        m_P = rho * math.pi * r_P ** 2 * t_plat
-        m_A = rho * math.pi * r ** 2 * l_A
-        I_A = m_A * (r ** 2 / 4 + l_A ** 2 / 3)      # about t_i through A_i (the cylinder's end)
-        m_B = rho * math.pi * r ** 2 * l_B
-        I_perp = m_B * (3 * r ** 2 + l_B ** 2) / 12
+        m_P, m_A, I_A, m_B, I_perp = self.masses(p)
         T = 0.5 * m_P * ca.dot(xd, xd)
         rows, swing, elbow = [], [], []
         for i, (A, E, C, b) in enumerate(legs):
