@@ -30,6 +30,16 @@ def random_poses(rng, n, max_rot_deg=10.0):
     return q
 
 
+def task_poses(model, rng, n, max_rot_deg=10.0):
+    """n random poses in the robot's own task cube (:func:`random_poses` moved to ``model.workspace_centre``),
+    rotated unless the robot only translates (``model.translational``: then rx = ry = rz = 0)."""
+    q = random_poses(rng, n, max_rot_deg)
+    q[:, :3] += np.asarray(model.workspace_centre) - np.array([0.0, 0.0, 0.30])
+    if model.translational:
+        q[:, 3:] = 0.0
+    return q
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20161208)

@@ -8,7 +8,7 @@ from hexa_sym.errors import InvalidDesignError
 from hexa_sym.robots import ROBOTS, get_robot
 from hexa_sym.robots.hexa.numpy_model import numpy_body_positions, numpy_ik, rotation_matrix
 
-from conftest import random_designs, random_poses
+from conftest import random_designs, random_poses, task_poses
 from test_gough_stewart import plain_joints, random_gs
 
 
@@ -16,15 +16,6 @@ def _theta(model, P, q):
     """The IK's actuated variables from the model's ``full`` function, (N, n_legs)."""
     full = model.functions()["full"].map(len(q))
     return np.asarray(full(q.T, np.repeat(P[:, None], len(q), axis=1))[0]).T
-
-
-def task_poses(model, rng, n):
-    """n random poses in the robot's task cube (about ``workspace_centre``), rotated unless it only translates."""
-    q = random_poses(rng, n)
-    q[:, :3] += np.asarray(model.workspace_centre) - np.array([0.0, 0.0, 0.30])
-    if model.translational:
-        q[:, 3:] = 0.0
-    return q
 
 
 @pytest.mark.parametrize("name", list(ROBOTS))

@@ -8,10 +8,10 @@ import pytest
 
 from hexa_sym.errors import InvalidDesignError, InvalidPoseError
 from hexa_sym.mjcf import export_mjcf, mjcf_text
-from hexa_sym.robots import ROBOTS, RobotModel, get_robot
+from hexa_sym.robots import ROBOTS, get_robot
 from hexa_sym.robots.hexa.numpy_model import rotation_matrix
 
-from conftest import random_poses
+from conftest import task_poses
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -21,19 +21,15 @@ EXPORTABLE = list(ROBOTS)
 
 def _example(name):
     e = get_robot(name)
-    if type(e.model()).mechanism is RobotModel.mechanism:
-        pytest.skip(f"robot {name} does not describe its bodies (RobotModel.mechanism) yet")
     return e.model(), e.design.parse(e.example)
 
 
 def _reachable_poses(model, design, rng, n):
-    """n poses around the workspace centre that every leg reaches (random position and tilt up to 8°)."""
+    """n poses of the robot's task cube that every leg reaches (tilted up to 8° unless it only translates)."""
     full = model.functions()["full"]
-    c = model.default_pose()
-    out = [c]
+    out = [model.default_pose()]
     while len(out) < n:
-        q = random_poses(rng, 1, max_rot_deg=8.0)[0]
-        q[:3] += c[:3] - np.array([0.0, 0.0, 0.30])
+        q = task_poses(model, rng, 1, max_rot_deg=8.0)[0]
         if (np.asarray(full(q, design.params())[1]) >= 0).all():
             out.append(q)
     return np.array(out)
@@ -75,11 +71,23 @@ def test_structure_and_mass(name):
     assert all(m.eq_objtype == mujoco.mjtObj.mjOBJ_SITE)
     assert m.nu == n and [m.actuator(i).trnid[0] for i in range(n)] == [m.joint(f"act{i}").id for i in range(1, n + 1)]
     assert not m.dof_armature.any()
-    # total mass from the mass model's definition: ρ π (r_P² t + r² Σ link lengths)
+    # every body of the mass model is a solid cylinder of density ρ (the links: of the link radius): its
+    # mass is ρ times the volume of its drawn geom (capsules fromto: size = radius, half-length;
+    # cylinders: radius, half-height), the inertials come from the mass model's own formulas
     a = dict(zip([v.name for v in model.parameters], design.params()))
-    links = 6 * (a["l1"] + a["l2"]) if name == "hexa" else 12 * a["l_min"]
-    expect = a["density"] * math.pi * (a["r_P"] ** 2 * a["platform_thickness"] + a["link_radius"] ** 2 * links)
-    assert m.body_mass.sum() == pytest.approx(expect, rel=1e-14)
+    mech = model.mechanism(design.params(), model.default_pose())
+    volume = np.zeros(m.nbody)
+    for g in range(m.ngeom):
+        if m.geom_bodyid[g] == m.body("base").id:
+            continue
+        r, half = m.geom_size[g][:2]
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            assert r == mech.link_radius == a["link_radius"]
+        else:
+            assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER and 2 * half == mech.platform_thickness
+        volume[m.geom_bodyid[g]] += math.pi * r ** 2 * 2 * half
+    np.testing.assert_allclose(m.body_mass, a["density"] * volume, rtol=1e-14)   # body by body
+    assert (np.delete(m.body_mass, [0, m.body("base").id]) > 0).all()
 
 
 @pytest.mark.parametrize("name", EXPORTABLE)
@@ -99,7 +107,10 @@ def test_loops_close_at_the_pose_with_ik_values(name, rng):
         pts = model.joint_positions(design.params(), q)[0]
         for i in range(model.n_legs):
             np.testing.assert_allclose(d.xpos[m.body(f"leg{i + 1}_{_first(m, i + 1)}").id], pts[i, 0], atol=1e-14)
-            np.testing.assert_allclose(d.site(f"leg{i + 1}_end").xpos, pts[i, -1], atol=1e-12)
+            np.testing.assert_allclose(d.site(f"platform_joint{i + 1}").xpos, pts[i, -1], atol=1e-14)
+            # the leg's loop ends, on its bodies, centre on its platform joint (one end, or a parallelogram's two)
+            ends = [d.site_xpos[s] for s in range(m.nsite) if m.site(s).name.startswith(f"leg{i + 1}_end")]
+            np.testing.assert_allclose(np.mean(ends, axis=0), pts[i, -1], atol=1e-12)
     assert worst <= 1e-9, worst
 
 
@@ -147,8 +158,10 @@ def test_joint_space_inertia_and_rates(name, rng):
         # the completion's platform twist [v; ω] (world) gives back θ̇ through hexa_sym's J: act rate = θ̇
         jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
         mujoco.mj_jacBody(m, d, jp, jr, m.body("platform").id)
-        twist = (np.vstack([jp, jr]) @ Z)[:J.shape[1]]        # [v; ω], or v for a translational robot
-        worst_rate = max(worst_rate, np.abs(J @ twist - np.eye(model.n_legs)).max())
+        twist = np.vstack([jp, jr]) @ Z                       # [v; ω] per unit θ̇_k
+        worst_rate = max(worst_rate, np.abs(J @ twist[:J.shape[1]] - np.eye(model.n_legs)).max())
+        if model.translational:                               # the loops hold the free joint's rotation
+            worst_rate = max(worst_rate, np.abs(twist[3:]).max())
     assert worst <= 1e-8, worst
     assert worst_rate <= 1e-9, worst_rate
 
@@ -230,12 +243,37 @@ def test_file_and_errors(tmp_path):
 
 
 @pytest.mark.parametrize("name", EXPORTABLE)
+def test_pose_validated_by_the_model(name, tmp_path, capsys):
+    """The pose goes through the model's own checks: the domain rule (the model's side of the base plane) and,
+    for a translational robot, no rotation (a position [x, y, z] is taken); the CLI says so in one line."""
+    from hexa_sym.cli import main
+    from hexa_sym.errors import PoseOutsideDomainError
+    from test_cli_errors import _one_error_line
+    model, design = _example(name)
+    c = model.default_pose()
+    with pytest.raises(PoseOutsideDomainError, match="base plane"):
+        mjcf_text(design, [c[0], c[1], -c[2], 0.0, 0.0, 0.0])
+    if model.translational:
+        with pytest.raises(InvalidPoseError, match="rotation"):
+            mjcf_text(design, [*c[:3], 0.0, 0.05, 0.0])
+        assert mjcf_text(design, c[:3]) == mjcf_text(design)
+    for text, words in [(f"{c[0]},{c[1]},{-c[2]},0,0,0", ["base plane"])] + (
+            [(f"{c[0]},{c[1]},{c[2]},0,3,0", ["rotation"])] if model.translational else []):
+        out = tmp_path / "a.xml"
+        assert main(["export", "--robot", name, "--design", get_robot(name).example, "--pose", text,
+                     "--out", str(out)]) == 2
+        _one_error_line(capsys, *words)
+        assert not out.exists()
+
+
+@pytest.mark.parametrize("name", EXPORTABLE)
 def test_cli_export_pose_in_degrees(name, tmp_path, capsys):
     from hexa_sym.cli import main
     model, design = _example(name)
     out = tmp_path / "robot.xml"
     c = model.default_pose()
-    text = f"{c[0] + 0.01},{c[1]},{c[2]},2,-1,5"
+    deg = [0.0, 0.0, 0.0] if model.translational else [2.0, -1.0, 5.0]
+    text = f"{c[0] + 0.01},{c[1]},{c[2]}," + ",".join(f"{a:g}" for a in deg)
     assert main(["export", "--robot", name, "--design", get_robot(name).example, "--pose", text, "--out", str(out)]) == 0
     assert str(out) in capsys.readouterr().out
     m = mujoco.MjModel.from_xml_path(str(out))
@@ -243,9 +281,8 @@ def test_cli_export_pose_in_degrees(name, tmp_path, capsys):
     mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
     mujoco.mj_forward(m, d)
     np.testing.assert_allclose(d.body("platform").xpos, [c[0] + 0.01, c[1], c[2]], atol=1e-14)
-    np.testing.assert_allclose(d.body("platform").xmat.reshape(3, 3), rotation_matrix(*np.radians([2, -1, 5])),
-                               atol=1e-14)
-    assert out.read_text() == mjcf_text(design, [c[0] + 0.01, c[1], c[2], *np.radians([2, -1, 5])])
+    np.testing.assert_allclose(d.body("platform").xmat.reshape(3, 3), rotation_matrix(*np.radians(deg)), atol=1e-14)
+    assert out.read_text() == mjcf_text(design, [c[0] + 0.01, c[1], c[2], *np.radians(deg)])
 
 
 @pytest.mark.parametrize("args, words", [
