@@ -2,8 +2,9 @@
 
 Both are generic over the robot contract: the drawing asks the contract for the joints of every leg
 (:meth:`~hexa_sym.robots.base.RobotModel.joint_positions`) and draws the base polygon (through the base
-joints), each leg as a polyline through its joints, and the platform polygon (through the platform joints)
-with the platform frame's axes. No pyplot: figures are :class:`matplotlib.figure.Figure` objects, safe in
+joints), each leg as a polyline through its joints, the rods of a parallelogram leg (from the contract's
+bodies, :meth:`~hexa_sym.robots.base.RobotModel.mechanism`), and the platform polygon (through the platform
+joints) with the platform frame's axes. No pyplot: figures are :class:`matplotlib.figure.Figure` objects, safe in
 threads and without a display.
 """
 from __future__ import annotations
@@ -24,6 +25,7 @@ log = logging.getLogger(__name__)
 __all__ = ["robot_figure", "save_robot_figure", "front_figure", "front_png_bytes"]
 
 _LEG_COLOUR = "#444444"
+_ROD_COLOUR = "#8c564b"
 _BASE_COLOUR = "#9a9a9a"
 _PLATFORM_COLOUR = "#1f77b4"
 _AXIS_COLOURS = ("#d62728", "#2ca02c", "#1f77b4")
@@ -44,6 +46,25 @@ def _polygon(points, centre, R):
     return points[order]
 
 
+def _parallelograms(model, p, q) -> list:
+    """[(leg index, (2 n + 1, 3) closed polyline)] for every leg whose bodies meet the platform in n >= 2 bodies
+    away from its platform joint (a parallelogram's rods, :attr:`~hexa_sym.robots.mechanism.Link.closes_to`):
+    the rods' starts and ends joined s_1 → e_1 → … → e_n → s_n → … → s_1. Empty for a robot that does not
+    describe its bodies (:meth:`~hexa_sym.robots.base.RobotModel.mechanism`)."""
+    try:
+        mech = model.mechanism(p, q)
+    except NotImplementedError:
+        return []
+    out = []
+    for i, leg in enumerate(mech.legs):
+        rods = [lk for lk in leg if lk.closes_to is not None]
+        if len(rods) >= 2:
+            s = [lk.pos for lk in rods]
+            e = [lk.pos + lk.R @ lk.closes_at for lk in rods]
+            out.append((i, np.array(s[:1] + e + s[::-1])))
+    return out
+
+
 def robot_figure(design, pose=None, *, options=None, ax=None):
     """Draw ``design`` in 3-D at ``pose``: base, legs with their joints, platform and its frame.
 
@@ -51,7 +72,8 @@ def robot_figure(design, pose=None, *, options=None, ax=None):
     ----------
     design : a design object of a registered robot (:class:`hexa_sym.Design`, :class:`hexa_sym.GoughStewart`, ...)
     pose : (6,) array_like, optional
-        [x, y, z (m), rx, ry, rz (rad)]; default the robot's workspace centre with R = I.
+        [x, y, z (m), rx, ry, rz (rad)] (a translational robot also takes [x, y, z]); default the robot's
+        workspace centre with R = I.
     options : model options (the Hexa's IK branch and arm planes), optional
     ax : a 3-D matplotlib Axes, optional
         Draw into it; by default a new figure is made.
@@ -59,8 +81,17 @@ def robot_figure(design, pose=None, *, options=None, ax=None):
     Returns
     -------
     matplotlib.figure.Figure
-        The figure holding the drawing (legs that do not reach the pose are drawn dashed, at the clamped
-        solution of the inverse kinematics).
+        The figure holding the drawing: per leg a polyline through its joints (legs that do not reach the pose
+        dashed, at the clamped solution of the inverse kinematics), then per parallelogram leg (when every
+        leg reaches) the loop of its rods, then the platform frame's three axes.
+
+    Raises
+    ------
+    InvalidDesignError
+        ``design`` is not a design object of a registered robot.
+    InvalidPoseError
+        A malformed pose, a rotation for a translational robot, or (:class:`~hexa_sym.errors.PoseOutsideDomainError`)
+        a pose on the wrong side of the base plane (:meth:`~hexa_sym.robots.base.RobotModel.model_pose`).
     """
     from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
@@ -86,6 +117,9 @@ def robot_figure(design, pose=None, *, options=None, ax=None):
             ax.scatter(leg[1:-1, 0], leg[1:-1, 1], leg[1:-1, 2], marker="o", s=18, color="#ff7f0e", depthshade=False)
         ax.scatter(*leg[-1], marker="o", s=18, color=_PLATFORM_COLOUR, depthshade=False)
         ax.text(*(leg[0] * 1.12), str(i + 1), fontsize=8)
+    loops = _parallelograms(model, p, q) if (reach >= 0).all() else []
+    for i, loop in loops:
+        ax.plot(loop[:, 0], loop[:, 1], loop[:, 2], color=_ROD_COLOUR, lw=1.3)
     size = 0.35 * max(np.linalg.norm(pts[:, -1] - q[:3], axis=1).max(), 1e-3)
     for k in range(3):
         a = q[:3] + size * R[:, k]

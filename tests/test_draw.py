@@ -9,6 +9,7 @@ from hexa_sym.draw import front_figure, front_png_bytes, robot_figure, save_robo
 from hexa_sym.errors import InvalidDesignError
 from hexa_sym.robots import ROBOTS, get_robot
 
+from conftest import task_poses
 from test_cli_errors import _one_error_line
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -25,15 +26,27 @@ def _valid_png(path):
 def test_robot_drawing(name, tmp_path):
     e = get_robot(name)
     model, design = e.model(), e.design.parse(e.example)
-    pose = model.default_pose() + np.array([0.01, -0.02, 0.0, 0.05, -0.03, 0.1])
+    pose = task_poses(model, np.random.default_rng(3), 1)[0]
     fig = robot_figure(design, pose)
     ax = fig.axes[0]
-    # one polyline per leg through its joints (then the three platform axes), at the contract's joints
+    # one polyline per leg through its joints, at the contract's joints
     pts = model.joint_positions(design.params(), pose)[0]
-    legs = [ln for ln in ax.lines if len(ln.get_data_3d()[0]) == model.chain_points][:model.n_legs]
-    for ln, leg in zip(legs, pts):
-        np.testing.assert_allclose(np.column_stack(ln.get_data_3d()), leg, atol=1e-15)
-    assert len(ax.lines) == model.n_legs + 3
+    lines = [np.column_stack(ln.get_data_3d()) for ln in ax.lines]
+    for line, leg in zip(lines, pts):
+        np.testing.assert_allclose(line, leg, atol=1e-15)
+    # then per parallelogram leg the loop of its two rods: s1 -> e1 -> e2 -> s2 -> s1, each rod parallel to and
+    # as long as the leg's last link (elbow -> platform joint), the pair centred on it and apart
+    n_par = sum(1 for leg in model.mechanism(design.params(), pose).legs
+                if sum(lk.closes_to is not None for lk in leg) == 2)
+    for line, leg in zip(lines[model.n_legs:model.n_legs + n_par], pts):
+        s1, e1, e2, s2, back = line
+        for s, e in ((s1, e1), (s2, e2)):
+            np.testing.assert_allclose(e - s, leg[-1] - leg[-2], atol=1e-14)
+        np.testing.assert_allclose((s1 + s2) / 2, leg[-2], atol=1e-14)
+        np.testing.assert_allclose(back, s1, atol=0)
+        assert np.linalg.norm(s1 - s2) > 0.01
+    assert n_par == {"hexa": 0, "gough-stewart": 0, "delta": 3}.get(name, n_par)    # the robots as documented
+    assert len(ax.lines) == model.n_legs + n_par + 3              # and the platform frame's three axes
     path = save_robot_figure(design, tmp_path / f"{name}.png", pose)
     _valid_png(path)
 
@@ -54,11 +67,32 @@ def test_front_figure_and_bad_input(tmp_path):
 def test_evaluate_plot(name, tmp_path, capsys):
     e = get_robot(name)
     out = tmp_path / "robot.png"
-    assert main(["evaluate", "--robot", name, "--design", e.example, "--pose", "0.01,0,0.3,2,0,5",
+    c, deg = e.model().default_pose(), "0,0,0" if e.model().translational else "2,0,5"
+    assert main(["evaluate", "--robot", name, "--design", e.example, "--pose", f"{c[0] + 0.01},{c[1]},{c[2]},{deg}",
                  "--plot", str(out)]) == 0
     _valid_png(out)
     assert main(["evaluate", "--robot", name, "--design", e.example, "--grid", "2", "--plot", str(out)]) == 0
     _valid_png(out)
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_drawing_validates_the_pose(name, tmp_path, capsys):
+    """The drawing takes the model's poses only: its side of the base plane, and no rotation for a
+    translational robot (the CLI: status 2, one line, no file)."""
+    from hexa_sym.errors import InvalidPoseError, PoseOutsideDomainError
+    e = get_robot(name)
+    model, design = e.model(), e.design.parse(e.example)
+    c = model.default_pose()
+    with pytest.raises(PoseOutsideDomainError, match="base plane"):
+        robot_figure(design, [c[0], c[1], -c[2], 0, 0, 0])
+    if model.translational:
+        with pytest.raises(InvalidPoseError, match="rotation"):
+            robot_figure(design, [*c[:3], 0.1, 0, 0])
+    out = tmp_path / "robot.png"
+    assert main(["evaluate", "--robot", name, "--design", e.example, "--pose", f"{c[0]},{c[1]},{-c[2]},0,0,0",
+                 "--plot", str(out)]) == 2
+    _one_error_line(capsys, "base plane")
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("target, words", [("missing/robot.png", ["does not exist"]),
