@@ -231,8 +231,8 @@ class RobotModel(abc.ABC):
         return q
 
     def model_pose(self, pose=None) -> np.ndarray:
-        """One pose of this robot, (6,) [m, rad], for a drawing or an export: ``pose`` (default
-        :meth:`default_pose`) validated by :meth:`model_poses` and by the domain rule
+        """One pose of this robot for a drawing or an export, a (6,) array x, y, z (m), rx, ry, rz (rad):
+        ``pose`` (default :meth:`default_pose`) validated by :meth:`model_poses` and by the domain rule
         (:func:`~hexa_sym.robots.poses.check_pose_domain` on :attr:`domain_side`).
 
         Raises
