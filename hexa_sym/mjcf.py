@@ -162,10 +162,12 @@ def mjcf_text(design, pose=None) -> str:
 
     Parameters
     ----------
-    design : a design object of a registered robot (:class:`hexa_sym.Design`, :class:`hexa_sym.GoughStewart`, ...)
+    design : a design object of a registered robot (:class:`hexa_sym.Design`, :class:`hexa_sym.GoughStewart`,
+        :class:`hexa_sym.Delta`, ...)
     pose : (6,) array_like, optional
         [x, y, z (m), rx, ry, rz (rad)], R = Rz(rz) Ry(ry) Rx(rx): the configuration of the model and of its
-        keyframe ``home``. Default: the robot's workspace centre with R = I.
+        keyframe ``home`` (a translational robot also takes [x, y, z], and no rotation). Default: the robot's
+        workspace centre with R = I.
 
     Returns
     -------
@@ -177,7 +179,9 @@ def mjcf_text(design, pose=None) -> str:
     InvalidDesignError
         When ``design`` is not a design object of a registered robot.
     InvalidPoseError
-        When the pose is not one pose, lies on the wrong side of the base, or some leg does not reach it.
+        When the pose is not one pose of the model (:meth:`~hexa_sym.robots.base.RobotModel.model_pose`: a
+        rotation for a translational robot; :class:`~hexa_sym.errors.PoseOutsideDomainError` on the wrong side
+        of the base plane), or some leg does not reach it.
     """
     model, p = _resolve(design)
     q, vals = _check_pose(model, p, pose)
@@ -239,7 +243,8 @@ def export_mjcf(design, path, pose=None) -> Path:
     path : str or path-like
         The XML file to write (its folder must exist).
     pose : (6,) array_like, optional
-        [x, y, z (m), rx, ry, rz (rad)]; default the robot's workspace centre with R = I.
+        [x, y, z (m), rx, ry, rz (rad)] (or [x, y, z] for a translational robot); default the robot's workspace
+        centre with R = I.
 
     Returns
     -------

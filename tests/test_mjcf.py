@@ -298,3 +298,26 @@ def test_cli_export_errors(args, words, tmp_path, capsys):
     assert main(argv) == 2
     _one_error_line(capsys, *words)
     assert not (tmp_path / "a.xml").exists()
+
+
+@pytest.mark.parametrize("ratio", [0.0, 0.2, 1.0])
+def test_delta_parallelogram_offset(ratio, monkeypatch, rng):
+    """The Delta's two rods per forearm, offset by ±h along t_i: any h > 0 gives the same MuJoCo inertia (the
+    offset rods move like the centre line of hexa_sym's mass model) and holds the platform's rotation (the
+    loops leave 3 translations and the 6 rods' free spins); with h = 0 the rotation is free (3 more dofs)."""
+    import hexa_sym.robots.delta.model as delta_model
+    monkeypatch.setattr(delta_model, "PARALLELOGRAM_HALF_WIDTH", ratio)
+    model, design = _example("delta")
+    q = _reachable_poses(model, design, rng, 2)[1]
+    m, d = _load(design, q)
+    Jc = _loop_jacobian(m, d)
+    s = np.linalg.svd(Jc, compute_uv=False)
+    free = m.nv - int((s > 1e-10 * s[0]).sum())
+    assert free == (12 if ratio == 0 else 9)
+    if ratio:
+        Mth, Z = joint_space_inertia(m, d, 3)
+        M = np.asarray(model.functions()["full"](q, design.params())[4])
+        assert np.linalg.norm(Mth - M) / np.linalg.norm(M) <= 1e-8
+        jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        mujoco.mj_jacBody(m, d, jp, jr, m.body("platform").id)
+        assert np.abs(jr @ Z).max() <= 1e-9
