@@ -49,8 +49,8 @@ def _polygon(points, centre, R):
 def _parallelograms(model, p, q) -> list:
     """[(leg index, (2 n + 1, 3) closed polyline)] for every leg whose bodies meet the platform in n >= 2 bodies
     away from its platform joint (a parallelogram's rods, :attr:`~hexa_sym.robots.mechanism.Link.closes_to`):
-    the rods' starts and ends joined s_1 → e_1 → … → e_n → s_n → … → s_1. Empty for a robot that does not
-    describe its bodies (:meth:`~hexa_sym.robots.base.RobotModel.mechanism`)."""
+    the rods' starts and ends joined s_1 → e_1 → … → e_n → s_n → … → s_1. Empty for a robot that does
+    not describe its bodies (:meth:`~hexa_sym.robots.base.RobotModel.mechanism`)."""
     try:
         mech = model.mechanism(p, q)
     except NotImplementedError:

@@ -205,7 +205,8 @@ class DeltaModel(RobotModel):
                               parent=0) for k, s in enumerate((1.0, -1.0)))
             legs.append((Link("arm", A, Ra, "hinge", np.array([0.0, 1.0, 0.0]), theta[i], True, arm_in,
                               np.array([l_A, 0, 0])), *rods))
-        disk = Inertial(m_P, np.zeros(3), np.array([m_P * (3 * r_P ** 2 + t_plat ** 2) / 12] * 2 + [m_P * r_P ** 2 / 2]))
+        I_disk = m_P * (3 * r_P ** 2 + t_plat ** 2) / 12                # the solid disk's (never enters M)
+        disk = Inertial(m_P, np.zeros(3), np.array([I_disk, I_disk, m_P * r_P ** 2 / 2]))
         return Mechanism(q[:3].copy(), np.eye(3), disk, np.array([r_P * numeric(leg_frame(i)[0]) for i in range(3)]),
                          tuple(legs), float(r_link), float(t_plat))
 
