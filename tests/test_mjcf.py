@@ -111,6 +111,10 @@ def test_loops_close_at_the_pose_with_ik_values(name, rng):
             # the leg's loop ends, on its bodies, centre on its platform joint (one end, or a parallelogram's two)
             ends = [d.site_xpos[s] for s in range(m.nsite) if m.site(s).name.startswith(f"leg{i + 1}_end")]
             np.testing.assert_allclose(np.mean(ends, axis=0), pts[i, -1], atol=1e-12)
+            if model.chain_points == 3:      # the bodies on the first one (a rod, or a parallelogram's two) at the elbow
+                first = m.body(f"leg{i + 1}_{_first(m, i + 1)}").id
+                on = [d.xpos[b] for b in range(m.nbody) if m.body_parentid[b] == first]
+                np.testing.assert_allclose(np.mean(on, axis=0), pts[i, 1], atol=1e-13)
     assert worst <= 1e-9, worst
 
 
