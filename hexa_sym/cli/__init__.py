@@ -225,7 +225,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 # modules that add sub-commands: each has register(subparsers); their commands' functions return an exit code
-_EXTRA_COMMANDS = ("cli.optim", "cli.figures", "cli.reference")
+_EXTRA_COMMANDS = ("cli.optim", "cli.figures", "cli.reference", "cli.explore")
 
 
 #: Loggers whose INFO lines are the CLI's progress lines (one per stage) without -v.
