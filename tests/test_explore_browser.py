@@ -59,6 +59,17 @@ def test_page_is_self_contained(page):
     b, _, html = page
     assert html.stat().st_size < 15e6
     assert b.external(b.requests()) == []
+
+
+def test_mjcf_download_is_the_export(page):
+    """The page's MJCF of a design is hexa_sym.mjcf's text for it, character for character."""
+    from hexa_sym.mjcf import mjcf_text
+    b, _, _ = page
+    X = np.array(_js(b, "return window.hexaExplorer.data.designs.X;"), float)
+    for i in (0, len(X) - 1):
+        text = b.driver.execute_async_script(
+            "const done = arguments[arguments.length - 1]; window.hexaExplorer.mjcfOf(arguments[0]).then(done);", i)
+        assert text == mjcf_text(hx.Design.from_array(X[i]))
     assert b.console_errors() == []
     text = html.read_text(encoding="utf-8")
     assert "<script src=" not in text and "<link " not in text     # every script and style is inline
@@ -172,3 +183,14 @@ def test_brush_compare_and_download(page):
     cv = hx.constraint_values(Xpage[1][None, :], "paper")
     assert [d["constraints"][n] for n in cv.names] == cv.G[0].tolist()
     assert b.external(b.requests()) == []
+
+
+def test_mjcf_download_is_the_export(page):
+    """The page's MJCF of a design is hexa_sym.mjcf's text for it, character for character."""
+    from hexa_sym.mjcf import mjcf_text
+    b, _, _ = page
+    X = np.array(_js(b, "return window.hexaExplorer.data.designs.X;"), float)
+    for i in (0, len(X) - 1):
+        text = b.driver.execute_async_script(
+            "const done = arguments[arguments.length - 1]; window.hexaExplorer.mjcfOf(arguments[0]).then(done);", i)
+        assert text == mjcf_text(hx.Design.from_array(X[i]))

@@ -22,7 +22,7 @@ __all__ = ["write_explorer", "explorer_html", "explorer_data", "read_source", "S
 def _mjcf_writer():
     """``design -> MJCF text`` when the package can export MJCF, else None."""
     try:
-        from hexa_sym.export import mjcf_text
+        from hexa_sym.mjcf import mjcf_text
     except ImportError:
         return None
     return mjcf_text

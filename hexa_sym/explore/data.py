@@ -76,13 +76,15 @@ def explorer_data(source: Source, mjcf=None) -> dict:
     ----------
     source : Source
     mjcf : callable, optional
-        ``mjcf(design_object) -> str``: the MJCF text of a design (embedded per design when given).
+        ``mjcf(design_object) -> str``: the MJCF text of a design; given, every design's text is embedded
+        (:func:`pack_mjcf`).
 
     Returns
     -------
     dict
         ``meta`` (robot, problem, grid, names, bounds, units, parameter scaling), ``poses`` (grid poses
-        of the drawing slider), ``map_poses``, ``designs`` (columns), ``fronts`` and ``picks``.
+        of the drawing slider), ``map_poses``, ``designs`` (columns), ``fronts``, ``picks`` and ``mjcf_z``
+        (the packed MJCF texts, or None).
     """
     from hexa_sym import __version__
     from hexa_sym.robots import get_robot
@@ -127,8 +129,7 @@ def explorer_data(source: Source, mjcf=None) -> dict:
     lo, hi = model.bounds
     designs = {"X": Xu, "objectives": obj, "min_inv_kJ": ix.min_inv_kJ, "min_inv_kM": ix.min_inv_kM,
                "G": cv.G, "map_inv_kJ": mJ, "map_inv_kM": mM, "valid": ix.valid, "front": owner}
-    if mjcf is not None:
-        designs["mjcf"] = [mjcf(entry.design.from_array(x)) if ok else None for x, ok in zip(Xu, ix.valid)]
+    mjcf_z = None if mjcf is None else pack_mjcf(mjcf, entry.design, Xu, ix.valid)
     meta = {
         "version": __version__, "robot": problem.robot, "problem": source.problem, "description": source.description,
         "grid": problem.grid.name, "n_poses": len(problem.grid.poses),
@@ -140,4 +141,35 @@ def explorer_data(source: Source, mjcf=None) -> dict:
         "n_legs": model.n_legs, "chain_points": model.chain_points, "weights": weights,
     }
     return {"meta": meta, "poses": problem.grid.poses, "map_poses": poses, "designs": designs,
-            "fronts": fronts, "picks": picks}
+            "fronts": fronts, "picks": picks, "mjcf_z": mjcf_z}
+
+
+#: Separates the designs' MJCF texts in the packed stream (a character no XML document holds).
+MJCF_SEPARATOR = "\x00"
+
+
+def pack_mjcf(mjcf, design_type, X: np.ndarray, valid) -> str:
+    """Every design's MJCF text (at the default pose), joined by :data:`MJCF_SEPARATOR`, zlib-compressed
+    and base64-encoded: the page inflates it with the browser's ``DecompressionStream("deflate")`` when a
+    design is first downloaded. A design without a model (it does not exist or does not reach the pose)
+    has an empty text.
+
+    Parameters
+    ----------
+    mjcf : callable, ``mjcf(design_object) -> str`` (:func:`hexa_sym.mjcf.mjcf_text`)
+    design_type : the robot's design class (``from_array``)
+    X : (n, n_var) design rows
+    valid : (n,) bool, which rows describe a robot that exists
+    """
+    import base64
+    import zlib
+
+    from hexa_sym.errors import HexaError
+    texts = []
+    for x, ok in zip(X, valid):
+        try:
+            texts.append(mjcf(design_type.from_array(x)) if ok else "")
+        except (HexaError, ValueError) as exc:
+            log.warning("no MJCF for design %s: %s", x.tolist(), exc)
+            texts.append("")
+    return base64.b64encode(zlib.compress(MJCF_SEPARATOR.join(texts).encode("utf-8"), 9)).decode("ascii")

@@ -344,19 +344,30 @@
   $("download-json").addEventListener("click", () => {
     if (state.selected !== null) download(`${M.problem}-design-${state.selected}.json`, JSON.stringify(designJSON(state.selected), null, 2), "application/json");
   });
-  $("download-mjcf").addEventListener("click", () => {
+  let mjcfTexts = null;
+  async function mjcfOf(i) {          // the packed texts are inflated once, on the first download
+    if (!D.mjcf_z) return null;
+    if (mjcfTexts === null) {
+      const bin = Uint8Array.from(atob(D.mjcf_z), (ch) => ch.charCodeAt(0));
+      const stream = new Blob([bin]).stream().pipeThrough(new DecompressionStream("deflate"));
+      mjcfTexts = (await new Response(stream).text()).split("\u0000");
+    }
+    return mjcfTexts[i] || null;
+  }
+  $("download-mjcf").addEventListener("click", async () => {
     const i = state.selected;
     if (i === null) return;
-    if (S.mjcf && S.mjcf[i]) download(`${M.problem}-design-${i}.xml`, S.mjcf[i], "application/xml");
-    else $("design-string").textContent = `no MJCF embedded: hexa export --robot ${M.robot} --design ${designString(i)} --out design.xml`;
+    const text = await mjcfOf(i);
+    if (text) download(`${M.problem}-design-${i}.xml`, text, "application/xml");
+    else $("design-string").textContent = `no MJCF for this design here: hexa export --robot ${M.robot} --design ${designString(i)} --out design.xml`;
   });
-  if (!S.mjcf) $("download-mjcf").title = "this explorer was written without MJCF; use hexa export";
+  $("download-mjcf").title = D.mjcf_z ? "MuJoCo model at the workspace centre (hexa_sym.mjcf)" : "written without MJCF; use hexa export";
 
   /* ------------------------------------------------------------------ start */
   $("meta").textContent = `${M.description} | problem ${M.problem}, robot ${M.robot}, grid ${M.grid} (${M.n_poses} poses) | ${N} designs | hexa_sym ${M.version}`;
   setupFront();
   setupParcoords();
   setupPicks();
-  window.hexaExplorer = { data: D, state, select, pickKnee, pickPseudo, pickEps, epsPick, addCompare, designJSON, params,
+  window.hexaExplorer = { data: D, state, select, mjcfOf, pickKnee, pickPseudo, pickEps, epsPick, addCompare, designJSON, params,
     points: (q, i) => Array.from(robotPoints(q, params(i))), ready: true };
 })();
