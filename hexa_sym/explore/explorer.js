@@ -23,7 +23,14 @@
 
   /* ------------------------------------------------------------------ the front */
   const frontDivs = [];
+  const baseCache = new Map();
   function frontTraces(a, b, c) {
+    const key = [a, b, c].join(",");
+    if (!baseCache.has(key)) baseCache.set(key, baseTraces(a, b, c));
+    // fresh trace objects over the same arrays: Plotly.react sees the changed selection, not new data
+    return baseCache.get(key).map((t) => Object.assign({}, t)).concat(markTraces(a, b, c));
+  }
+  function baseTraces(a, b, c) {
     const traces = [];
     D.fronts.forEach((f, k) => {
       const rows = f.rows;
@@ -41,6 +48,10 @@
       if (c !== undefined) t.z = P.map((r) => r[c]);
       traces.push(t);
     });
+    return traces;
+  }
+  function markTraces(a, b, c) {
+    const traces = [];
     const mark = (name, rows, symbol, color, size) => {
       const t = { type: c === undefined ? "scatter" : "scatter3d", mode: "markers", name, showlegend: rows.length > 0,
         x: rows.map((i) => S.objectives[i][a]), y: rows.map((i) => S.objectives[i][b]), customdata: rows,
@@ -65,14 +76,13 @@
       const layout = { margin: { l: 60, r: 10, t: 10, b: 45 }, hovermode: "closest", legend: { orientation: "h", y: -0.18 },
         uirevision: "front" };
       if (v.length === 3) {
-        layout.scene = { xaxis: { title: axisTitle(v[0]) }, yaxis: { title: axisTitle(v[1]) }, zaxis: { title: axisTitle(v[2]) } };
+        layout.scene = { xaxis: { title: { text: axisTitle(v[0]) } }, yaxis: { title: { text: axisTitle(v[1]) } }, zaxis: { title: { text: axisTitle(v[2]) } } };
       } else {
-        layout.xaxis = { title: axisTitle(v[0]) }; layout.yaxis = { title: axisTitle(v[1]) };
+        layout.xaxis = { title: { text: axisTitle(v[0]) } }; layout.yaxis = { title: { text: axisTitle(v[1]) } };
         layout.showlegend = j === 0 || NOBJ === 2;
       }
       Plotly.react(div, frontTraces(v[0], v[1], v[2]), layout, cfg);
     });
-    applyBrush();
   }
   function setupFront() {
     const host = $("front");
@@ -97,7 +107,7 @@
     const div = $("parcoords");
     Plotly.newPlot(div, [{ type: "parcoords", dimensions: pcDims,
       line: { color: S.objectives.map((r) => r[0] === null ? 0 : r[0]), colorscale: "Viridis", showscale: true,
-              colorbar: { title: M.objective_labels[0], thickness: 12 } } }],
+              colorbar: { title: { text: M.objective_labels[0] }, thickness: 12 } } }],
       { margin: { l: 60, r: 60, t: 40, b: 20 } }, cfg);
     div.on("plotly_restyle", () => {
       const dims = div.data[0].dimensions;
@@ -119,13 +129,11 @@
   function applyBrush() {
     const mask = state.brushed;
     $("brush-count").textContent = mask ? `${mask.filter(Boolean).length} of ${N} designs inside the brushes` : "";
-    frontDivs.forEach((div) => {
-      D.fronts.forEach((f, k) => {
-        if (!f.rows) return;
-        const sel = mask ? f.rows.map((i, j) => (mask[i] ? j : -1)).filter((j) => j >= 0) : null;
-        Plotly.restyle(div, { selectedpoints: [sel] }, [k]);
-      });
-    });
+    baseCache.forEach((traces) => D.fronts.forEach((f, k) => {
+      if (!f.rows) return;
+      traces[k].selectedpoints = mask ? f.rows.map((i, j) => (mask[i] ? j : -1)).filter((j) => j >= 0) : null;
+    }));
+    drawFront();
   }
 
   /* ------------------------------------------------------------------ the design panel */
@@ -168,13 +176,20 @@
         `<td>${k === b ? '<span class="tag">binding</span>' : ""}${g > 0 ? '<span class="tag">violated</span>' : ""}</td>`], cls);
     });
     $("cons").innerHTML = h;
+    const t0 = performance.now();
     drawRobot();
+    const t1 = performance.now();
     drawMaps(i);
+    state.timing = { tables: t0 - tStart, robot: t1 - t0, maps: performance.now() - t1 };
   }
+  let tStart = 0;
   function select(i) {
+    tStart = performance.now();
     state.selected = i;
     fillPanel(i);
+    const t = performance.now();
     drawFront();
+    state.timing.front = performance.now() - t;
   }
 
   /* ---- the robot drawing */
@@ -200,13 +215,13 @@
       traces.push({ type: "scatter3d", mode: "lines+markers", name, x: r.map((p) => p[0]), y: r.map((p) => p[1]), z: r.map((p) => p[2]),
         line: { color, width: 5 }, marker: { size: 3, color }, hoverinfo: "name" });
     };
-    ring(0, "base", "#555");
-    ring(K - 1, "platform", "#1f77b4");
+    ring(0, "base", "#999");
+    ring(K - 1, "platform", "#111");
     for (let l = 0; l < L; l++) {
       const c = []; for (let j = 0; j < K; j++) c.push(P(l, j));
       traces.push({ type: "scatter3d", mode: "lines+markers", name: `leg ${l + 1}`, showlegend: false,
         x: c.map((p) => p[0]), y: c.map((p) => p[1]), z: c.map((p) => p[2]),
-        line: { color: COLORS[l % COLORS.length], width: 7 }, marker: { size: 4, color: "#222" },
+        line: { color: COLORS[(l + 1) % COLORS.length], width: 7 }, marker: { size: 4, color: "#222" },
         hovertemplate: `leg ${l + 1}<br>(%{x:.4f}, %{y:.4f}, %{z:.4f}) m<extra></extra>` });
     }
     traces.push({ type: "scatter3d", mode: "markers", name: "grid positions", x: D.map_poses.map((m) => m[0]), y: D.map_poses.map((m) => m[1]),
@@ -214,7 +229,7 @@
     traces.push({ type: "scatter3d", mode: "markers", name: "platform centre", x: [q[0]], y: [q[1]], z: [q[2]], marker: { size: 5, color: "#d62728" }, hoverinfo: "name" });
     const ok = Array.from(pts).every(Number.isFinite);
     Plotly.react($("robot3d"), traces, { margin: { l: 0, r: 0, t: 0, b: 0 }, uirevision: "robot", legend: { x: 0, y: 1 },
-      scene: { aspectmode: "data", xaxis: { title: "x [m]" }, yaxis: { title: "y [m]" }, zaxis: { title: "z [m]" } } }, cfg);
+      scene: { aspectmode: "data", xaxis: { title: { text: "x [m]" } }, yaxis: { title: { text: "y [m]" } }, zaxis: { title: { text: "z [m]" } } } }, cfg);
     const k = mapIndexOf(q);
     let info = `pose ${state.pose + 1}/${D.poses.length}: ${poseLabel(q)}` + (ok ? "" : " (not reached)");
     if (k >= 0) info += `; here 1/k_J = ${num(S.map_inv_kJ[i][k])}, 1/k_M = ${num(S.map_inv_kM[i][k])}`;
@@ -227,10 +242,10 @@
   const uniq = (a) => Array.from(new Set(a)).sort((u, v) => u - v);
   const MX = uniq(D.map_poses.map((m) => m[0])), MY = uniq(D.map_poses.map((m) => m[1])), MZ = uniq(D.map_poses.map((m) => m[2]));
   function drawMaps(i) {
-    const traces = [], layout = { margin: { l: 80, r: 10, t: 30, b: 40 }, annotations: [],
+    const traces = [], layout = { margin: { l: 95, r: 10, t: 30, b: 40 }, annotations: [],
       grid: { rows: 2, columns: MZ.length, pattern: "independent" },
-      coloraxis: { colorscale: "Viridis", colorbar: { title: "1/k_J", y: 0.78, len: 0.45, thickness: 10 } },
-      coloraxis2: { colorscale: "Cividis", colorbar: { title: "1/k_M", y: 0.22, len: 0.45, thickness: 10 } } };
+      coloraxis: { colorscale: "Viridis", colorbar: { title: { text: "1/k_J" }, y: 0.78, len: 0.45, thickness: 10 } },
+      coloraxis2: { colorscale: "Cividis", colorbar: { title: { text: "1/k_M" }, y: 0.22, len: 0.45, thickness: 10 } } };
     [["map_inv_kJ", "1/k_J", "coloraxis"], ["map_inv_kM", "1/k_M", "coloraxis2"]].forEach(([key, label, ca], r) => {
       MZ.forEach((z, c) => {
         const grid = MY.map(() => MX.map(() => null));
@@ -238,9 +253,9 @@
         const n = r * MZ.length + c + 1, ax = n === 1 ? "" : String(n);
         traces.push({ type: "heatmap", x: MX, y: MY, z: grid, coloraxis: ca, xaxis: "x" + ax, yaxis: "y" + ax,
           hovertemplate: `${label} = %{z}<br>x = %{x} m, y = %{y} m, z = ${z} m<extra></extra>` });
-        layout["xaxis" + ax] = { title: r === 1 ? "x [m]" : "", constrain: "domain" };
-        layout["yaxis" + ax] = { title: c === 0 ? "y [m]" : "", scaleanchor: "x" + ax };
-        if (c === 0) layout.annotations.push({ text: `<b>${label}</b>`, xref: "paper", yref: `y${ax} domain`, x: -0.09, y: 0.5, textangle: -90, showarrow: false, font: { size: 12 } });
+        layout["xaxis" + ax] = { title: { text: r === 1 ? "x [m]" : "" }, constrain: "domain" };
+        layout["yaxis" + ax] = { title: { text: c === 0 ? "y [m]" : "" }, scaleanchor: "x" + ax };
+        if (c === 0) layout.annotations.push({ text: `<b>${label}</b>`, xref: "paper", yref: `y${ax} domain`, x: -0.11, y: 0.5, textangle: -90, showarrow: false, font: { size: 12 } });
         if (r === 0) layout.annotations.push({ text: `z = ${z} m`, xref: `x${ax} domain`, yref: `y${ax} domain`, x: 0.5, y: 1.12, showarrow: false, font: { size: 11 } });
       });
     });
@@ -369,5 +384,5 @@
   setupParcoords();
   setupPicks();
   window.hexaExplorer = { data: D, state, select, mjcfOf, pickKnee, pickPseudo, pickEps, epsPick, addCompare, designJSON, params,
-    points: (q, i) => Array.from(robotPoints(q, params(i))), ready: true };
+    points: (q, i) => Array.from(robotPoints(q, params(i))), ready: true, readyAt: performance.now() };
 })();
