@@ -194,3 +194,63 @@ def test_mjcf_download_is_the_export(page):
         text = b.driver.execute_async_script(
             "const done = arguments[arguments.length - 1]; window.hexaExplorer.mjcfOf(arguments[0]).then(done);", i)
         assert text == mjcf_text(hx.Design.from_array(X[i]))
+
+
+def test_downloads_raise_no_error(page):
+    b, _, _ = page
+    _js(b, "window.hexaExplorer.select(0); document.getElementById('download-json').click(); "
+           "document.getElementById('download-mjcf').click();")
+    b.driver.execute_async_script("setTimeout(arguments[arguments.length - 1], 500);")
+    assert b.console_errors() == []
+    assert b.external(b.requests()) == []
+
+
+def test_every_robot_drawing_in_the_browser(page, tmp_path):
+    """robotPoints generated from every registered robot's leg_points agrees with joint_positions."""
+    from hexa_sym.explore.sx_js import js_function
+    from hexa_sym.robots import ROBOTS
+    b, _, _ = page
+    rng = np.random.default_rng(5)
+    q = np.column_stack([rng.uniform(-0.05, 0.05, (4, 2)), rng.uniform(0.25, 0.35, 4),
+                         np.radians(rng.uniform(-10, 10, (4, 3)))])
+    funcs = "".join(js_function(e.model().points_function(), f"pts_{k}") for k, e in enumerate(ROBOTS.values()))
+    f = tmp_path / "robots.html"
+    f.write_text(f"<!DOCTYPE html><html><body><script>{funcs}</script></body></html>")
+    b.open(f)
+    for k, e in enumerate(ROBOTS.values()):
+        model = e.model()
+        p = model.params(e.design.parse(e.example).as_array()[None, :])[0]
+        want = model.joint_positions(p, q)
+        for j in range(len(q)):
+            got = np.array(_js(b, f"return Array.from(pts_{k}(arguments[0], arguments[1]));", q[j].tolist(), p.tolist()))
+            assert np.allclose(got.reshape(-1, 3), want[j].reshape(-1, 3), rtol=0, atol=TOL), e.name
+    assert b.console_errors() == [] and b.external(b.requests()) == []
+
+
+def test_three_objective_page(page, tmp_path):
+    """A front with a third objective column: a 3-D view and three pairwise views, without errors."""
+    from hexa_sym.explore import write_explorer
+    b, run, _ = page
+    header, rows = _front(run)
+    f = tmp_path / "front3.csv"
+    with open(f, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header + ["compactness"])
+        for r in rows:
+            w.writerow([repr(float(v)) for v in r] + [repr(float(-r[4]))])
+    html = write_explorer(f, tmp_path / "three.html", problem="hexa-paper", mjcf=False)
+    b.open(html)
+    from selenium.webdriver.support.ui import WebDriverWait
+    WebDriverWait(b.driver, 60).until(lambda drv: drv.execute_script(
+        "return !!(window.hexaExplorer && window.hexaExplorer.ready)"))
+    assert _js(b, "return document.querySelectorAll('#front > div.js-plotly-plot').length;") == 4
+    assert _js(b, "return document.querySelector('#front > div').data[0].type;") == "scatter3d"
+    _js(b, "const s = document.getElementById('pw-1'); s.value = '5'; s.dispatchEvent(new Event('input'));")
+    i = _selected(b)
+    from pymoo.mcdm.pseudo_weights import PseudoWeights
+    F = np.column_stack([rows[:, 5], rows[:, 6], -rows[:, 4]])
+    w0 = _js(b, "return Number(document.getElementById('pw-0').value);") / 20
+    want = int(PseudoWeights(np.array([w0, 0.25, 1 - w0 - 0.25])).do(-F))
+    X = np.array(_js(b, "return window.hexaExplorer.data.designs.X[arguments[0]];", i), float)
+    assert np.array_equal(X, rows[want, :5])
+    assert b.console_errors() == [] and b.external(b.requests()) == []
