@@ -90,6 +90,7 @@ nav:
       - Bees Algorithm: optimisers/bees-algorithm.md
       - ε-constraint reference: optimisers/eps-constraint.md
       - Benchmark: optimisers/benchmark.md
+  - Design explorer: explorer.md
   - Compiled evaluator: evaluator.md
   - Scale-out on Dask: distributed.md
   - C API: c-api.md

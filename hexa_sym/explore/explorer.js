@@ -254,7 +254,7 @@
         traces.push({ type: "heatmap", x: MX, y: MY, z: grid, coloraxis: ca, xaxis: "x" + ax, yaxis: "y" + ax,
           hovertemplate: `${label} = %{z}<br>x = %{x} m, y = %{y} m, z = ${z} m<extra></extra>` });
         layout["xaxis" + ax] = { title: { text: r === 1 ? "x [m]" : "" }, constrain: "domain" };
-        layout["yaxis" + ax] = { title: { text: c === 0 ? "y [m]" : "" }, scaleanchor: "x" + ax };
+        layout["yaxis" + ax] = { scaleanchor: "x" + ax };
         if (c === 0) layout.annotations.push({ text: `<b>${label}</b>`, xref: "paper", yref: `y${ax} domain`, x: -0.11, y: 0.5, textangle: -90, showarrow: false, font: { size: 12 } });
         if (r === 0) layout.annotations.push({ text: `z = ${z} m`, xref: `x${ax} domain`, yref: `y${ax} domain`, x: 0.5, y: 1.12, showarrow: false, font: { size: 11 } });
       });
