@@ -34,13 +34,12 @@ def map_positions(grid) -> np.ndarray:
     return np.hstack([pos, np.zeros((len(pos), 3))])
 
 
-def evaluate_designs(source: Source, X: np.ndarray):
-    """(ConstraintValues, objectives (n, m), inv_kJ maps (n, k), inv_kM maps (n, k), map poses (k, 6), problem)
-    of the design rows X (n, n_var) on the source's problem and grid."""
+def evaluate_designs(problem, X: np.ndarray):
+    """(ConstraintValues, map poses (k, 6), 1/k_J maps (n, k), 1/k_M maps (n, k)) of the design rows X
+    (n, n_var) on a problem of the suite (:func:`hexa_sym.problems.get`) and its grid."""
     from hexa_sym import constraint_values, local_indices
     from hexa_sym.problems import spec
-    problem = _problem(source)
-    s = spec(source.problem)
+    s = spec(problem.name)
     kw = {"mode": s.mode} if s.mode is not None else {}
     cv = constraint_values(X, problem.grid, robot=problem.robot, **kw)
     poses = map_positions(problem.grid)
@@ -51,7 +50,7 @@ def evaluate_designs(source: Source, X: np.ndarray):
         if valid[i]:
             li = local_indices(x, poses, robot=problem.robot)
             mJ[i], mM[i] = li.inv_kJ, li.inv_kM
-    return cv, poses, mJ, mM, problem
+    return cv, poses, mJ, mM
 
 
 def _objective_values(cv, front_F: np.ndarray, objectives: tuple) -> np.ndarray:
@@ -88,19 +87,18 @@ def explorer_data(source: Source, mjcf=None) -> dict:
     """
     from hexa_sym import __version__
     from hexa_sym.robots import get_robot
+    from hexa_sym.errors import InvalidOptionError
     with_x = [f for f in source.fronts if f.X is not None and len(f.X)]
-    X = np.vstack([f.X for f in with_x]) if with_x else np.zeros((0, 0))
-    Xu, inverse = (np.unique(X, axis=0, return_inverse=True) if len(X) else (X, np.zeros(0, int)))
+    if not with_x:
+        raise InvalidOptionError("the source holds no designs (its fronts are empty or objectives only); "
+                                 "give a run, compare or reference directory with designs")
+    Xu, inverse = np.unique(np.vstack([f.X for f in with_x]), axis=0, return_inverse=True)
     inverse = np.asarray(inverse).ravel()
     problem = _problem(source)
     entry = get_robot(problem.robot)
     model = entry.model()
-    if not with_x:
-        from hexa_sym.errors import InvalidOptionError
-        raise InvalidOptionError("the source holds no designs (its fronts are empty or objectives only); "
-                                 "give a run, compare or reference directory with designs")
     log.info("explore: evaluating %d designs on %s (grid %s)", len(Xu), source.problem, problem.grid.name)
-    cv, poses, mJ, mM, _ = evaluate_designs(source, Xu)
+    cv, poses, mJ, mM = evaluate_designs(problem, Xu)
     ix = cv.indices
     fronts, owner, start = [], np.zeros(len(Xu), int) - 1, 0
     for k, f in enumerate(source.fronts):
