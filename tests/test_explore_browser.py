@@ -254,3 +254,29 @@ def test_three_objective_page(page, tmp_path):
     X = np.array(_js(b, "return window.hexaExplorer.data.designs.X[arguments[0]];", i), float)
     assert np.array_equal(X, rows[want, :5])
     assert b.console_errors() == [] and b.external(b.requests()) == []
+
+
+def test_six_d_page_with_an_unreaching_design(page, tmp_path):
+    """gough-stewart-6d with a design that misses part of the task: NaN objectives show as nan, the pose
+    slider runs over every pose of the 6-D grid, and nothing raises in the page."""
+    from hexa_sym.explore import write_explorer
+    from hexa_sym.robots import get_robot
+    b, _, _ = page
+    e = get_robot("gough-stewart")
+    x = e.design.parse(e.example).as_array()
+    gi = hx.global_indices(x[None, :], "hexa-6d", robot="gough-stewart")
+    assert not np.isfinite(gi.eta_J[0])
+    f = tmp_path / "front.csv"
+    f.write_text(",".join([v.name for v in e.model().variables] + ["eta_J", "eta_M"]) + "\n"
+                 + ",".join(repr(float(v)) for v in x) + ",0.0,0.0\n")
+    html = write_explorer(f, tmp_path / "six.html", problem="gough-stewart-6d", mjcf=False)
+    b.open(html)
+    from selenium.webdriver.support.ui import WebDriverWait
+    WebDriverWait(b.driver, 60).until(lambda drv: drv.execute_script(
+        "return !!(window.hexaExplorer && window.hexaExplorer.ready)"))
+    _js(b, "window.hexaExplorer.select(0); const s = document.getElementById('pose'); "
+           "s.value = s.max; s.dispatchEvent(new Event('input'));")
+    assert _panel(b)["eta_J"][0] != _panel(b)["eta_J"][0]            # nan
+    n = len(hx.make_grid("hexa-6d").poses)
+    assert _js(b, "return document.getElementById('pose-info').textContent;").startswith(f"pose {n}/{n}:")
+    assert b.console_errors() == [] and b.external(b.requests()) == []

@@ -120,7 +120,9 @@ def explorer_data(source: Source, mjcf=None) -> dict:
     for fr in fronts:
         if fr["rows"] is not None:
             rows = np.unique(fr["rows"])
-            picks.append(_picks(obj[rows], rows, fr["label"], weights))
+            rows = rows[nondominated(obj[rows])]          # a CSV may hold dominated points: pick on its front
+            if len(rows):
+                picks.append(_picks(obj[rows], rows, fr["label"], weights))
     if len(picks) > 1:
         rows = nondominated(obj)
         picks.insert(0, _picks(obj[rows], rows, "all fronts (non-dominated union)", weights))

@@ -293,6 +293,10 @@
     return i;
   }
   function setupPicks() {
+    if (!D.picks.length) {
+      $("picks").innerHTML = '<h2>Picks</h2><div class="hint">No design of the source has finite objectives: nothing to pick.</div>';
+      return;
+    }
     const sel = $("pick-set");
     D.picks.forEach((p, k) => { const o = document.createElement("option"); o.value = String(k); o.textContent = `${p.label} (${p.rows.length})`; sel.appendChild(o); });
     $("pick-knee").addEventListener("click", pickKnee);

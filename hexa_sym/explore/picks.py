@@ -68,10 +68,13 @@ def pseudo_weight_picks(objectives, weights: np.ndarray) -> list[int]:
 
 
 def nondominated(objectives) -> np.ndarray:
-    """Rows (sorted) of the non-dominated points of maximised objectives (duplicates kept once)."""
+    """Rows (sorted) of the non-dominated points of maximised objectives (duplicates kept once; rows with a
+    non-finite objective left out)."""
     F = np.asarray(objectives, float)
     keep = []
     for i, f in enumerate(F):
+        if not np.isfinite(f).all():
+            continue
         dom = np.all(F >= f, axis=1) & np.any(F > f, axis=1)
         same = np.all(F == f, axis=1)
         if not dom.any() and not same[:i].any():
