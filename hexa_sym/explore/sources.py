@@ -181,7 +181,7 @@ def _read_csv_file(path: Path, problem: str | None) -> Source:
             raise InvalidOptionError(f"{path}: its columns fit no problem of the suite; give a front CSV "
                                      "hexa_sym wrote, or --problem")
         problem = fits[0]
-        if len({spec(n).robot for n in fits}) > 1 or len(fits) > 1:
+        if len(fits) > 1:
             log.warning("%s could be a front of %s; exploring it as %s (give --problem to choose)", path,
                         ", ".join(fits), problem)
     s = spec(problem)
