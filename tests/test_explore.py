@@ -159,6 +159,19 @@ def test_cli_errors(tmp_path, make, words):
     assert not (tmp_path / "x.html").exists()
 
 
+def test_cli_writes_the_page(tmp_path):
+    x0 = _example("gough-stewart")
+    gi = hx.global_indices(x0[None, :], "paper", robot="gough-stewart")
+    f = _write_front(tmp_path / "f.csv", [v.name for v in get_robot("gough-stewart").model().variables], [x0],
+                     np.column_stack([gi.eta_J, gi.eta_M]))
+    out = tmp_path / "sub" / "page.html"
+    p = subprocess.run([sys.executable, "-m", "hexa_sym.cli", "explore", str(f), "--problem", "gough-stewart",
+                        "--no-mjcf", "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.startswith(f"wrote {out} (") and out.stat().st_size > 1e6
+    assert '"mjcf_z":null' in out.read_text(encoding="utf-8")
+
+
 @pytest.mark.slow
 def test_size_of_a_2000_point_front(tmp_path):
     """A 2,000-point front (every design with its maps and its MJCF) stays under 15 MB."""

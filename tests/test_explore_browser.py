@@ -277,6 +277,8 @@ def test_six_d_page_with_an_unreaching_design(page, tmp_path):
     _js(b, "window.hexaExplorer.select(0); const s = document.getElementById('pose'); "
            "s.value = s.max; s.dispatchEvent(new Event('input'));")
     assert _panel(b)["eta_J"][0] != _panel(b)["eta_J"][0]            # nan
+    marked = _js(b, "return document.getElementById('front').data.find(t => t.name.startsWith('infeasible')).customdata;")
+    assert list(marked) == [0]                                        # it misses part of the task: g > 0
     n = len(hx.make_grid("hexa-6d").poses)
     assert _js(b, "return document.getElementById('pose-info').textContent;").startswith(f"pose {n}/{n}:")
     assert b.console_errors() == [] and b.external(b.requests()) == []

@@ -23,6 +23,7 @@
 
   /* ------------------------------------------------------------------ the front */
   const frontDivs = [];
+  const INFEASIBLE = S.G.map((g, i) => (g.some((v) => v > 0) ? i : -1)).filter((i) => i >= 0);
   const baseCache = new Map();
   function frontTraces(a, b, c) {
     const key = [a, b, c].join(",");
@@ -60,6 +61,7 @@
       if (c !== undefined) { t.z = rows.map((i) => S.objectives[i][c]); t.marker.color = color; t.marker.line = undefined; t.marker.size = size / 2; }
       return t;
     };
+    traces.push(mark("infeasible (some g > 0)", INFEASIBLE, c === undefined ? "x-thin" : "x", "#c0392b", 12));
     traces.push(mark("compared", state.compare, "square", "#9467bd", 14));
     ["knee", "pseudo-weights", "eps"].forEach((k, j) => {
       const sym = c === undefined ? ["star", "diamond", "triangle-up"][j] : ["diamond", "circle", "square"][j];
