@@ -188,3 +188,25 @@ def test_size_of_a_2000_point_front(tmp_path):
     assert html.count('"mjcf_z":"') == 1
     size = out.stat().st_size
     assert size < 15e6, f"{size / 1e6:.1f} MB"
+
+
+@pytest.mark.parametrize("robot", list(__import__("hexa_sym.robots", fromlist=["ROBOTS"]).ROBOTS))
+def test_packed_mjcf_of_every_robot(robot):
+    """The packed MJCF unpacks to hexa_sym.mjcf's text; a robot that cannot describe its bodies packs None."""
+    import base64
+    import zlib
+
+    from hexa_sym.explore.data import MJCF_SEPARATOR, pack_mjcf
+    from hexa_sym.mjcf import mjcf_text
+    e = get_robot(robot)
+    d = e.design.parse(e.example)
+    try:
+        want = mjcf_text(d)
+    except NotImplementedError:
+        want = None
+    packed = pack_mjcf(mjcf_text, e.design, np.array([d.as_array(), d.as_array()]), np.array([True, False]))
+    if want is None:
+        assert packed is None
+    else:
+        texts = zlib.decompress(base64.b64decode(packed)).decode("utf-8").split(MJCF_SEPARATOR)
+        assert texts == [want, ""]

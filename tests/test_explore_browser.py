@@ -211,8 +211,6 @@ def test_every_robot_drawing_in_the_browser(page, tmp_path):
     from hexa_sym.robots import ROBOTS
     b, _, _ = page
     rng = np.random.default_rng(5)
-    q = np.column_stack([rng.uniform(-0.05, 0.05, (4, 2)), rng.uniform(0.25, 0.35, 4),
-                         np.radians(rng.uniform(-10, 10, (4, 3)))])
     funcs = "".join(js_function(e.model().points_function(), f"pts_{k}") for k, e in enumerate(ROBOTS.values()))
     f = tmp_path / "robots.html"
     f.write_text(f"<!DOCTYPE html><html><body><script>{funcs}</script></body></html>")
@@ -220,7 +218,11 @@ def test_every_robot_drawing_in_the_browser(page, tmp_path):
     for k, e in enumerate(ROBOTS.values()):
         model = e.model()
         p = model.params(e.design.parse(e.example).as_array()[None, :])[0]
+        q = np.column_stack([rng.uniform(-0.05, 0.05, (4, 3)), np.zeros((4, 3)) if model.translational
+                             else np.radians(rng.uniform(-10, 10, (4, 3)))])
+        q[:, :3] += np.asarray(model.workspace_centre)              # the robot's own task cube
         want = model.joint_positions(p, q)
+        assert np.isfinite(want).all()
         for j in range(len(q)):
             got = np.array(_js(b, f"return Array.from(pts_{k}(arguments[0], arguments[1]));", q[j].tolist(), p.tolist()))
             assert np.allclose(got.reshape(-1, 3), want[j].reshape(-1, 3), rtol=0, atol=TOL), e.name

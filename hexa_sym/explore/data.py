@@ -148,11 +148,11 @@ def explorer_data(source: Source, mjcf=None) -> dict:
 MJCF_SEPARATOR = "\x00"
 
 
-def pack_mjcf(mjcf, design_type, X: np.ndarray, valid) -> str:
+def pack_mjcf(mjcf, design_type, X: np.ndarray, valid) -> str | None:
     """Every design's MJCF text (at the default pose), joined by :data:`MJCF_SEPARATOR`, zlib-compressed
     and base64-encoded: the page inflates it with the browser's ``DecompressionStream("deflate")`` when a
     design is first downloaded. A design without a model (it does not exist or does not reach the pose)
-    has an empty text.
+    has an empty text; a robot whose contract does not describe its bodies gives None.
 
     Parameters
     ----------
@@ -169,6 +169,9 @@ def pack_mjcf(mjcf, design_type, X: np.ndarray, valid) -> str:
     for x, ok in zip(X, valid):
         try:
             texts.append(mjcf(design_type.from_array(x)) if ok else "")
+        except NotImplementedError as exc:           # the robot's contract cannot describe its bodies
+            log.warning("no MJCF in the explorer: %s", exc)
+            return None
         except (HexaError, ValueError) as exc:
             log.warning("no MJCF for design %s: %s", x.tolist(), exc)
             texts.append("")
