@@ -380,7 +380,8 @@
     if (i === null) return;
     const text = await mjcfOf(i);
     if (text) download(`${M.problem}-design-${i}.xml`, text, "application/xml");
-    else $("design-string").textContent = `no MJCF for this design here: hexa export --robot ${M.robot} --design ${designString(i)} --out design.xml`;
+    else if (!D.mjcf_z) $("design-string").textContent = "this page holds no MJCF (written with --no-mjcf, or the robot has no MuJoCo export)";
+    else $("design-string").textContent = `no MJCF for this design at the workspace centre; try hexa export --robot ${M.robot} --design ${designString(i)} --pose ... --out design.xml`;
   });
   $("download-mjcf").title = D.mjcf_z ? "MuJoCo model at the workspace centre (hexa_sym.mjcf)" : "written without MJCF; use hexa export";
 
