@@ -240,3 +240,59 @@ int hexa_eval_local(const double *params, long n_poses, const double *poses, con
     }
     return 0;
 }
+
+/* ---------------------------------------------------------------- the optimisers' problem in one call */
+
+/* exists column: theta_B's margin g[k] / |r_B|, or 1 (MISSING_PENALTY) where another rule fails or the value
+ * is not finite (hexa_sym.indices.constraints.existence_margin) */
+static double exists_margin(const double *g, const double *x, int k) {
+    int r;
+    for (r = 0; r < HEXA_NEXIST; ++r)
+        if (r != k && (EXIST_STRICT[r] ? !(g[r] < 0.0) : !(g[r] <= 0.0))) return 1.0;
+    double v = g[k] / fabs(x[0]);
+    return isfinite(v) ? v : 1.0;
+}
+
+/* numpy's maximum: NaN if either operand is NaN */
+static inline double np_max(double a, double b) { return (isnan(a) || isnan(b)) ? NAN : (a >= b ? a : b); }
+
+int hexa_eval_problem(long n_designs, const double *X, long n_poses, const double *poses, const double *weights,
+                      const double *counts, const double *c, double *params, double *glob, double *F, double *G) {
+    const double *scale = c, *tail = c + 5, *lo = c + 8, *hi = c + 13, *span = c + 18, *lim = c + 23;
+    const int k_exist = (int)c[30], realistic = c[31] != 0.0, n_g = realistic ? 10 : 8;
+    work_t wk;
+    double g[HEXA_NEXIST];
+    long d;
+    int j;
+    if (n_designs < 0 || !X || !params || !glob || !F || !G) return -1;
+    for (d = 0; d < n_designs; ++d) {         /* model parameters; NaN rows where the design does not exist */
+        const double *x = X + 5 * d;
+        double *p = params + HEXA_NPARAM * d;
+        for (j = 0; j < 5; ++j) p[j] = x[j] * scale[j];
+        for (j = 0; j < 3; ++j) p[5 + j] = tail[j];
+        CALL_GENERATED(hexa_exists, &wk, p, g);
+        G[n_g * d] = exists_margin(g, x, k_exist);
+        if (!design_exists(p, HEXA_NPARAM, g, EXIST_STRICT, HEXA_NEXIST))
+            for (j = 0; j < HEXA_NPARAM; ++j) p[j] = NAN;
+    }
+    int rc = hexa_eval_global(n_designs, params, n_poses, poses, weights, counts, glob);
+    if (rc) return rc;
+    for (d = 0; d < n_designs; ++d) {         /* hexa_sym.indices.constraints.evaluate_constraints */
+        const double *x = X + 5 * d, *o = glob + HEXA_GLOBAL_NOUT * d;
+        double *gd = G + n_g * d, b = -INFINITY;
+        for (j = 0; j < 5; ++j) b = np_max(b, np_max(lo[j] - x[j], x[j] - hi[j]) / span[j]);
+        double m = sqrt(np_max(1.0 - o[5], 0.0)) - 1.0, frac = o[4];
+        gd[1] = b;
+        gd[2] = (m > 0.0 || frac >= 1.0) ? m : np_max(m, 1.0 - frac);
+        gd[3] = (o[6] - lim[0]) / lim[0];
+        gd[4] = (lim[1] - o[7]) / lim[1];
+        gd[5] = (lim[2] - o[2]) / lim[2];
+        gd[6] = (lim[3] - o[3]) / lim[3];
+        gd[7] = (lim[4] - (realistic ? o[9] : o[8])) / lim[4];
+        if (realistic) { gd[8] = NAN; gd[9] = (lim[6] - o[10]) / lim[6]; }  /* 8: joint spacing, set by the caller */
+        for (j = 1; j < n_g; ++j) if (!isfinite(gd[j])) gd[j] = 1.0;
+        F[2 * d] = -o[0]; F[2 * d + 1] = -o[1];
+        for (j = 0; j < 2; ++j) if (!isfinite(F[2 * d + j])) F[2 * d + j] = 0.0;
+    }
+    return 0;
+}

@@ -90,6 +90,15 @@ int hexa_eval_global(long n_designs, const double *params, long n_poses, const d
                      const double *weights, const double *counts, double *out);
 /* every matrix of one design (params: HEXA_NPARAM doubles) at n_poses poses, see above */
 int hexa_eval_local(const double *params, long n_poses, const double *poses, const hexa_local_out *out);
+/* the optimisers' problem in one call (hexa_sym.problems.hexa_problem): design rows X (n_designs x 5, user
+ * units) -> params (n_designs x 8, NaN rows where the design does not exist), the global outputs glob
+ * (n_designs x HEXA_GLOBAL_NOUT), objectives F (n_designs x 2: -eta_J, -eta_M, 0 where not finite) and the
+ * constraint matrix G (n_designs x 8, or x 10 in the realistic mode, whose column 8, joint spacing, the caller
+ * fills) of hexa_sym.indices.constraints, with the same operations in the same order. c holds the constants:
+ * scale[5] (user -> model units), mass tail[3], bounds lower[5], upper[5], span[5], limits[7]
+ * (ConstraintLimits' fields in order), the index of the theta_B existence rule, realistic (0 or 1). */
+int hexa_eval_problem(long n_designs, const double *X, long n_poses, const double *poses, const double *weights,
+                      const double *counts, const double *c, double *params, double *glob, double *F, double *G);
 
 #ifdef __cplusplus
 }

@@ -145,6 +145,9 @@ class CompiledLibrary:
                                                      ctypes.POINTER(_LocalOut)])):
             fn = getattr(self._lib, fname)
             fn.argtypes, fn.restype = argtypes, ctypes.c_int
+        vp = ctypes.c_void_p     # numpy's integer addresses (a.ctypes.data), the cheapest way into C
+        self._problem = self._lib.hexa_eval_problem
+        self._problem.argtypes, self._problem.restype = [ctypes.c_long, vp, ctypes.c_long] + [vp] * 8, ctypes.c_int
 
     @staticmethod
     def _ptr(a: np.ndarray):
@@ -235,6 +238,30 @@ class CompiledLibrary:
         if rc != 0:
             raise RuntimeError(f"hexa_eval_local returned {rc}")
         return out
+
+    def eval_problem(self, X: np.ndarray, poses: np.ndarray, weights: np.ndarray, counts: np.ndarray,
+                     consts: np.ndarray, n_constr: int):
+        """The optimisers' problem of n designs in one call (``hexa_eval_problem`` in ``hexa_batch.h``).
+
+        Parameters
+        ----------
+        X : (n, 5) C-contiguous float64 design rows [r_B, r_P, theta_P_deg, l1, l2]
+        poses, weights, counts : (N, 6), (N,), (N,) C-contiguous float64, the (folded) grid
+        consts : (32,) float64 constants, laid out as ``hexa_batch.h`` says
+        n_constr : 8 or 10 constraint columns
+
+        Returns
+        -------
+        params (n, 8), glob (n, 11), F (n, 2), G (n, n_constr)
+        """
+        n = len(X)
+        params, glob = np.empty((n, N_PARAMS)), np.empty((n, GLOBAL_NOUT))
+        F, G = np.empty((n, 2)), np.empty((n, n_constr))
+        rc = self._problem(n, X.ctypes.data, len(poses), poses.ctypes.data, weights.ctypes.data, counts.ctypes.data,
+                           consts.ctypes.data, params.ctypes.data, glob.ctypes.data, F.ctypes.data, G.ctypes.data)
+        if rc != 0:
+            raise RuntimeError(f"hexa_eval_problem returned {rc}")
+        return params, glob, F, G
 
     @functools.cached_property
     def _full(self) -> ca.Function:

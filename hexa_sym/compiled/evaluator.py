@@ -137,6 +137,43 @@ class Evaluator:
                  for s in range(0, len(params), chunk)]
         return {k: np.concatenate([p[k] for p in parts]) for k in GLOBAL_FIELDS}
 
+    def problem_values(self, X: np.ndarray, poses: np.ndarray, weights: np.ndarray, consts: np.ndarray,
+                       n_constr: int, n_threads: int = 1):
+        """Parameters, global outputs, objectives and constraints of design rows X in one compiled call.
+
+        The constraint assembly of :func:`hexa_sym.indices.constraints.evaluate_constraints` runs in C
+        (``hexa_eval_problem``), with a fixed Python cost per call; the grid is folded as in
+        :meth:`global_quantities`.
+
+        Parameters
+        ----------
+        X : (n, 5) design rows [r_B, r_P, theta_P_deg, l1, l2]
+        poses, weights : (N, 6), (N,) the grid
+        consts : (32,) :func:`hexa_sym.indices.constraints.assembly_constants`
+        n_constr : constraint columns (8, or 10 in the realistic mode, whose joint-spacing column 8 is
+            the caller's)
+        n_threads : designs are split over this many threads
+
+        Returns
+        -------
+        (params (n, 8), glob (n, 11) of :data:`GLOBAL_FIELDS`, F (n, 2), G (n, n_constr)), or None
+        without a compiled library.
+        """
+        if self._lib is None:
+            return None
+        X = np.ascontiguousarray(X, float)
+        poses, weights, counts = _folded(np.ascontiguousarray(poses, float), np.ascontiguousarray(weights, float))
+        n_threads = max(1, min(int(n_threads), len(X)))
+        if n_threads == 1:
+            return self._lib.eval_problem(X, poses, weights, counts, consts, n_constr)
+        from concurrent.futures import ThreadPoolExecutor
+        bounds = np.linspace(0, len(X), n_threads + 1).astype(int)
+        with ThreadPoolExecutor(n_threads) as ex:
+            parts = list(ex.map(lambda ab: self._lib.eval_problem(np.ascontiguousarray(X[ab[0]:ab[1]]), poses, weights,
+                                                                  counts, consts, n_constr),
+                                zip(bounds[:-1], bounds[1:])))
+        return tuple(np.concatenate([p[i] for p in parts]) for i in range(4))
+
     # ------------------------------------------------------------------ full matrices
     def local(self, params: np.ndarray, poses: np.ndarray) -> dict[str, np.ndarray]:
         """Every local output of one design at N poses (what :func:`hexa_sym.local_indices` returns).
@@ -213,7 +250,8 @@ def _folded(poses: np.ndarray, weights: np.ndarray):
     if hit is None:
         if len(_FOLD_CACHE) > 16:
             _FOLD_CACHE.clear()
-        hit = _FOLD_CACHE[key] = mirror_fold(poses, weights)
+        p, w, c = mirror_fold(poses, weights)
+        hit = _FOLD_CACHE[key] = tuple(np.ascontiguousarray(a, float) for a in (p, w, c))
     return hit
 
 

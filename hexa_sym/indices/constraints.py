@@ -155,12 +155,40 @@ def evaluate_constraints(indices: GlobalIndices, X: np.ndarray, params: np.ndarr
                 (lim.min_inv_kM - ix.min_inv_kM) / lim.min_inv_kM,
                 (lim.rod_clearance - dist) / lim.rod_clearance]
         if mode == "realistic":
-            cols.append((lim.min_joint_spacing - joint_spacing(params)) / lim.min_joint_spacing)
+            cols.append(joint_spacing_column(params, lim))
             arms = np.nan if ix.dist_arms_min is None else ix.dist_arms_min
             cols.append((lim.arm_clearance - arms) / lim.arm_clearance * np.ones(len(X)))
     G = np.column_stack(cols)
     G[~np.isfinite(G)] = MISSING_PENALTY
     return G
+
+
+def joint_spacing_column(params: np.ndarray, limits: ConstraintLimits) -> np.ndarray:
+    """The realistic mode's ``joint_spacing`` constraint column (n,) of parameter rows (n, 8) (NaN rows: the
+    penalty), the one home of its formula for :func:`evaluate_constraints` and the compiled assembly."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        g = (limits.min_joint_spacing - joint_spacing(params)) / limits.min_joint_spacing
+    return np.where(np.isfinite(g), g, MISSING_PENALTY)
+
+
+def assembly_constants(mode: Mode = "paper", limits: ConstraintLimits | None = None) -> np.ndarray:
+    """The constants of the compiled constraint assembly (``hexa_eval_problem`` in ``codegen/hexa_batch.h``),
+    shape (32,): unit scales (5), mass parameters (3), design bounds lower, upper, span (5 each), the
+    limits (7, :class:`ConstraintLimits`' fields in order), the index of the θ_B existence rule and the mode
+    flag (1: realistic). The C code then computes what :func:`evaluate_constraints` computes, in the same
+    operations and order."""
+    if mode not in ("paper", "realistic"):
+        raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
+    lim = limits or ConstraintLimits()
+    hexa = hexa_model()
+    scale = [v.to_model for v in hexa.variables]
+    tail = [m.default * m.to_model for m in hexa.mass]
+    k = [r.name for r in hexa.existence_rules()].index("theta_B")
+    fields = (lim.alpha1_max_deg, lim.alpha2_min_deg, lim.min_inv_kJ, lim.min_inv_kM, lim.rod_clearance,
+              lim.min_joint_spacing, lim.arm_clearance)
+    c = np.concatenate([scale, tail, BOUNDS_LOWER, BOUNDS_UPPER, BOUNDS_UPPER - BOUNDS_LOWER, fields,
+                        [k, 1.0 if mode == "realistic" else 0.0]]).astype(float)
+    return c
 
 
 def constraint_values(designs, grid="paper", *, mode: Mode = "paper", limits: ConstraintLimits | None = None,

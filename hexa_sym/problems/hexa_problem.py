@@ -15,16 +15,20 @@ import logging
 import numpy as np
 from pymoo.core.problem import Problem
 
-from hexa_sym.indices.constraints import ConstraintLimits, Mode, constraint_names, evaluate_constraints
+from hexa_sym.indices.constraints import (ConstraintLimits, Mode, assembly_constants, constraint_names,
+                                          evaluate_constraints, joint_spacing_column)
 from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, design_params_array
 from hexa_sym.distributed import check_chunk_size
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.compiled.evaluator import Backend, get_evaluator
+from hexa_sym.compiled.evaluator import GLOBAL_FIELDS, Backend, get_evaluator
 from hexa_sym.indices import GlobalIndices
 from hexa_sym.robots.hexa.options import as_options, check_n_threads
 from hexa_sym.workspace import make_grid
 
 log = logging.getLogger(__name__)
+
+#: Where :class:`HexaProblem` assembles the constraint matrix (its ``assembly`` option).
+ASSEMBLIES = ("compiled", "numpy")
 
 
 class HexaProblem(Problem):
@@ -45,11 +49,18 @@ class HexaProblem(Problem):
         a problem unpickled from a checkpoint evaluates locally until an executor is set again.
     chunk_size : int, optional
         Designs per Dask task (default: two chunks per worker thread).
+    assembly : {"compiled", "numpy"}
+        Where the constraint matrix is assembled: in the compiled call (default with the compiled
+        backend; a fixed Python cost per call) or in numpy from the global indices
+        (:func:`~hexa_sym.indices.constraints.evaluate_constraints`, the path before 0.3, kept for the
+        benchmarks and the equality tests). The results are identical.
     """
 
     def __init__(self, grid="paper", mode: Mode = "paper", limits: ConstraintLimits | None = None,
                  options=None, backend: Backend = "compiled", n_threads: int = 1, xl=None, xu=None,
-                 executor=None, chunk_size: int | None = None):
+                 executor=None, chunk_size: int | None = None, assembly: str = "compiled"):
+        if assembly not in ASSEMBLIES:
+            raise InvalidOptionError(f"assembly must be one of {ASSEMBLIES}, got {assembly!r}")
         if mode not in ("paper", "realistic"):
             raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
         self.grid = make_grid(grid)
@@ -62,6 +73,8 @@ class HexaProblem(Problem):
         self.evaluator = get_evaluator(self.model_options, backend)
         self.executor = executor
         self.chunk_size = check_chunk_size(chunk_size)
+        self.assembly = assembly
+        self._consts = assembly_constants(mode, self.limits)
         super().__init__(n_var=5, n_obj=2, n_ieq_constr=len(self.constraint_names),
                          xl=BOUNDS_LOWER.copy() if xl is None else np.asarray(xl, float),
                          xu=BOUNDS_UPPER.copy() if xu is None else np.asarray(xu, float),
@@ -79,12 +92,25 @@ class HexaProblem(Problem):
     def __setstate__(self, state):
         state.setdefault("executor", None)
         state.setdefault("chunk_size", None)
+        state.setdefault("assembly", "compiled")
+        if "_consts" not in state:                 # pickled before the compiled assembly
+            state["_consts"] = assembly_constants(state["mode"], state["limits"])
         self.__dict__.update(state)
         self.evaluator = get_evaluator(self.model_options, self.backend)
 
     def evaluate_designs(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, GlobalIndices]:
         """(F (n, 2) as −η with infeasible/missing → 0, G (n, k), the GlobalIndices) for designs X (n, 5)."""
         X = np.atleast_2d(np.asarray(X, float))
+        if self.assembly == "compiled" and X.ndim == 2 and X.shape[1] == 5:
+            out = self.evaluator.problem_values(X, self.grid.poses, self.grid.weights, self._consts,
+                                                self.n_ieq_constr, self.n_threads)
+            if out is not None:
+                P, glob, F, G = out
+                if self.mode == "realistic":
+                    G[:, 8] = joint_spacing_column(P, self.limits)
+                ix = GlobalIndices(**{k: glob[:, i] for i, k in enumerate(GLOBAL_FIELDS)},
+                                   valid=~np.isnan(P[:, 0]), grid=self.grid.name)
+                return F, G, ix
         P, valid = design_params_array(X)
         res = self.evaluator.global_quantities(P, self.grid.poses, self.grid.weights, self.n_threads)
         ix = GlobalIndices(**res, valid=valid, grid=self.grid.name)
