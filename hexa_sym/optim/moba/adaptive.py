@@ -21,12 +21,14 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-from moocore import hv_contributions
+from moocore import hv_contributions, is_nondominated
+from pymoo.core.evaluator import Evaluator
 from pymoo.core.population import Population
 
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim.moba.core import MOBA
-from hexa_sym.optim.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance
+from hexa_sym.optim.moba.arrays import ArrayEvaluator, constraint_violation, member_arrays, new_population
+from hexa_sym.optim.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance, prune_crowding
 
 __all__ = ["AdaptiveMOBA", "sizes_for_budget", "SITE_SELECTIONS", "RECRUITMENTS", "hv_quality"]
 
@@ -156,6 +158,7 @@ class AdaptiveMOBA(MOBA):
             raise InvalidOptionError(f"recruitment must be one of {RECRUITMENTS}, got {recruitment!r}")
         if not float(grow) > 0:
             raise InvalidOptionError(f"grow must be > 0, got {grow}")
+        kwargs.setdefault("evaluator", self._make_evaluator())
         super().__init__(n=n, m=m, nsp=nsp, ngh=ngh, ngh_rel=ngh_rel, shrink=shrink, abandon=abandon,
                          stlim=stlim, archive_size=archive_size, sampling=sampling, output=output, **kwargs)
         self.e, self.nep, self.n_scouts = e, nep, n_scouts
@@ -167,6 +170,22 @@ class AdaptiveMOBA(MOBA):
         self._counts: np.ndarray | None = None
         self._site_idx: np.ndarray | None = None      # archive index of each site (-1: not in the archive)
         self._arch_stag = np.zeros(0, dtype=int)      # failure counters of the archive members, in step
+        self._pop_FCV: tuple | None = None            # (pop, F, CV): self.pop's objectives and violations
+        self._site_FCV: tuple | None = None           # (X, F, CV) of the sites of the pending ask()
+
+    def _make_evaluator(self):
+        return ArrayEvaluator()
+
+    def __setstate__(self, state):
+        """A checkpoint of hexa_sym < 0.3 (pymoo's Evaluator, no arrays of the population) continues here."""
+        state.setdefault("_pop_FCV", None)
+        state.setdefault("_site_FCV", None)
+        ev = state.get("evaluator")
+        if type(ev) is Evaluator and type(self)._make_evaluator is AdaptiveMOBA._make_evaluator:
+            fast = ArrayEvaluator.__new__(ArrayEvaluator)
+            fast.__dict__.update(ev.__dict__)
+            state["evaluator"] = fast
+        self.__dict__.update(state)
 
     @property
     def n_bees(self) -> int:
@@ -188,11 +207,21 @@ class AdaptiveMOBA(MOBA):
         ok = stag < self.stlim
         if np.count_nonzero(ok) < self.m:       # everything is exhausted: restart the stalest searches
             for i in np.flatnonzero(~ok)[np.argsort(-stag[~ok], kind="stable")][: self.m - np.count_nonzero(ok)]:
-                arch[i].set("ngh", self.ngh0.copy())
-                arch[i].set("stag", 0)
+                arch[i].data["ngh"] = self.ngh0.copy()
+                arch[i].data["stag"] = 0
                 stag[i] = 0
                 ok[i] = True
         return np.flatnonzero(ok)
+
+    def _pop_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(F, CV) of ``self.pop``: kept in step by :meth:`_advance`, read from the members otherwise."""
+        pop = self.pop
+        if self._pop_FCV is not None and self._pop_FCV[0] is pop:
+            return self._pop_FCV[1], self._pop_FCV[2]
+        F = np.array([ind.F for ind in pop], dtype=float).reshape(len(pop), -1)
+        CV = np.array([ind.CV[0] for ind in pop], dtype=float)
+        self._pop_FCV = (pop, F, CV)
+        return F, CV
 
     def select_sites(self) -> tuple[Population, np.ndarray]:
         """The ``m`` sites of the next iteration, best first, and their quality (larger is better).
@@ -216,15 +245,23 @@ class AdaptiveMOBA(MOBA):
                     tie = rng.random(len(cand))
                     idx = np.lexsort((tie, -crowding_distance(F)))[: self.m]
                     idx = idx[np.argsort(-q[idx], kind="stable")]
-                self._site_idx = cand[idx]
-                return self.pareto_archive[cand[idx]], q[idx]
+                self._site_idx = sel = cand[idx]
+                self._site_FCV = (self._archive_arrays[0][sel], F[idx], np.zeros(len(sel)))
+                return self.pareto_archive[sel], q[idx]
         pop = self.pop
+        Fp, CVp = self._pop_arrays()
+        Xp = np.array([ind.X for ind in pop], dtype=float).reshape(len(pop), -1)
         where = {id(ind): i for i, ind in enumerate(self.pareto_archive)}
         if self.site_selection != "population" and len(self.pareto_archive):
-            pop = Population.merge(self.pareto_archive, pop[[id(ind) not in where for ind in pop]])
-        order, _, _ = constrained_sort(pop.get("F").astype(float), pop.get("CV").reshape(-1), rng)
-        sites = pop[order[: self.m]]
+            keep = np.array([id(ind) not in where for ind in pop], dtype=bool)
+            pop = Population.merge(self.pareto_archive, pop[keep])
+            Xa, Fa, _ = self._archive_arrays
+            Xp, Fp, CVp = np.vstack([Xa, Xp[keep]]), np.vstack([Fa, Fp[keep]]), np.concatenate([np.zeros(len(Fa)), CVp[keep]])
+        order, _, _ = constrained_sort(Fp, CVp, rng)
+        sel = order[: self.m]
+        sites = pop[sel]
         self._site_idx = np.array([where.get(id(ind), -1) for ind in sites], dtype=int)
+        self._site_FCV = (Xp[sel], Fp[sel], CVp[sel])
         return sites, -np.arange(len(sites), dtype=float)
 
     def recruit(self, quality: np.ndarray) -> np.ndarray:
@@ -242,24 +279,71 @@ class AdaptiveMOBA(MOBA):
         counts[: self.e] = self.nep
         return counts
 
+    def _site_arrays(self, sites: Population) -> tuple:
+        """(X, F, CV) of the pending sites: those :meth:`select_sites` recorded, else read from the members."""
+        got = self._site_FCV
+        if got is not None and len(got[0]) == len(sites):
+            return got
+        X, F, _ = member_arrays(sites)
+        return X, F, np.array([ind.CV[0] for ind in sites], dtype=float)
+
     # ------------------------------------------------------------------ pymoo hooks
+    def infill(self):
+        """pymoo's :meth:`~pymoo.core.algorithm.Algorithm.infill`, marking the infills in one pass."""
+        if self.problem is None:
+            raise RuntimeError("Please call `setup(problem)` before calling next().")
+        if not self.is_initialized:
+            self._initialize()
+            infills = self._initialize_infill()
+        else:
+            infills = self._infill()
+        if infills is not None:
+            for ind in infills:
+                ind.data["n_gen"] = ind.data["n_iter"] = self.n_iter
+        return infills
+
     def _infill(self):
         sites, quality = self.select_sites()
         counts = self.recruit(quality)
         self._sites, self._counts = sites, counts
         rng = self._rng()
         nv = self.problem.n_var
-        Xc = sites.get("X").astype(float)
-        R = np.vstack([ind.get("ngh") if self.adapt else self.ngh0 for ind in sites])
+        Xc = self._site_arrays(sites)[0]
+        R = np.vstack([ind.data["ngh"] if self.adapt else self.ngh0 for ind in sites])
         rep = np.repeat(np.arange(len(sites)), counts)
         U = rng.uniform(-1.0, 1.0, size=(len(rep), nv))
         Xb = np.clip(Xc[rep] + U * R[rep], self.xl, self.xu)
         Xs = self._random_scouts(self.n_scouts)
-        return Population.new(X=np.vstack([Xb, Xs]))
+        return new_population(np.vstack([Xb, Xs]))
 
     def _initialize_advance(self, infills=None, **kwargs):
         super()._initialize_advance(infills, **kwargs)
         self._arch_stag = np.zeros(len(self.pareto_archive), dtype=int)
+
+    def _merge_archive(self, infills: Population, X, F, G, CV) -> np.ndarray:
+        """:meth:`MOBA._update_archive` on the arrays of the evaluated ``infills``; returns who entered."""
+        feas = CV <= 0.0
+        entered = np.zeros(len(infills), dtype=bool)
+        if not feas.all() and len(self.pareto_archive) == 0:
+            i = int(np.argmin(CV))
+            if self.least_infeasible is None or CV[i] < self.least_infeasible[0].CV[0]:
+                self.least_infeasible = Population.create(infills[i])
+        n_old = len(self.pareto_archive)
+        if not feas.any():
+            self._archive_src = np.arange(n_old)
+            return entered
+        fi = np.flatnonzero(feas)
+        X, F, G = X[fi], F[fi], G[fi]
+        if n_old:
+            X, F, G = (np.vstack([a, b]) for a, b in zip(self._archive_arrays, (X, F, G)))
+        src = np.flatnonzero(is_nondominated(F, keep_weakly=False))
+        if self.archive_size is not None and len(src) > self.archive_size:
+            src = src[prune_crowding(F[src], self.archive_size)]
+        self.pareto_archive = Population.merge(self.pareto_archive, infills[fi])[src]
+        self._archive_arrays = (X[src], F[src], G[src])
+        self._archive_src = src
+        entered[fi[src[src >= n_old] - n_old]] = True
+        return entered
 
     def _advance(self, infills=None, **kwargs):
         if infills is None or self._sites is None:
@@ -268,61 +352,69 @@ class AdaptiveMOBA(MOBA):
         n_bees = int(counts.sum())
         if len(infills) > n_bees + self.n_scouts:
             raise ValueError(f"expected at most {n_bees + self.n_scouts} evaluated bees, got {len(infills)}")
-        bees, scouts = infills[:n_bees], infills[n_bees:]
-        self._fresh(scouts)
-        bounds = np.concatenate([[0], np.cumsum(counts)])
-        radii = [np.asarray(site.get("ngh"), dtype=float) for site in sites]
-        for j in range(len(sites)):
-            for ind in bees[bounds[j]:bounds[j + 1]]:
-                ind.set("ngh", radii[j] * self.grow)
-                ind.set("stag", 0)
-        Fi, CVi = infills.get("F", "CV")
-        Fi, CVi = Fi.astype(float), CVi.reshape(-1).astype(float)
-        Fs, CVs = sites.get("F", "CV")
-        Fs, CVs = Fs.astype(float), CVs.reshape(-1).astype(float)
+        Xi, Fi, Gi = member_arrays(infills)
+        CVi = constraint_violation(Gi)
+        Xs, Fs, CVs = self._site_arrays(sites)
+        n_bees_done = min(len(infills), n_bees)
+        for ind in infills[n_bees:]:                       # the scouts
+            ind.data["ngh"] = self.ngh0.copy()
+            ind.data["stag"] = 0
+        radii = np.vstack([np.asarray(site.data["ngh"], dtype=float) for site in sites])
+        rep = np.repeat(np.arange(len(sites)), counts)[:n_bees_done]
+        for ind, r in zip(infills[:n_bees_done], radii[rep] * self.grow):
+            ind.data["ngh"] = r
+            ind.data["stag"] = 0
         n_old = len(self.pareto_archive)
-        entered = self._update_archive(infills, CV=CVi)
+        entered = self._merge_archive(infills, Xi, Fi, Gi, CVi)
         src = self._archive_src
         inv = np.full(n_old + int(np.count_nonzero(CVi <= 0.0)), -1)
         inv[src] = np.arange(len(src))
         stag_arr = np.concatenate([self._arch_stag, np.zeros(len(inv) - n_old, dtype=int)])[src]
-        n_bees_done = len(bees)
-        rep = np.repeat(np.arange(len(sites)), counts)[:n_bees_done]
         dom = _dominates_rowwise(Fi[:n_bees_done], CVi[:n_bees_done], Fs[rep], CVs[rep])
-        successors, n_success = [], 0
+        bounds = np.concatenate([[0], np.cumsum(counts)])
+        successors, who, n_success = [], [], 0
         for j, site in enumerate(sites):
-            b0, b1 = bounds[j], min(bounds[j + 1], n_bees_done)
+            b0, b1 = int(bounds[j]), min(int(bounds[j + 1]), n_bees_done)
             if b1 <= b0:                        # truncated last infill: not searched
                 successors.append(site)
+                who.append(-1 - j)
                 continue
+            data = site.data
             if entered[b0:b1].any():
                 n_success += 1
                 stag = 0
             else:
-                stag = int(site.get("stag")) + 1
+                stag = int(data["stag"]) + 1
                 if self.adapt and self.shrink is not None:
-                    site.set("ngh", radii[j] * self.shrink)
-            site.set("stag", stag)
+                    data["ngh"] = radii[j] * self.shrink
+            data["stag"] = stag
             if site_idx[j] >= 0 and inv[site_idx[j]] >= 0:
                 stag_arr[inv[site_idx[j]]] = stag
-            successors.append(self._successor(site, bees, b0, b1, dom, Fi, CVi, Fs[j], CVs[j]))
+            k = self._successor_index(b0, b1, dom, Fi, CVi, Fs[j], CVs[j]) if dom[b0:b1].any() else -1
+            successors.append(site if k < 0 else infills[k])
+            who.append(-1 - j if k < 0 else k)
         self._arch_stag = stag_arr
+        who = np.array(who, dtype=int)
+        is_bee = who >= 0
+        scouts = infills[n_bees:]
         self.pop = Population.merge(Population.create(*successors), scouts)
-        self._sites = self._counts = self._site_idx = None
+        Fn = np.where(is_bee[:, None], Fi[who.clip(min=0)], Fs[(-1 - who).clip(min=0)])
+        CVn = np.where(is_bee, CVi[who.clip(min=0)], CVs[(-1 - who).clip(min=0)])
+        self._pop_FCV = (self.pop, np.vstack([Fn, Fi[n_bees:]]), np.concatenate([CVn, CVi[n_bees:]]))
+        self._sites = self._counts = self._site_idx = self._site_FCV = None
         logger.debug("AdaptiveMOBA iter %s: n_eval=%d, %d/%d sites succeeded, archive %d", self.n_iter,
                      self.evaluator.n_eval, n_success, len(sites), len(self.pareto_archive))
 
-    def _successor(self, site, bees: Population, b0: int, b1: int, dom, Fi, CVi, fs, cvs):
-        """The site itself, or (the paper's move) a non-dominated bee that constrained-dominates it."""
+    def _successor_index(self, b0: int, b1: int, dom, Fi, CVi, fs, cvs) -> int:
+        """Index in the infills of a non-dominated bee of [b0, b1) that constrained-dominates its site (the
+        paper's move; at least one bee dominates it)."""
         d = dom[b0:b1]
-        if not d.any():
-            return site
         F = np.vstack([fs[None, :], Fi[b0:b1]])
         CV = np.concatenate([[cvs], CVi[b0:b1]])
         cand = np.flatnonzero(constrained_nondominated(F, CV)[1:] & d)
         if cand.size == 0:
             cand = np.flatnonzero(d)
-        return bees[b0 + int(cand[self._rng().integers(cand.size)])]
+        return b0 + int(cand[self._rng().integers(cand.size)])
 
 
 def _dominates_rowwise(Fa: np.ndarray, cva: np.ndarray, Fb: np.ndarray, cvb: np.ndarray) -> np.ndarray:
