@@ -27,7 +27,8 @@ from pymoo.core.population import Population
 
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim.moba.core import MOBA
-from hexa_sym.optim.moba.arrays import ArrayEvaluator, constraint_violation, member_arrays, new_population
+from hexa_sym.optim.moba.arrays import (ArrayEvaluator, constraint_violation, lexsort_head, member_arrays,
+                                       new_population)
 from hexa_sym.optim.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance, prune_crowding
 
 __all__ = ["AdaptiveMOBA", "sizes_for_budget", "SITE_SELECTIONS", "RECRUITMENTS", "hv_quality"]
@@ -172,6 +173,7 @@ class AdaptiveMOBA(MOBA):
         self._arch_stag = np.zeros(0, dtype=int)      # failure counters of the archive members, in step
         self._pop_FCV: tuple | None = None            # (pop, F, CV): self.pop's objectives and violations
         self._site_FCV: tuple | None = None           # (X, F, CV) of the sites of the pending ask()
+        self._site_R: np.ndarray | None = None        # their radii, as the pending ask() used them
 
     def _make_evaluator(self):
         return ArrayEvaluator()
@@ -180,6 +182,7 @@ class AdaptiveMOBA(MOBA):
         """A checkpoint of hexa_sym < 0.3 (pymoo's Evaluator, no arrays of the population) continues here."""
         state.setdefault("_pop_FCV", None)
         state.setdefault("_site_FCV", None)
+        state.setdefault("_site_R", None)
         ev = state.get("evaluator")
         if type(ev) is Evaluator and type(self)._make_evaluator is AdaptiveMOBA._make_evaluator:
             fast = ArrayEvaluator.__new__(ArrayEvaluator)
@@ -240,10 +243,10 @@ class AdaptiveMOBA(MOBA):
                 q[np.argmin(F, axis=0)] = np.inf          # the extremes of the front are always sites
                 if self.site_selection == "hv":
                     tie = rng.random(len(cand))
-                    idx = np.lexsort((tie, -q))[: self.m]
+                    idx = lexsort_head(tie, -q, self.m)
                 else:   # NSGA-II's crowding distance, largest first (extremes are infinite)
                     tie = rng.random(len(cand))
-                    idx = np.lexsort((tie, -crowding_distance(F)))[: self.m]
+                    idx = lexsort_head(tie, -crowding_distance(F), self.m)
                     idx = idx[np.argsort(-q[idx], kind="stable")]
                 self._site_idx = sel = cand[idx]
                 self._site_FCV = (self._archive_arrays[0][sel], F[idx], np.zeros(len(sel)))
@@ -310,6 +313,7 @@ class AdaptiveMOBA(MOBA):
         nv = self.problem.n_var
         Xc = self._site_arrays(sites)[0]
         R = np.vstack([ind.data["ngh"] if self.adapt else self.ngh0 for ind in sites])
+        self._site_R = R
         rep = np.repeat(np.arange(len(sites)), counts)
         U = rng.uniform(-1.0, 1.0, size=(len(rep), nv))
         Xb = np.clip(Xc[rep] + U * R[rep], self.xl, self.xu)
@@ -355,13 +359,14 @@ class AdaptiveMOBA(MOBA):
         Xi, Fi, Gi = member_arrays(infills)
         CVi = constraint_violation(Gi)
         Xs, Fs, CVs = self._site_arrays(sites)
-        n_bees_done = min(len(infills), n_bees)
+        nd = min(len(infills), n_bees)                     # bees evaluated (a truncated infill has fewer)
         for ind in infills[n_bees:]:                       # the scouts
             ind.data["ngh"] = self.ngh0.copy()
             ind.data["stag"] = 0
-        radii = np.vstack([np.asarray(site.data["ngh"], dtype=float) for site in sites])
-        rep = np.repeat(np.arange(len(sites)), counts)[:n_bees_done]
-        for ind, r in zip(infills[:n_bees_done], radii[rep] * self.grow):
+        radii = self._site_R if self.adapt and self._site_R is not None and len(self._site_R) == len(sites) \
+            else np.vstack([np.asarray(site.data["ngh"], dtype=float) for site in sites])
+        rep = np.repeat(np.arange(len(sites)), counts)[:nd]
+        for ind, r in zip(infills[:nd], radii[rep] * self.grow):
             ind.data["ngh"] = r
             ind.data["stag"] = 0
         n_old = len(self.pareto_archive)
@@ -370,38 +375,48 @@ class AdaptiveMOBA(MOBA):
         inv = np.full(n_old + int(np.count_nonzero(CVi <= 0.0)), -1)
         inv[src] = np.arange(len(src))
         stag_arr = np.concatenate([self._arch_stag, np.zeros(len(inv) - n_old, dtype=int)])[src]
-        dom = _dominates_rowwise(Fi[:n_bees_done], CVi[:n_bees_done], Fs[rep], CVs[rep])
-        bounds = np.concatenate([[0], np.cumsum(counts)])
+        dom = _dominates_rowwise(Fi[:nd], CVi[:nd], Fs[rep], CVs[rep])
+        # per site, from cumulative counts over its bees [b0, b1): searched, a bee entered, a bee dominates
+        ends = np.minimum(np.concatenate([[0], np.cumsum(counts)]), nd)
+        b0, b1 = ends[:-1], ends[1:]
+        c_in = np.concatenate([[0], np.cumsum(entered[:nd])])
+        c_dom = np.concatenate([[0], np.cumsum(dom)])
+        hit, moves = (c_in[b1] - c_in[b0] > 0).tolist(), (c_dom[b1] - c_dom[b0] > 0).tolist()
+        searched = (b1 > b0).tolist()
+        pos = np.full(len(sites), -1)                      # new archive index of each site (-1: none)
+        if len(inv):
+            pos = np.where(site_idx >= 0, inv[np.maximum(site_idx, 0)], -1)
+        stags = np.full(len(sites), -1)
         successors, who, n_success = [], [], 0
+        shrink = self.adapt and self.shrink is not None
         for j, site in enumerate(sites):
-            b0, b1 = int(bounds[j]), min(int(bounds[j + 1]), n_bees_done)
-            if b1 <= b0:                        # truncated last infill: not searched
+            if not searched[j]:                             # truncated last infill: not searched
                 successors.append(site)
                 who.append(-1 - j)
                 continue
             data = site.data
-            if entered[b0:b1].any():
+            if hit[j]:
                 n_success += 1
                 stag = 0
             else:
                 stag = int(data["stag"]) + 1
-                if self.adapt and self.shrink is not None:
+                if shrink:
                     data["ngh"] = radii[j] * self.shrink
-            data["stag"] = stag
-            if site_idx[j] >= 0 and inv[site_idx[j]] >= 0:
-                stag_arr[inv[site_idx[j]]] = stag
-            k = self._successor_index(b0, b1, dom, Fi, CVi, Fs[j], CVs[j]) if dom[b0:b1].any() else -1
+            data["stag"] = stags[j] = stag
+            k = self._successor_index(int(b0[j]), int(b1[j]), dom, Fi, CVi, Fs[j], CVs[j]) if moves[j] else -1
             successors.append(site if k < 0 else infills[k])
             who.append(-1 - j if k < 0 else k)
+        upd = (stags >= 0) & (pos >= 0)
+        stag_arr[pos[upd]] = stags[upd]
         self._arch_stag = stag_arr
         who = np.array(who, dtype=int)
         is_bee = who >= 0
         scouts = infills[n_bees:]
         self.pop = Population.merge(Population.create(*successors), scouts)
-        Fn = np.where(is_bee[:, None], Fi[who.clip(min=0)], Fs[(-1 - who).clip(min=0)])
-        CVn = np.where(is_bee, CVi[who.clip(min=0)], CVs[(-1 - who).clip(min=0)])
+        Fn = np.where(is_bee[:, None], Fi[np.maximum(who, 0)], Fs[np.maximum(-1 - who, 0)])
+        CVn = np.where(is_bee, CVi[np.maximum(who, 0)], CVs[np.maximum(-1 - who, 0)])
         self._pop_FCV = (self.pop, np.vstack([Fn, Fi[n_bees:]]), np.concatenate([CVn, CVi[n_bees:]]))
-        self._sites = self._counts = self._site_idx = self._site_FCV = None
+        self._sites = self._counts = self._site_idx = self._site_FCV = self._site_R = None
         logger.debug("AdaptiveMOBA iter %s: n_eval=%d, %d/%d sites succeeded, archive %d", self.n_iter,
                      self.evaluator.n_eval, n_success, len(sites), len(self.pareto_archive))
 

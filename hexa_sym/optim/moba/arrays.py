@@ -19,18 +19,35 @@ from pymoo.core.evaluator import Evaluator
 from pymoo.core.individual import Individual
 from pymoo.core.population import Population
 
-__all__ = ["ArrayEvaluator", "new_population", "member_arrays", "constraint_violation"]
+__all__ = ["ArrayEvaluator", "new_population", "member_arrays", "constraint_violation", "lexsort_head"]
 
 #: The values pymoo keeps as attributes ``_X``, ``_F``, ... of an Individual (properties without side effects).
 _SLOTS = {"X": "_X", "F": "_F", "G": "_G", "H": "_H"}
 
 
+#: Attribute names of a fresh Individual (``Individual.__init__`` then ``reset``), without the containers.
+_FRESH = tuple(k for k in Individual().__dict__ if k not in ("data", "evaluated", "config", "_CV"))
+
+
 def new_population(X: np.ndarray) -> Population:
-    """``Population.new(X=X)``: one fresh Individual per row, each holding its own copy of the row."""
-    pop = Population.empty(len(X))
-    for ind, x in zip(pop, X):
-        ind._X = x.copy()
-    return pop
+    """``Population.new(X=X)``: one fresh Individual per row, each holding its own copy of the row.
+
+    The members are what ``Individual()`` makes (empty values, no violation, its own ``data`` and
+    ``evaluated``), built without running its constructor member by member; they share one default
+    ``config`` (pymoo only reads it).
+    """
+    config = Individual.default_config()
+    members = []
+    for x in X:
+        ind = Individual.__new__(Individual)
+        d = ind.__dict__
+        empty = np.array([])
+        for k in _FRESH:
+            d[k] = empty
+        d["_CV"], d["evaluated"], d["data"], d["config"] = None, set(), {}, config
+        d["_X"] = x.copy()
+        members.append(ind)
+    return Population.create(*members)
 
 
 def member_arrays(pop: Population) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -52,6 +69,22 @@ def constraint_violation(G: np.ndarray) -> np.ndarray:
     return np.maximum(0.0, G - 0.0).sum(axis=1) + 0.0
 
 
+def lexsort_head(tie: np.ndarray, key: np.ndarray, m: int) -> np.ndarray:
+    """``np.lexsort((tie, key))[:m]`` (sort by ``key``, then ``tie``) without sorting all of ``key``.
+
+    Every member of the first ``m`` has a key at most the ``m``-th smallest one; sorting those alone, in their
+    original order (lexsort is stable), gives the same first ``m``.
+    """
+    n = len(key)
+    if m >= n:
+        return np.lexsort((tie, key))[:m]
+    thr = np.partition(key, m - 1)[m - 1]
+    if np.isnan(thr):
+        return np.lexsort((tie, key))[:m]
+    sub = np.flatnonzero(key <= thr)
+    return sub[np.lexsort((tie[sub], key[sub]))][:m]
+
+
 class ArrayEvaluator(Evaluator):
     """pymoo's :class:`~pymoo.core.evaluator.Evaluator` with one pass over the members per value.
 
@@ -67,7 +100,8 @@ class ArrayEvaluator(Evaluator):
         values = self.evaluate_values_of if evaluate_values_of is None else evaluate_values_of
         skip = self.skip_already_evaluated if skip_already_evaluated is None else skip_already_evaluated
         if skip:
-            todo = [i for i, ind in enumerate(pop) if not all(e in ind.evaluated for e in values)]
+            want = set(values)
+            todo = [i for i, ind in enumerate(pop) if not want <= ind.evaluated]
             sub = pop if len(todo) == len(pop) else pop[np.array(todo, dtype=int)]
         else:
             sub = pop
@@ -86,6 +120,10 @@ class ArrayEvaluator(Evaluator):
             if val is None:
                 continue
             slot = _SLOTS.get(key)
+            if slot is not None and isinstance(val, np.ndarray) and val.ndim == 2:    # rows: views, copied
+                for ind, v in zip(pop, val):
+                    ind.__dict__[slot] = v.copy()
+                continue
             for ind, v in zip(pop, val):
                 if isinstance(v, np.ndarray) and not v.flags["OWNDATA"]:
                     v = v.copy()
