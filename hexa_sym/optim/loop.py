@@ -20,6 +20,7 @@ from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.serialize import csv_text
 from hexa_sym.optim.algorithms import check_algo, first_generation, make_algorithm
 from hexa_sym.optim.metrics import REF_POINT, front_history_record
+from hexa_sym.optim.moba.arrays import member_arrays
 from hexa_sym.optim.peers import PenalisedProblem
 from hexa_sym.optim.result import OptimizeResult
 from hexa_sym.optim.rundir import HISTORY, atomic_write_text, save_checkpoint
@@ -83,10 +84,10 @@ def design_problem(problem) -> HexaProblem:
 
 def _true_arrays(pop):
     """(X, F minimised, G) of an evaluated Population on the real problem (not a penalised view)."""
-    X = np.asarray(pop.get("X"), float)
     if pop[0].get("F_raw") is not None:
-        return X, np.asarray(pop.get("F_raw"), float), np.asarray(pop.get("G_raw"), float)
-    return X, np.asarray(pop.get("F"), float), np.asarray(pop.get("G"), float)
+        return (np.asarray(pop.get("X"), float), np.asarray(pop.get("F_raw"), float),
+                np.asarray(pop.get("G_raw"), float))
+    return member_arrays(pop)           # pop.get("X"), pop.get("F"), pop.get("G") in one pass
 
 
 def _pop_front(pop, n_var: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -53,6 +53,8 @@ def new_population(X: np.ndarray) -> Population:
 def member_arrays(pop: Population) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(X, F, G) of the members of ``pop`` as float arrays of shapes (k, n_var), (k, n_obj), (k, n_g)."""
     k = len(pop)
+    if k == 0:
+        return np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0))
     X = np.array([ind._X for ind in pop], dtype=float).reshape(k, -1)
     F = np.array([ind._F for ind in pop], dtype=float).reshape(k, -1)
     G = np.array([ind._G for ind in pop], dtype=float).reshape(k, -1)
@@ -121,6 +123,8 @@ class ArrayEvaluator(Evaluator):
                 continue
             slot = _SLOTS.get(key)
             if slot is not None and isinstance(val, np.ndarray) and val.ndim == 2:    # rows: views, copied
+                if val.shape[1] == 0 and all(ind.__dict__[slot].shape == (0,) for ind in pop):
+                    continue             # no values (e.g. H without equality constraints): already empty
                 for ind, v in zip(pop, val):
                     ind.__dict__[slot] = v.copy()
                 continue
