@@ -6,8 +6,6 @@ keeps arrays. Same seed, same budget: the same points, the same fronts, the same
 """
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 import pytest
 from pymoo.core.evaluator import Evaluator
@@ -141,7 +139,6 @@ def test_checkpoint_of_todays_loop_resumes(tmp_path, key, monkeypatch):
     alg.__dict__["evaluator"] = old
     for k in ("_pop_FCV", "_site_FCV"):
         del alg.__dict__[k]
-    assert "_pop_FCV" not in copy.copy(alg.__dict__)
     rundir.save_checkpoint(d, state)
     res = optimize(resume=d)
     assert np.array_equal(res.X, full.X) and np.array_equal(res.F, full.F) and res.n_evals == full.n_evals

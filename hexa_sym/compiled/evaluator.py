@@ -28,7 +28,7 @@ from hexa_sym.robots.hexa.options import ModelOptions, as_options
 from hexa_sym.robots.poses import nonsingular
 from hexa_sym.compiled.reduce import GLOBAL_FIELDS, POSE_FIELDS, global_reduce, inv_cond, pose_reduce
 from hexa_sym.robots.hexa.contract import hexa_model
-from hexa_sym.workspace import mirror_fold
+from hexa_sym.workspace import mirror_fold_cached
 
 log = logging.getLogger(__name__)
 
@@ -240,19 +240,9 @@ class Evaluator:
         return out
 
 
-_FOLD_CACHE: dict = {}
-
-
 def _folded(poses: np.ndarray, weights: np.ndarray):
-    """mirror_fold with a small cache keyed by the grid's bytes (optimisers pass the same grid every call)."""
-    key = (poses.tobytes(), weights.tobytes())
-    hit = _FOLD_CACHE.get(key)
-    if hit is None:
-        if len(_FOLD_CACHE) > 16:
-            _FOLD_CACHE.clear()
-        p, w, c = mirror_fold(poses, weights)
-        hit = _FOLD_CACHE[key] = tuple(np.ascontiguousarray(a, float) for a in (p, w, c))
-    return hit
+    """The grid folded by the mirror symmetry, cached (:func:`hexa_sym.workspace.mirror_fold_cached`)."""
+    return mirror_fold_cached(poses, weights)
 
 
 # Table 2 point 60: substituted for invalid design rows so the VM never sees NaN parameters.

@@ -20,7 +20,7 @@ from hexa_sym.compiled.codegen import KERNELS, csrc_dir, existence_defines, gene
 from hexa_sym.compiled.compile import build_shared_library, load_library
 from hexa_sym.errors import CompilerUnavailableError, InvalidOptionError
 from hexa_sym.compiled.reduce import inv_cond
-from hexa_sym.workspace import mirror_fold
+from hexa_sym.workspace import mirror_fold_cached
 from hexa_sym.robots.base import RobotModel
 
 log = logging.getLogger(__name__)
@@ -220,7 +220,7 @@ class RobotEvaluator:
         w = np.ascontiguousarray(weights, float).ravel()
         counts = None
         if fold and self.model.mirror_foldable:
-            Q, w, counts = mirror_fold(Q, w)
+            Q, w, counts = mirror_fold_cached(Q, w)
         names = global_fields(self.model)
         if self._lib is not None:
             raw = self._lib.eval_global(P, Q, w, counts)

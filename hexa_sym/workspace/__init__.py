@@ -232,3 +232,33 @@ def mirror_fold(poses: np.ndarray, weights: np.ndarray, tol: float = 1e-10
         keep.append(rep); w_out.append(weights[i] + weights[j]); c_out.append(2.0)
         used[i] = used[j] = True
     return poses[keep], np.array(w_out), np.array(c_out)
+
+
+_FOLD_CACHE: dict = {}
+
+
+def mirror_fold_cached(poses: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`mirror_fold`, remembered by the grid's bytes.
+
+    Optimisers pass the same grid on every call, and the fold costs about a millisecond, more than
+    evaluating a few designs.
+
+    Parameters
+    ----------
+    poses : (N, 6) poses
+    weights : (N,) quadrature weights
+
+    Returns
+    -------
+    poses : (K, 6), weights : (K,), counts : (K,)
+        As :func:`mirror_fold`, C-contiguous float64, shared between callers: read them, do not modify them.
+    """
+    poses = np.ascontiguousarray(poses, float)
+    weights = np.ascontiguousarray(weights, float)
+    key = (poses.shape, poses.tobytes(), weights.tobytes())
+    hit = _FOLD_CACHE.get(key)
+    if hit is None:
+        if len(_FOLD_CACHE) > 16:
+            _FOLD_CACHE.clear()
+        hit = _FOLD_CACHE[key] = tuple(np.ascontiguousarray(a, float) for a in mirror_fold(poses, weights))
+    return hit

@@ -11,13 +11,11 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-from moocore import is_nondominated
 from pymoo.core.evaluator import Evaluator
 from pymoo.core.population import Population
 
 from hexa_sym.optim.moba.adaptive import AdaptiveMOBA, _dominates_rowwise, hv_quality
-from hexa_sym.optim.moba.core import MOBA
-from hexa_sym.optim.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance, prune_crowding
+from hexa_sym.optim.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance
 
 __all__ = ["LegacyAdaptiveMOBA"]
 
@@ -26,53 +24,14 @@ logger = logging.getLogger(__name__)
 
 class LegacyAdaptiveMOBA(AdaptiveMOBA):
     """:class:`~hexa_sym.optim.moba.adaptive.AdaptiveMOBA` as it was before 0.3: the same options, the same
-    random numbers and results, through pymoo's per-``Individual`` access (see the module docstring)."""
+    random numbers and results, through pymoo's per-``Individual`` access (see the module docstring). The
+    archive update and the fresh site state are :class:`~hexa_sym.optim.moba.core.MOBA`'s, unchanged."""
 
     def _make_evaluator(self):
         return Evaluator()
 
     def infill(self):
         return super(AdaptiveMOBA, self).infill()
-
-    def _initialize_advance(self, infills=None, **kwargs):
-        MOBA._initialize_advance(self, infills, **kwargs)
-        self._arch_stag = np.zeros(len(self.pareto_archive), dtype=int)
-
-    def _fresh(self, pop: Population) -> None:
-        """Give members their initial site state (radius, stagnation counter)."""
-        for ind in pop:
-            ind.set("ngh", self.ngh0.copy())
-            ind.set("stag", 0)
-
-    def _update_archive(self, pop: Population, CV: np.ndarray | None = None) -> np.ndarray:
-        """Merge the evaluated ``pop`` into the archive; return which members of ``pop`` entered it.
-
-        ``CV`` (k,) may be passed when the caller has it already.  Returns a bool array of shape (k,).
-        """
-        CV = pop.get("CV").reshape(-1) if CV is None else CV
-        feas = CV <= 0.0
-        entered = np.zeros(len(pop), dtype=bool)
-        if not feas.all() and len(self.pareto_archive) == 0:
-            i = int(np.argmin(CV))
-            if self.least_infeasible is None or CV[i] < self.least_infeasible[0].CV[0]:
-                self.least_infeasible = Population.create(pop[i])
-        n_old = len(self.pareto_archive)
-        if not feas.any():
-            self._archive_src = np.arange(n_old)
-            return entered
-        fi = np.flatnonzero(feas)
-        new = pop[fi]
-        X, F, G = (np.asarray(a, dtype=float).reshape(len(new), -1) for a in new.get("X", "F", "G"))
-        if n_old:
-            X, F, G = (np.vstack([a, b]) for a, b in zip(self._archive_arrays, (X, F, G)))
-        src = np.flatnonzero(is_nondominated(F, keep_weakly=False))
-        if self.archive_size is not None and len(src) > self.archive_size:
-            src = src[prune_crowding(F[src], self.archive_size)]
-        self.pareto_archive = Population.merge(self.pareto_archive, new)[src]
-        self._archive_arrays = (X[src], F[src], G[src])
-        self._archive_src = src          # positions in (old archive, new feasible members) of the new archive
-        entered[fi[src[src >= n_old] - n_old]] = True
-        return entered
 
     def _eligible_archive(self) -> np.ndarray:
         """Indices of the archive members that may be selected (not abandoned)."""
