@@ -51,9 +51,9 @@ def main(argv=None) -> dict:
     info = machine()
     paths = {}
     for assembly in ("compiled", "numpy"):
-        p = problems.get(args.problem)
-        p.assembly = assembly
-        paths[assembly] = p
+        paths[assembly] = problems.get(args.problem)
+        if hasattr(paths[assembly], "assembly"):
+            paths[assembly].assembly = assembly
     rng = np.random.default_rng(0)
     p = paths["numpy"]
     X = p.xl + (p.xu - p.xl) * rng.random((N_BULK, p.n_var))
@@ -75,6 +75,8 @@ def main(argv=None) -> dict:
            "per_design_us": us, "ratios": ratio}
     print(f"{args.problem}: {N_BULK} random designs ({out['feasible']} feasible), {args.rounds} rounds, "
           f"CPU {info['cpu']} {info['cpu_flags']}, load {info['load_average']} -> {out['load_average_after']}")
+    if not hasattr(p, "assembly"):
+        print("(this problem has no assembly option: both paths run the same code, the ratios show the noise)")
     print(f"results of both paths identical: {same}")
     for k, v in us.items():
         print(f"  {k:>14} designs/call: {fmt(v, ' us/design')}")

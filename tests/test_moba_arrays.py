@@ -115,8 +115,8 @@ def key(tmp_path, monkeypatch):
 
 
 def test_checkpoint_of_todays_loop_resumes(tmp_path, key, monkeypatch):
-    """A moba checkpoint as hexa_sym 0.2 wrote it (pymoo's Evaluator, no population arrays) resumes to the
-    uninterrupted run's front and count."""
+    """A moba checkpoint as hexa_sym 0.2 wrote it (pymoo's Evaluator, no population arrays, a problem without
+    the compiled assembly) resumes to the uninterrupted run's front and count, with the new paths."""
     kw = dict(budget=1500, seed=6, problem="hexa-paper")
     full = optimize("moba", out=tmp_path / "full", **kw)
     real, calls = loop.save_checkpoint, []
@@ -137,8 +137,12 @@ def test_checkpoint_of_todays_loop_resumes(tmp_path, key, monkeypatch):
     old = Evaluator()
     old.n_eval = alg.evaluator.n_eval
     alg.__dict__["evaluator"] = old
-    for k in ("_pop_FCV", "_site_FCV"):
+    for k in ("_pop_FCV", "_site_FCV", "_site_R"):
         del alg.__dict__[k]
+    for k in ("assembly", "_consts"):                   # nor did its problem assemble constraints in C
+        del alg.problem.__dict__[k]
     rundir.save_checkpoint(d, state)
+    loaded = rundir.load_checkpoint(d)["algorithm"]
+    assert type(loaded.evaluator) is ArrayEvaluator and loaded.problem.assembly == "compiled"
     res = optimize(resume=d)
     assert np.array_equal(res.X, full.X) and np.array_equal(res.F, full.F) and res.n_evals == full.n_evals
