@@ -6,7 +6,7 @@ Each run is the runner's loop (ask, evaluate what is left of the budget, tell) o
 seed 1 on one core: hexa-paper at 20,000 evaluations and hexa-6d at 10,000. Paths:
 
 - ``today``: :class:`~hexa_sym.optim.moba.legacy.LegacyAdaptiveMOBA` (pymoo's per-Individual access and
-  Evaluator) on a problem assembling its constraints in numpy (``assembly="numpy"``), the path before 0.3;
+  Evaluator) on a problem assembling its constraints in numpy (``assembly="numpy"``), the path of hexa_sym 0.2.0;
 - ``new loop``: :class:`~hexa_sym.optim.moba.AdaptiveMOBA` (arrays) with the numpy assembly (hexa-paper only,
   to separate the two changes);
 - ``new``: AdaptiveMOBA with the compiled assembly, the default.
@@ -101,9 +101,11 @@ def report(res: dict) -> None:
     print(f"{res['problem']} at {res['budget']} evaluations ({res['n_gen']} generations, front {res['front_size']}), "
           f"{res['rounds']} rounds; fronts and counts identical on every path: {res['fronts_identical']}")
     for p, d in res["paths"].items():
-        print(f"  {p:>8}: wall {fmt(d['wall'], ' s')}, in _evaluate {fmt(d['eval_wall'], ' s')}; CPU {fmt(d['cpu'], ' s')}, "
-              f"own {fmt(d['own_cpu'], ' s')}, in _evaluate {fmt(d['eval_cpu'], ' s')}, own/eval {fmt(d['own/eval (cpu)'])}")
-        print(f"  {'':>8}  speed-up against today: wall {fmt(d['speed-up wall'], 'x')}, CPU {fmt(d['speed-up cpu'], 'x')}")
+        print(f"  {p:>8}: wall {fmt(d['wall'], ' s')}, in _evaluate {fmt(d['eval_wall'], ' s')}; "
+              f"CPU {fmt(d['cpu'], ' s')}, own {fmt(d['own_cpu'], ' s')}, in _evaluate {fmt(d['eval_cpu'], ' s')}, "
+              f"own/eval {fmt(d['own/eval (cpu)'])}")
+        print(f"  {'':>8}  speed-up against today: wall {fmt(d['speed-up wall'], 'x')}, "
+              f"CPU {fmt(d['speed-up cpu'], 'x')}")
 
 
 def main(argv=None) -> dict:

@@ -52,7 +52,7 @@ class HexaProblem(Problem):
     assembly : {"compiled", "numpy"}
         Where the constraint matrix is assembled: in the compiled call (default with the compiled
         backend; a fixed Python cost per call) or in numpy from the global indices
-        (:func:`~hexa_sym.indices.constraints.evaluate_constraints`, the path before 0.3, kept for the
+        (:func:`~hexa_sym.indices.constraints.evaluate_constraints`, the path of hexa_sym 0.2.0, kept for the
         benchmarks and the equality tests). The results are identical.
     """
 

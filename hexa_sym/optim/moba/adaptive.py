@@ -179,7 +179,7 @@ class AdaptiveMOBA(MOBA):
         return ArrayEvaluator()
 
     def __setstate__(self, state):
-        """A checkpoint of hexa_sym < 0.3 (pymoo's Evaluator, no arrays of the population) continues here."""
+        """A checkpoint of hexa_sym 0.2.0 (pymoo's Evaluator, no arrays of the population) continues here."""
         state.setdefault("_pop_FCV", None)
         state.setdefault("_site_FCV", None)
         state.setdefault("_site_R", None)
@@ -259,7 +259,8 @@ class AdaptiveMOBA(MOBA):
             keep = np.array([id(ind) not in where for ind in pop], dtype=bool)
             pop = Population.merge(self.pareto_archive, pop[keep])
             Xa, Fa, _ = self._archive_arrays
-            Xp, Fp, CVp = np.vstack([Xa, Xp[keep]]), np.vstack([Fa, Fp[keep]]), np.concatenate([np.zeros(len(Fa)), CVp[keep]])
+            Xp, Fp = np.vstack([Xa, Xp[keep]]), np.vstack([Fa, Fp[keep]])
+            CVp = np.concatenate([np.zeros(len(Fa)), CVp[keep]])
         order, _, _ = constrained_sort(Fp, CVp, rng)
         sel = order[: self.m]
         sites = pop[sel]

@@ -1,4 +1,4 @@
-"""Today's ``"moba"`` loop before it moved to arrays (hexa_sym 0.3), kept verbatim for the benchmark
+"""The ``"moba"`` loop of hexa_sym 0.2.0, before it moved to arrays, kept verbatim for the benchmark
 (``benchmarks/bench_moba.py``) and the equality tests, which show that :class:`AdaptiveMOBA` visits the same
 points and returns the same fronts with the same seed.
 
@@ -23,9 +23,9 @@ logger = logging.getLogger(__name__)
 
 
 class LegacyAdaptiveMOBA(AdaptiveMOBA):
-    """:class:`~hexa_sym.optim.moba.adaptive.AdaptiveMOBA` as it was before 0.3: the same options, the same
-    random numbers and results, through pymoo's per-``Individual`` access (see the module docstring). The
-    archive update and the fresh site state are :class:`~hexa_sym.optim.moba.core.MOBA`'s, unchanged."""
+    """:class:`~hexa_sym.optim.moba.adaptive.AdaptiveMOBA` as it was in hexa_sym 0.2.0: the same options, the
+    same random numbers and results, through pymoo's per-``Individual`` access (see the module docstring).
+    The archive update and the fresh site state are :class:`~hexa_sym.optim.moba.core.MOBA`'s, unchanged."""
 
     def _make_evaluator(self):
         return Evaluator()
