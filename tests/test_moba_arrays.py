@@ -146,3 +146,14 @@ def test_checkpoint_of_todays_loop_resumes(tmp_path, key, monkeypatch):
     assert type(loaded.evaluator) is ArrayEvaluator and loaded.problem.assembly == "compiled"
     res = optimize(resume=d)
     assert np.array_equal(res.X, full.X) and np.array_equal(res.F, full.F) and res.n_evals == full.n_evals
+
+
+def test_new_population_makes_what_pymoo_makes():
+    X = np.random.default_rng(1).random((7, 3))
+    a, b = new_population(X), Population.new(X=X)
+    for ia, ib in zip(a, b):
+        assert list(ia.__dict__) == list(ib.__dict__)
+        assert np.array_equal(ia.X, ib.X) and ia.X.flags["OWNDATA"] and ia.CV is not None
+        assert ia.config == ib.config and ia.data == ib.data == {} and ia.evaluated == set()
+        assert all(getattr(ia, k).shape == (0,) for k in ("F", "G", "H", "dF", "ddH"))
+    assert len({id(i.data) for i in a}) == len({id(i.evaluated) for i in a}) == len(a)

@@ -25,8 +25,8 @@ __all__ = ["ArrayEvaluator", "new_population", "member_arrays", "constraint_viol
 _SLOTS = {"X": "_X", "F": "_F", "G": "_G", "H": "_H"}
 
 
-#: Attribute names of a fresh Individual (``Individual.__init__`` then ``reset``), without the containers.
-_FRESH = tuple(k for k in Individual().__dict__ if k not in ("data", "evaluated", "config", "_CV"))
+#: Attribute names of a fresh Individual (``Individual.__init__`` then ``reset``), in their order.
+_FRESH = tuple(Individual().__dict__)
 
 
 def new_population(X: np.ndarray) -> Population:
@@ -34,18 +34,17 @@ def new_population(X: np.ndarray) -> Population:
 
     The members are what ``Individual()`` makes (empty values, no violation, its own ``data`` and
     ``evaluated``), built without running its constructor member by member; they share one default
-    ``config`` (pymoo only reads it).
+    ``config`` and one empty array for the values not set yet (pymoo only reads both, and replaces values).
     """
-    config = Individual.default_config()
+    empty = np.array([])
+    template = dict.fromkeys(_FRESH, empty)
+    template.update(_CV=None, config=Individual.default_config())
     members = []
     for x in X:
         ind = Individual.__new__(Individual)
-        d = ind.__dict__
-        empty = np.array([])
-        for k in _FRESH:
-            d[k] = empty
-        d["_CV"], d["evaluated"], d["data"], d["config"] = None, set(), {}, config
-        d["_X"] = x.copy()
+        d = template.copy()
+        d["_X"], d["evaluated"], d["data"] = x.copy(), set(), {}
+        ind.__dict__.update(d)
         members.append(ind)
     return Population.create(*members)
 
