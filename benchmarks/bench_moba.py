@@ -6,10 +6,11 @@ Each run is the runner's loop (ask, evaluate what is left of the budget, tell) o
 seed 1 on one core: hexa-paper at 20,000 evaluations and hexa-6d at 10,000. Paths:
 
 - ``today``: :class:`~hexa_sym.optim.moba.legacy.LegacyAdaptiveMOBA` (pymoo's per-Individual access and
-  Evaluator) on a problem assembling its constraints in numpy (``assembly="numpy"``), the path of hexa_sym 0.2.0;
-- ``new loop``: :class:`~hexa_sym.optim.moba.AdaptiveMOBA` (arrays) with the numpy assembly (hexa-paper only,
-  to separate the two changes);
-- ``new``: AdaptiveMOBA with the compiled assembly, the default.
+  Evaluator) on a problem assembling its constraints in numpy (``assembly="numpy"``), with the scalar
+  condition kernels (SIMD off): the path of hexa_sym 0.2.0;
+- ``new loop``: :class:`~hexa_sym.optim.moba.AdaptiveMOBA` (arrays) with the numpy assembly and the scalar
+  kernels (hexa-paper only, to separate the changes);
+- ``new``: AdaptiveMOBA with the compiled assembly and the SIMD kernels at the CPU's best level, the default.
 
 The paths are interleaved, in a rotating order, in every round. Per run: wall time, process CPU time, and
 the time spent in the problem's ``_evaluate`` (wall and CPU); the algorithm's own work is the rest. Printed
@@ -37,13 +38,17 @@ from hexa_sym.optim.loop import BudgetTermination  # noqa: E402
 from hexa_sym.optim.moba import AdaptiveMOBA, make_moba  # noqa: E402
 from hexa_sym.optim.moba.legacy import LegacyAdaptiveMOBA  # noqa: E402
 
-PATHS = {"today": (LegacyAdaptiveMOBA, "numpy"), "new loop": (AdaptiveMOBA, "numpy"), "new": (AdaptiveMOBA, "compiled")}
+from hexa_sym.compiled.simd import set_all  # noqa: E402
+
+PATHS = {"today": (LegacyAdaptiveMOBA, "numpy", "off"), "new loop": (AdaptiveMOBA, "numpy", "off"),
+         "new": (AdaptiveMOBA, "compiled", "auto")}
 
 
 def one_run(name: str, budget: int, path: str, seed: int = 1) -> dict:
-    cls, assembly = PATHS[path]
+    cls, assembly, simd = PATHS[path]
     problem = problems.get(name)
     problem.assembly = assembly
+    set_all(simd)
     spent = {"wall": 0.0, "cpu": 0.0}
     inner = problem._evaluate
 
