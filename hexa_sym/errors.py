@@ -45,6 +45,10 @@ class CheckpointError(RunDirError):
     """A checkpoint that fails its format, checksum or signature check (or a damaged manifest)."""
 
 
+class CheckpointMismatchError(CheckpointError):
+    """A checkpoint written under another manifest (copied from another run directory)."""
+
+
 class CheckpointKeyError(HexaError, RuntimeError):
     """The per-user key that signs checkpoints cannot be created, read or trusted."""
 

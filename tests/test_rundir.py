@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from hexa_sym.cli import main
-from hexa_sym.errors import CheckpointError, CheckpointKeyError, RunDirBusyError, RunDirError
+from hexa_sym.errors import CheckpointError, CheckpointKeyError, CheckpointMismatchError, RunDirBusyError, RunDirError
 from hexa_sym.optim import load_run, optimize
 from hexa_sym.optim import loop, rundir
 from hexa_sym.problems.hexa_problem import HexaProblem
@@ -372,3 +372,58 @@ def test_kill_9_during_a_checkpoint_write_then_resume(tmp_path, key):
     ref = optimize("nsga2", budget=300, seed=7, out=tmp_path / "full", backend=BACKEND, **SMALL)
     assert np.array_equal(res.X, ref.X) and np.array_equal(res.F, ref.F) and res.n_evals == ref.n_evals
     assert (cut / "front.csv").read_bytes() == (tmp_path / "full" / "front.csv").read_bytes()
+
+
+def test_checkpoint_of_another_seed_refused(run, tmp_path, capsys):
+    """The same algorithm and settings but another seed: validly signed, bound to the other manifest."""
+    d, res = run
+    other = tmp_path / "seed3"
+    optimize("nsga2", budget=100, seed=3, out=other, backend=BACKEND, **SMALL)
+    (d / rundir.CHECKPOINT).write_bytes((other / rundir.CHECKPOINT).read_bytes())
+    with pytest.raises(CheckpointMismatchError, match="belongs to another run") as info:
+        optimize(resume=d)
+    assert str(d / rundir.CHECKPOINT) in str(info.value) and "--restart" in str(info.value)
+    with pytest.raises(CheckpointMismatchError):
+        optimize(resume=d, trust=True)                 # trust is about the signature, not the run
+    assert main(["optimize", "--resume", str(d), "--quiet"]) == 2
+    err = _err(capsys)
+    assert err.startswith("hexa: error: checkpoint") and "another run" in err and "--restart" in err
+    again = optimize(resume=d, restart=True)
+    assert np.array_equal(again.F, res.F)
+    assert np.array_equal(optimize(resume=d).F, res.F)      # its own checkpoint again, bound to its manifest
+
+
+def test_checkpoint_bound_across_resumes_and_legacy_accepted(tmp_path, key, monkeypatch, caplog):
+    """A resume appends to the manifest's `resumed` list and still matches; a 0.2 checkpoint (no digest)
+    resumes with a warning."""
+    kw = dict(budget=300, seed=3, backend=BACKEND, **SMALL)
+    full = optimize("nsga2", out=tmp_path / "full", **kw)
+    real = loop.save_checkpoint
+
+    def crashing(run_dir, state):
+        real(run_dir, state)
+        raise KeyboardInterrupt
+
+    for name in ("cut", "legacy"):
+        with monkeypatch.context() as m:
+            m.setattr(loop, "save_checkpoint", crashing)
+            with pytest.raises(KeyboardInterrupt):
+                optimize("nsga2", out=tmp_path / name, **kw)
+    d = tmp_path / "cut"
+    man = json.loads((d / rundir.MANIFEST).read_text())
+    man["resumed"] = ["2026-01-01T00:00:00+00:00"]              # an earlier resume: still the same run
+    (d / rundir.MANIFEST).write_text(json.dumps(man))
+    res = optimize(resume=d)
+    assert np.array_equal(res.F, full.F) and res.n_evals == full.n_evals
+    d = tmp_path / "legacy"
+    state = rundir.load_checkpoint(d)
+    payload = pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)          # what 0.2 signed: no digest
+    with monkeypatch.context() as m:
+        m.setattr(rundir, "_dir_manifest_digest", lambda run_dir: None)
+        m.setattr(rundir.pickle, "dumps", lambda *a, **k: payload)
+        rundir.save_checkpoint(d, state)
+    assert rundir.MANIFEST_DIGEST_KEY.encode() not in (d / rundir.CHECKPOINT).read_bytes()
+    with caplog.at_level("WARNING", logger="hexa_sym.optim.rundir"):
+        res = optimize(resume=d)
+    assert "carries no manifest digest" in caplog.text
+    assert np.array_equal(res.F, full.F) and res.n_evals == full.n_evals

@@ -25,6 +25,12 @@ Checkpoints
     checksum and signature *before* unpickling and raises :class:`~hexa_sym.errors.CheckpointError`
     saying which check failed; ``trust=True`` skips the signature (and accepts the unsigned checkpoints
     of hexa_sym before this format), never the checksum.
+Binding to the manifest
+    The signed payload also holds the SHA-256 of the run directory's manifest (:func:`manifest_digest`:
+    its canonical JSON without the ``resumed`` list, which every resume extends), so a checkpoint copied
+    into another run directory (another seed, another algorithm, another start) is refused with
+    :class:`~hexa_sym.errors.CheckpointMismatchError` instead of resuming the other run under this
+    manifest. Checkpoints of hexa_sym 0.2 carry no digest: they still load, with a logged warning.
 """
 from __future__ import annotations
 
@@ -42,7 +48,8 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-from hexa_sym.errors import CheckpointError, CheckpointKeyError, RunDirBusyError, RunDirError
+from hexa_sym.errors import (CheckpointError, CheckpointKeyError, CheckpointMismatchError, RunDirBusyError,
+                             RunDirError)
 from hexa_sym.serialize import atomic_write_bytes, atomic_write_text, jsonable
 
 log = logging.getLogger(__name__)
@@ -50,6 +57,7 @@ log = logging.getLogger(__name__)
 __all__ = ["MANIFEST", "CHECKPOINT", "HISTORY", "FRONT", "FRONT_G", "SUMMARY", "LOCK", "CHECKPOINT_FORMAT",
            "KEY_FILE_ENV", "atomic_write_bytes", "atomic_write_text", "write_json", "key_path",
            "checkpoint_key", "save_checkpoint", "load_checkpoint", "read_manifest", "validate_manifest",
+           "manifest_digest",
            "run_lock", "remove_temp_files", "RunDirError", "RunDirBusyError", "CheckpointError"]
 
 MANIFEST, CHECKPOINT, HISTORY, FRONT, FRONT_G, SUMMARY, LOCK = (
@@ -166,6 +174,25 @@ def _signature(key: bytes, version: int, digest: bytes) -> bytes:
 
 
 # ------------------------------------------------------------------------------------------ checkpoint
+#: Key of the run state under which the signed payload carries :func:`manifest_digest` of its run directory.
+MANIFEST_DIGEST_KEY = "manifest_sha256"
+
+
+def manifest_digest(manifest: dict) -> str:
+    """SHA-256 (hex) of a manifest's canonical JSON, without ``resumed`` (the one key a resume changes)."""
+    ident = {k: v for k, v in manifest.items() if k != "resumed"}
+    return hashlib.sha256(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def _dir_manifest_digest(run_dir: Path) -> str | None:
+    """:func:`manifest_digest` of ``run_dir``'s manifest as stored (None without a readable manifest)."""
+    try:
+        manifest = json.loads((run_dir / MANIFEST).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    return manifest_digest(manifest) if isinstance(manifest, dict) else None
+
+
 def save_checkpoint(run_dir, state: dict, key: bytes | None = None) -> None:
     """Pickle ``state`` into ``run_dir/checkpoint.pkl``, signed (see the module docstring), atomically.
 
@@ -173,15 +200,18 @@ def save_checkpoint(run_dir, state: dict, key: bytes | None = None) -> None:
     ----------
     run_dir : path-like
     state : dict
-        Anything picklable.
+        Anything picklable. The payload adds :func:`manifest_digest` of ``run_dir``'s manifest under
+        :data:`MANIFEST_DIGEST_KEY` (``state`` itself is not changed).
     key : bytes, optional
         Signing key; default :func:`checkpoint_key`.
     """
+    run_dir = Path(run_dir)
+    state = {**state, MANIFEST_DIGEST_KEY: _dir_manifest_digest(run_dir)}
     payload = pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
     digest = hashlib.sha256(payload).digest()
     key = checkpoint_key() if key is None else key
     header = _HEADER.pack(MAGIC, CHECKPOINT_FORMAT, digest, _signature(key, CHECKPOINT_FORMAT, digest))
-    atomic_write_bytes(Path(run_dir) / CHECKPOINT, header + payload, mode=0o600)
+    atomic_write_bytes(run_dir / CHECKPOINT, header + payload, mode=0o600)
 
 
 def _writer_version(run_dir: Path) -> str:
@@ -207,6 +237,9 @@ def load_checkpoint(run_dir, trust: bool = False) -> dict | None:
     CheckpointError
         Not a checkpoint, unknown format version, damaged (checksum, truncation) or not signed with this
         user's key; the message names the file and offers ``--restart`` / ``--trust``.
+    CheckpointMismatchError
+        The checkpoint was written under another manifest (copied from another run directory); ``trust``
+        does not change that.
     """
     run_dir = Path(run_dir)
     p = run_dir / CHECKPOINT
@@ -223,7 +256,7 @@ def load_checkpoint(run_dir, trust: bool = False) -> dict | None:
                 f"checkpoint {p} is an unsigned checkpoint (format 1) written by {_writer_version(run_dir)}, "
                 f"before checkpoints were signed; {offer}")
         log.warning("loading the unsigned checkpoint %s because it is trusted", p)
-        return _unpickle(p, data)
+        return _bound(p, _unpickle(p, data))
     if len(data) < _HEADER.size or not data.startswith(MAGIC):
         raise CheckpointError(f"checkpoint {p} is not a hexa_sym checkpoint or is truncated "
                               f"({len(data)} bytes); {redo}")
@@ -240,7 +273,22 @@ def load_checkpoint(run_dir, trust: bool = False) -> dict | None:
             raise CheckpointError(f"checkpoint {p} is not signed with your key ({key_path()}): another user or "
                                   f"machine wrote it, or it was altered; {offer}")
         log.warning("loading checkpoint %s, signed with another key, because it is trusted", p)
-    return _unpickle(p, payload)
+    return _bound(p, _unpickle(p, payload))
+
+
+def _bound(p: Path, state: dict) -> dict:
+    """``state`` without its manifest digest, if that is the digest of the manifest beside it."""
+    if MANIFEST_DIGEST_KEY not in state:
+        log.warning("checkpoint %s carries no manifest digest (written by %s, before checkpoints were bound to "
+                    "their manifest): it is not checked against %s", p, _writer_version(p.parent), MANIFEST)
+        return state
+    stored = state.pop(MANIFEST_DIGEST_KEY)
+    if stored != _dir_manifest_digest(p.parent):
+        raise CheckpointMismatchError(
+            f"checkpoint {p} belongs to another run: it was written under another {MANIFEST} (copied from "
+            f"another run directory, or the manifest was edited); {_RESTART.format(d=p.parent)}, or put back "
+            "the run's own checkpoint")
+    return state
 
 
 #: Modules of hexa_sym 0.1 that 0.2 moved (the folders became the layers): a checkpoint pickled by 0.1

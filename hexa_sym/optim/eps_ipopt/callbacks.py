@@ -4,6 +4,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from hexa_sym.optim.eps_ipopt import interrupt
 from hexa_sym.optim.eps_ipopt.engine import IndexEngine
 
 __all__ = ["EngineCallback"]
@@ -30,6 +31,8 @@ class _JacobianCallback(ca.Callback):
         return ca.Sparsity.dense(self.parent.size, self.parent.engine.n_var)
 
     def eval(self, arg):
+        if interrupt.requested():        # Ctrl-C: no more work, the iteration callback stops IPOPT
+            return [ca.DM.nan(self.parent.size, self.parent.engine.n_var)]
         _, J = self.parent.engine.values_and_jacobian(np.asarray(arg[0]).ravel())
         return [ca.DM(J[self.parent.part])]
 
@@ -62,6 +65,8 @@ class EngineCallback(ca.Callback):
         return ca.Sparsity.dense(self.size, 1)
 
     def eval(self, arg):
+        if interrupt.requested():
+            return [ca.DM.nan(self.size, 1)]
         return [ca.DM(self.engine.values(np.asarray(arg[0]).ravel())[self.part])]
 
     def has_jacobian(self):

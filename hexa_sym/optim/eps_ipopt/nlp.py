@@ -23,6 +23,7 @@ import casadi as ca
 import numpy as np
 
 from hexa_sym.indices.constraints import ConstraintLimits
+from hexa_sym.optim.eps_ipopt import interrupt
 from hexa_sym.optim.eps_ipopt.callbacks import EngineCallback
 from hexa_sym.optim.eps_ipopt.engine import IndexEngine
 
@@ -169,7 +170,8 @@ class EpsNLP:
         args = dict(x0=u0, p=0.0 if eps is None else eps, lbx=0.0, ubx=1.0, lbg=lbg, ubg=np.inf)
         if warm:
             args["lam_g0"], args["lam_x0"] = np.asarray(lam_g0, float)[sel], lam_x0
-        sol = solver(**args)
+        with interrupt.solving():        # Ctrl-C stops IPOPT, then raises KeyboardInterrupt here
+            sol = solver(**args)
         st = solver.stats()
         status = str(st.get("return_status", "unknown"))
         if eng.counter.refused > refused0:
@@ -186,7 +188,8 @@ class EpsNLP:
 
 
 class _StopCallback(ca.Callback):
-    """IPOPT's intermediate callback: stop (User_Requested_Stop) once the engine has refused an evaluation."""
+    """IPOPT's intermediate callback: stop (User_Requested_Stop) once the engine has refused an evaluation
+    or Ctrl-C arrived (:mod:`~.interrupt`)."""
 
     def __init__(self, name: str, nlp: EpsNLP, n_g: int):
         ca.Callback.__init__(self)
@@ -212,4 +215,4 @@ class _StopCallback(ca.Callback):
         return ca.Sparsity.dense(*self._shapes[ca.nlpsol_out(i)])
 
     def eval(self, arg):
-        return [1 if self.nlp.engine.counter.refused > self.nlp._refused0 else 0]
+        return [1 if interrupt.requested() or self.nlp.engine.counter.refused > self.nlp._refused0 else 0]

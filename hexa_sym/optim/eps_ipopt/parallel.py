@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import logging
 
+from hexa_sym.optim.eps_ipopt import interrupt
+
 __all__ = ["run_forked", "run_dask", "merge", "can_fork"]
 
 log = logging.getLogger(__name__)
@@ -32,7 +34,8 @@ def run_forked(sweep, jobs) -> None:
     global _FORKED
     _FORKED = sweep
     try:
-        with mp.get_context("fork").Pool(len(jobs)) as pool:
+        # the workers ignore Ctrl-C: the parent gets it (here, in map) and the pool's exit terminates them
+        with mp.get_context("fork").Pool(len(jobs), initializer=interrupt.ignore_in_worker) as pool:
             outs = pool.map(_forked_sweep, jobs)
     finally:
         _FORKED = None

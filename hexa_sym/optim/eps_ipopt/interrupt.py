@@ -1,0 +1,63 @@
+"""Ctrl-C during an IPOPT solve: stop the solve at once and raise :class:`KeyboardInterrupt` after it.
+
+A :class:`KeyboardInterrupt` raised inside a CasADi callback does not stop IPOPT: CasADi catches it as an
+evaluation error, IPOPT carries on (or returns a failure status that the sweep records as a failed
+point), and the run goes on as if nothing happened. So while a solve runs, :func:`solving` replaces
+Python's SIGINT handler by one that only sets a flag; the NLP's callbacks read it
+(:func:`requested`): the evaluation callbacks skip their work, and the iteration callback asks IPOPT to
+stop (``User_Requested_Stop``). When the solver returns, :func:`solving` restores the handler and raises
+:class:`KeyboardInterrupt`, which the caller (the ``hexa`` command: one line, exit status 2) handles as
+any other Ctrl-C. Outside a solve the usual handler raises at once.
+
+The handler is replaced only in the main thread and only while Python's default handler is installed
+(a program that ignores SIGINT, or handles it itself, keeps its own; so do the forked sweep workers,
+which ignore SIGINT and are stopped by their parent).
+"""
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+from typing import Iterator
+
+__all__ = ["solving", "requested", "ignore_in_worker"]
+
+_requested = False
+
+
+def requested() -> bool:
+    """Whether Ctrl-C (SIGINT) arrived during the current solve."""
+    return _requested
+
+
+def _defer(signum, frame) -> None:
+    global _requested
+    _requested = True
+
+
+@contextlib.contextmanager
+def solving() -> Iterator[None]:
+    """Context of one IPOPT solve: SIGINT sets :func:`requested`; at the end it raises KeyboardInterrupt."""
+    global _requested
+    install = (threading.current_thread() is threading.main_thread()
+               and signal.getsignal(signal.SIGINT) is signal.default_int_handler)
+    if install:
+        signal.signal(signal.SIGINT, _defer)
+    try:
+        yield
+    except Exception:
+        if _requested:           # the solver failed on the skipped evaluations: report the interrupt
+            _requested = False
+            raise KeyboardInterrupt from None
+        raise
+    finally:
+        if install:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+    if _requested:
+        _requested = False
+        raise KeyboardInterrupt
+
+
+def ignore_in_worker() -> None:
+    """Initializer of a forked worker: ignore SIGINT (the parent gets it too, and stops the workers)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
