@@ -155,10 +155,26 @@ def local_cluster(n_workers: int, timeout: float = DEFAULT_TIMEOUT) -> Iterator[
             client.wait_for_workers(n_workers, timeout=max(timeout, 60.0))
             log.info("started a local Dask cluster of %d worker processes", n_workers)
             yield client
+        except KeyboardInterrupt:
+            _stop_workers_now(cluster)
+            raise
         finally:
             client.close()
     finally:
         cluster.close()
+
+
+def _stop_workers_now(cluster) -> None:
+    """After Ctrl-C: kill the local cluster's worker processes (this process started them) instead of
+    waiting for their running tasks, and keep the shutdown's warnings about it off the terminal."""
+    import os
+    import signal
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    for nanny in list(getattr(cluster, "workers", {}).values()):
+        pid = getattr(getattr(getattr(nanny, "process", None), "process", None), "pid", None)
+        if pid:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
 
 
 def n_worker_threads(client) -> int:

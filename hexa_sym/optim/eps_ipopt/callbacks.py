@@ -32,7 +32,7 @@ class _JacobianCallback(ca.Callback):
 
     def eval(self, arg):
         if interrupt.requested():        # Ctrl-C: no more work, the iteration callback stops IPOPT
-            return [ca.DM.nan(self.parent.size, self.parent.engine.n_var)]
+            return [ca.DM.zeros(self.parent.size, self.parent.engine.n_var)]
         _, J = self.parent.engine.values_and_jacobian(np.asarray(arg[0]).ravel())
         return [ca.DM(J[self.parent.part])]
 
@@ -66,7 +66,7 @@ class EngineCallback(ca.Callback):
 
     def eval(self, arg):
         if interrupt.requested():
-            return [ca.DM.nan(self.size, 1)]
+            return [ca.DM.zeros(self.size, 1)]
         return [ca.DM(self.engine.values(np.asarray(arg[0]).ravel())[self.part])]
 
     def has_jacobian(self):

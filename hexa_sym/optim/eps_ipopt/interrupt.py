@@ -4,7 +4,7 @@ A :class:`KeyboardInterrupt` raised inside a CasADi callback does not stop IPOPT
 evaluation error, IPOPT carries on (or returns a failure status that the sweep records as a failed
 point), and the run goes on as if nothing happened. So while a solve runs, :func:`solving` replaces
 Python's SIGINT handler by one that only sets a flag; the NLP's callbacks read it
-(:func:`requested`): the evaluation callbacks skip their work, and the iteration callback asks IPOPT to
+(:func:`requested`): the evaluation callbacks skip their work (they return zeros), and the iteration callback asks IPOPT to
 stop (``User_Requested_Stop``). When the solver returns, :func:`solving` restores the handler and raises
 :class:`KeyboardInterrupt`, which the caller (the ``hexa`` command: one line, exit status 2) handles as
 any other Ctrl-C. Outside a solve the usual handler raises at once.

@@ -136,7 +136,8 @@ class EpsNLP:
 
     def screen_rows(self, u: np.ndarray, threshold: float) -> tuple[int, ...]:
         """Indices of the rows (excluding the ε row) whose value at u is below ``threshold`` (or not finite)."""
-        r = np.asarray(self.rows(np.clip(u, 0, 1)), float).ravel()
+        with interrupt.solving():        # a call through the callbacks: Ctrl-C inside it is raised after it
+            r = np.asarray(self.rows(np.clip(u, 0, 1)), float).ravel()
         return tuple(int(i) for i in np.flatnonzero(~(r >= threshold)))
 
     def solve(self, which: str, eps: float | None, u0: np.ndarray, lam_g0=None, lam_x0=None,
