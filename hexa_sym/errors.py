@@ -25,6 +25,11 @@ class InvalidOptionError(HexaError, ValueError):
     """An option (grid, branch, backend, ...) that hexa_sym does not know."""
 
 
+class GridSizeError(InvalidOptionError):
+    """A grid or orientation rule beyond the size limits (:mod:`hexa_sym.workspace.limits`), refused before
+    anything is allocated."""
+
+
 class CompilerUnavailableError(HexaError, RuntimeError):
     """No working C compiler: generated code cannot be built (the evaluator falls back to CasADi's VM)."""
 

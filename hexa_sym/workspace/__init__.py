@@ -22,6 +22,9 @@ Grid specifications
     orientation_rule="rule")``); this is also the name of such a grid, so a name rebuilds its grid.
 ``"hexa-6d"``, ``"hexa-6d-avg"``
     the named task workspaces of :func:`task_grid`.
+
+Size limits: at most 200 nodes per axis and 10⁷ poses per grid (positions × orientations), checked before
+anything is allocated; :mod:`hexa_sym.workspace.limits` says how to raise them.
 """
 from __future__ import annotations
 
@@ -32,6 +35,7 @@ import numpy as np
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.robots.hexa.paper import WORKSPACE_CENTRE, WORKSPACE_HALF_SIDE
 from hexa_sym.robots.poses import as_poses, check_pose_domain
+from hexa_sym.workspace.limits import check_nodes, check_poses
 
 
 @dataclass(frozen=True)
@@ -85,8 +89,8 @@ def _parse(spec) -> tuple[str, int]:
     elif isinstance(spec, str):
         s = spec.strip().lower()
         if s == "paper":
-            return "nodes", 3
-        if s.isdigit():
+            kind, n = "nodes", 3
+        elif s.isdigit():
             kind, n = "nodes", int(s)
         elif ":" in s:
             kind, _, num = s.partition(":")
@@ -105,8 +109,8 @@ def _parse(spec) -> tuple[str, int]:
         raise InvalidOptionError(f"a node grid needs at least 2 nodes per axis, got {n}")
     if n < 1:
         raise InvalidOptionError(f"a grid needs at least 1 point per axis, got {n}")
-    if n > 200:
-        raise InvalidOptionError(f"{n} points per axis ({n ** 3} poses) is more than hexa_sym allows (200)")
+    check_nodes(f"grid {spec!r}", n)
+    check_poses(f"grid {spec!r}", n ** 3)
     return kind, n
 
 
@@ -129,6 +133,14 @@ def make_grid(spec="paper", *, orientations=None, orientation_rule: str = "gauss
     -------
     Grid
         Weights are the product of the position and orientation weights and sum to one.
+
+    Raises
+    ------
+    InvalidOptionError
+        A spec, orientation set or rule that is not understood.
+    GridSizeError
+        More nodes per axis or poses than the limits of :mod:`hexa_sym.workspace.limits` (checked before
+        anything is allocated; the message says how to raise them).
     """
     if isinstance(spec, Grid):
         if orientations is not None:
@@ -147,6 +159,10 @@ def make_grid(spec="paper", *, orientations=None, orientation_rule: str = "gauss
         spec, orientations = parts[0], parts[1]
         orientation_rule = parts[2] if len(parts) == 3 else orientation_rule
     if orientations is not None:
+        from hexa_sym.workspace.orientation import orientation_count
+        n_pos = _parse(spec)[1] ** 3                      # the size first: nothing is built beyond the limits
+        check_poses(f"grid {spec!r} with orientations {orientations!r} ({orientation_rule})",
+                    n_pos * orientation_count(orientations, orientation_rule))
         return _with_orientations(make_grid(spec, centre=centre, half_side=half_side), orientations,
                                   orientation_rule)
     kind, n = _parse(spec)

@@ -48,11 +48,11 @@ import re
 import numpy as np
 
 from hexa_sym.errors import InvalidOptionError
+from hexa_sym.workspace.limits import check_nodes, check_poses
 
 #: Largest tilt / torsion an orientation set may ask for [deg] (the Euler conversion is regular there).
 MAX_TILT_DEG = 60.0
 MAX_TORSION_DEG = 180.0
-_MAX_ORIENTATIONS = 20000
 
 
 def tilt_torsion_matrix(tilt, azimuth, torsion) -> np.ndarray:
@@ -150,6 +150,29 @@ def _nodes(kind: str, n: int, lo: float, hi: float) -> tuple[np.ndarray, np.ndar
     return lo + (hi - lo) * (x + 1.0) / 2.0, w / w.sum()
 
 
+def _counts(orientations, rule) -> tuple[float, float, str, int, int, int]:
+    """(T, S, kind, nu, na, ns) of a set and rule, checked against the node limit (nothing is built)."""
+    T, S = parse_orientations(orientations)
+    kind, nu, na, ns = parse_rule(rule)
+    if kind == "lobatto" and ((T > 0 and nu < 2) or (S > 0 and ns < 2)):
+        raise InvalidOptionError(f"orientation_rule {rule!r}: a Lobatto rule needs at least 2 nodes in "
+                                 "cos tilt and in torsion (both ends)")
+    for n in (nu, na, ns):
+        check_nodes(f"orientation_rule {rule!r}", n)
+    return T, S, kind, nu, na, ns
+
+
+def orientation_count(orientations, rule: str = "gauss:2") -> int:
+    """Number of orientations :func:`orientation_set` gives, computed from the counts alone.
+
+    Raises :class:`~hexa_sym.errors.GridSizeError` for a rule beyond the node limit
+    (:mod:`hexa_sym.workspace.limits`).
+    """
+    T, S, kind, nu, na, ns = _counts(orientations, rule)
+    rings = 1 if T == 0 else ((nu - 1) * na + 1 if kind == "lobatto" else nu * na)   # the pole: one ring of 1
+    return rings * (ns if S > 0 else 1)
+
+
 def orientation_set(orientations, rule: str = "gauss:2") -> tuple[np.ndarray, np.ndarray]:
     """Quadrature of an orientation set (see the module docstring).
 
@@ -164,31 +187,38 @@ def orientation_set(orientations, rule: str = "gauss:2") -> tuple[np.ndarray, np
     -------
     angles : (K, 3) tilt θ, azimuth φ, torsion σ [rad]
     weights : (K,) positive, summing to 1
+
+    Raises
+    ------
+    InvalidOptionError
+        A set or rule that is not understood.
+    GridSizeError
+        More nodes per factor or orientations than the limits of :mod:`hexa_sym.workspace.limits`
+        (checked before the rule is built).
     """
-    T, S = parse_orientations(orientations)
-    kind, nu, na, ns = parse_rule(rule)
-    if kind == "lobatto" and ((T > 0 and nu < 2) or (S > 0 and ns < 2)):
-        raise InvalidOptionError(f"orientation_rule {rule!r}: a Lobatto rule needs at least 2 nodes in "
-                                 "cos tilt and in torsion (both ends)")
+    check_poses(f"orientation_rule {rule!r} for orientations {orientations!r}",
+                orientation_count(orientations, rule))
+    T, S, kind, nu, na, ns = _counts(orientations, rule)
     if T > 0:
         u, wu = _nodes(kind, nu, np.cos(np.radians(T)), 1.0)
         az = 2 * np.pi * np.arange(na) / na
     else:
         u, wu, az = np.array([1.0]), np.array([1.0]), np.array([0.0])
     sig, ws = _nodes(kind, ns, -np.radians(S), np.radians(S)) if S > 0 else (np.array([0.0]), np.array([1.0]))
-    rows, wts = [], []
+    # rings of (tilt, azimuth), each combined with every torsion; the pole is one orientation per torsion
+    th_r, az_r, w_r, n_r = [], [], [], []
     for ui, wui in zip(u, wu):
         th = float(np.arccos(min(ui, 1.0)))
-        ring = az if th > 0 else np.array([0.0])         # the pole is one orientation per torsion
-        for a in ring:
-            for s, w_s in zip(sig, ws):
-                rows.append((th, a, s))
-                wts.append(wui * w_s / len(ring))
-    if len(rows) > _MAX_ORIENTATIONS:
-        raise InvalidOptionError(f"orientation_rule {rule!r} gives {len(rows)} orientations, more than "
-                                 f"hexa_sym allows ({_MAX_ORIENTATIONS}); choose fewer nodes")
-    w = np.array(wts)
-    return np.array(rows), w / w.sum()
+        ring = az if th > 0 else np.array([0.0])
+        th_r.append(np.full(len(ring), th))
+        az_r.append(ring)
+        w_r.append(np.full(len(ring), wui))
+        n_r.append(np.full(len(ring), float(len(ring))))
+    th_r, az_r, w_r, n_r = (np.concatenate(a) for a in (th_r, az_r, w_r, n_r))
+    k = len(sig)
+    rows = np.column_stack([np.repeat(th_r, k), np.repeat(az_r, k), np.tile(sig, len(th_r))])
+    w = np.repeat(w_r, k) * np.tile(ws, len(th_r)) / np.repeat(n_r, k)
+    return rows, w / w.sum()
 
 
 def orientation_poses(angles: np.ndarray) -> np.ndarray:
