@@ -3,8 +3,9 @@
 Two kinds of work go to Dask workers:
 
 * **Population evaluation** (:func:`evaluate_population`): one population of designs is split into chunks
-  of ``chunk_size`` rows and each chunk is evaluated by
-  :meth:`hexa_sym.problems.hexa_problem.HexaProblem.evaluate_designs` on a worker. The problem is sent once per
+  of ``chunk_size`` rows and each chunk is evaluated by the problem's ``evaluate_designs`` (every
+  problem of :mod:`hexa_sym.problems`, whatever its robot) on a worker. :func:`evaluate_problem` is the
+  one place a problem's population goes through: on its ``executor`` when it has one, else here. The problem is sent once per
   client as a task of its own (its pickled state, without the evaluator), so a chunk task carries only its
   rows; each worker rebuilds the evaluator from its own compiled-library cache (``$HEXA_SYM_CACHE_DIR`` of
   the worker process, the same cache key as a local run: a worker that has the library loads it, one that
@@ -41,7 +42,7 @@ import numpy as np
 
 from hexa_sym.errors import DaskUnavailableError, InvalidOptionError, SchedulerUnreachableError
 
-__all__ = ["client_for", "local_cluster", "evaluate_population", "run_tasks", "n_worker_threads",
+__all__ = ["client_for", "local_cluster", "evaluate_population", "evaluate_problem", "run_tasks", "n_worker_threads",
            "default_chunk_size", "check_chunk_size", "DEFAULT_RETRIES", "DEFAULT_TIMEOUT"]
 
 log = logging.getLogger(__name__)
@@ -233,10 +234,10 @@ def evaluate_population(client, problem, X: np.ndarray, chunk_size: int | None =
     Parameters
     ----------
     client : distributed.Client
-    problem : hexa_sym.problems.hexa_problem.HexaProblem
+    problem : HexaProblem or RobotProblem
         Picklable problem; ``problem.evaluate_designs`` runs on the workers.
-    X : (n, 5) array
-        Designs [r_B, r_P, theta_P_deg, l1, l2] (metres, degrees).
+    X : (n, n_var) array
+        Designs in the problem's variables (the Hexa: [r_B, r_P, theta_P_deg, l1, l2], metres, degrees).
     chunk_size : int, optional
         Rows per task (default :func:`default_chunk_size`).
     retries : int
@@ -259,6 +260,19 @@ def evaluate_population(client, problem, X: np.ndarray, chunk_size: int | None =
     if not parts:
         return problem.evaluate_designs(X)[:2]
     return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+
+def evaluate_problem(problem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(F, G) of a population: on ``problem.executor`` (a Client) in chunks of ``problem.chunk_size`` when
+    it is set (:func:`evaluate_population`), else by ``problem.evaluate_designs`` in this process.
+
+    The one evaluation path of every problem's pymoo ``_evaluate``: the results are bitwise the same.
+    """
+    executor = getattr(problem, "executor", None)
+    if executor is not None:
+        return evaluate_population(executor, problem, X, getattr(problem, "chunk_size", None))
+    F, G, _ = problem.evaluate_designs(X)
+    return F, G
 
 
 # ------------------------------------------------------------------------------ whole runs

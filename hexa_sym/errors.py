@@ -18,7 +18,8 @@ class InvalidPoseError(HexaError, ValueError):
 
 
 class PoseOutsideDomainError(InvalidPoseError):
-    """A pose outside the model's domain: the platform at or below the base plane (z ≤ 0 for the Hexa)."""
+    """A pose outside the robot's domain: the platform centre on the base plane or on the other side of it
+    than the robot's ``domain_side`` (z ≤ 0 for a robot above its base, z ≥ 0 for one hanging below it)."""
 
 
 class InvalidOptionError(HexaError, ValueError):

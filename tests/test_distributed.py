@@ -26,9 +26,17 @@ from hexa_sym.compiled.cache import cache_dir
 from hexa_sym.distributed import client_for, evaluate_population, run_tasks
 from hexa_sym.errors import InvalidDesignError, InvalidOptionError, SchedulerUnreachableError
 from hexa_sym.compiled.evaluator import get_evaluator
+from hexa_sym import problems
 from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.robots import ROBOTS
+from hexa_sym.workspace import make_grid
 
 ROOT = Path(hexa_sym.__file__).resolve().parents[1]
+#: One problem of the suite per registered robot (the one on the smallest grid): a robot added to the
+#: registry and the suite is tested here without a change.
+ROBOT_PROBLEMS = {robot: min((n for n, s in problems.PROBLEMS.items() if s.robot == robot),
+                             key=lambda n: make_grid(problems.PROBLEMS[n].grid).n, default=None)
+                  for robot in ROBOTS}
 
 
 def _free_port() -> int:
@@ -43,6 +51,9 @@ class Cluster:
     def __init__(self, tmp: Path):
         self.tmp = tmp
         get_evaluator()                       # the library exists in this process's cache ...
+        for name in ROBOT_PROBLEMS.values():  # (every robot's: the workers need not build one)
+            p = problems.get(name)
+            p.evaluate_designs(((p.xl + p.xu) / 2)[None, :])
         self.cache = tmp / "worker-cache"     # ... and is copied into the workers' own cache
         shutil.copytree(cache_dir(), self.cache, ignore=shutil.ignore_patterns("*.lock", "tmp*", ".*"))
         self.env = dict(os.environ, HEXA_SYM_CACHE_DIR=str(self.cache),
@@ -145,6 +156,22 @@ def test_population_chunks_bitwise_equal(client, cluster):
     pd = HexaProblem(grid="cells:3", mode="realistic", executor=client, chunk_size=64)
     out = pd.evaluate(X, return_as_dictionary=True)
     assert out["F"].tobytes() == F0.tobytes() and out["G"].tobytes() == G0.tobytes()
+
+
+@pytest.mark.parametrize("robot", list(ROBOTS))
+def test_every_robot_evaluates_on_the_workers(client, robot):
+    """optimize(problem=..., executor=client) sends every population to the workers, for every robot of
+    the registry, and ends with the local run's front (bitwise)."""
+    name = ROBOT_PROBLEMS[robot]
+    assert name is not None, f"robot {robot} has no problem in hexa_sym.problems"
+    kw = dict(algo="nsga2", problem=name, budget=40, seed=4, pop_size=20)
+    local = hexa_sym.optimize(**kw)
+    with distributed.get_task_stream(client=client) as ts:
+        res = hexa_sym.optimize(**kw, executor=client, chunk_size=5)
+    chunks = [t for t in ts.data if "_evaluate_chunk" in str(t["key"])]
+    assert len(chunks) >= 40 // 5                  # each population of 20 in 4 chunks, on the workers
+    assert res.X.tobytes() == local.X.tobytes() and res.F.tobytes() == local.F.tobytes()
+    assert res.n_evals == local.n_evals
 
 
 def test_optimize_survives_a_killed_worker(client, cluster):

@@ -145,14 +145,16 @@ def local_indices(design, poses, *, options: ModelOptions | dict | None = None,
     InvalidOptionError
         an unknown ``robot`` (the message lists the valid names).
     PoseOutsideDomainError
-        (an :class:`InvalidPoseError`) for a pose with the platform at or below the base plane, z ≤ 0.
+        (an :class:`InvalidPoseError`) for a pose with the platform centre on the base plane or on the other
+        side of it than the robot's ``domain_side`` (the Hexa, the Gough–Stewart platform: z ≤ 0), for
+        every robot alike (:func:`hexa_sym.robots.poses.check_pose_domain`).
     """
     from hexa_sym.indices.robot_indices import resolve_robot, robot_local_indices
     name = resolve_robot(design, robot)
     if not get_robot(name).hand_tuned:
         return robot_local_indices(design, poses, name, backend=backend, options=options, **option_kwargs)
     d = _as_design(design)
-    q = check_pose_domain(as_poses(poses))
+    q = check_pose_domain(as_poses(poses), get_robot(name).model())     # the robot's side of the base plane
     ev = get_evaluator(as_options(options, **option_kwargs), backend)
     return LocalIndices(**ev.local(d.params(), q))
 
@@ -186,6 +188,7 @@ def global_indices(designs, grid="paper", *, options: ModelOptions | dict | None
     n_threads = check_n_threads(n_threads)
     P, valid = design_params_array(designs)
     g: Grid = make_grid(grid)
+    check_pose_domain(g.poses, get_robot(name).model())
     ev = get_evaluator(as_options(options, **option_kwargs), backend)
     res = ev.global_quantities(P, g.poses, g.weights, n_threads=n_threads)
     return GlobalIndices(**res, valid=valid, grid=g.name)

@@ -44,6 +44,7 @@ from hexa_sym.compiled.evaluator import Backend, get_evaluator
 from hexa_sym.indices import GlobalIndices
 from hexa_sym.robots.hexa.options import as_options
 from hexa_sym.robots.hexa.contract import hexa_model
+from hexa_sym.robots.poses import check_pose_domain
 from hexa_sym.workspace import make_grid
 
 Mode = Literal["paper", "realistic"]
@@ -206,6 +207,7 @@ def constraint_values(designs, grid="paper", *, mode: Mode = "paper", limits: Co
         X = np.asarray(designs, float).reshape(-1, 5)
     P, valid = design_params_array(designs)
     g = make_grid(grid)
+    check_pose_domain(g.poses, get_robot(name).model())
     res = get_evaluator(as_options(options), backend).global_quantities(P, g.poses, g.weights, n_threads)
     ix = GlobalIndices(**res, valid=valid, grid=g.name)
     G = evaluate_constraints(ix, X, P, mode, limits)

@@ -15,7 +15,7 @@ import numpy as np
 from hexa_sym.errors import InvalidDesignError, InvalidOptionError
 from hexa_sym.indices import ResultMapping
 from hexa_sym.robots.hexa.options import ModelOptions, as_options
-from hexa_sym.robots.poses import as_poses
+from hexa_sym.robots.poses import as_poses, check_pose_domain
 from hexa_sym.workspace import make_grid
 from hexa_sym.robots import ROBOTS, get_robot, robot_of
 from hexa_sym.robots.base import RobotModel
@@ -130,6 +130,7 @@ def robot_local_indices(design, poses, robot: str, *, backend: str = "compiled",
     if not valid[0]:
         model.check_params(P[0])        # raises quoting the broken rule
     q = as_poses(poses)
+    check_pose_domain(q, model)          # the one domain rule: the robot's side of the base plane
     N = len(q)
     pq = _evaluator(model, backend).pose_quantities(P, q)
     full = model.functions()["full"].map(N)
@@ -160,6 +161,7 @@ def robot_global_indices(designs, grid, robot: str, *, backend: str = "compiled"
     model = get_robot(robot).model()
     P, valid = design_rows(designs, model)
     g = make_grid(grid)
+    check_pose_domain(g.poses, model)
     res = _evaluator(model, backend).global_quantities(P, g.poses, g.weights, fold=fold)
     names = [q.name for q in model.quantities]
     return RobotGlobalIndices(**{k: v for k, v in res.items() if k not in names},

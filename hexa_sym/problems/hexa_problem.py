@@ -17,11 +17,13 @@ from pymoo.core.problem import Problem
 
 from hexa_sym.indices.constraints import ConstraintLimits, Mode, constraint_names, evaluate_constraints
 from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, design_params_array
-from hexa_sym.distributed import check_chunk_size
+from hexa_sym.distributed import check_chunk_size, evaluate_problem
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.compiled.evaluator import Backend, get_evaluator
 from hexa_sym.indices import GlobalIndices
 from hexa_sym.robots.hexa.options import as_options, check_n_threads
+from hexa_sym.problems.robot_problem import check_domain
+from hexa_sym.robots.hexa.contract import hexa_model
 from hexa_sym.workspace import make_grid
 
 log = logging.getLogger(__name__)
@@ -52,7 +54,7 @@ class HexaProblem(Problem):
                  executor=None, chunk_size: int | None = None):
         if mode not in ("paper", "realistic"):
             raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
-        self.grid = make_grid(grid)
+        self.grid = check_domain(make_grid(grid), hexa_model())
         self.mode = mode
         self.limits = limits or ConstraintLimits()
         self.model_options = as_options(options)
@@ -94,11 +96,7 @@ class HexaProblem(Problem):
         return F, G, ix
 
     def _evaluate(self, X, out, *args, **kwargs):
-        if self.executor is not None:
-            from hexa_sym.distributed import evaluate_population
-            F, G = evaluate_population(self.executor, self, X, self.chunk_size)
-        else:
-            F, G, _ = self.evaluate_designs(X)
+        F, G = evaluate_problem(self, X)          # on the executor's workers when one is set
         self.n_evaluated += len(F)
         out["F"] = F
         out["G"] = G

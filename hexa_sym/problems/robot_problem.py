@@ -12,12 +12,21 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.problem import Problem
 
+from hexa_sym.distributed import check_chunk_size, evaluate_problem
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.robots import get_robot
+from hexa_sym.robots.poses import check_pose_domain
 from hexa_sym.compiled.generic import BACKENDS
 from hexa_sym.indices.robot_constraints import robot_constraint_matrix, robot_constraint_names
 from hexa_sym.indices.robot_indices import RobotGlobalIndices, robot_global_indices
 from hexa_sym.workspace import make_grid
+
+
+def check_domain(grid, model):
+    """``grid``, if every pose of it is on the side of the base plane of ``model`` (a RobotModel; the one
+    domain rule, :func:`hexa_sym.robots.poses.check_pose_domain`); else PoseOutsideDomainError."""
+    check_pose_domain(grid.poses, model)
+    return grid
 
 
 class RobotProblem(Problem):
@@ -34,17 +43,26 @@ class RobotProblem(Problem):
     index_floors : (float, float), optional
         Floors of 1/k_J and 1/k_M (default the robot model's ``index_floors``).
     xl, xu : optional bounds (default the robot's optimisation box)
+    executor : distributed.Client, optional
+        Evaluate each population in chunks on this client's Dask workers, as
+        :class:`~hexa_sym.problems.hexa_problem.HexaProblem` does (:func:`hexa_sym.distributed.evaluate_problem`;
+        the results are bitwise equal). Not pickled.
+    chunk_size : int, optional
+        Designs per Dask task (default: two chunks per worker thread).
     """
 
     def __init__(self, robot: str = "gough-stewart", grid="paper", backend: str = "compiled", n_threads: int = 1,
-                 index_floors: tuple[float, float] | None = None, xl=None, xu=None):
+                 index_floors: tuple[float, float] | None = None, xl=None, xu=None, executor=None,
+                 chunk_size: int | None = None):
         if backend not in BACKENDS:
             raise InvalidOptionError(f"backend must be one of {BACKENDS}, got {backend!r}")
         self.robot = get_robot(robot).name
         self.model = get_robot(robot).model()
-        self.grid = make_grid(grid)
+        self.grid = check_domain(make_grid(grid), self.model)
         self.backend = backend
         self.n_threads = int(n_threads)
+        self.executor = executor
+        self.chunk_size = check_chunk_size(chunk_size)
         self.index_floors = tuple(self.model.index_floors if index_floors is None else index_floors)
         self.constraint_names = robot_constraint_names(self.model)
         lo, hi = self.model.bounds
@@ -54,6 +72,16 @@ class RobotProblem(Problem):
         self.var_names = tuple(v.name for v in self.model.variables)
         #: Number of design rows this problem has evaluated through pymoo (the true evaluation count).
         self.n_evaluated = 0
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["executor"] = None        # a live connection; never part of a checkpoint or a task
+        return state
+
+    def __setstate__(self, state):
+        state.setdefault("executor", None)
+        state.setdefault("chunk_size", None)
+        self.__dict__.update(state)
 
     def evaluate_designs(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, RobotGlobalIndices]:
         """(F (n, 2) as −η with infeasible/missing -> 0, G (n, k), the RobotGlobalIndices) for X (n, n_var)."""
@@ -66,7 +94,7 @@ class RobotProblem(Problem):
         return F, G, ix
 
     def _evaluate(self, X, out, *args, **kwargs):
-        F, G, _ = self.evaluate_designs(X)
+        F, G = evaluate_problem(self, X)          # on the executor's workers when one is set
         self.n_evaluated += len(F)
         out["F"] = F
         out["G"] = G

@@ -40,15 +40,21 @@ def as_poses(poses) -> np.ndarray:
     return a
 
 
-def check_pose_domain(poses: np.ndarray) -> np.ndarray:
-    """Refuse poses outside the model's domain: the platform centre at or below the base plane.
+def check_pose_domain(poses: np.ndarray, side=1) -> np.ndarray:
+    """Refuse poses outside a robot's domain: the platform centre on the base plane or on the wrong side.
 
-    The Hexa's base joints lie in the plane z = 0 and the arms swing above it; for z ≤ 0 the inverse
-    kinematics still has formal solutions (e.g. θ = −198° at z = −0.3 m) that describe no real robot.
+    One rule for every robot, from the contract's :attr:`~hexa_sym.robots.base.RobotModel.domain_side`:
+    side +1 (the Hexa, the Gough–Stewart platform) needs the platform centre above the base plane, z > 0;
+    side −1 (a robot hanging below its base, such as the Delta) needs it below, z < 0. On the plane or on
+    the other side the inverse kinematics may still have formal solutions (the Hexa's θ = −198° at
+    z = −0.3 m, a mirrored Gough–Stewart leg) that describe no real robot.
 
     Parameters
     ----------
     poses : (N, 6) [x, y, z (m), rx, ry, rz (rad)], as returned by :func:`as_poses`
+    side : {+1, −1} or RobotModel
+        The side of the base plane the platform must be on, or a model (its ``domain_side`` and its
+        ``name``, for the message).
 
     Returns
     -------
@@ -57,14 +63,20 @@ def check_pose_domain(poses: np.ndarray) -> np.ndarray:
     Raises
     ------
     PoseOutsideDomainError
-        naming the offending poses.
+        naming the offending poses, the robot and its side.
     """
-    bad = ~(poses[:, 2] > 0.0)
+    who = f"the {side.name} model" if hasattr(side, "domain_side") else "the model"
+    side = getattr(side, "domain_side", side)
+    if side not in (1, -1):
+        raise ValueError(f"domain side must be +1 (above the base plane) or -1 (below it), got {side!r}")
+    z = poses[:, 2]
+    bad = ~(z > 0.0) if side == 1 else ~(z < 0.0)
     if bad.any():
         idx = np.flatnonzero(bad)
+        where, need, rel = ("below", "above", ">") if side == 1 else ("above", "below", "<")
         raise PoseOutsideDomainError(
-            f"pose(s) {idx[:10].tolist()} have z = {poses[idx[0], 2]:g} m at or below the base plane: the "
-            f"Hexa model needs the platform above the base, z > 0 m")
+            f"pose(s) {idx[:10].tolist()} have z = {z[idx[0]]:g} m, at or {where} the base plane: {who} needs "
+            f"the platform {need} the base, z {rel} 0 m; give poses with z {rel} 0")
     return poses
 
 
