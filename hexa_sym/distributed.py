@@ -53,6 +53,8 @@ DEFAULT_RETRIES = 3
 DEFAULT_TIMEOUT = 5.0
 #: Chunks per worker thread when no chunk size is given (more chunks: less lost work per killed worker).
 CHUNKS_PER_THREAD = 2
+#: Local worker processes per CPU core at most (``workers=N``): more only queue for the same cores.
+MAX_WORKERS_PER_CORE = 4
 
 
 def _dask():
@@ -70,7 +72,31 @@ def _check_workers(workers) -> int | None:
         return None
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or int(workers) < 1:
         raise InvalidOptionError(f"workers must be a positive integer, got {workers!r}")
+    import os
+    most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+    if int(workers) > most:
+        raise InvalidOptionError(f"workers={int(workers)} local worker processes is more than {MAX_WORKERS_PER_CORE} "
+                                 f"per CPU core of this machine ({most}); give at most {most}, or start a Dask "
+                                 "cluster on more machines and give its scheduler address instead")
     return int(workers)
+
+
+def _check_address(address: str, dist) -> str:
+    """A scheduler address Dask can parse (``tcp://HOST:PORT``, ``HOST:PORT``, ``tls://...``), else an error."""
+    from distributed.comm import parse_address
+    from distributed.comm.addressing import parse_host_port
+    from distributed.comm.registry import get_backend
+    try:
+        scheme, loc = parse_address(address)
+        get_backend(scheme)
+        if scheme == "inproc":
+            raise ValueError("an inproc address names a scheduler inside one process, never another one")
+        if scheme in ("tcp", "tls", "ws", "wss"):
+            parse_host_port(loc)
+    except (ValueError, TypeError) as exc:
+        raise InvalidOptionError(f"scheduler address {address!r} is not a Dask address ({exc}); give "
+                                 "tcp://HOST:PORT (e.g. tcp://127.0.0.1:8786)") from None
+    return address
 
 
 @contextlib.contextmanager
@@ -120,9 +146,10 @@ def client_for(workers: int | None = None, scheduler: str | None = None, executo
         address = str(scheduler).strip()
         if not address:
             raise InvalidOptionError("scheduler address is empty; give tcp://HOST:PORT")
+        _check_address(address, dist)
         try:
             client = dist.Client(address, timeout=timeout, set_as_default=False)
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:
             raise SchedulerUnreachableError(
                 f"no Dask scheduler answered at {address} within {timeout:g} s ({exc}); start one with "
                 "'dask scheduler' and give its address (tcp://HOST:PORT), or use --workers N for a local "

@@ -125,3 +125,50 @@ def test_cli_reference_problem_without_a_front_and_unreachable_scheduler_exit_2(
     assert main(["reference", "--out", "unused", "--problem", "hexa-paper", "--scheduler", "tcp://127.0.0.1:9"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no Dask scheduler answered" in err
+
+
+def _damaged(doc: dict, how: str):
+    doc = json.loads(json.dumps(doc))
+    if how == "garbage":
+        return "{not json"
+    if how == "list":
+        return [1, 2]
+    if how == "no-X":
+        del doc["X"]
+    elif how == "short-X":
+        doc["X"] = doc["X"][:-1]
+    elif how == "F-columns":
+        doc["F"] = [row[:1] for row in doc["F"]]
+    elif how == "F-null":
+        doc["F"][0][0] = None
+    elif how == "no-info":
+        del doc["info"]
+    elif how == "other-problem":                   # another problem's cache copied under this file name
+        doc["key"] = "0" * 64
+    elif how == "wrong-columns":                   # this key, but the design columns of another robot
+        doc["X"] = [row + [0.0] for row in doc["X"]]
+    return json.dumps(doc)
+
+
+DAMAGE = ["garbage", "list", "no-X", "short-X", "F-columns", "F-null", "no-info", "other-problem", "wrong-columns"]
+
+
+@pytest.mark.slow
+def test_damaged_or_foreign_cache_entries_are_recomputed(cache, tiny_defaults, tmp_path, capsys, caplog):
+    """A cache entry that is not a front of this problem (damaged, truncated, another key) is never loaded:
+    a warning, then the front is recomputed and the entry replaced; `hexa reference` exits 0."""
+    first = hexa_sym.reference_front("hexa-paper", workers=1)
+    path = first.info["cache_file"]
+    good = json.loads(open(path).read())
+    for how in DAMAGE:
+        open(path, "w").write(json.dumps(_damaged(good, how)) if how == "list" else _damaged(good, how))
+        with caplog.at_level("WARNING", logger="hexa_sym.optim.reference"):
+            caplog.clear()
+            assert ref_mod._load(ref_mod.Path(path), good["key"]) is None, how
+        assert "recomputing" in caplog.text, how
+    open(path, "w").write(_damaged(good, "short-X"))
+    assert main(["reference", "--out", str(tmp_path / "ref"), "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "damaged" in err and "Traceback" not in err
+    again = hexa_sym.reference_front("hexa-paper", workers=1)
+    assert again.info["cached"] is True and np.array_equal(again.F, first.F)

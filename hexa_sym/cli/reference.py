@@ -21,6 +21,8 @@ def cmd_reference(args) -> int:
         if args.levels < 1:
             raise CliError("--levels needs a positive number of levels per sweep")
         settings["n_levels"] = args.levels
+    from hexa_sym.serialize import ensure_output_dir
+    ensure_output_dir(args.out)           # an unusable --out fails now, not after the computation
     bar = None
     if not args.quiet and sys.stderr.isatty():
         from tqdm.auto import tqdm

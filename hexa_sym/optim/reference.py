@@ -321,16 +321,32 @@ def _load(path: Path, key: str) -> OptimizeResult | None:
     except (OSError, ValueError) as exc:
         log.warning("reference front cache %s unreadable (%s); recomputing", path, exc)
         return None
-    if doc.get("key") != key:
+    if not isinstance(doc, dict) or doc.get("key") != key:
         log.warning("reference front cache %s has another key; recomputing", path)
         return None
-    G = doc.get("G")
-    res = OptimizeResult(np.array(doc["X"], float), np.array(doc["F"], float),
-                         None if G is None else np.array(G, float), int(doc["n_evals"]),
-                         float(doc["wall_time"]), "reference", None, [], doc["info"])
+    try:
+        res = _cached_result(doc)
+    except (KeyError, TypeError, ValueError) as exc:
+        log.warning("reference front cache %s is damaged (%s: %s); recomputing", path, type(exc).__name__, exc)
+        return None
     res.info.update(cached=True, cache_file=str(path), load_time=time.perf_counter() - t0)
     log.info("reference front %s loaded from %s", res.info.get("problem"), path)
     return res
+
+
+def _cached_result(doc: dict) -> OptimizeResult:
+    """The front of a cache document, checked: X (n, n_var), F (n, 2) finite, G (n, k) or None, counts."""
+    X, F = np.array(doc["X"], float), np.array(doc["F"], float)
+    G = None if doc.get("G") is None else np.array(doc["G"], float)
+    info = doc["info"]
+    n_var = len(front_csv_columns(info["problem"])) - 2
+    if F.ndim != 2 or F.shape[1:] != (2,) or len(F) == 0 or not np.isfinite(F).all():
+        raise ValueError(f"F has shape {F.shape} (expected (n, 2), finite, n >= 1)")
+    if X.shape != (len(F), n_var):
+        raise ValueError(f"X has shape {X.shape} (expected {(len(F), n_var)})")
+    if G is not None and (G.ndim != 2 or len(G) != len(F)):
+        raise ValueError(f"G has shape {G.shape} (expected ({len(F)}, k))")
+    return OptimizeResult(X, F, G, int(doc["n_evals"]), float(doc["wall_time"]), "reference", None, [], info)
 
 
 def write_reference(res: OptimizeResult, out) -> list[Path]:
