@@ -71,6 +71,14 @@ def test_version(capsys):
     (["evaluate", "--design", P60 + ",density=-1"], ["density", "kg/m³"]),
     (["optimize", "--resume", "no/such/run"], ["not a run directory"]),
     (["optimize", "--algo", "nsga2", "--trust"], ["--resume"]),
+    # Dask options: refused before anything connects or starts
+    (["optimize", "--algo", "moba", "--budget", "100", "--scheduler", "bogus"], ["'bogus'", "tcp://HOST:PORT"]),
+    (["optimize", "--algo", "moba", "--budget", "100", "--scheduler", "http://127.0.0.1:1"], ["'http'"]),
+    (["optimize", "--algo", "moba", "--budget", "100", "--scheduler", "tcp://localhost"], ["missing port"]),
+    (["optimize", "--algo", "moba", "--budget", "100", "--scheduler", "inproc://x"], ["inproc"]),
+    (["reference", "--out", "x", "--scheduler", "bogus"], ["not a Dask address"]),
+    (["optimize", "--algo", "moba", "--budget", "100", "--workers", "100000"], ["100000", "per CPU core"]),
+    (["compare", "--out", "x", "--workers", "100000"], ["100000", "at most"]),
 ])
 def test_bad_input_is_one_line_status_2(argv, words, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -80,7 +88,7 @@ def test_bad_input_is_one_line_status_2(argv, words, capsys, tmp_path, monkeypat
 
 @pytest.mark.parametrize("cmd", [
     ["codegen"], ["figures", "--quick"], ["optimize", "--algo", "nsga2", "--budget", "100"],
-    ["compare", "--budget", "100", "--seeds", "1"]])
+    ["compare", "--budget", "100", "--seeds", "1"], ["reference", "--problem", "hexa-paper", "--levels", "2"]])
 @pytest.mark.parametrize("where", ["file", "below_file", "read_only", "not_creatable"])
 def test_unusable_out_is_one_line_status_2(cmd, where, tmp_path, capsys, monkeypatch):
     f = tmp_path / "afile"

@@ -70,7 +70,7 @@ def test_ctrl_c_stops_hexa_reference(tmp_path, group):
     before = {p: p.stat().st_mtime_ns for p in ref_dir.glob("hexa-paper-*")} if ref_dir.is_dir() else {}
     status, dt, err = _interrupt(["reference", "--problem", "hexa-paper", "--refresh", "--out", str(out)], group)
     _check_one_line(status, dt, err)
-    assert not out.exists()                                      # no front.csv, no reference.json
+    assert not out.exists() or not any(out.iterdir())            # no front.csv, no reference.json
     after = {p: p.stat().st_mtime_ns for p in ref_dir.glob("*hexa-paper-*")} if ref_dir.is_dir() else {}
     assert after == before                                       # no new, replaced or temporary cache entry
 
