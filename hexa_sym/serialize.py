@@ -140,6 +140,18 @@ def atomic_write_bytes(path, data: bytes, fsync: bool = True, mode: int = 0o644)
         raise
 
 
+def atomic_savefig(fig, path, **kwargs) -> None:
+    """``fig.savefig(path, **kwargs)`` rendered in memory and written atomically (:func:`atomic_write_bytes`):
+    a figure interrupted halfway (Ctrl-C, a full disk) leaves the old file or none, never a truncated one.
+    The format is the suffix of ``path`` unless ``format=`` is given."""
+    import io
+    path = Path(path)
+    buf = io.BytesIO()
+    kwargs.setdefault("format", path.suffix.lstrip(".") or None)
+    fig.savefig(buf, **kwargs)
+    atomic_write_bytes(path, buf.getvalue())
+
+
 def atomic_write_text(path, text: str, fsync: bool = True) -> None:
     """:func:`atomic_write_bytes` of UTF-8 text."""
     atomic_write_bytes(path, text.encode("utf-8"), fsync)

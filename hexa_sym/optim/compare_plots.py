@@ -14,6 +14,7 @@ from hexa_sym.robots.hexa.paper import TABLE2
 from hexa_sym.plotstyle import ETA_J_LABEL, ETA_M_LABEL, TABLE2_PRINTED, TABLE2_REEVALUATED
 from hexa_sym.optim.algorithms import algo_label
 from hexa_sym.optim.metrics import hypervolume, igd_plus
+from hexa_sym.serialize import atomic_savefig
 
 __all__ = ["plot_fronts", "plot_anytime", "ALGO_STYLE", "GAP_FLOOR", "run_front"]
 
@@ -91,7 +92,7 @@ def plot_fronts(path: Path, c, algos=None, snapshot: int | None = None, title: s
     ax.set_title(title or f"Fronts ({ev}) over the reference front")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="lower left")
-    fig.savefig(path, dpi=150)
+    atomic_savefig(fig, path, dpi=150)
     return path
 
 
@@ -150,5 +151,5 @@ def plot_anytime(path: Path, c, algos=None) -> Path:
                  f"{'union fallback' if c.fallback else 'reference front'})", fontsize=9)
     a2.set_title("IGD+ of the archive (normalised by the reference front's range)", fontsize=9)
     a1.legend(fontsize=6.5, loc="lower left")
-    fig.savefig(path, dpi=150)
+    atomic_savefig(fig, path, dpi=150)
     return path

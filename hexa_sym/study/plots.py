@@ -9,6 +9,7 @@ import numpy as np
 from hexa_sym.indices.constraints import ConstraintLimits
 from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER
 from hexa_sym.plotstyle import TABLE2_PRINTED, TABLE2_REEVALUATED
+from hexa_sym.serialize import atomic_savefig
 from hexa_sym.study.config import COLORS, COLUMN_WIDTH, PARAMS, PLANES
 
 
@@ -22,7 +23,7 @@ def mpl():
 def _save(fig, out: Path, stem: str, written: list[Path]) -> None:
     for ext in ("png", "pdf"):
         p = out / f"{stem}.{ext}"
-        fig.savefig(p)
+        atomic_savefig(fig, p)            # never a truncated file (Ctrl-C halfway)
         written.append(p)
     mpl().close(fig)
 
