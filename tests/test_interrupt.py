@@ -75,6 +75,16 @@ def test_ctrl_c_stops_hexa_reference(tmp_path, group):
     assert after == before                                       # no new, replaced or temporary cache entry
 
 
+@pytest.mark.slow
+def test_ctrl_c_stops_hexa_reference_on_a_local_dask_cluster(tmp_path):
+    """The sweeps run as Dask tasks in worker processes of a local cluster: they are killed, not awaited."""
+    out = tmp_path / "ref"
+    status, dt, err = _interrupt(["reference", "--problem", "hexa-paper", "--no-cache", "--workers", "2", "--out",
+                                  str(out)], group=True, after=4.0)
+    _check_one_line(status, dt, err)
+    assert not any(out.iterdir())
+
+
 @pytest.mark.parametrize("command", ["optimize", "compare"])
 def test_ctrl_c_stops_optimize_and_compare_in_ipopt(tmp_path, command):
     out = tmp_path / "out"
