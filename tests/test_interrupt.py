@@ -96,3 +96,34 @@ def test_ctrl_c_stops_optimize_and_compare_in_ipopt(tmp_path, command):
     files = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
     run = "" if command == "optimize" else "runs/eps-ipopt/"
     assert files == [run + "lock", run + "manifest.json"], files    # no front, summary or table of half a run
+
+
+def test_solving_defers_sigint_to_the_end_of_the_solve():
+    """Inside a solve SIGINT only sets the flag (what the callbacks read); it is raised when the solve ends,
+    and a program's own handler gets it; outside a solve the handler is the one before."""
+    from hexa_sym.optim.eps_ipopt import interrupt
+    before = signal.getsignal(signal.SIGINT)
+    with pytest.raises(KeyboardInterrupt):
+        with interrupt.solving():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            assert interrupt.requested()               # not raised inside: the callbacks see the flag
+    assert not interrupt.requested() and signal.getsignal(signal.SIGINT) is before
+    got = []
+    old = signal.signal(signal.SIGINT, lambda s, f: got.append(s))
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with interrupt.solving():
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.05)
+                raise RuntimeError("the solver failed on the skipped evaluations")
+        assert got == [signal.SIGINT]
+        with interrupt.solving():
+            pass                                       # no signal: nothing raised
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        with interrupt.solving():                      # an ignoring process keeps ignoring
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+        assert not interrupt.requested()
+    finally:
+        signal.signal(signal.SIGINT, old)

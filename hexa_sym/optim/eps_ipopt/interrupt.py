@@ -9,9 +9,9 @@ stop (``User_Requested_Stop``). When the solver returns, :func:`solving` restore
 :class:`KeyboardInterrupt`, which the caller (the ``hexa`` command: one line, exit status 2) handles as
 any other Ctrl-C. Outside a solve the usual handler raises at once.
 
-The handler is replaced only in the main thread and only while Python's default handler is installed
-(a program that ignores SIGINT, or handles it itself, keeps its own; so do the forked sweep workers,
-which ignore SIGINT and are stopped by their parent).
+The handler is replaced only in the main thread and only when a Python handler is installed (Python's
+default, or a program's own such as IPython's, which then gets the deferred signal); a process that
+ignores SIGINT keeps ignoring it (the forked sweep workers do: their parent stops them).
 """
 from __future__ import annotations
 
@@ -37,10 +37,11 @@ def _defer(signum, frame) -> None:
 
 @contextlib.contextmanager
 def solving() -> Iterator[None]:
-    """Context of one IPOPT solve: SIGINT sets :func:`requested`; at the end it raises KeyboardInterrupt."""
+    """Context of one IPOPT solve: SIGINT sets :func:`requested`; at the end it is delivered to the handler
+    that was installed before (Python's default raises KeyboardInterrupt)."""
     global _requested
-    install = (threading.current_thread() is threading.main_thread()
-               and signal.getsignal(signal.SIGINT) is signal.default_int_handler)
+    prev = signal.getsignal(signal.SIGINT) if threading.current_thread() is threading.main_thread() else None
+    install = callable(prev) and prev is not _defer          # not SIG_IGN / SIG_DFL, not nested
     if install:
         signal.signal(signal.SIGINT, _defer)
     try:
@@ -48,14 +49,21 @@ def solving() -> Iterator[None]:
     except Exception:
         if _requested:           # the solver failed on the skipped evaluations: report the interrupt
             _requested = False
-            raise KeyboardInterrupt from None
+            _deliver(prev)
         raise
     finally:
         if install:
-            signal.signal(signal.SIGINT, signal.default_int_handler)
+            signal.signal(signal.SIGINT, prev)
     if _requested:
         _requested = False
-        raise KeyboardInterrupt
+        _deliver(prev)
+
+
+def _deliver(prev) -> None:
+    """Hand the deferred SIGINT to the handler it was meant for (raise KeyboardInterrupt by default)."""
+    if callable(prev) and prev is not signal.default_int_handler and prev is not _defer:
+        prev(signal.SIGINT, None)
+    raise KeyboardInterrupt
 
 
 def ignore_in_worker() -> None:
