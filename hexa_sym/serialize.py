@@ -123,6 +123,8 @@ def atomic_write_bytes(path, data: bytes, fsync: bool = True, mode: int = 0o644)
     mode : int, default 0o644
         Permissions of the new file (``mkstemp`` would leave 0600).
     """
+    from hexa_sym.interrupt import check
+    check()                          # no file is written after a Ctrl-C, even one a library swallowed
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")

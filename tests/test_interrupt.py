@@ -24,16 +24,17 @@ HEXA = [sys.executable, "-m", "hexa_sym.cli"]
 SOLVING = "start designs screened"
 
 
-def _interrupt(args, group: bool, after: float = 1.0):
-    """Start ``hexa args -v``, wait until the solves run (+ ``after`` s), send SIGINT; (status, s, stderr)."""
-    proc = subprocess.Popen([*HEXA, *args, "-v"], env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+def _interrupt(args, group: bool, after: float = 1.0, when: str | None = SOLVING, env=ENV):
+    """Start ``hexa args -v``, wait until stderr shows ``when`` (None: at once), then ``after`` s, and send
+    SIGINT; (status, seconds to stop, stderr)."""
+    proc = subprocess.Popen([*HEXA, *args, "-v"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(proc.stderr), daemon=True)
     reader.start()
     try:
         t0 = time.monotonic()
-        while not any(SOLVING in ln for ln in lines):
+        while when is not None and not any(when in ln for ln in lines):
             assert proc.poll() is None, "".join(lines)
             assert time.monotonic() - t0 < 120, "".join(lines)
             time.sleep(0.02)
@@ -98,13 +99,27 @@ def test_ctrl_c_stops_optimize_and_compare_in_ipopt(tmp_path, command):
     assert files == [run + "lock", run + "manifest.json"], files    # no front, summary or table of half a run
 
 
+@pytest.mark.parametrize("when, after", [(None, 0.6), (None, 1.2), ("compiling ", 0.3)],
+                         ids=["model-0.6s", "model-1.2s", "compiler"])
+def test_ctrl_c_during_the_first_build_leaves_no_cache_entry(tmp_path, when, after):
+    """A fresh cache: Ctrl-C while the model and its C sources are generated (CasADi calls that would
+    swallow a KeyboardInterrupt) or while the compiler runs (threads, and the compiler's own passes)."""
+    cache = tmp_path / "cache"
+    env = dict(ENV, HEXA_SYM_CACHE_DIR=str(cache))
+    P60 = "r_B=0.1912,r_P=0.1498,theta_P=119.9891,l1=0.25,l2=0.4162"
+    status, dt, err = _interrupt(["evaluate", "--design", P60], group=False, after=after, when=when, env=env)
+    _check_one_line(status, dt, err)
+    left = sorted(p.name for p in cache.iterdir()) if cache.exists() else []
+    assert all(name.endswith(".lock") for name in left), left     # no library, no sidecar, no build folder
+
+
 def test_solving_defers_sigint_to_the_end_of_the_solve():
     """Inside a solve SIGINT only sets the flag (what the callbacks read); it is raised when the solve ends,
     and a program's own handler gets it; outside a solve the handler is the one before."""
-    from hexa_sym.optim.eps_ipopt import interrupt
+    from hexa_sym import interrupt
     before = signal.getsignal(signal.SIGINT)
     with pytest.raises(KeyboardInterrupt):
-        with interrupt.solving():
+        with interrupt.deferred():
             os.kill(os.getpid(), signal.SIGINT)
             time.sleep(0.05)
             assert interrupt.requested()               # not raised inside: the callbacks see the flag
@@ -113,15 +128,15 @@ def test_solving_defers_sigint_to_the_end_of_the_solve():
     old = signal.signal(signal.SIGINT, lambda s, f: got.append(s))
     try:
         with pytest.raises(KeyboardInterrupt):
-            with interrupt.solving():
+            with interrupt.deferred():
                 os.kill(os.getpid(), signal.SIGINT)
                 time.sleep(0.05)
                 raise RuntimeError("the solver failed on the skipped evaluations")
         assert got == [signal.SIGINT]
-        with interrupt.solving():
+        with interrupt.deferred():
             pass                                       # no signal: nothing raised
         signal.signal(signal.SIGINT, signal.SIG_IGN)
-        with interrupt.solving():                      # an ignoring process keeps ignoring
+        with interrupt.deferred():                      # an ignoring process keeps ignoring
             os.kill(os.getpid(), signal.SIGINT)
             time.sleep(0.05)
         assert not interrupt.requested()

@@ -292,6 +292,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     pipe, Ctrl-C) prints one line ``hexa: error: <what is wrong>; <what to do>`` on stderr and returns 2.
     Any other exception is a bug: one line saying so (the traceback with ``-v``), status 1.
     """
+    from hexa_sym import interrupt
+    with interrupt.cli_handler():        # remembers Ctrl-C, so that one a library swallowed still stops
+        return _main(argv, interrupt)
+
+
+def _main(argv, interrupt) -> int:
     verbose, command = 0, None
     try:
         ap = build_parser()
@@ -300,6 +306,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.quiet = bool(getattr(args, "quiet", False) or args.global_quiet)
         _configure_logging(verbose, args.quiet)
         status = int(args.func(args) or 0)
+        interrupt.check()
         sys.stdout.flush()
         return status
     except SystemExit as exc:            # --help, --version

@@ -65,7 +65,8 @@ def _csrc(name: str) -> str:
 def generate_c(name: str, functions, header: bool = True) -> dict[str, str]:
     """C source of CasADi ``functions`` generated together as ``name.c``, and their header ``name.h``
     unless ``header`` is False (file name -> text)."""
-    with tempfile.TemporaryDirectory() as tmp:
+    from hexa_sym import interrupt
+    with tempfile.TemporaryDirectory() as tmp, interrupt.deferred():   # CasADi would swallow Ctrl-C
         cg = ca.CodeGenerator(name, {"with_header": bool(header)})
         for f in functions:
             cg.add(f)

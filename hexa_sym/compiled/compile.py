@@ -45,16 +45,18 @@ import os
 import pathlib
 import re
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from typing import Mapping, Sequence
 
 from hexa_sym.compiled import cache
 
 from hexa_sym.compiled import toolchain
 from hexa_sym.compiled.cache import CACHE_DIR_ENV, cache_dir
+from hexa_sym import interrupt
 from hexa_sym.errors import CompilerUnavailableError
 from hexa_sym.serialize import atomic_write_text
 from hexa_sym.compiled.toolchain import COMPILE_TIMEOUT, CompilationError, compiler_version, default_cflags, find_compiler
@@ -204,6 +206,8 @@ def _run_compiler(argv: list[str], cwd: pathlib.Path, stem: str, what: str) -> s
             f"compiling {stem} timed out after {COMPILE_TIMEOUT:.0f} s: {' '.join(argv)}") from exc
     except OSError as exc:
         raise CompilerUnavailableError(f"cannot run the C compiler {argv[0]}: {exc}") from exc
+    if proc.returncode == -signal.SIGINT:   # Ctrl-C reached the compiler first: an interrupt, not a failure
+        raise KeyboardInterrupt
     if proc.returncode != 0:
         output = "\n".join(t for t in (proc.stderr.strip(), proc.stdout.strip()) if t)
         raise CompilationError(
@@ -216,6 +220,7 @@ def _compile_into_cache(sources: dict[str, str], extra_files: dict[str, str], cm
                         flags: list[str], libs: list[str], file_cflags: dict[str, list[str]],
                         key: str, desc: dict, root: pathlib.Path, stem: str,
                         sidecar: pathlib.Path) -> pathlib.Path:
+    interrupt.check()        # a Ctrl-C that CasADi swallowed while generating the sources
     suffix = toolchain.library_suffix()
     build = pathlib.Path(tempfile.mkdtemp(prefix=f".build-{stem}-", dir=root))
     try:
@@ -237,9 +242,16 @@ def _compile_into_cache(sources: dict[str, str], extra_files: dict[str, str], cm
             # one object per source, in parallel (subprocess waits release the GIL), then link
             jobs = [([*cmd, *flags, *file_cflags.get(f, []), "-c", "-o", f"{f}.o", f], f) for f in compiled]
             workers = max(1, min(len(jobs), os.cpu_count() or 1))
+            toolchain.allow_running()
             with ThreadPoolExecutor(max_workers=workers) as pool:
-                futures = [pool.submit(_run_compiler, argv, build, stem, f) for argv, f in jobs]
-                messages += [fut.result() for fut in futures]  # re-raises the first failure
+                try:
+                    futures = [pool.submit(_run_compiler, argv, build, stem, f) for argv, f in jobs]
+                    while wait(futures, timeout=0.1).not_done:   # wake up: Ctrl-C is seen at once
+                        pass
+                    messages += [fut.result() for fut in futures]  # re-raises the first failure
+                except KeyboardInterrupt:     # before the pool's exit waits for its threads' compilers
+                    toolchain.kill_running()
+                    raise
             argv = [*cmd, *flags, "-o", out_name, *(f"{f}.o" for f in compiled), *libs]
             messages.append(_run_compiler(argv, build, stem, "link"))
         elapsed = time.perf_counter() - t0
@@ -254,6 +266,7 @@ def _compile_into_cache(sources: dict[str, str], extra_files: dict[str, str], cm
         lib_name = f"{stem}-{digest[:16]}{suffix}"
         lib = root / lib_name
         os.chmod(out, 0o755)  # never group/other-writable, whatever the umask (see hexa_sym.compiled.cache)
+        interrupt.check()     # no library without its sidecar after a Ctrl-C
         os.replace(out, lib)  # atomic; a same-named file has the same content
         meta = {
             "key": key,

@@ -34,6 +34,7 @@ import logging
 import os
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -87,11 +88,59 @@ def library_suffix() -> str:
     return ".so"
 
 
+#: The compiler processes running now (any thread): :func:`kill_running` stops them on Ctrl-C.
+_RUNNING: set = set()
+#: Set by :func:`kill_running` until :func:`allow_running`: no new compiler process starts meanwhile.
+_STOPPED = [False]
+
+
 def run_command(cmd: Sequence[str], cwd: str | os.PathLike | None = None,
          timeout: float = COMPILE_TIMEOUT) -> subprocess.CompletedProcess:
-    """Run ``cmd`` (no shell) capturing its text output; the one place the toolchain starts processes."""
-    return subprocess.run(list(cmd), cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                          text=True, errors="replace", timeout=timeout, check=False)
+    """Run ``cmd`` (no shell) capturing its text output; the one place the toolchain starts processes.
+
+    The command runs in a process group of its own (POSIX), so that a timeout or Ctrl-C kills the compiler
+    driver and the passes it started (``cc1``, ``as``, ``ld``), which would otherwise hold the output pipes
+    open until they finish.
+    """
+    posix = os.name == "posix"
+    with subprocess.Popen(list(cmd), cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                          errors="replace", start_new_session=posix) as proc:
+        _RUNNING.add(proc)
+        try:
+            if _STOPPED[0]:          # Ctrl-C while this one was starting
+                raise KeyboardInterrupt
+            out, err = proc.communicate(timeout=timeout)
+        except BaseException:        # a timeout, or Ctrl-C in this thread: the compiler goes too
+            _kill(proc)
+            proc.wait()
+            raise
+        finally:
+            _RUNNING.discard(proc)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def _kill(proc) -> None:
+    """Kill ``proc`` and its process group (the compiler's passes)."""
+    try:
+        if os.name == "posix":
+            os.killpg(proc.pid, signal.SIGKILL)
+        else:                        # pragma: no cover - Windows
+            proc.kill()
+    except OSError:
+        pass
+
+
+def allow_running() -> None:
+    """Let :func:`run_command` start processes again (at the start of a build)."""
+    _STOPPED[0] = False
+
+
+def kill_running() -> None:
+    """Kill every compiler process :func:`run_command` started that still runs, and start no new one until
+    :func:`allow_running` (after Ctrl-C: the compiler threads would otherwise run to their end)."""
+    _STOPPED[0] = True
+    for proc in list(_RUNNING):
+        _kill(proc)
 
 
 def compiler_version(compiler: str | Sequence[str] | None = None) -> str:

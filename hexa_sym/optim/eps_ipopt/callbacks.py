@@ -4,7 +4,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from hexa_sym.optim.eps_ipopt import interrupt
+from hexa_sym import interrupt
 from hexa_sym.optim.eps_ipopt.engine import IndexEngine
 
 __all__ = ["EngineCallback"]

@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 
 from hexa_sym.indices.constraints import ConstraintLimits
-from hexa_sym.optim.eps_ipopt import interrupt
+from hexa_sym import interrupt
 from hexa_sym.optim.eps_ipopt.callbacks import EngineCallback
 from hexa_sym.optim.eps_ipopt.engine import IndexEngine
 
@@ -136,7 +136,7 @@ class EpsNLP:
 
     def screen_rows(self, u: np.ndarray, threshold: float) -> tuple[int, ...]:
         """Indices of the rows (excluding the ε row) whose value at u is below ``threshold`` (or not finite)."""
-        with interrupt.solving():        # a call through the callbacks: Ctrl-C inside it is raised after it
+        with interrupt.deferred():        # a call through the callbacks: Ctrl-C inside it is raised after it
             r = np.asarray(self.rows(np.clip(u, 0, 1)), float).ravel()
         return tuple(int(i) for i in np.flatnonzero(~(r >= threshold)))
 
@@ -155,6 +155,7 @@ class EpsNLP:
         success, iterations, time, n_evals (engine evaluations of this solve), lam_g, lam_x, warm,
         smoothing, rows. A solve whose evaluation cap ran out has status :data:`BUDGET_STATUS`.
         """
+        interrupt.check()
         eng = self.engine
         if smoothing is not None:
             eng.set_smoothing(smoothing)
@@ -171,7 +172,7 @@ class EpsNLP:
         args = dict(x0=u0, p=0.0 if eps is None else eps, lbx=0.0, ubx=1.0, lbg=lbg, ubg=np.inf)
         if warm:
             args["lam_g0"], args["lam_x0"] = np.asarray(lam_g0, float)[sel], lam_x0
-        with interrupt.solving():        # Ctrl-C stops IPOPT, then raises KeyboardInterrupt here
+        with interrupt.deferred():        # Ctrl-C stops IPOPT, then raises KeyboardInterrupt here
             sol = solver(**args)
         st = solver.stats()
         status = str(st.get("return_status", "unknown"))

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import logging
 
-from hexa_sym.optim.eps_ipopt import interrupt
+from hexa_sym import interrupt
 
 __all__ = ["run_forked", "run_dask", "merge", "can_fork"]
 
