@@ -81,7 +81,7 @@ def _check_workers(workers) -> int | None:
     return int(workers)
 
 
-def _check_address(address: str, dist) -> str:
+def _check_address(address: str) -> str:
     """A scheduler address Dask can parse (``tcp://HOST:PORT``, ``HOST:PORT``, ``tls://...``), else an error."""
     from distributed.comm import parse_address
     from distributed.comm.addressing import parse_host_port
@@ -146,7 +146,7 @@ def client_for(workers: int | None = None, scheduler: str | None = None, executo
         address = str(scheduler).strip()
         if not address:
             raise InvalidOptionError("scheduler address is empty; give tcp://HOST:PORT")
-        _check_address(address, dist)
+        _check_address(address)
         try:
             client = dist.Client(address, timeout=timeout, set_as_default=False)
         except (OSError, TimeoutError, ValueError) as exc:
