@@ -369,7 +369,9 @@ def run_tasks(client, fn: Callable, jobs: Sequence[dict], names: Sequence[str] |
                 done += 1
                 bar.update(1)
                 out_log.info("%s: %s done (%d of %d)", desc, names[i], done, len(jobs))
-        except BaseException:
+        except KeyboardInterrupt:
+            raise                     # the client's close releases the tasks (a local cluster's workers are
+        except BaseException:         # killed at once): no cancel messages racing with the shutdown
             client.cancel(futures)
             raise
         return results
