@@ -126,7 +126,8 @@ def front_csv_columns(problem: str) -> tuple[str, ...]:
 
 def _exact_problem(spec: dict, options, limits, backend: str):
     """The exact evaluator of a problem: HexaProblem, or the contract robot's RobotProblem."""
-    if spec["robot"] == "hexa":
+    from hexa_sym.robots import get_robot
+    if get_robot(spec["robot"]).hand_tuned:          # the Hexa's own problem (mode, limits, options)
         from hexa_sym.problems.hexa_problem import HexaProblem
         return HexaProblem(grid=spec["grid"], mode=spec["mode"], limits=limits, options=options, backend=backend)
     from hexa_sym.problems.robot_problem import RobotProblem
@@ -207,7 +208,8 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
         raise InvalidOptionError(f"reference_front sets {', '.join(bad)} itself; pass a problem name, "
                                  f"options=, limits=, backend= or executor= instead")
     full = {**REFERENCE_SETTINGS, **PROBLEM_SETTINGS.get(problem, {}), "densify": DENSIFY, **settings}
-    hexa = spec["robot"] == "hexa"
+    from hexa_sym.robots import get_robot
+    hexa = get_robot(spec["robot"]).hand_tuned      # the Hexa: constraint limits of its own
     if not hexa and limits is not None:
         raise InvalidOptionError(f"limits= are the Hexa's; problem {problem!r} takes its floors from its robot")
     lim = (limits or ConstraintLimits()) if hexa else None
