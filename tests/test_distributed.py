@@ -172,6 +172,11 @@ def test_every_robot_evaluates_on_the_workers(client, robot):
     assert len(chunks) >= 40 // 5                  # each population of 20 in 4 chunks, on the workers
     assert res.X.tobytes() == local.X.tobytes() and res.F.tobytes() == local.F.tobytes()
     assert res.n_evals == local.n_evals
+    p = problems.get(name, executor=client, chunk_size=7)                 # the suite's problem itself
+    X = np.random.default_rng(1).uniform(p.xl, p.xu, (30, p.n_var))
+    out = p.evaluate(X, return_as_dictionary=True)
+    F0, G0, _ = problems.get(name).evaluate_designs(X)
+    assert out["F"].tobytes() == F0.tobytes() and out["G"].tobytes() == G0.tobytes()
 
 
 def test_optimize_survives_a_killed_worker(client, cluster):

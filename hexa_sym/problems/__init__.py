@@ -95,7 +95,8 @@ def spec(name: str) -> ProblemSpec:
     return PROBLEMS[name]
 
 
-def get(name: str, *, grid=None, backend: str = "compiled", n_threads: int = 1):
+def get(name: str, *, grid=None, backend: str = "compiled", n_threads: int = 1, executor=None,
+        chunk_size: int | None = None):
     """Build the named problem.
 
     Parameters
@@ -104,6 +105,10 @@ def get(name: str, *, grid=None, backend: str = "compiled", n_threads: int = 1):
     grid : optional grid spec overriding the problem's own (e.g. a finer quadrature of the same task)
     backend : {"compiled", "casadi"}
     n_threads : threads of the Hexa's compiled evaluator
+    executor : distributed.Client, optional
+        Evaluate every population on its Dask workers, whatever the robot (docs/distributed.md).
+    chunk_size : int, optional
+        Designs per Dask task (default: two chunks per worker thread).
 
     Returns
     -------
@@ -115,11 +120,13 @@ def get(name: str, *, grid=None, backend: str = "compiled", n_threads: int = 1):
     g = s.grid if grid is None else grid
     if s.robot == "hexa":
         from hexa_sym.problems.hexa_problem import HexaProblem
-        problem = HexaProblem(grid=g, mode=s.mode, backend=backend, n_threads=n_threads)
+        problem = HexaProblem(grid=g, mode=s.mode, backend=backend, n_threads=n_threads, executor=executor,
+                              chunk_size=chunk_size)
         problem.robot = "hexa"
     else:
         from hexa_sym.problems.robot_problem import RobotProblem
-        problem = RobotProblem(s.robot, grid=g, backend=backend, n_threads=n_threads)
+        problem = RobotProblem(s.robot, grid=g, backend=backend, n_threads=n_threads, executor=executor,
+                               chunk_size=chunk_size)
     problem.name = s.name
     problem.description = s.description
     problem.ref_point = np.array(s.ref_point)
