@@ -3,8 +3,9 @@
 Two kinds of work go to Dask workers:
 
 * **Population evaluation** (:func:`evaluate_population`): one population of designs is split into chunks
-  of ``chunk_size`` rows and each chunk is evaluated by
-  :meth:`hexa_sym.problems.hexa_problem.HexaProblem.evaluate_designs` on a worker. The problem is sent once per
+  of ``chunk_size`` rows and each chunk is evaluated by the problem's ``evaluate_designs`` (every
+  problem of :mod:`hexa_sym.problems`, whatever its robot) on a worker. :func:`evaluate_problem` is the
+  one place a problem's population goes through: on its ``executor`` when it has one, else here. The problem is sent once per
   client as a task of its own (its pickled state, without the evaluator), so a chunk task carries only its
   rows; each worker rebuilds the evaluator from its own compiled-library cache (``$HEXA_SYM_CACHE_DIR`` of
   the worker process, the same cache key as a local run: a worker that has the library loads it, one that
@@ -41,7 +42,7 @@ import numpy as np
 
 from hexa_sym.errors import DaskUnavailableError, InvalidOptionError, SchedulerUnreachableError
 
-__all__ = ["client_for", "local_cluster", "evaluate_population", "run_tasks", "n_worker_threads",
+__all__ = ["client_for", "local_cluster", "evaluate_population", "evaluate_problem", "run_tasks", "n_worker_threads",
            "default_chunk_size", "check_chunk_size", "DEFAULT_RETRIES", "DEFAULT_TIMEOUT"]
 
 log = logging.getLogger(__name__)
@@ -52,6 +53,8 @@ DEFAULT_RETRIES = 3
 DEFAULT_TIMEOUT = 5.0
 #: Chunks per worker thread when no chunk size is given (more chunks: less lost work per killed worker).
 CHUNKS_PER_THREAD = 2
+#: Local worker processes per CPU core at most (``workers=N``): more only queue for the same cores.
+MAX_WORKERS_PER_CORE = 4
 
 
 def _dask():
@@ -69,7 +72,31 @@ def _check_workers(workers) -> int | None:
         return None
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or int(workers) < 1:
         raise InvalidOptionError(f"workers must be a positive integer, got {workers!r}")
+    import os
+    most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+    if int(workers) > most:
+        raise InvalidOptionError(f"workers={int(workers)} local worker processes is more than {MAX_WORKERS_PER_CORE} "
+                                 f"per CPU core of this machine ({most}); give at most {most}, or start a Dask "
+                                 "cluster on more machines and give its scheduler address instead")
     return int(workers)
+
+
+def _check_address(address: str) -> str:
+    """A scheduler address Dask can parse (``tcp://HOST:PORT``, ``HOST:PORT``, ``tls://...``), else an error."""
+    from distributed.comm import parse_address
+    from distributed.comm.addressing import parse_host_port
+    from distributed.comm.registry import get_backend
+    try:
+        scheme, loc = parse_address(address)
+        get_backend(scheme)
+        if scheme == "inproc":
+            raise ValueError("an inproc address names a scheduler inside one process, never another one")
+        if scheme in ("tcp", "tls", "ws", "wss"):
+            parse_host_port(loc)
+    except (ValueError, TypeError) as exc:
+        raise InvalidOptionError(f"scheduler address {address!r} is not a Dask address ({exc}); give "
+                                 "tcp://HOST:PORT (e.g. tcp://127.0.0.1:8786)") from None
+    return address
 
 
 @contextlib.contextmanager
@@ -119,9 +146,10 @@ def client_for(workers: int | None = None, scheduler: str | None = None, executo
         address = str(scheduler).strip()
         if not address:
             raise InvalidOptionError("scheduler address is empty; give tcp://HOST:PORT")
+        _check_address(address)
         try:
             client = dist.Client(address, timeout=timeout, set_as_default=False)
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:
             raise SchedulerUnreachableError(
                 f"no Dask scheduler answered at {address} within {timeout:g} s ({exc}); start one with "
                 "'dask scheduler' and give its address (tcp://HOST:PORT), or use --workers N for a local "
@@ -155,10 +183,26 @@ def local_cluster(n_workers: int, timeout: float = DEFAULT_TIMEOUT) -> Iterator[
             client.wait_for_workers(n_workers, timeout=max(timeout, 60.0))
             log.info("started a local Dask cluster of %d worker processes", n_workers)
             yield client
+        except KeyboardInterrupt:
+            _stop_workers_now(cluster)
+            raise
         finally:
             client.close()
     finally:
         cluster.close()
+
+
+def _stop_workers_now(cluster) -> None:
+    """After Ctrl-C: kill the local cluster's worker processes (this process started them) instead of
+    waiting for their running tasks, and keep the shutdown's warnings about it off the terminal."""
+    import os
+    import signal
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    for nanny in list(getattr(cluster, "workers", {}).values()):
+        pid = getattr(getattr(getattr(nanny, "process", None), "process", None), "pid", None)
+        if pid:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
 
 
 def n_worker_threads(client) -> int:
@@ -217,10 +261,10 @@ def evaluate_population(client, problem, X: np.ndarray, chunk_size: int | None =
     Parameters
     ----------
     client : distributed.Client
-    problem : hexa_sym.problems.hexa_problem.HexaProblem
+    problem : HexaProblem or RobotProblem
         Picklable problem; ``problem.evaluate_designs`` runs on the workers.
-    X : (n, 5) array
-        Designs [r_B, r_P, theta_P_deg, l1, l2] (metres, degrees).
+    X : (n, n_var) array
+        Designs in the problem's variables (the Hexa: [r_B, r_P, theta_P_deg, l1, l2], metres, degrees).
     chunk_size : int, optional
         Rows per task (default :func:`default_chunk_size`).
     retries : int
@@ -243,6 +287,19 @@ def evaluate_population(client, problem, X: np.ndarray, chunk_size: int | None =
     if not parts:
         return problem.evaluate_designs(X)[:2]
     return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+
+def evaluate_problem(problem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(F, G) of a population: on ``problem.executor`` (a Client) in chunks of ``problem.chunk_size`` when
+    it is set (:func:`evaluate_population`), else by ``problem.evaluate_designs`` in this process.
+
+    The one evaluation path of every problem's pymoo ``_evaluate``: the results are bitwise the same.
+    """
+    executor = getattr(problem, "executor", None)
+    if executor is not None:
+        return evaluate_population(executor, problem, X, getattr(problem, "chunk_size", None))
+    F, G, _ = problem.evaluate_designs(X)
+    return F, G
 
 
 # ------------------------------------------------------------------------------ whole runs
@@ -312,7 +369,9 @@ def run_tasks(client, fn: Callable, jobs: Sequence[dict], names: Sequence[str] |
                 done += 1
                 bar.update(1)
                 out_log.info("%s: %s done (%d of %d)", desc, names[i], done, len(jobs))
-        except BaseException:
+        except KeyboardInterrupt:
+            raise                     # the client's close releases the tasks (a local cluster's workers are
+        except BaseException:         # killed at once): no cancel messages racing with the shutdown
             client.cancel(futures)
             raise
         return results

@@ -123,6 +123,8 @@ def atomic_write_bytes(path, data: bytes, fsync: bool = True, mode: int = 0o644)
     mode : int, default 0o644
         Permissions of the new file (``mkstemp`` would leave 0600).
     """
+    from hexa_sym.interrupt import check
+    check()                          # no file is written after a Ctrl-C, even one a library swallowed
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -138,6 +140,18 @@ def atomic_write_bytes(path, data: bytes, fsync: bool = True, mode: int = 0o644)
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def atomic_savefig(fig, path, **kwargs) -> None:
+    """``fig.savefig(path, **kwargs)`` rendered in memory and written atomically (:func:`atomic_write_bytes`):
+    a figure interrupted halfway (Ctrl-C, a full disk) leaves the old file or none, never a truncated one.
+    The format is the suffix of ``path`` unless ``format=`` is given."""
+    import io
+    path = Path(path)
+    buf = io.BytesIO()
+    kwargs.setdefault("format", path.suffix.lstrip(".") or None)
+    fig.savefig(buf, **kwargs)
+    atomic_write_bytes(path, buf.getvalue())
 
 
 def atomic_write_text(path, text: str, fsync: bool = True) -> None:

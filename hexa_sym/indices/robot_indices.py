@@ -131,7 +131,7 @@ def robot_local_indices(design, poses, robot: str, *, backend: str = "compiled",
         raise InvalidDesignError(f"local_indices takes one design, got {len(P)}")
     if not valid[0]:
         model.check_params(P[0])        # raises quoting the broken rule
-    q = model.model_poses(poses)
+    q = model.model_poses(poses)         # shape, rotation and the one domain rule (the robot's side of the base)
     N = len(q)
     pq = _evaluator(model, backend).pose_quantities(P, q)
     full = model.functions()["full"].map(N)

@@ -126,7 +126,8 @@ def front_csv_columns(problem: str) -> tuple[str, ...]:
 
 def _exact_problem(spec: dict, options, limits, backend: str):
     """The exact evaluator of a problem: HexaProblem, or the contract robot's RobotProblem."""
-    if spec["robot"] == "hexa":
+    from hexa_sym.robots import get_robot
+    if get_robot(spec["robot"]).hand_tuned:          # the Hexa's own problem (mode, limits, options)
         from hexa_sym.problems.hexa_problem import HexaProblem
         return HexaProblem(grid=spec["grid"], mode=spec["mode"], limits=limits, options=options, backend=backend)
     from hexa_sym.problems.robot_problem import RobotProblem
@@ -207,7 +208,8 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
         raise InvalidOptionError(f"reference_front sets {', '.join(bad)} itself; pass a problem name, "
                                  f"options=, limits=, backend= or executor= instead")
     full = {**REFERENCE_SETTINGS, **PROBLEM_SETTINGS.get(problem, {}), "densify": DENSIFY, **settings}
-    hexa = spec["robot"] == "hexa"
+    from hexa_sym.robots import get_robot
+    hexa = get_robot(spec["robot"]).hand_tuned      # the Hexa: constraint limits of its own
     if not hexa and limits is not None:
         raise InvalidOptionError(f"limits= are the Hexa's; problem {problem!r} takes its floors from its robot")
     lim = (limits or ConstraintLimits()) if hexa else None
@@ -321,16 +323,32 @@ def _load(path: Path, key: str) -> OptimizeResult | None:
     except (OSError, ValueError) as exc:
         log.warning("reference front cache %s unreadable (%s); recomputing", path, exc)
         return None
-    if doc.get("key") != key:
+    if not isinstance(doc, dict) or doc.get("key") != key:
         log.warning("reference front cache %s has another key; recomputing", path)
         return None
-    G = doc.get("G")
-    res = OptimizeResult(np.array(doc["X"], float), np.array(doc["F"], float),
-                         None if G is None else np.array(G, float), int(doc["n_evals"]),
-                         float(doc["wall_time"]), "reference", None, [], doc["info"])
+    try:
+        res = _cached_result(doc)
+    except (KeyError, TypeError, ValueError) as exc:
+        log.warning("reference front cache %s is damaged (%s: %s); recomputing", path, type(exc).__name__, exc)
+        return None
     res.info.update(cached=True, cache_file=str(path), load_time=time.perf_counter() - t0)
     log.info("reference front %s loaded from %s", res.info.get("problem"), path)
     return res
+
+
+def _cached_result(doc: dict) -> OptimizeResult:
+    """The front of a cache document, checked: X (n, n_var), F (n, 2) finite, G (n, k) or None, counts."""
+    X, F = np.array(doc["X"], float), np.array(doc["F"], float)
+    G = None if doc.get("G") is None else np.array(doc["G"], float)
+    info = doc["info"]
+    n_var = len(front_csv_columns(info["problem"])) - 2
+    if F.ndim != 2 or F.shape[1:] != (2,) or len(F) == 0 or not np.isfinite(F).all():
+        raise ValueError(f"F has shape {F.shape} (expected (n, 2), finite, n >= 1)")
+    if X.shape != (len(F), n_var):
+        raise ValueError(f"X has shape {X.shape} (expected {(len(F), n_var)})")
+    if G is not None and (G.ndim != 2 or len(G) != len(F)):
+        raise ValueError(f"G has shape {G.shape} (expected ({len(F)}, k))")
+    return OptimizeResult(X, F, G, int(doc["n_evals"]), float(doc["wall_time"]), "reference", None, [], info)
 
 
 def write_reference(res: OptimizeResult, out) -> list[Path]:

@@ -18,11 +18,13 @@ from pymoo.core.problem import Problem
 from hexa_sym.indices.constraints import (ConstraintLimits, Mode, assembly_constants, constraint_names,
                                           evaluate_constraints, joint_spacing_column)
 from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER, DESIGN_VARIABLES, design_params_array
-from hexa_sym.distributed import check_chunk_size
+from hexa_sym.distributed import check_chunk_size, evaluate_problem
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.compiled.evaluator import GLOBAL_FIELDS, Backend, get_evaluator
 from hexa_sym.indices import GlobalIndices
 from hexa_sym.robots.hexa.options import as_options, check_n_threads
+from hexa_sym.problems.robot_problem import check_domain
+from hexa_sym.robots.hexa.contract import hexa_model
 from hexa_sym.workspace import make_grid
 
 log = logging.getLogger(__name__)
@@ -63,7 +65,7 @@ class HexaProblem(Problem):
             raise InvalidOptionError(f"assembly must be one of {ASSEMBLIES}, got {assembly!r}")
         if mode not in ("paper", "realistic"):
             raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
-        self.grid = make_grid(grid)
+        self.grid = check_domain(make_grid(grid), hexa_model())
         self.mode = mode
         self.limits = limits or ConstraintLimits()
         self.model_options = as_options(options)
@@ -120,11 +122,7 @@ class HexaProblem(Problem):
         return F, G, ix
 
     def _evaluate(self, X, out, *args, **kwargs):
-        if self.executor is not None:
-            from hexa_sym.distributed import evaluate_population
-            F, G = evaluate_population(self.executor, self, X, self.chunk_size)
-        else:
-            F, G, _ = self.evaluate_designs(X)
+        F, G = evaluate_problem(self, X)          # on the executor's workers when one is set
         self.n_evaluated += len(F)
         out["F"] = F
         out["G"] = G

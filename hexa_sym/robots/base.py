@@ -209,12 +209,14 @@ class RobotModel(abc.ABC):
         """Validate poses for this robot as an (N, 6) array [x, y, z (m), rx, ry, rz (rad)].
 
         A translational robot also takes (N, 3) positions (or one (3,) position) and refuses a pose
-        with a rotation.
+        with a rotation. Every robot refuses a pose outside its domain, the same rule for all
+        (:func:`~hexa_sym.robots.poses.check_pose_domain` on :attr:`domain_side`).
 
         Raises
         ------
         InvalidPoseError
-            a malformed pose array, or a rotation given to a translational robot.
+            a malformed pose array, or a rotation given to a translational robot;
+            :class:`~hexa_sym.errors.PoseOutsideDomainError` for a pose on the wrong side of the base plane.
         """
         if self.translational:
             a = np.asarray(poses)
@@ -228,12 +230,11 @@ class RobotModel(abc.ABC):
                 raise InvalidPoseError(
                     f"pose(s) {rot[:10].tolist()} have a rotation, but the {self.name} platform only translates; "
                     f"give zero rx, ry, rz or (N, 3) positions")
-        return q
+        return check_pose_domain(q, self)
 
     def model_pose(self, pose=None) -> np.ndarray:
         """One pose of this robot for a drawing or an export, a (6,) array x, y, z (m), rx, ry, rz (rad):
-        ``pose`` (default :meth:`default_pose`) validated by :meth:`model_poses` and by the domain rule
-        (:func:`~hexa_sym.robots.poses.check_pose_domain` on :attr:`domain_side`).
+        ``pose`` (default :meth:`default_pose`) validated by :meth:`model_poses` (with the domain rule).
 
         Raises
         ------
@@ -244,7 +245,7 @@ class RobotModel(abc.ABC):
         q = self.model_poses(self.default_pose() if pose is None else pose)
         if len(q) != 1:
             raise InvalidPoseError(f"one pose is taken here, got {len(q)}; give a single [x, y, z, rx, ry, rz]")
-        return check_pose_domain(q, self)[0]
+        return q[0]
 
     # ------------------------------------------------------------------ parameters
     @property
