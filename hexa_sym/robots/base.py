@@ -429,7 +429,7 @@ class RobotModel(abc.ABC):
             ``[k, i, j]`` is joint j of leg i (0 the base joint, ``chain_points - 1`` the platform joint)
             at pose k, in the world frame [m], on the inverse kinematics' branch.
         """
-        from hexa_sym.robots.poses import as_poses, check_pose_domain
+        from hexa_sym.robots.poses import as_poses
         q = as_poses(poses)
         P = np.atleast_2d(np.asarray(params, float))
         if P.shape[1] != self.n_params or len(P) not in (1, len(q)):

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexa_sym.errors import InvalidOptionError, PoseOutsideDomainError
+from hexa_sym.errors import InvalidOptionError
 from hexa_sym.robots.hexa.paper import WORKSPACE_CENTRE, WORKSPACE_HALF_SIDE
 from hexa_sym.robots.poses import as_poses, check_pose_domain
 from hexa_sym.workspace.limits import check_nodes, check_poses
@@ -56,12 +56,7 @@ class Grid:
     weights: np.ndarray
 
     def __post_init__(self):
-        q = as_poses(self.poses)
-        if self.side == 1:
-            check_pose_domain(q)
-        elif not (self.side == -1 and (q[:, 2] < 0.0).all()):
-            raise PoseOutsideDomainError(f"grid {self.name!r} of side {self.side} must lie below the base "
-                                         f"plane (every z < 0 m); give side=1 for a grid above it")
+        check_pose_domain(as_poses(self.poses), self.side)
 
     @property
     def n(self) -> int:
