@@ -64,7 +64,7 @@ def test_page_is_self_contained(page):
 def test_mjcf_download_is_the_export(page):
     """The page's MJCF of a design is hexa_sym.mjcf's text for it, character for character."""
     from hexa_sym.mjcf import mjcf_text
-    b, _, _ = page
+    b, _, html = page
     X = np.array(_js(b, "return window.hexaExplorer.data.designs.X;"), float)
     for i in (0, len(X) - 1):
         text = b.driver.execute_async_script(
@@ -183,17 +183,6 @@ def test_brush_compare_and_download(page):
     cv = hx.constraint_values(Xpage[1][None, :], "paper")
     assert [d["constraints"][n] for n in cv.names] == cv.G[0].tolist()
     assert b.external(b.requests()) == []
-
-
-def test_mjcf_download_is_the_export(page):
-    """The page's MJCF of a design is hexa_sym.mjcf's text for it, character for character."""
-    from hexa_sym.mjcf import mjcf_text
-    b, _, _ = page
-    X = np.array(_js(b, "return window.hexaExplorer.data.designs.X;"), float)
-    for i in (0, len(X) - 1):
-        text = b.driver.execute_async_script(
-            "const done = arguments[arguments.length - 1]; window.hexaExplorer.mjcfOf(arguments[0]).then(done);", i)
-        assert text == mjcf_text(hx.Design.from_array(X[i]))
 
 
 def test_downloads_raise_no_error(page):
