@@ -21,7 +21,7 @@ _LAZY = {
     "OptimizeResult": ("hexa_sym.optim", "OptimizeResult"),
     "HexaProblem": ("hexa_sym.problems.hexa_problem", "HexaProblem"),
     "constraint_values": ("hexa_sym.indices.constraints", "constraint_values"),
-    "ConstraintLimits": ("hexa_sym.indices.constraints", "ConstraintLimits"),
+    "ConstraintLimits": ("hexa_sym.robots.hexa.constraints", "ConstraintLimits"),
     "MOBA": ("hexa_sym.optim.moba", "MOBA"),
     "eps_constraint_front": ("hexa_sym.optim.eps_ipopt", "eps_constraint_front"),
     "reference_front": ("hexa_sym.optim.reference", "reference_front"),

@@ -92,7 +92,7 @@ def test_local_matches_numpy_model(design, rng):
     assert np.isnan(r.J[-1]).all() and np.isnan(r.inv_kJ[-1])
     same = hs.local_indices(design.as_array(), q, robot="gough-stewart", backend="casadi")
     np.testing.assert_allclose(same.inv_kM, r.inv_kM, rtol=1e-10, equal_nan=True)
-    with pytest.raises(hs.InvalidOptionError, match="Hexa"):
+    with pytest.raises(hs.InvalidOptionError, match="has no model options"):
         hs.local_indices(design, q, branch="in")
 
 
@@ -110,7 +110,7 @@ def test_constraint_values_from_independent_minima(design):
     assert col["reach"] <= 0 and col["exists"] < 0
     bad = hs.constraint_values(np.array([[0.3, 0.2, 30, 90, 0.25, 0.6]]), robot="gough-stewart")
     assert np.isfinite(bad.G).all() and not bad.feasible[0] and bad.G[0, 0] > 0
-    with pytest.raises(hs.InvalidOptionError, match="Hexa"):
+    with pytest.raises(hs.InvalidOptionError, match="one set of constraints"):
         hs.constraint_values([design], mode="realistic")
 
 

@@ -230,8 +230,10 @@ class RobotEvaluator:
         cols += [np.where(valid, row, np.nan) for row in np.asarray(quant)]
         return {k: c.reshape(n, N) for k, c in zip(pose_fields(m), cols)}
 
-    def global_quantities(self, params, poses, weights, fold: bool = True) -> dict[str, np.ndarray]:
+    def global_quantities(self, params, poses, weights, fold: bool = True, n_threads: int = 1) -> dict[str, np.ndarray]:
         """Per-design outputs (n,) named :func:`global_fields` over a grid (poses (N, 6), weights (N,)).
+
+        ``n_threads`` is the interface's (a fast evaluator's); the generic evaluator runs on one thread.
 
         With ``fold`` and a robot with the mirror symmetry y -> -y whose indices are invariant, the
         grid is folded first (:func:`hexa_sym.workspace.mirror_fold`); results agree to round-off.
@@ -252,6 +254,37 @@ class RobotEvaluator:
         parts = [_reduce_global(self.pose_quantities(P[s:s + chunk], Q), w, counts, self.model)
                  for s in range(0, len(P), chunk)]
         return {k: np.concatenate([p[k] for p in parts]) for k in names}
+
+
+    def local(self, params, poses) -> dict[str, np.ndarray]:
+        """Every local output of one design (params (n_params,)) at N poses (N, 6), what
+        :func:`hexa_sym.local_indices` returns: theta (N, n_legs), J, J_d, M, MJ (N, n, n), inv_kJ,
+        inv_kM, reach_min (N,), reachable, singular (N,) bool, and the model's per-pose quantities (N,);
+        NaN where not reachable. The matrices come from the model's CasADi ``full`` function."""
+        model = self.model
+        P = np.asarray(params, float).reshape(1, model.n_params)
+        q = np.ascontiguousarray(poses, float).reshape(-1, 6)
+        N, d = len(q), model.n_dof
+        pq = self.pose_quantities(P, q)
+        full = model.functions()["full"].map(N)
+        theta, _, J, J_d, M, MJ, quant = (np.asarray(a) for a in full(q.T, np.repeat(P.T, N, axis=1)))
+        ok = pq["reachable"][0]
+
+        def blocks(a):
+            a = a.reshape(d, N, d).transpose(1, 0, 2).copy()
+            a[~ok] = np.nan
+            return a
+
+        th = theta.T.copy()
+        th[~ok] = np.nan
+        out = dict(theta=th, J=blocks(J), J_d=blocks(J_d), M=blocks(M), MJ=blocks(MJ), inv_kJ=pq["inv_kJ"][0],
+                   inv_kM=pq["inv_kM"][0], reachable=ok, reach_min=pq["reach_min"][0],
+                   singular=(pq["reach_min"][0] >= 0) & ~ok)
+        for i, qd in enumerate(model.quantities):
+            v = quant.reshape(len(model.quantities), N)[i].copy()
+            v[~ok] = np.nan
+            out[qd.name] = v
+        return out
 
 
 def _reduce_global(pq: dict, w: np.ndarray, counts, model: RobotModel) -> dict[str, np.ndarray]:

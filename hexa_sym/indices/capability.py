@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexa_sym.indices.constraints import ConstraintLimits, Mode, evaluate_constraints
+from hexa_sym.robots.hexa.constraints import ConstraintLimits, Mode, evaluate_constraints
 from hexa_sym.robots.hexa.design import design_params_array
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.compiled.evaluator import Backend, get_evaluator

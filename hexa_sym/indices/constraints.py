@@ -1,115 +1,33 @@
-"""Constraint values of docs/robots/hexa.md#constraints, as numbers an optimiser can use (g ≤ 0 is feasible).
+"""Constraint values of any robot, as numbers an optimiser can use (g ≤ 0 is feasible).
 
-Every constraint is normalised by its limit so that the values are comparable (0.1 means "10 % past the
+Every column is normalised by its limit so that the values are comparable (0.1 means "10 % past the
 limit"). A quantity that does not exist for a design (a design that does not exist, a workspace it does
 not reach) gets the fixed violation :data:`MISSING_PENALTY` instead of NaN, so an optimiser always
 receives finite numbers.
 
-Modes
------
-``"paper"``
-    rod–rod clearance over every pair except the three whose platform joints coincide at θ_P = 120°
-    ((2,3), (4,5), (6,1)); the paper's optimum is only feasible this way.
-``"realistic"``
-    rod–rod clearance over all 15 pairs, plus a minimum spacing between neighbouring joints on the
-    platform and on the base (joint housings need room), plus arm–arm clearance: the arms (links l1,
-    segments B_i → U_i) are cylinders of the link radius like the rods, so the distance between the axes
-    of every pair of arms must be at least two link radii. All 15 pairs are checked: within the design
-    bounds the base joints of any two legs can be closer than the arms are long together
-    (|B_i − B_j| ≤ 2 r_B = 0.3 m ≤ 2 l1 at r_B = 0.15 m) and arms of different pairs swing in planes
-    that intersect, so no pair can be ruled out by geometry alone. Rod–arm contacts are not checked.
+A robot's constraints are a *constraint set*: the contract's one set (:class:`ContractConstraints`), or the
+robot's own modes when its registry entry offers them (``RobotEntry.constraints``; the Hexa's modes
+``"paper"`` and ``"realistic"``, :mod:`hexa_sym.robots.hexa.constraints`).
 
-Reach
------
-The ``reach`` constraint is a margin, not a flag: with the IK of leg i at a pose written as
-c = a cos θ + b sin θ (a solution exists iff |c| ≤ ρ = √(a² + b²)), it is
-
-    g_reach = max over grid poses and legs of |c|/ρ − 1  =  √(1 − reach_min) − 1   ∈ [−1, ∞),
-
-negative when every leg reaches every pose (−1 would be c = 0 everywhere), 0 at the edge of reach,
-positive when some pose is out of reach, growing linearly in how far. A design that reaches every pose
-by the IK but has a singular one (not counted as reached, see :class:`hexa_sym.LocalIndices`) gets
-1 − frac_reachable > 0 instead.
+The contract's columns (:func:`robot_constraint_names`): ``exists`` (max of the existence rule g(p), its
+strict rules closed as IPOPT sees them), ``bounds`` (the largest excursion from the optimisation box,
+relative to its span), ``reach`` (max(−reach_min, 1 − frac_reachable)), one column per per-pose quantity
+(``(floor − q) / |floor|`` (absolute for a zero floor), the floors of ``model.quantity_floors``), then
+``inv_kJ`` and ``inv_kM`` against ``model.index_floors``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Literal
+import importlib
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS, design_params_array
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.compiled.evaluator import Backend, get_evaluator
-from hexa_sym.indices import GlobalIndices
-from hexa_sym.robots.hexa.options import as_options
-from hexa_sym.robots.hexa.contract import hexa_model
-from hexa_sym.robots.poses import check_pose_domain
-from hexa_sym.workspace import make_grid
+from hexa_sym.robots.base import MISSING_PENALTY, RobotModel
 
-Mode = Literal["paper", "realistic"]
-MISSING_PENALTY = 1.0
-
-
-@dataclass(frozen=True)
-class ConstraintLimits:
-    """Limits of docs/robots/hexa.md#constraints (the paper's values by default)."""
-
-    alpha1_max_deg: float = 90.0
-    alpha2_min_deg: float = 30.0
-    min_inv_kJ: float = 0.2
-    min_inv_kM: float = 0.04
-    rod_clearance: float = 2 * PAPER_LINK_RADIUS   # minimum distance between rod axes [m]
-    min_joint_spacing: float = 0.03                 # realistic mode only [m]
-    arm_clearance: float = 2 * PAPER_LINK_RADIUS   # minimum distance between arm axes, realistic only [m]
-
-    def __post_init__(self):
-        for f in ("alpha1_max_deg", "alpha2_min_deg", "min_inv_kJ", "min_inv_kM", "rod_clearance",
-                  "min_joint_spacing", "arm_clearance"):
-            v = getattr(self, f)
-            if not np.isfinite(v) or v <= 0:
-                raise InvalidOptionError(f"constraint limit {f} must be positive and finite, got {v}")
-
-
-def constraint_names(mode: Mode = "paper") -> tuple[str, ...]:
-    base = ("exists", "bounds", "reach", "alpha1", "alpha2", "inv_kJ", "inv_kM", "rod_distance")
-    return base + (("joint_spacing", "arm_distance") if mode == "realistic" else ())
-
-
-def joint_spacing(params: np.ndarray) -> np.ndarray:
-    """Smallest distance between neighbouring joints on the platform and on the base [m], (n,)."""
-    r_B, r_P, th_P = params[:, 0], params[:, 1], params[:, 2]
-    with np.errstate(invalid="ignore"):
-        th_B = 2 * np.arcsin(np.clip(r_P * np.sin(th_P / 2) / r_B, -1, 1))
-    third = 2 * np.pi / 3
-    plat = 2 * r_P * np.minimum(np.sin(th_P / 2), np.abs(np.sin((third - th_P) / 2)))
-    base = 2 * r_B * np.minimum(np.sin(th_B / 2), np.abs(np.sin((third - th_B) / 2)))
-    return np.minimum(plat, base)
-
-
-def existence_margin(X: np.ndarray) -> np.ndarray:
-    """The ``exists`` constraint value (n,) of design rows X (n, 5): the θ_B rule of the Hexa's contract,
-    (r_P sin(θ_P/2) − r_B) / r_B (≤ 0 where θ_B exists), and :data:`MISSING_PENALTY` where another of its
-    existence rules fails or the value is not finite."""
-    hexa = hexa_model()
-    P = hexa.params(X)
-    k = [r.name for r in hexa.existence_rules()].index("theta_B")
-    others = np.delete(hexa.rules_hold(P), k, axis=1).all(axis=1)
-    with np.errstate(all="ignore"):
-        g = hexa.existence_values(P)[:, k] / np.abs(X[:, 0])
-    return np.where(others & np.isfinite(g), g, MISSING_PENALTY)
-
-
-def reach_margin(indices: GlobalIndices) -> np.ndarray:
-    """The ``reach`` constraint value (n,): worst |c|/ρ − 1 over poses and legs (see module docstring).
-
-    Negative when every leg reaches every grid pose, positive when not; 1 − frac_reachable for a design
-    whose only unreached poses are singular; NaN where the design does not exist.
-    """
-    with np.errstate(invalid="ignore"):
-        m = np.sqrt(np.maximum(1.0 - indices.reach_min, 0.0)) - 1.0
-        frac = indices.frac_reachable
-        return np.where((m > 0) | (frac >= 1.0), m, np.maximum(m, 1.0 - frac))
+__all__ = ["MISSING_PENALTY", "ConstraintValues", "ContractConstraints", "constraint_set", "constraint_values",
+           "robot_constraint_names", "robot_constraint_matrix", "robot_constraint_values"]
 
 
 @dataclass(frozen=True)
@@ -118,9 +36,9 @@ class ConstraintValues:
 
     G: np.ndarray
     names: tuple[str, ...]
-    indices: GlobalIndices
+    indices: Any
     mode: str
-    limits: ConstraintLimits = field(default_factory=ConstraintLimits)
+    limits: Any = None
 
     @property
     def feasible(self) -> np.ndarray:
@@ -135,108 +53,118 @@ class ConstraintValues:
         return {n: self.G[:, i] for i, n in enumerate(self.names)}
 
 
-def evaluate_constraints(indices: GlobalIndices, X: np.ndarray, params: np.ndarray, mode: Mode = "paper",
-                         limits: ConstraintLimits | None = None) -> np.ndarray:
-    """Normalised constraint matrix (n, k) from already computed global indices (no re-evaluation)."""
-    if mode not in ("paper", "realistic"):
-        raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
-    lim = limits or ConstraintLimits()
-    X = np.asarray(X, float).reshape(-1, 5)
-    span = BOUNDS_UPPER - BOUNDS_LOWER
+def robot_constraint_names(model: RobotModel) -> tuple[str, ...]:
+    """Names of the contract's constraint columns of ``model`` (see the module docstring)."""
+    return ("exists", "bounds", "reach") + tuple(q.name for q in model.quantities) + ("inv_kJ", "inv_kM")
+
+
+def robot_constraint_matrix(model: RobotModel, ix, X: np.ndarray, P: np.ndarray,
+                            index_floors: tuple[float, float] | None = None) -> np.ndarray:
+    """The contract's normalised constraint matrix (n, k) from computed global indices.
+
+    Parameters
+    ----------
+    model : RobotModel
+    ix : GlobalIndices of the designs (:func:`hexa_sym.global_indices`)
+    X : (n, n_vars) design rows in user units (for the bounds column)
+    P : (n, n_params) model parameter rows
+    index_floors : (1/k_J floor, 1/k_M floor), default ``model.index_floors``
+    """
+    X = np.atleast_2d(np.asarray(X, float))
+    P = np.atleast_2d(np.asarray(P, float))
+    kJ, kM = model.index_floors if index_floors is None else index_floors
+    lo, hi = model.bounds
+    fin = np.isfinite(P).all(axis=1)
+    g_exist = np.where(fin, model.existence_values(P, closed=True).max(axis=1), MISSING_PENALTY)
+    floors = model.quantity_floors(np.where(fin[:, None], P, 0.0))
     with np.errstate(invalid="ignore", divide="ignore"):
-        exists = existence_margin(X)
-        bounds = np.max(np.maximum(BOUNDS_LOWER - X, X - BOUNDS_UPPER) / span, axis=1)
-        ix = indices
-        reach = reach_margin(ix)
-        dist = ix.dist_paper_min if mode == "paper" else ix.dist_all_min
-        cols = [exists, bounds, reach,
-                (ix.alpha1_max_deg - lim.alpha1_max_deg) / lim.alpha1_max_deg,
-                (lim.alpha2_min_deg - ix.alpha2_min_deg) / lim.alpha2_min_deg,
-                (lim.min_inv_kJ - ix.min_inv_kJ) / lim.min_inv_kJ,
-                (lim.min_inv_kM - ix.min_inv_kM) / lim.min_inv_kM,
-                (lim.rod_clearance - dist) / lim.rod_clearance]
-        if mode == "realistic":
-            cols.append(joint_spacing_column(params, lim))
-            arms = np.nan if ix.dist_arms_min is None else ix.dist_arms_min
-            cols.append((lim.arm_clearance - arms) / lim.arm_clearance * np.ones(len(X)))
+        cols = [g_exist, np.max(np.maximum(lo - X, X - hi) / (hi - lo), axis=1),
+                np.maximum(-ix.reach_min, 1.0 - ix.frac_reachable)]
+        for k, q in enumerate(model.quantities):
+            scale = np.where(floors[:, k] != 0, np.abs(floors[:, k]), 1.0)    # a zero floor: absolute
+            cols.append((floors[:, k] - ix.quantities[q.name]) / scale)
+        cols += [(kJ - ix.min_inv_kJ) / kJ, (kM - ix.min_inv_kM) / kM]
     G = np.column_stack(cols)
     G[~np.isfinite(G)] = MISSING_PENALTY
     return G
 
 
-def joint_spacing_column(params: np.ndarray, limits: ConstraintLimits) -> np.ndarray:
-    """The realistic mode's ``joint_spacing`` constraint column (n,) of parameter rows (n, 8) (NaN rows: the
-    penalty), the one home of its formula for :func:`evaluate_constraints` and the compiled assembly."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        g = (limits.min_joint_spacing - joint_spacing(params)) / limits.min_joint_spacing
-    return np.where(np.isfinite(g), g, MISSING_PENALTY)
+class ContractConstraints:
+    """The contract's one set of constraints (one mode, ``"paper"``; limits: the 1/k floors ``index_floors``)."""
+
+    modes = ("paper",)
+
+    def check(self, mode, limits, robot: str) -> None:
+        if mode not in (None, "paper") or limits is not None:
+            raise InvalidOptionError(f"robot {robot!r} has one set of constraints (no constraint modes or "
+                                     f"limits); leave mode and limits unset")
+
+    def limits(self, model, limits):
+        return getattr(model, "limits", None) if limits is None else limits
+
+    def names(self, model, mode="paper") -> tuple[str, ...]:
+        return robot_constraint_names(model)
+
+    def matrix(self, model, ix, X, P, mode="paper", limits=None) -> np.ndarray:
+        return robot_constraint_matrix(model, ix, X, P, limits)
 
 
-def assembly_constants(mode: Mode = "paper", limits: ConstraintLimits | None = None) -> np.ndarray:
-    """The constants of the compiled constraint assembly (``hexa_eval_problem`` in ``codegen/hexa_batch.h``),
-    shape (32,): unit scales (5), mass parameters (3), design bounds lower, upper, span (5 each), the
-    limits (7, :class:`ConstraintLimits`' fields in order), the index of the θ_B existence rule and the mode
-    flag (1: realistic). The C code then computes what :func:`evaluate_constraints` computes, in the same
-    operations and order."""
-    if mode not in ("paper", "realistic"):
-        raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
-    lim = limits or ConstraintLimits()
-    hexa = hexa_model()
-    scale = [v.to_model for v in hexa.variables]
-    tail = [m.default * m.to_model for m in hexa.mass]
-    k = [r.name for r in hexa.existence_rules()].index("theta_B")
-    fields = (lim.alpha1_max_deg, lim.alpha2_min_deg, lim.min_inv_kJ, lim.min_inv_kM, lim.rod_clearance,
-              lim.min_joint_spacing, lim.arm_clearance)
-    c = np.concatenate([scale, tail, BOUNDS_LOWER, BOUNDS_UPPER, BOUNDS_UPPER - BOUNDS_LOWER, fields,
-                        [k, 1.0 if mode == "realistic" else 0.0]]).astype(float)
-    return c
+def constraint_set(entry):
+    """The constraint set of a registry entry: its own (``entry.constraints()``) or the contract's."""
+    return entry.constraints() if entry.constraints is not None else ContractConstraints()
 
 
-def constraint_values(designs, grid="paper", *, mode: Mode = "paper", limits: ConstraintLimits | None = None,
-                      options=None, backend: Backend = "compiled", n_threads: int = 1,
-                      robot: str | None = None) -> ConstraintValues:
-    """Constraint values of docs/robots/hexa.md#constraints for n designs (see module docstring).
+def constraint_values(designs, grid="paper", *, mode="paper", limits=None, options=None,
+                      backend: str = "compiled", n_threads: int = 1, robot: str | None = None) -> ConstraintValues:
+    """Constraint values of n designs of a robot over a grid (see the module docstring).
 
     Parameters
     ----------
-    designs : Design or GoughStewart, a list of them, or array_like (n, k) of ``robot``'s variables
+    designs : a design object, a list of them, or array_like (n, k) of ``robot``'s variables
         (the Hexa: (n, 5) [r_B, r_P, theta_P_deg, l1, l2])
     grid : workspace grid specification (see :func:`hexa_sym.make_grid`)
-    mode : {"paper", "realistic"}
-        The Hexa's constraint modes; another robot has one set of constraints (leave ``mode`` at "paper").
-    limits : ConstraintLimits, optional (the Hexa's)
-    robot : {"hexa", "gough-stewart"}, optional
-        Registry name; design objects name their own robot, arrays default to "hexa". Another robot's
-        constraints are those of :mod:`hexa_sym.indices.robot_constraints`.
+    mode : str
+        A constraint mode of the robot's constraint set (the Hexa: "paper" or "realistic"); a robot with
+        the contract's one set takes only "paper".
+    limits : the constraint set's limits, optional (the Hexa: :class:`~hexa_sym.robots.hexa.constraints.ConstraintLimits`)
+    options : the robot's model options, if it has any
+    robot : str, optional
+        Registry name; design objects name their own robot, arrays default to "hexa".
 
     Returns
     -------
     ConstraintValues
-        ``G`` (n, k) with names :func:`constraint_names` (``mode``), ≤ 0 where satisfied.
+        ``G`` (n, k) with the constraint set's names for ``mode``, ≤ 0 where satisfied.
     """
-    from hexa_sym.indices.robot_indices import resolve_robot
+    from hexa_sym.indices import evaluate_global, resolve_robot
     from hexa_sym.robots import get_robot
     name = resolve_robot(designs, robot)
-    if not get_robot(name).hand_tuned:
-        if mode != "paper" or limits is not None or options is not None:
-            raise InvalidOptionError(f"mode, limits and options are the Hexa's constraint settings; robot "
-                                     f"{name!r} has its own (hexa_sym.indices.robot_constraints)")
-        from hexa_sym.indices.robot_constraints import robot_constraint_values
-        G, names, ix = robot_constraint_values(designs, grid, name, backend=backend)
-        return ConstraintValues(G, names, ix, name, getattr(get_robot(name).model(), "limits", None))
-    if mode not in ("paper", "realistic"):
-        raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
-    from hexa_sym.robots.hexa.design import Design
-    if isinstance(designs, Design):
-        X = designs.as_array()[None, :]
-    elif isinstance(designs, (list, tuple)) and designs and all(isinstance(d, Design) for d in designs):
-        X = np.array([d.as_array() for d in designs])
-    else:
-        X = np.asarray(designs, float).reshape(-1, 5)
-    P, valid = design_params_array(designs)
-    g = make_grid(grid)
-    check_pose_domain(g.poses, get_robot(name).model())
-    res = get_evaluator(as_options(options), backend).global_quantities(P, g.poses, g.weights, n_threads)
-    ix = GlobalIndices(**res, valid=valid, grid=g.name)
-    G = evaluate_constraints(ix, X, P, mode, limits)
-    return ConstraintValues(G, constraint_names(mode), ix, mode, limits or ConstraintLimits())
+    entry = get_robot(name)
+    cs = constraint_set(entry)
+    cs.check(mode, limits, name)
+    if entry.options is None and options is not None:
+        raise InvalidOptionError(f"robot {name!r} has no model options; leave options unset")
+    model, X, P, ix = evaluate_global(entry, designs, grid, options=options, backend=backend, n_threads=n_threads)
+    G = cs.matrix(model, ix, X, P, mode, limits)
+    shown = mode if entry.constraints is not None else name
+    return ConstraintValues(G, cs.names(model, mode), ix, shown, cs.limits(model, limits))
+
+
+def robot_constraint_values(designs, grid, robot: str, *, backend: str = "compiled",
+                            index_floors: tuple[float, float] | None = None):
+    """(G (n, k), names, GlobalIndices) of designs of a robot over a grid, with the contract's constraints."""
+    from hexa_sym.indices import evaluate_global
+    from hexa_sym.robots import get_robot
+    model, X, P, ix = evaluate_global(get_robot(robot), designs, grid, backend=backend)
+    return robot_constraint_matrix(model, ix, X, P, index_floors), robot_constraint_names(model), ix
+
+
+#: Names that lived here before the Hexa's constraint modes moved to their robot (still importable here).
+_MOVED = {"ConstraintLimits", "Mode", "constraint_names", "joint_spacing", "existence_margin", "reach_margin",
+          "evaluate_constraints", "joint_spacing_column", "assembly_constants", "HexaConstraints", "MODES"}
+
+
+def __getattr__(name):
+    if name in _MOVED:
+        return getattr(importlib.import_module("hexa_sym.robots.hexa.constraints"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

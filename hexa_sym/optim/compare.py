@@ -43,8 +43,9 @@ import numpy as np
 
 from hexa_sym.distributed import run_tasks
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.robots.hexa.paper import TABLE2
+from hexa_sym.robots.hexa.paper import TABLE2, table2_designs
 from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.robots import DEFAULT_ROBOT, robot_of
 from hexa_sym.optim.algorithms import ALGOS, algo_label, check_algo, check_available
 from hexa_sym.optim.metrics import (DEFAULT_SUBSET_K, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread,
                       union_front)
@@ -118,7 +119,7 @@ def load_reference_front(grid="paper", mode="paper", backend: str = "compiled",
         name = problem if problem in PROBLEMS and PROBLEMS[problem]["grid"] == grid else None
     else:
         name = next((k for k, v in PROBLEMS.items()
-                     if v["robot"] == "hexa" and v["grid"] == grid and v["mode"] == mode), None)
+                     if v["robot"] == DEFAULT_ROBOT and v["grid"] == grid and v["mode"] == mode), None)
     if name is None:
         return None
     ref = reference_front(problem=name, backend=backend)
@@ -343,7 +344,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     ref_hv = hypervolume(ref_front, hv_ref)
 
     t2 = None                           # Table 2 holds Hexa designs: nothing to score on another robot
-    if spec is None or spec.robot == "hexa":
+    if spec is None or spec.robot == robot_of(table2_designs()):     # Table 2 holds designs of one robot
         F2, G2, _ = HexaProblem(grid=grid, mode=mode, backend=backend,
                                 n_threads=n_threads).evaluate_designs(TABLE2[:, 3:])
         F2 = -F2

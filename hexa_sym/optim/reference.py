@@ -32,7 +32,7 @@ from typing import Any, Callable
 import numpy as np
 
 from hexa_sym.compiled.compile import cache_dir
-from hexa_sym.indices.constraints import ConstraintLimits
+from hexa_sym.robots.hexa.constraints import ConstraintLimits
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.robots.hexa.options import as_options
 from hexa_sym.serialize import atomic_write_text, csv_text, jsonable, package_versions
@@ -126,12 +126,9 @@ def front_csv_columns(problem: str) -> tuple[str, ...]:
 
 def _exact_problem(spec: dict, options, limits, backend: str):
     """The exact evaluator of a problem: HexaProblem, or the contract robot's RobotProblem."""
-    from hexa_sym.robots import get_robot
-    if get_robot(spec["robot"]).hand_tuned:          # the Hexa's own problem (mode, limits, options)
-        from hexa_sym.problems.hexa_problem import HexaProblem
-        return HexaProblem(grid=spec["grid"], mode=spec["mode"], limits=limits, options=options, backend=backend)
     from hexa_sym.problems.robot_problem import RobotProblem
-    return RobotProblem(spec["robot"], grid=spec["grid"], backend=backend)
+    return RobotProblem(spec["robot"], grid=spec["grid"], backend=backend, mode=spec["mode"], limits=limits,
+                        options=options)
 
 
 def _description(problem: str, g, settings: dict, options, limits: ConstraintLimits | None, backend: str) -> dict:
@@ -209,7 +206,7 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
                                  f"options=, limits=, backend= or executor= instead")
     full = {**REFERENCE_SETTINGS, **PROBLEM_SETTINGS.get(problem, {}), "densify": DENSIFY, **settings}
     from hexa_sym.robots import get_robot
-    hexa = get_robot(spec["robot"]).hand_tuned      # the Hexa: constraint limits of its own
+    hexa = get_robot(spec["robot"]).constraints is not None     # a robot with constraint limits of its own
     if not hexa and limits is not None:
         raise InvalidOptionError(f"limits= are the Hexa's; problem {problem!r} takes its floors from its robot")
     lim = (limits or ConstraintLimits()) if hexa else None

@@ -312,8 +312,8 @@ MOVED_MODULES = {
     "hexa_sym.robots.generic_eval": "hexa_sym.compiled.generic",
     "hexa_sym.constraints": "hexa_sym.indices.constraints",
     "hexa_sym.capability": "hexa_sym.indices.capability",
-    "hexa_sym.robots.robot_indices": "hexa_sym.indices.robot_indices",
-    "hexa_sym.robots.robot_constraints": "hexa_sym.indices.robot_constraints",
+    "hexa_sym.robots.robot_indices": "hexa_sym.indices",
+    "hexa_sym.robots.robot_constraints": "hexa_sym.indices.constraints",
     "hexa_sym.orientation": "hexa_sym.workspace.orientation",
     "hexa_sym.problem": "hexa_sym.problems.hexa_problem",
 }

@@ -128,15 +128,9 @@ def get(name: str, *, grid=None, backend: str = "compiled", n_threads: int = 1, 
     """
     s = spec(name)
     g = s.grid if grid is None else grid
-    if s.robot == "hexa":
-        from hexa_sym.problems.hexa_problem import HexaProblem
-        problem = HexaProblem(grid=g, mode=s.mode, backend=backend, n_threads=n_threads, executor=executor,
-                              chunk_size=chunk_size)
-        problem.robot = "hexa"
-    else:
-        from hexa_sym.problems.robot_problem import RobotProblem
-        problem = RobotProblem(s.robot, grid=g, backend=backend, n_threads=n_threads, executor=executor,
-                               chunk_size=chunk_size)
+    from hexa_sym.problems.robot_problem import RobotProblem
+    problem = RobotProblem(s.robot, grid=g, backend=backend, n_threads=n_threads, executor=executor,
+                           chunk_size=chunk_size, mode=s.mode)
     problem.name = s.name
     problem.description = s.description
     problem.ref_point = np.array(s.ref_point)

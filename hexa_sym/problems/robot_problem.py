@@ -1,11 +1,13 @@
-"""The design problem of any contract robot as one vectorised pymoo Problem (the generic twin of
-:class:`hexa_sym.problems.hexa_problem.HexaProblem`).
+"""The design problem of any robot as one vectorised pymoo Problem shared by every optimiser.
 
-Variables are the robot's design variables (``model.variables``, user units) within its bounds;
-objectives minimise [−η_J, −η_M]; constraints ``G <= 0`` are the columns of
-:mod:`hexa_sym.indices.robot_constraints`. A design that does not exist or misses part of the workspace
-is an infeasible candidate with a positive violation and objectives 0 (the worst value), never a crash
-and never a NaN handed to the optimiser.
+The problem is stated in docs/optimisers/index.md#the-design-problem. Variables are the robot's design
+variables (``model.variables``, user units) within its bounds; objectives minimise [−η_J, −η_M] (pymoo
+minimises; negate them for the indices); constraints ``G <= 0`` are the robot's constraint set
+(:func:`hexa_sym.indices.constraints.constraint_set`: the contract's columns, or the robot's own modes,
+such as the Hexa's "paper" and "realistic"). The evaluator is the robot's fast one when its registry
+entry offers it, else the generic one. A design that does not exist or misses part of the workspace is an
+infeasible candidate with a positive violation and objectives 0 (the worst value), never a crash and
+never a NaN handed to the optimiser.
 """
 from __future__ import annotations
 
@@ -14,12 +16,16 @@ from pymoo.core.problem import Problem
 
 from hexa_sym.distributed import check_chunk_size, evaluate_problem
 from hexa_sym.errors import InvalidOptionError
+from hexa_sym.indices import BACKENDS, GlobalIndices, design_rows, entry_model, evaluator
+from hexa_sym.indices.constraints import constraint_set
 from hexa_sym.robots import get_robot
 from hexa_sym.robots.poses import check_pose_domain
-from hexa_sym.compiled.generic import BACKENDS
-from hexa_sym.indices.robot_constraints import robot_constraint_matrix, robot_constraint_names
-from hexa_sym.indices.robot_indices import RobotGlobalIndices, robot_global_indices
+from hexa_sym.validators import check_n_threads
 from hexa_sym.workspace import make_grid
+
+#: Where a problem assembles the constraint matrix (its ``assembly`` option): in the fast evaluator's
+#: compiled call when the robot's constraint set offers one, or in numpy from the global indices.
+ASSEMBLIES = ("compiled", "numpy")
 
 
 def check_domain(grid, model):
@@ -30,7 +36,7 @@ def check_domain(grid, model):
 
 
 class RobotProblem(Problem):
-    """Maximise (η_J, η_M) of a contract robot over its design variables.
+    """Maximise (η_J, η_M) of a registered robot over its design variables.
 
     Parameters
     ----------
@@ -39,32 +45,59 @@ class RobotProblem(Problem):
     grid : workspace grid spec (:func:`hexa_sym.make_grid`), default "paper"
     backend : {"compiled", "casadi"}
     n_threads : int
-        Kept for the runner's interface; the generic evaluator runs on one thread.
+        Threads of a fast evaluator that has them (the Hexa's); the generic evaluator runs on one.
     index_floors : (float, float), optional
-        Floors of 1/k_J and 1/k_M (default the robot model's ``index_floors``).
+        Floors of 1/k_J and 1/k_M of the contract's constraints (default the model's ``index_floors``).
     xl, xu : optional bounds (default the robot's optimisation box)
     executor : distributed.Client, optional
-        Evaluate each population in chunks on this client's Dask workers, as
-        :class:`~hexa_sym.problems.hexa_problem.HexaProblem` does (:func:`hexa_sym.distributed.evaluate_problem`;
-        the results are bitwise equal). Not pickled.
+        Evaluate each population in chunks on this client's Dask workers
+        (:func:`hexa_sym.distributed.evaluate_problem`; the results are bitwise equal). Not pickled:
+        a problem unpickled from a checkpoint evaluates locally until an executor is set again.
     chunk_size : int, optional
         Designs per Dask task (default: two chunks per worker thread).
+    mode : str, optional
+        A constraint mode of a robot with its own constraint set (the Hexa: "paper", the default, or
+        "realistic"); None or "paper" for the contract's one set.
+    limits : the robot's constraint limits (the Hexa: ConstraintLimits), optional
+    options : the robot's model options (the Hexa: ModelOptions or a dict), optional
+    assembly : {"compiled", "numpy"}
+        Where the constraint matrix is assembled: in the fast evaluator's compiled call when the robot's
+        constraint set offers one (default; a fixed Python cost per call), or in numpy from the global
+        indices. The results are identical.
     """
 
     def __init__(self, robot: str = "gough-stewart", grid="paper", backend: str = "compiled", n_threads: int = 1,
                  index_floors: tuple[float, float] | None = None, xl=None, xu=None, executor=None,
-                 chunk_size: int | None = None):
+                 chunk_size: int | None = None, *, mode: str | None = None, limits=None, options=None,
+                 assembly: str = "compiled"):
         if backend not in BACKENDS:
             raise InvalidOptionError(f"backend must be one of {BACKENDS}, got {backend!r}")
-        self.robot = get_robot(robot).name
-        self.model = get_robot(robot).model()
+        if assembly not in ASSEMBLIES:
+            raise InvalidOptionError(f"assembly must be one of {ASSEMBLIES}, got {assembly!r}")
+        entry = get_robot(robot)
+        self.robot = entry.name
+        cs = constraint_set(entry)
+        own = entry.constraints is not None
+        mode = (cs.modes[0] if own else None) if mode is None else mode
+        cs.check(mode, None if own else limits, self.robot)
+        self.model_options = entry.options(options) if entry.options is not None else None
+        self.model = entry_model(entry, options)
+        self.mode = mode
+        if own:
+            self.limits = cs.limits(self.model, limits)
+            self.index_floors = (self.limits.min_inv_kJ, self.limits.min_inv_kM)
+        else:
+            self.index_floors = self.limits = tuple(self.model.index_floors if index_floors is None
+                                                    else index_floors)
         self.grid = check_domain(make_grid(grid), self.model)
         self.backend = backend
-        self.n_threads = int(n_threads)
+        self.n_threads = check_n_threads(n_threads)
         self.executor = executor
         self.chunk_size = check_chunk_size(chunk_size)
-        self.index_floors = tuple(self.model.index_floors if index_floors is None else index_floors)
-        self.constraint_names = robot_constraint_names(self.model)
+        self.assembly = assembly
+        self.constraint_names = cs.names(self.model, mode)
+        self._consts = cs.assembly(mode, self.limits) if hasattr(cs, "assembly") else None
+        self._attach(entry, cs)
         lo, hi = self.model.bounds
         super().__init__(n_var=len(self.model.variables), n_obj=2, n_ieq_constr=len(self.constraint_names),
                          xl=lo.copy() if xl is None else np.asarray(xl, float),
@@ -73,22 +106,51 @@ class RobotProblem(Problem):
         #: Number of design rows this problem has evaluated through pymoo (the true evaluation count).
         self.n_evaluated = 0
 
+    def _attach(self, entry=None, cs=None):
+        """The live parts, never pickled: the registry entry, its constraint set and the evaluator."""
+        entry = entry or get_robot(self.robot)
+        self.__dict__["_entry"] = entry
+        self.__dict__["constraints"] = cs or constraint_set(entry)
+        self.__dict__["evaluator"] = evaluator(entry, self.model, self.backend)
+
     def __getstate__(self):
         state = self.__dict__.copy()
+        for k in ("evaluator", "constraints", "_entry"):   # ctypes libraries; rebuilt from the cache on unpickling
+            state.pop(k, None)
         state["executor"] = None        # a live connection; never part of a checkpoint or a task
         return state
 
     def __setstate__(self, state):
         state.setdefault("executor", None)
         state.setdefault("chunk_size", None)
+        state.setdefault("assembly", "compiled")
+        state.setdefault("mode", None)
+        state.setdefault("model_options", None)
+        if "limits" not in state:                         # pickled before the one problem class
+            state["limits"] = state.get("index_floors")
         self.__dict__.update(state)
+        entry = get_robot(self.robot)
+        if "model" not in state:
+            self.model = entry_model(entry, self.model_options)
+        cs = constraint_set(entry)
+        if "_consts" not in state:
+            self._consts = cs.assembly(self.mode, self.limits) if hasattr(cs, "assembly") else None
+        self._attach(entry, cs)
 
-    def evaluate_designs(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, RobotGlobalIndices]:
-        """(F (n, 2) as −η with infeasible/missing -> 0, G (n, k), the RobotGlobalIndices) for X (n, n_var)."""
+    def evaluate_designs(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, GlobalIndices]:
+        """(F (n, 2) as −η with infeasible/missing -> 0, G (n, k), the GlobalIndices) for X (n, n_var)."""
         X = np.atleast_2d(np.asarray(X, float))
-        ix = robot_global_indices(X, self.grid, self.robot, backend=self.backend)
-        P = self.model.params(X)
-        G = robot_constraint_matrix(self.model, ix, X, P, self.index_floors)
+        g = self.grid
+        if self.assembly == "compiled" and self._consts is not None and X.ndim == 2 and X.shape[1] == self.n_var:
+            out = self.constraints.assembled(self.evaluator, X, g.poses, g.weights, self._consts, self.mode,
+                                             self.limits, self.n_ieq_constr, self.n_threads)
+            if out is not None:
+                P, valid, res, F, G = out
+                return F, G, GlobalIndices(**res, valid=valid, grid=g.name, robot=self.robot)
+        P, valid = design_rows(X, self.model, self._entry)
+        res = self.evaluator.global_quantities(P, g.poses, g.weights, n_threads=self.n_threads)
+        ix = GlobalIndices(**res, valid=valid, grid=g.name, robot=self.robot)
+        G = self.constraints.matrix(self.model, ix, X, P, self.mode, self.limits)
         F = -np.column_stack([ix.eta_J, ix.eta_M])
         F[~np.isfinite(F)] = 0.0
         return F, G, ix

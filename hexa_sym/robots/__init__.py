@@ -25,14 +25,29 @@ class RobotEntry:
     model : ``model(options=None) -> RobotModel``, the robot's contract model
     example : a design string of a design that reaches its task grid (``model().task_grid``; the C bundle's
         example)
-    hand_tuned : True for the Hexa, whose indices go through its own hand-tuned evaluator
+    fast_evaluator : optional ``fast_evaluator(model, backend) -> evaluator``, a lazily imported factory of a
+        hand-tuned evaluator with the interface of :class:`hexa_sym.compiled.generic.RobotEvaluator`
+        (``pose_quantities``, ``global_quantities``, ``local``); the indices use it instead of the generic
+        evaluator because the entry offers it (the Hexa's hand-tuned kernels)
+    options : optional ``options(options=None, **kwargs) -> hashable``, the robot's model options (the Hexa's
+        :class:`~hexa_sym.robots.hexa.options.ModelOptions`), passed on as ``model(options)``; None for a
+        robot without options
+    constraints : optional ``constraints() -> ConstraintSet`` (:class:`hexa_sym.indices.constraints.ConstraintSet`),
+        the robot's own constraint modes; None: the contract's one set of constraints
     """
 
     name: str
     design: type
     model: Callable[..., RobotModel]
     example: str
-    hand_tuned: bool = False
+    fast_evaluator: Callable | None = None
+    options: Callable | None = None
+    constraints: Callable | None = None
+
+    @property
+    def hand_tuned(self) -> bool:
+        """True when the entry offers a fast evaluator (kept for compatibility; test ``fast_evaluator``)."""
+        return self.fast_evaluator is not None
 
 
 def _hexa_design():
@@ -40,9 +55,27 @@ def _hexa_design():
     return Design
 
 
+def _hexa_fast(model, backend):
+    from hexa_sym.robots.hexa.fast import fast_evaluator
+    return fast_evaluator(model, backend)
+
+
+def _hexa_options(options=None, **kwargs):
+    from hexa_sym.robots.hexa.options import as_options
+    return as_options(options, **kwargs)
+
+
+def _hexa_constraints():
+    from hexa_sym.robots.hexa.fast import constraint_set
+    return constraint_set()
+
+
+#: The robot of a design array given without ``robot=`` (the package's first robot).
+DEFAULT_ROBOT = "hexa"
+
 ROBOTS: dict[str, RobotEntry] = {
     "hexa": RobotEntry("hexa", _hexa_design(), hexa_model, "r_B=0.1912,r_P=0.1498,theta_P=119.9891,l1=0.25,l2=0.4162",
-                       hand_tuned=True),
+                       fast_evaluator=_hexa_fast, options=_hexa_options, constraints=_hexa_constraints),
     "gough-stewart": RobotEntry("gough-stewart", GoughStewart, lambda options=None: GOUGH_STEWART,
                                 "r_B=0.27,r_P=0.28,theta_B=85,theta_P=12,l_min=0.26,l_max=0.44"),
     "delta": RobotEntry("delta", Delta, lambda options=None: DELTA, "r_B=0.2,r_P=0.1,l_A=0.3,l_B=0.45"),
@@ -72,6 +105,6 @@ def robot_of(design) -> str | None:
     return None
 
 
-__all__ = ["ROBOTS", "RobotEntry", "get_robot", "robot_of", "RobotModel", "Parameter", "ExistenceRule",
+__all__ = ["ROBOTS", "DEFAULT_ROBOT", "RobotEntry", "get_robot", "robot_of", "RobotModel", "Parameter", "ExistenceRule",
            "Symmetry", "PoseQuantity", "PoseExpressions", "MIRROR_Y", "GOUGH_STEWART", "GoughStewart",
            "GoughStewartModel", "GoughStewartLimits", "HexaModel", "hexa_model", "DELTA", "Delta", "DeltaModel"]

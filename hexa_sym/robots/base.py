@@ -115,6 +115,10 @@ class Symmetry:
 
 
 #: The mirror y -> -y of a joint pattern symmetric about the x–z plane (both robots of hexa_sym).
+#: The fixed violation a constraint gets where its quantity does not exist (a design that does not exist,
+#: a workspace it does not reach), so that an optimiser always receives finite numbers.
+MISSING_PENALTY = 1.0
+
 MIRROR_Y = Symmetry("mirror_y", (1.0, -1.0, 1.0, -1.0, 1.0, -1.0), (1, 0, 5, 4, 3, 2), True)
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hexa_sym.indices.constraints import joint_spacing
+from hexa_sym.robots.hexa.constraints import joint_spacing
 from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER
 from hexa_sym.robots.hexa.paper import table2_point
 from hexa_sym.study.compute import dominated_by, gap_to_front, make_claim, spearman

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hexa_sym.indices.constraints import ConstraintLimits
+from hexa_sym.robots.hexa.constraints import ConstraintLimits
 from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER
 from hexa_sym.plotstyle import TABLE2_PRINTED, TABLE2_REEVALUATED
 from hexa_sym.serialize import atomic_savefig

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hexa_sym.indices.constraints import joint_spacing
+from hexa_sym.robots.hexa.constraints import joint_spacing
 from hexa_sym.robots.hexa.design import Design
 from hexa_sym.distributed import run_tasks
 from hexa_sym.errors import InvalidOptionError

@@ -52,7 +52,7 @@ from typing import Any, Callable, Literal, Sequence
 
 import numpy as np
 
-from hexa_sym.indices.constraints import ConstraintLimits, Mode
+from hexa_sym.robots.hexa.constraints import ConstraintLimits, Mode
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.workspace import make_grid
 from hexa_sym.optim.result import OptimizeResult
@@ -183,12 +183,16 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
     s = _settings(n_levels, sweep, smoothing, retries, n_starts, n_extreme_starts, reach_margin,
                   constraint_margin, lex_weights, row_screen, budget)
     model = engine_model(robot, options)
-    if robot == "hexa" and mode not in ("paper", "realistic"):
-        raise InvalidOptionError(f"constraint mode must be 'paper' or 'realistic', got {mode!r}")
-    if robot != "hexa" and mode not in ("paper", None):
+    from hexa_sym.indices.constraints import constraint_set
+    from hexa_sym.robots import get_robot
+    entry = get_robot(robot)
+    own = entry.constraints is not None              # a robot with constraint modes of its own (the Hexa)
+    if own and mode not in constraint_set(entry).modes:
+        raise InvalidOptionError(f"constraint mode must be one of {constraint_set(entry).modes}, got {mode!r}")
+    if not own and mode not in ("paper", None):
         raise InvalidOptionError(f"constraint modes are the Hexa's; robot {robot!r} has one set of constraints "
                                  f"(give mode='paper' or None), got {mode!r}")
-    if robot != "hexa" and limits is not None:
+    if not own and limits is not None:
         raise InvalidOptionError(f"limits= are the Hexa's (ConstraintLimits); robot {robot!r} takes its "
                                  f"floors from its own model")
     n = model.n_var
@@ -203,12 +207,8 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
             f"budget {s.budget} is too small for eps-ipopt: it needs at least {s.min_budget(len(starts))} "
             f"evaluations ({len(starts)} screened starts and, per end point, one solve of {END_MIN_EVALS} "
             f"evaluations and its check); raise the budget or lower n_starts")
-    if robot == "hexa":
-        from hexa_sym.problems.hexa_problem import HexaProblem
-        problem = HexaProblem(grid=make_grid(grid), mode=mode, limits=limits or ConstraintLimits(),
-                              options=options, backend=backend)
-    else:
-        from hexa_sym.problems.robot_problem import RobotProblem
-        problem = RobotProblem(robot, grid=make_grid(grid), backend=backend)
+    from hexa_sym.problems.robot_problem import RobotProblem
+    problem = RobotProblem(robot, grid=make_grid(grid), backend=backend, mode=mode if own else None,
+                           limits=limits if own else None, options=options)
     ipopt = dict(DEFAULT_IPOPT, **(ipopt_options or {}))
     return EpsSweep(problem, model, s, ipopt, starts, progress).run(workers=int(workers), executor=executor)

@@ -33,7 +33,7 @@ import casadi as ca
 import numpy as np
 
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.indices.constraints import ConstraintLimits
+from hexa_sym.robots.hexa.constraints import ConstraintLimits
 from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
                                          PAPER_PLATFORM_THICKNESS)
 from hexa_sym.robots.hexa.mass import mass_matrix_fast
@@ -326,10 +326,9 @@ def engine_model(robot: str = "hexa", options=None) -> EngineModel:
     InvalidOptionError
         An unknown robot (the message lists the names), or model options for another robot.
     """
-    if robot == "hexa":
-        return HexaEngineModel(as_options(options))
     from hexa_sym.robots import get_robot
-    get_robot(robot)
+    if get_robot(robot).fast_evaluator is not None:      # the robot's hand-tuned engine (the Hexa's)
+        return HexaEngineModel(as_options(options))
     if as_options(options) != ModelOptions():
         raise InvalidOptionError(f"model options (branch, arm_planes, inertia_frame) are the Hexa's; robot "
                                  f"{robot!r} has none")

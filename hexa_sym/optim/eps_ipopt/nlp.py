@@ -22,7 +22,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from hexa_sym.indices.constraints import ConstraintLimits
+from hexa_sym.robots.hexa.constraints import ConstraintLimits
 from hexa_sym import interrupt
 from hexa_sym.optim.eps_ipopt.callbacks import EngineCallback
 from hexa_sym.optim.eps_ipopt.engine import IndexEngine

@@ -209,6 +209,11 @@ class Design:
         """Parse ``"r_B=0.19,r_P=0.15,theta_P=120,l1=0.25,l2=0.42"`` (θ_P in degrees)."""
         return cls.from_mapping(parse_assignments(text))
 
+    @staticmethod
+    def params_array(designs) -> tuple[np.ndarray, np.ndarray]:
+        """(params (n, 8), valid (n,)) of designs (:func:`design_params_array`), the rows the indices use."""
+        return design_params_array(designs)
+
 
 def parse_assignments(text: str) -> dict[str, float]:
     """``"name=value,name=value"`` (``,`` or ``;`` separated) -> {name: float}; the design-string syntax

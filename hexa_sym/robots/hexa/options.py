@@ -6,6 +6,7 @@ from typing import Literal
 
 import numpy as np
 
+from hexa_sym.validators import check_n_threads  # noqa: F401  (its former home)
 from hexa_sym.errors import InvalidOptionError
 
 Branch = Literal["out", "in"]
@@ -53,14 +54,6 @@ class ModelOptions:
 
     def key(self) -> str:
         return f"{self.branch}-{self.arm_planes}-{self.inertia_frame}"
-
-
-def check_n_threads(n_threads) -> int:
-    """``n_threads`` as an int >= 1 (threads of the compiled evaluator), else :class:`InvalidOptionError`."""
-    if isinstance(n_threads, bool) or not isinstance(n_threads, (int, np.integer)) or int(n_threads) < 1:
-        raise InvalidOptionError(f"n_threads must be an integer >= 1 (threads of the compiled evaluator), got "
-                                 f"{n_threads!r}; give 1 or more")
-    return int(n_threads)
 
 
 #: The model options ModelOptions accepts.
