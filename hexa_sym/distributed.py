@@ -41,6 +41,7 @@ from typing import Any, Callable, Iterator, Sequence
 import numpy as np
 
 from hexa_sym.errors import DaskUnavailableError, InvalidOptionError, SchedulerUnreachableError
+from hexa_sym.validators import is_int
 
 __all__ = ["client_for", "local_cluster", "evaluate_population", "evaluate_problem", "run_tasks", "n_worker_threads",
            "default_chunk_size", "check_chunk_size", "DEFAULT_RETRIES", "DEFAULT_TIMEOUT"]
@@ -70,7 +71,7 @@ def _dask():
 def _check_workers(workers) -> int | None:
     if workers is None:
         return None
-    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or int(workers) < 1:
+    if not is_int(workers, 1):
         raise InvalidOptionError(f"workers must be a positive integer, got {workers!r}")
     import os
     most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
@@ -219,7 +220,7 @@ def check_chunk_size(chunk_size) -> int | None:
     """``chunk_size`` as an int (None stays None); anything but a positive integer is an error."""
     if chunk_size is None:
         return None
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or int(chunk_size) < 1:
+    if not is_int(chunk_size, 1):
         raise InvalidOptionError(f"chunk_size must be a positive integer, got {chunk_size!r}")
     return int(chunk_size)
 

@@ -18,6 +18,23 @@ def is_number(x) -> bool:
     return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
 
 
+def is_int(x, minimum: int | None = None) -> bool:
+    """True for an integer (int or numpy integer, not a bool) that is >= ``minimum`` when one is given."""
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
+        return False
+    return minimum is None or int(x) >= minimum
+
+
+def is_finite_number(x) -> bool:
+    """True for a real number that is finite (bools, NaN and ±inf are not)."""
+    return is_number(x) and math.isfinite(float(x))
+
+
+def is_positive_number(x, finite: bool = True) -> bool:
+    """True for a real number > 0 (and finite, unless ``finite`` is False)."""
+    return is_number(x) and float(x) > 0 and (not finite or math.isfinite(float(x)))
+
+
 def check_finite(x, name: str, error=InvalidOptionError) -> float:
     """``x`` as a finite float, else ``error`` naming ``name``."""
     if not is_number(x) or not math.isfinite(float(x)):

@@ -57,7 +57,7 @@ def cmd_evaluate(args) -> int:
 
 def _evaluate(args) -> int:
     from hexa_sym import Design, global_indices, local_indices
-    if not get_robot(args.robot).hand_tuned:
+    if get_robot(args.robot).options is None:         # a robot without model options: the contract's report
         from hexa_sym.cli.robots import evaluate_robot
         return evaluate_robot(args)
     design = Design.parse(args.design)
@@ -125,7 +125,7 @@ def cmd_table2(args) -> int:
 
 # --------------------------------------------------------------------------- codegen
 def cmd_codegen(args) -> int:
-    if not get_robot(args.robot).hand_tuned:
+    if get_robot(args.robot).fast_evaluator is None:  # the contract's bundle; else the fast evaluator's C
         from hexa_sym.cli.robots import codegen_robot
         return codegen_robot(args)
     from hexa_sym.compiled.codegen import write_bundle

@@ -9,6 +9,7 @@ import numpy as np
 
 from hexa_sym.robots.hexa.model import COINCIDENT_PAIRS
 from hexa_sym.robots.poses import nonsingular
+from hexa_sym.robots.segments import segment_distance  # noqa: F401  (the numpy twin; imported from here too)
 
 POSE_FIELDS = ("inv_kJ", "inv_kM", "reachable", "reach_min", "cos_a1_min", "cos_a2_max",
                "dist_paper", "dist_all", "dist_arms")
@@ -30,24 +31,6 @@ def inv_cond(A: np.ndarray) -> np.ndarray:
         with np.errstate(invalid="ignore", divide="ignore"):
             out[ok] = np.where(s[..., 0] > 0, s[..., -1] / s[..., 0], np.nan)
     return out
-
-
-def segment_distance(p1, q1, p2, q2) -> np.ndarray:
-    """Minimum distance between segments [p1, q1] and [p2, q2], arrays (..., 3) (Ericson 5.1.9)."""
-    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a = np.einsum("...k,...k", d1, d1)
-    e = np.einsum("...k,...k", d2, d2)
-    f = np.einsum("...k,...k", d2, r)
-    c = np.einsum("...k,...k", d1, r)
-    b = np.einsum("...k,...k", d1, d2)
-    denom = a * e - b * b
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(denom > 0, np.clip((b * f - c * e) / denom, 0, 1), 0.0)
-        t = (b * s + f) / e
-        s = np.where(t < 0, np.clip(-c / a, 0, 1), np.where(t > 1, np.clip((b - c) / a, 0, 1), s))
-        t = np.clip(t, 0, 1)
-    diff = (p1 + d1 * s[..., None]) - (p2 + d2 * t[..., None])
-    return np.sqrt(np.einsum("...k,...k", diff, diff))
 
 
 def pose_reduce(J_d, MJ, reach, cos1, cos2, U, P, design_ok, B=None) -> dict[str, np.ndarray]:

@@ -10,7 +10,6 @@ offers one, a fast evaluator (the Hexa's hand-tuned kernels); otherwise the gene
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import numpy as np
 

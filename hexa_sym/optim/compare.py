@@ -43,6 +43,7 @@ import numpy as np
 
 from hexa_sym.distributed import run_tasks
 from hexa_sym.errors import InvalidOptionError
+from hexa_sym.validators import is_int
 from hexa_sym.robots.hexa.paper import TABLE2, table2_designs
 from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.robots import DEFAULT_ROBOT, robot_of
@@ -297,7 +298,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
         check_available(a)                       # before any run: a missing extra is named at once
     if len(set(algos)) != len(algos):
         raise InvalidOptionError(f"duplicate algos in {algos}")
-    if isinstance(subset_k, bool) or not isinstance(subset_k, (int, np.integer)) or subset_k < 1:
+    if not is_int(subset_k, 1):
         raise InvalidOptionError(f"subset_k must be a positive integer, got {subset_k!r}")
     options = {k: dict(v) for k, v in (options or {}).items()}
     extra = sorted(set(options) - set(algos))

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from hexa_sym.errors import InvalidOptionError
+from hexa_sym.validators import is_finite_number, is_int
 from hexa_sym.serialize import jsonable
 from hexa_sym.optim.moba.adaptive import RECRUITMENTS, SITE_SELECTIONS
 
@@ -41,11 +42,11 @@ class OptionRule:
 
 
 def _is_int(v) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
+    return is_int(v)
 
 
 def _is_real(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    return is_finite_number(v)
 
 
 def int_at_least(lo: int, none_ok: bool = False) -> OptionRule:

@@ -15,6 +15,7 @@ from pymoo.algorithms.moo.moead import ParallelMOEAD
 from pymoo.core.problem import Problem
 
 from hexa_sym.errors import InvalidOptionError
+from hexa_sym.validators import is_positive_number
 
 __all__ = ["BudgetMOEAD", "PenalisedProblem", "sms_tournament", "make_moba_variant", "make_nsga2",
            "make_sms_emoa", "make_age_moea2", "make_moead"]
@@ -86,7 +87,7 @@ def make_moead(opts: dict):
     if isinstance(nb, bool) or not isinstance(nb, int) or not 2 <= nb <= pop:
         raise InvalidOptionError(f"n_neighbors must be an integer in [2, pop_size={pop}], got {nb!r}")
     pen = opts["penalty"]
-    if isinstance(pen, bool) or not isinstance(pen, (int, float)) or not pen > 0:
+    if not is_positive_number(pen, finite=False):
         raise InvalidOptionError(f"penalty must be a positive number, got {pen!r}")
     ref_dirs = get_reference_directions("uniform", 2, n_partitions=pop - 1)
     return BudgetMOEAD(ref_dirs, n_neighbors=nb, prob_neighbor_mating=float(opts["prob_neighbor_mating"]))

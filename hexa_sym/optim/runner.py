@@ -64,6 +64,7 @@ import numpy as np
 from hexa_sym.indices.constraints import constraint_names
 from hexa_sym.distributed import check_chunk_size
 from hexa_sym.errors import CheckpointError, InvalidOptionError, RunDirError
+from hexa_sym.validators import is_int
 from hexa_sym.robots.hexa.options import check_n_threads
 from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.serialize import ensure_output_dir, package_versions
@@ -116,11 +117,11 @@ def _val(v):
 # ------------------------------------------------------------------------------------------ entry point
 def _config(algo, budget, seed, grid, mode, backend, opts, snapshots=None, problem=None) -> dict:
     check_algo(algo)
-    if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or int(budget) < 1:
+    if not is_int(budget, 1):
         raise InvalidOptionError(f"budget must be a positive integer, got {budget!r}")
     if algo == "eps-ipopt":
         seed = None      # deterministic: the seed plays no part
-    elif isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or int(seed) < 0:
+    elif not is_int(seed, 0):
         raise InvalidOptionError(f"seed must be a non-negative integer, got {seed!r}")
     if problem is not None:
         from hexa_sym.problems import run_settings
@@ -132,8 +133,7 @@ def _config(algo, budget, seed, grid, mode, backend, opts, snapshots=None, probl
     if not isinstance(grid, (str, int, Grid)) or isinstance(grid, bool):
         raise InvalidOptionError(f"grid must be a grid spec (str or int), got {grid!r}")
     snaps = [] if snapshots is None else list(snapshots)
-    if any(isinstance(b, bool) or not isinstance(b, (int, np.integer)) or not 0 < int(b) <= int(budget)
-           for b in snaps):
+    if any(not is_int(b, 1) or int(b) > int(budget) for b in snaps):
         raise InvalidOptionError(f"snapshots must be evaluation counts in [1, budget={budget}], got {snaps!r}")
     return {"algo": algo, "budget": int(budget), "seed": None if seed is None else int(seed),
             "grid": grid, "grid_name": make_grid(grid).name, "mode": mode, "backend": backend,

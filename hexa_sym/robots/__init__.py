@@ -32,6 +32,9 @@ class RobotEntry:
     options : optional ``options(options=None, **kwargs) -> hashable``, the robot's model options (the Hexa's
         :class:`~hexa_sym.robots.hexa.options.ModelOptions`), passed on as ``model(options)``; None for a
         robot without options
+    engine_model : optional ``engine_model(options) -> EngineModel``, the robot's own ε-IPOPT engine model
+        (:mod:`hexa_sym.optim.eps_ipopt.models`; the Hexa's hand-tuned one, whose numbers are those of its
+        reference fronts); None: the contract's (``RobotEngineModel``)
     constraints : optional ``constraints() -> ConstraintSet`` (:class:`hexa_sym.indices.constraints.ConstraintSet`),
         the robot's own constraint modes; None: the contract's one set of constraints
     """
@@ -43,6 +46,7 @@ class RobotEntry:
     fast_evaluator: Callable | None = None
     options: Callable | None = None
     constraints: Callable | None = None
+    engine_model: Callable | None = None
 
     @property
     def hand_tuned(self) -> bool:
@@ -65,6 +69,11 @@ def _hexa_options(options=None, **kwargs):
     return as_options(options, **kwargs)
 
 
+def _hexa_engine(options):
+    from hexa_sym.optim.eps_ipopt.models import HexaEngineModel
+    return HexaEngineModel(options)
+
+
 def _hexa_constraints():
     from hexa_sym.robots.hexa.fast import constraint_set
     return constraint_set()
@@ -75,7 +84,7 @@ DEFAULT_ROBOT = "hexa"
 
 ROBOTS: dict[str, RobotEntry] = {
     "hexa": RobotEntry("hexa", _hexa_design(), hexa_model, "r_B=0.1912,r_P=0.1498,theta_P=119.9891,l1=0.25,l2=0.4162",
-                       fast_evaluator=_hexa_fast, options=_hexa_options, constraints=_hexa_constraints),
+                       fast_evaluator=_hexa_fast, options=_hexa_options, constraints=_hexa_constraints, engine_model=_hexa_engine),
     "gough-stewart": RobotEntry("gough-stewart", GoughStewart, lambda options=None: GOUGH_STEWART,
                                 "r_B=0.27,r_P=0.28,theta_B=85,theta_P=12,l_min=0.26,l_max=0.44"),
     "delta": RobotEntry("delta", Delta, lambda options=None: DELTA, "r_B=0.2,r_P=0.1,l_A=0.3,l_B=0.45"),

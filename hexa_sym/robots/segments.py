@@ -1,7 +1,18 @@
-"""Symbolic (CasADi SX) minimum distance between two segments, branch-free for generated code."""
+"""Minimum distance between two segments: stated once in CasADi SX (branch-free for generated code),
+with its numpy twin derived from that statement (:func:`segment_distance`, through
+:func:`hexa_sym.robots.sx_numpy.numpy_function`).
+
+The contract robots' generated C comes from the same SX. The Hexa's hand-written C
+(``codegen/hexa_links.h``, used by ``hexa_batch.c``) is the one other copy; it is held equal to this
+statement by the tests that compare the Hexa's compiled rod and arm distances with its VM path, which
+reduces with :func:`segment_distance`.
+"""
 from __future__ import annotations
 
+import functools
+
 import casadi as ca
+import numpy as np
 
 
 def _clamp01(x):
@@ -28,3 +39,23 @@ def segment_distance_sx(p1, q1, p2, q2):
     t = _clamp01(t)
     diff = (p1 + d1 * s) - (p2 + d2 * t)
     return ca.sqrt(ca.dot(diff, diff))
+
+
+@functools.lru_cache(maxsize=None)
+def _segment_numpy():
+    from hexa_sym.robots.sx_numpy import numpy_function
+    x = ca.SX.sym("x", 12)
+    f = ca.Function("segment_distance", [x], [segment_distance_sx(x[0:3], x[3:6], x[6:9], x[9:12])])
+    return numpy_function(f)
+
+
+def segment_distance(p1, q1, p2, q2) -> np.ndarray:
+    """Minimum distance between segments [p1, q1] and [p2, q2], arrays (..., 3) (broadcast) -> (...).
+
+    The numpy twin of :func:`segment_distance_sx`, evaluated from its SX instructions (one statement of
+    the rule); a degenerate pair gives what the generated C gives.
+    """
+    p1, q1, p2, q2 = np.broadcast_arrays(*(np.asarray(a, float) for a in (p1, q1, p2, q2)))
+    shape = p1.shape[:-1]
+    X = np.concatenate([p1, q1, p2, q2], axis=-1).reshape(-1, 12)
+    return _segment_numpy()(X)[0].reshape(shape)

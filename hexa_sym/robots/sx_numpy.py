@@ -5,7 +5,8 @@ once with numpy arrays in place of scalars, so one call evaluates the function o
 speed (CasADi's own call converts its arguments to ``DM`` at about 2 us per column, 20 times the cost of
 the arithmetic for a small function such as a robot's existence rule). Each instruction is the IEEE
 operation C performs (``+ - * /`` and negation are correctly rounded, so they agree bitwise with the
-generated C and the VM); ``sin``, ``cos`` and ``sqrt`` are numpy's.
+generated C and the VM); ``sin``, ``cos``, ``asin`` and ``sqrt`` are numpy's; ``fmin``, ``fmax``, the
+comparisons and ``if_else`` (CasADi's ``if_else_zero``) follow C's rules for NaN.
 """
 from __future__ import annotations
 
@@ -19,7 +20,12 @@ from hexa_sym.errors import InvalidOptionError
 #: The instructions :func:`numpy_function` evaluates, by CasADi operation code.
 _UNARY = {ca.OP_ASSIGN: lambda a: a, ca.OP_NEG: np.negative, ca.OP_SIN: np.sin, ca.OP_COS: np.cos,
           ca.OP_SQRT: np.sqrt, ca.OP_SQ: lambda a: a * a, ca.OP_TWICE: lambda a: a + a}
-_BINARY = {ca.OP_ADD: np.add, ca.OP_SUB: np.subtract, ca.OP_MUL: np.multiply, ca.OP_DIV: np.divide}
+_UNARY.update({ca.OP_ASIN: np.arcsin, ca.OP_FABS: np.abs,
+               ca.OP_NOT: lambda a: (a == 0).astype(float)})          # C's !a (NaN is true, so !NaN is 0)
+_BINARY = {ca.OP_ADD: np.add, ca.OP_SUB: np.subtract, ca.OP_MUL: np.multiply, ca.OP_DIV: np.divide,
+           ca.OP_FMIN: np.fmin, ca.OP_FMAX: np.fmax,                   # C's fmin/fmax (a NaN argument loses)
+           ca.OP_LT: lambda a, b: (a < b).astype(float), ca.OP_LE: lambda a, b: (a <= b).astype(float),
+           ca.OP_IF_ELSE_ZERO: lambda c, x: np.where(c != 0, x, 0.0)}  # C's c ? x : 0
 
 
 def numpy_function(f: ca.Function) -> Callable[[np.ndarray], np.ndarray]:
@@ -29,7 +35,8 @@ def numpy_function(f: ca.Function) -> Callable[[np.ndarray], np.ndarray]:
     ----------
     f : casadi.Function
         An SX function of one dense column input (k,) and one dense column output (m,), built only from
-        the operations of ``_UNARY`` and ``_BINARY`` (arithmetic, ``sin``, ``cos``, ``sqrt``).
+        the operations of ``_UNARY`` and ``_BINARY`` (arithmetic, ``sin``, ``cos``, ``asin``, ``sqrt``,
+        ``fabs``, ``fmin``, ``fmax``, ``<``, ``<=``, ``!`` and ``if_else``).
 
     Returns
     -------

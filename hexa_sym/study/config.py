@@ -4,9 +4,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
 
 from hexa_sym.errors import InvalidOptionError
+from hexa_sym.validators import is_int
 
 #: Figure file stems, in the order they are written.
 FIGURES = ("fig06_pareto_front", "fig07_r_B", "fig08_r_P", "fig09_theta_P", "fig10_l1", "fig11_l2",
@@ -96,7 +96,7 @@ class StudyConfig:
         for f in ("budget", "n_nondominated", "eps_levels", "realistic_budget", "realistic_eps_levels",
                   "map_n"):
             v = getattr(self, f)
-            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
+            if not is_int(v, 1):
                 raise InvalidOptionError(f"study option {f} must be a positive integer, got {v!r}")
         if self.eps_levels < 2 or self.realistic_eps_levels < 2:
             raise InvalidOptionError("eps_levels and realistic_eps_levels must be at least 2")

@@ -33,12 +33,12 @@ import casadi as ca
 import numpy as np
 
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.robots.hexa.constraints import ConstraintLimits
+from hexa_sym.robots.hexa.constraints import ConstraintLimits, joint_chords_sx
 from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS,
                                          PAPER_PLATFORM_THICKNESS)
 from hexa_sym.robots.hexa.mass import mass_matrix_fast
 from hexa_sym.robots.hexa.model import kinematics, rotation_matrix
-from hexa_sym.robots.hexa.options import ModelOptions, as_options
+from hexa_sym.robots.hexa.options import ModelOptions
 from hexa_sym.workspace import mirror_fold
 
 __all__ = ["EngineModel", "HexaEngineModel", "RobotEngineModel", "RowBlock", "engine_model"]
@@ -189,12 +189,7 @@ class HexaEngineModel(EngineModel):
         rows = [1 - ratio]
         if mode == "realistic":
             s = limits.min_joint_spacing
-            third = 2 * math.pi / 3
-            th_B = 2 * ca.asin(ca.fmin(ratio, 1))
-            rows += [2 * r_P * ca.sin(th_P / 2) / s - 1,
-                     2 * r_P * ca.sin((third - th_P) / 2) / s - 1,
-                     2 * r_B * ca.sin(th_B / 2) / s - 1,
-                     2 * r_B * ca.sin((third - th_B) / 2) / s - 1]
+            rows += [c / s - 1 for c in ca.vertsplit(joint_chords_sx(r_B, r_P, th_P))]
         return ca.Function("hexa_design_rows", [u], [ca.vertcat(*rows)])
 
     def fold(self, poses, weights):
@@ -327,9 +322,9 @@ def engine_model(robot: str = "hexa", options=None) -> EngineModel:
         An unknown robot (the message lists the names), or model options for another robot.
     """
     from hexa_sym.robots import get_robot
-    if get_robot(robot).fast_evaluator is not None:      # the robot's hand-tuned engine (the Hexa's)
-        return HexaEngineModel(as_options(options))
-    if as_options(options) != ModelOptions():
-        raise InvalidOptionError(f"model options (branch, arm_planes, inertia_frame) are the Hexa's; robot "
-                                 f"{robot!r} has none")
+    from hexa_sym.indices import entry_model
+    entry = get_robot(robot)
+    if entry.engine_model is not None:                # the robot's own engine model (the Hexa's hand-tuned one)
+        return entry.engine_model(entry.options(options))
+    entry_model(entry, options)                        # refuses model options of a robot without them
     return RobotEngineModel(robot)

@@ -36,12 +36,16 @@ by the IK but has a singular one (not counted as reached, see :class:`hexa_sym.L
 """
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 from typing import Literal
 
+import casadi as ca
 import numpy as np
 
 from hexa_sym.errors import InvalidOptionError
+from hexa_sym.validators import is_positive_number
 from hexa_sym.robots.base import MISSING_PENALTY
 from hexa_sym.robots.hexa.contract import hexa_model
 from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER, PAPER_LINK_RADIUS
@@ -66,7 +70,7 @@ class ConstraintLimits:
         for f in ("alpha1_max_deg", "alpha2_min_deg", "min_inv_kJ", "min_inv_kM", "rod_clearance",
                   "min_joint_spacing", "arm_clearance"):
             v = getattr(self, f)
-            if not np.isfinite(v) or v <= 0:
+            if not is_positive_number(v):
                 raise InvalidOptionError(f"constraint limit {f} must be positive and finite, got {v}")
 
 
@@ -75,15 +79,29 @@ def constraint_names(mode: Mode = "paper") -> tuple[str, ...]:
     return base + (("joint_spacing", "arm_distance") if mode == "realistic" else ())
 
 
+def joint_chords_sx(r_B, r_P, th_P):
+    """The four chords between neighbouring joints [m], (4,) SX: on the platform 2 r_P sin(θ_P/2) and
+    2 r_P sin((120° − θ_P)/2), on the base the same of r_B and θ_B = 2 asin(r_P sin(θ_P/2) / r_B)
+    (clipped to [−1, 1]); θ_P [rad]. The one statement of the joint spacing: the realistic mode's column
+    (:func:`joint_spacing`, its numpy twin) and the ε-IPOPT design rows both come from it."""
+    third = 2 * math.pi / 3
+    th_B = 2 * ca.asin(ca.fmin(ca.fmax(r_P * ca.sin(th_P / 2) / r_B, -1), 1))
+    return ca.vertcat(2 * r_P * ca.sin(th_P / 2), 2 * r_P * ca.sin((third - th_P) / 2),
+                      2 * r_B * ca.sin(th_B / 2), 2 * r_B * ca.sin((third - th_B) / 2))
+
+
+@functools.lru_cache(maxsize=None)
+def _chords_numpy():
+    from hexa_sym.robots.sx_numpy import numpy_function
+    p = ca.SX.sym("p", 3)
+    return numpy_function(ca.Function("joint_chords", [p], [joint_chords_sx(p[0], p[1], p[2])]))
+
+
 def joint_spacing(params: np.ndarray) -> np.ndarray:
-    """Smallest distance between neighbouring joints on the platform and on the base [m], (n,)."""
-    r_B, r_P, th_P = params[:, 0], params[:, 1], params[:, 2]
-    with np.errstate(invalid="ignore"):
-        th_B = 2 * np.arcsin(np.clip(r_P * np.sin(th_P / 2) / r_B, -1, 1))
-    third = 2 * np.pi / 3
-    plat = 2 * r_P * np.minimum(np.sin(th_P / 2), np.abs(np.sin((third - th_P) / 2)))
-    base = 2 * r_B * np.minimum(np.sin(th_B / 2), np.abs(np.sin((third - th_B) / 2)))
-    return np.minimum(plat, base)
+    """Smallest distance between neighbouring joints on the platform and on the base [m], (n,), of
+    parameter rows (n, 8) (:func:`joint_chords_sx`, evaluated by its numpy twin)."""
+    P = np.atleast_2d(np.asarray(params, float))[:, :3]
+    return np.abs(_chords_numpy()(P)).min(axis=0)
 
 
 def existence_margin(X: np.ndarray) -> np.ndarray:

@@ -4,7 +4,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-import numpy as np
 
 from hexa_sym.validators import check_n_threads  # noqa: F401  (its former home)
 from hexa_sym.errors import InvalidOptionError
