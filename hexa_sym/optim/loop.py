@@ -16,7 +16,7 @@ import numpy as np
 from pymoo.core.termination import Termination as _Termination
 
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.problems.robot_problem import RobotProblem
 from hexa_sym.serialize import csv_text
 from hexa_sym.optim.algorithms import check_algo, first_generation, make_algorithm
 from hexa_sym.optim.metrics import REF_POINT, front_history_record
@@ -76,9 +76,9 @@ def make_run_algorithm(algo: str, opts: dict, seed: int, budget: int):
     return alg, term
 
 
-def design_problem(problem) -> HexaProblem:
+def design_problem(problem) -> RobotProblem:
     """The design problem behind an algorithm's problem (itself, or the one a penalty wraps): a
-    :class:`HexaProblem`, or another robot's :class:`~hexa_sym.problems.robot_problem.RobotProblem`."""
+    :class:`~hexa_sym.problems.robot_problem.RobotProblem` (a ``HexaProblem`` is one)."""
     return problem.inner if isinstance(problem, PenalisedProblem) else problem
 
 

@@ -65,7 +65,7 @@ from hexa_sym.indices.constraints import constraint_names
 from hexa_sym.distributed import check_chunk_size
 from hexa_sym.errors import CheckpointError, InvalidOptionError, RunDirError
 from hexa_sym.validators import is_int
-from hexa_sym.robots.hexa.options import check_n_threads
+from hexa_sym.validators import check_n_threads
 from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.serialize import ensure_output_dir, package_versions
 from hexa_sym.workspace import Grid, make_grid

@@ -22,7 +22,6 @@ import time
 import casadi as ca
 import numpy as np
 
-from hexa_sym.robots.hexa.constraints import ConstraintLimits
 from hexa_sym import interrupt
 from hexa_sym.optim.eps_ipopt.callbacks import EngineCallback
 from hexa_sym.optim.eps_ipopt.engine import IndexEngine
@@ -80,7 +79,7 @@ class EpsNLP:
         violated by round-off for the exact evaluator.
     """
 
-    def __init__(self, engine: IndexEngine, mode: str | None, limits: ConstraintLimits | None,
+    def __init__(self, engine: IndexEngine, mode: str | None, limits,
                  ipopt_options: dict, scale: tuple[float, float], reach_margin: float, margin: float):
         self.engine = engine
         model = engine.model
