@@ -29,7 +29,8 @@ NAMES_MARKER = "<!-- hexa-api-top-level-names -->"
 LAYERS = (
     ("robots", "Robots", "hexa_sym.robots",
      ("hexa_sym.robots", "hexa_sym.robots.base", "hexa_sym.robots.poses", "hexa_sym.robots.hexa.design",
-      "hexa_sym.robots.hexa.options", "hexa_sym.robots.hexa.contract", "hexa_sym.robots.hexa.model",
+      "hexa_sym.robots.hexa.options", "hexa_sym.robots.hexa.contract", "hexa_sym.robots.hexa.constraints",
+      "hexa_sym.robots.hexa.model",
       "hexa_sym.robots.hexa.numpy_model", "hexa_sym.robots.hexa.mass", "hexa_sym.robots.hexa.paper",
       "hexa_sym.robots.gough_stewart.model", "hexa_sym.robots.gough_stewart.numpy_model"),
      "The robot contract, the registry of robots, and the two robots: designs, model options, the symbolic "
@@ -62,7 +63,7 @@ LAYERS = (
      ("hexa_sym.cli",),
      "The `hexa` command as a function (every option is on the [Command line](../cli.md) page)."),
     ("support", "Errors and support", "hexa_sym",
-     ("hexa_sym.errors", "hexa_sym.serialize", "hexa_sym.distributed"),
+     ("hexa_sym.errors", "hexa_sym.validators", "hexa_sym.serialize", "hexa_sym.distributed"),
      "The exception types, the serialisation of designs and results, and the Dask scale-out."),
 )
 
@@ -70,7 +71,7 @@ LAYERS = (
 INTERNAL = frozenset({
     "hexa_sym.robots.segments", "hexa_sym.robots.sx_numpy", "hexa_sym.robots.hexa.sx_ops",
     "hexa_sym.robots.hexa.numpy_mass",
-    "hexa_sym.indices.robot_indices", "hexa_sym.indices.robot_constraints",
+    "hexa_sym.robots.hexa.fast",
     "hexa_sym.optim.loop", "hexa_sym.optim.run_files", "hexa_sym.optim.peers", "hexa_sym.optim.compare_plots",
     "hexa_sym.optim.compare_report",
     "hexa_sym.optim.moba.core", "hexa_sym.optim.moba.adaptive", "hexa_sym.optim.moba.sorting",
