@@ -35,6 +35,22 @@ def is_positive_number(x, finite: bool = True) -> bool:
     return is_number(x) and float(x) > 0 and (not finite or math.isfinite(float(x)))
 
 
+def as_finite_float(value, refuse) -> float:
+    """``value`` as a finite float, refusing booleans, non-numbers, NaN and ±inf (strings of numbers are
+    read): the one rule of the design classes' numbers. ``refuse(kind, shown)`` makes the exception to
+    raise, ``kind`` "boolean", "number" (not a number) or "finite", ``shown`` the value (as a float for
+    "finite")."""
+    if isinstance(value, (bool, np.bool_)):
+        raise refuse("boolean", value)
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise refuse("number", value) from None
+    if not math.isfinite(v):
+        raise refuse("finite", v)
+    return v
+
+
 def check_finite(x, name: str, error=InvalidOptionError) -> float:
     """``x`` as a finite float, else ``error`` naming ``name``."""
     if not is_number(x) or not math.isfinite(float(x)):

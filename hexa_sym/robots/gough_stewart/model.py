@@ -70,6 +70,7 @@ import numpy as np
 
 from hexa_sym.robots.hexa.design import ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS, parse_assignments
 from hexa_sym.errors import InvalidDesignError
+from hexa_sym.validators import as_finite_float
 from hexa_sym.robots.hexa.model import joint_angle_pattern
 from hexa_sym.robots.base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel
 from hexa_sym.robots.segments import segment_distance_sx
@@ -273,15 +274,10 @@ GOUGH_STEWART = GoughStewartModel()
 
 
 def _check_number(name: str, unit: str, value) -> float:
-    if isinstance(value, (bool, np.bool_)):
-        raise InvalidDesignError(f"{name} must be a number in {unit}, got the boolean {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InvalidDesignError(f"{name} must be a number in {unit}, got {value!r}") from None
-    if not math.isfinite(v):
-        raise InvalidDesignError(f"{name} must be finite (in {unit}), got {v}")
-    return v
+    msg = {"boolean": lambda v: f"{name} must be a number in {unit}, got the boolean {v!r}",
+           "number": lambda v: f"{name} must be a number in {unit}, got {v!r}",
+           "finite": lambda v: f"{name} must be finite (in {unit}), got {v}"}
+    return as_finite_float(value, lambda kind, v: InvalidDesignError(msg[kind](v)))
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ from typing import Iterable, Mapping
 import numpy as np
 
 from hexa_sym.errors import InvalidDesignError
+from hexa_sym.validators import as_finite_float
 
 #: Names of the five structural design variables, in the order used by every array in hexa_sym.
 DESIGN_VARIABLES: tuple[str, ...] = ("r_B", "r_P", "theta_P_deg", "l1", "l2")
@@ -54,15 +55,10 @@ QUANTITIES: dict[str, tuple[str, str]] = {
 def _number(name: str, value) -> float:
     """``value`` as a finite float, refusing booleans, non-numbers, NaN and ±inf (message names ``name``)."""
     what, unit = QUANTITIES[name]
-    if isinstance(value, (bool, np.bool_)):
-        raise InvalidDesignError(f"{name} [{unit}] must be {what}, got the boolean {value!r}; give a number")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InvalidDesignError(f"{name} [{unit}] must be {what}, got {value!r}; give a number") from None
-    if not math.isfinite(v):
-        raise InvalidDesignError(f"{name} [{unit}] must be {what} (finite), got {v}; give a finite number")
-    return v
+    msg = {"boolean": lambda v: f"{name} [{unit}] must be {what}, got the boolean {v!r}; give a number",
+           "number": lambda v: f"{name} [{unit}] must be {what}, got {v!r}; give a number",
+           "finite": lambda v: f"{name} [{unit}] must be {what} (finite), got {v}; give a finite number"}
+    return as_finite_float(value, lambda kind, v: InvalidDesignError(msg[kind](v)))
 
 
 def _contract():
