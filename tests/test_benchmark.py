@@ -12,7 +12,7 @@ from hexa_sym.optim.algorithms import ALGOS, algo_label, check_algo
 from hexa_sym.optim.compare import check_budgets
 from hexa_sym.optim.metrics import REF_POINT, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread
 from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.problems.robot_problem import RobotProblem
 
 from test_runner import BACKEND, SMALL_MOBA, _check_front
 
@@ -25,15 +25,15 @@ PEERS = ["moba", "moba-paper", "nsga2", "sms-emoa", "moead",
 
 @pytest.fixture
 def row_counter(monkeypatch):
-    """Counts the design rows HexaProblem evaluates, independently of the runner and of pymoo."""
+    """Counts the design rows the problem (one class, RobotProblem) evaluates, independently of the runner and of pymoo."""
     count = {"rows": 0}
-    real = HexaProblem.evaluate_designs
+    real = RobotProblem.evaluate_designs
 
     def counting(self, X):
         count["rows"] += len(np.atleast_2d(X))
         return real(self, X)
 
-    monkeypatch.setattr(HexaProblem, "evaluate_designs", counting)
+    monkeypatch.setattr(RobotProblem, "evaluate_designs", counting)
     return count
 
 

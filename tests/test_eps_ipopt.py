@@ -21,6 +21,7 @@ from hexa_sym.optim.eps_ipopt import (
 from hexa_sym.optim.result import OptimizeResult
 from hexa_sym.robots.hexa.paper import TABLE2
 from hexa_sym.problems.hexa_problem import HexaProblem
+from hexa_sym.problems.robot_problem import RobotProblem
 from hexa_sym.workspace import make_grid
 
 #: minimised objectives (−η_J, −η_M) are compared against this point
@@ -161,7 +162,7 @@ class _Tally:
     def __init__(self, monkeypatch):
         self.model = 0
         self.exact = 0
-        model, exact = IndexEngine._model, HexaProblem.evaluate_designs
+        model, exact = IndexEngine._model, RobotProblem.evaluate_designs      # the one problem class
         tally = self
 
         def counted_model(engine, u, with_jac):
@@ -173,7 +174,7 @@ class _Tally:
             return exact(problem, X)
 
         monkeypatch.setattr(IndexEngine, "_model", counted_model)
-        monkeypatch.setattr(HexaProblem, "evaluate_designs", counted_exact)
+        monkeypatch.setattr(RobotProblem, "evaluate_designs", counted_exact)
 
 
 @pytest.mark.slow
