@@ -1,5 +1,5 @@
 """Delta benchmark: the generic compiled evaluator (3-DOF: ROBOT_NDOF 3, the 3x3 Jacobi condition kernel)
-vs CasADi's VM vs the numpy twin of the tests (tests/delta_numpy.py).
+vs CasADi's VM vs the numpy twin of the tests (tests/oracles/delta_numpy.py).
 
 Run:  python benchmarks/bench_delta.py [--designs 2000] [--repeat 5] [--rounds 3] [--json]
 
@@ -27,7 +27,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(HERE, "..", "tests"))
 from bench_evaluator import best_time, machine_info  # noqa: E402  (shared benchmark helpers)
-import delta_numpy as tw  # noqa: E402  (the numpy twin of the tests)
+from oracles import delta_numpy as tw  # noqa: E402  (the numpy twin of the tests)
 
 from hexa_sym.compiled.generic import RobotEvaluator  # noqa: E402
 from hexa_sym.robots import DELTA  # noqa: E402

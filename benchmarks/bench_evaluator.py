@@ -33,6 +33,9 @@ import time
 
 import numpy as np
 
+# the numpy baseline is the tests' oracle (tests/oracles/, not part of the package)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+
 
 def machine_info() -> dict:
     import casadi
@@ -110,7 +113,7 @@ def main() -> None:
 
     from hexa_sym.robots.hexa import paper
     from hexa_sym.compiled.evaluator import Evaluator
-    from hexa_sym.robots.hexa.numpy_model import numpy_local
+    from oracles.hexa_numpy import numpy_local
     from hexa_sym.workspace import make_grid
 
     info = machine_info()

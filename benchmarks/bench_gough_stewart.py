@@ -8,7 +8,7 @@ Prints, measured in this one run on one core:
   * designs/s of the global indices on the paper grid (27 poses; the compiled and VM paths fold it by the
     mirror symmetry to 18, "compiled, no fold" evaluates all 27 like the numpy model);
   * the machine and package versions;
-with every speed as a ratio against the numpy model (:mod:`hexa_sym.robots.gough_stewart.numpy_model`) measured in the
+with every speed as a ratio against the numpy model (``tests/oracles/gough_stewart_numpy.py``) measured in the
 same run. Designs are drawn uniformly in the optimisation box (about half of them do not exist or do
 not reach the whole grid: as an optimiser sees them).
 """
@@ -22,11 +22,12 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))  # the numpy oracle
 from bench_evaluator import best_time, machine_info  # noqa: E402  (shared benchmark helpers)
 
 from hexa_sym.robots import GOUGH_STEWART as GS  # noqa: E402
 from hexa_sym.compiled.generic import RobotEvaluator  # noqa: E402
-from hexa_sym.robots.gough_stewart.numpy_model import gs_global, gs_local  # noqa: E402
+from oracles.gough_stewart_numpy import gs_global, gs_local  # noqa: E402
 from hexa_sym.workspace import make_grid  # noqa: E402
 
 

@@ -15,7 +15,7 @@ each figure as a ratio against the scalar path measured in the same round. The l
 within every round (off, avx2, avx512, off, ...); the table gives the median and the range over the
 rounds. Times are best-of-``--repeat`` process CPU times (robust to other processes on a shared machine,
 see ``bench_evaluator.best_time``); the load average before and after is printed. Every level gives
-bitwise the scalar path's results (tests/test_simd.py), so only the speed is compared here.
+bitwise the scalar path's results (tests/compiled/test_simd.py), so only the speed is compared here.
 """
 from __future__ import annotations
 

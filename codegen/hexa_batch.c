@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <float.h>
 #include "hexa_batch.h"
-#include "hexa_gram.h"
+#include "cond_gram.h"
 #include "hexa_simd.h"
 #include "hexa_links.h"
 #include "hexa_gen.h"

@@ -1,5 +1,5 @@
 /* hexa_simd.h -- the per-pose kernels across poses: the generated pose function (hexa_core, or robot_core
- * of a contract robot, robot_simd.h) and the fast inverse condition numbers of hexa_gram.c on blocks of
+ * of a contract robot, robot_simd.h) and the fast inverse condition numbers of cond_gram.c on blocks of
  * 4 (AVX2) or 8 (AVX-512) poses, one pose per SIMD lane, in a structure-of-arrays layout, with run-time
  * dispatch from the CPU's features (hexa_simd.c, shared by every library).
  *
@@ -8,8 +8,8 @@
  * (the translation units hexa_simd_avx2.c / hexa_simd_avx512.c, or robot_simd_*.c, need -mavx2 -mfma /
  * -mavx512f) and that
  * the CPU supports.  Every level gives bitwise the same results: each lane performs the operations of
- * the scalar generated code and of hexa_gram.c's paired routine, in the same order (with
- * -ffp-contract=off, as the library is built); poses whose fast result is below HEXA_GRAM_FAST_MIN go
+ * the scalar generated code and of cond_gram.c's paired routine, in the same order (with
+ * -ffp-contract=off, as the library is built); poses whose fast result is below COND_GRAM_FAST_MIN go
  * to the accurate kernel hexa_inv_cond one by one, as on the scalar path. */
 #ifndef HEXA_SIMD_H
 #define HEXA_SIMD_H

@@ -1,11 +1,11 @@
 /* hexa_simd_block.h -- body of a SIMD translation unit (hexa_simd_avx2.c, hexa_simd_avx512.c): a block
  * of up to SIMD_W poses of one design through the generated hexa_core on lanes (hexa_core_lanes.h,
- * written by hexa_sym.compiled.lanes) and the lane form of hexa_gram.c (hexa_gram_lanes.h).  The
+ * written by hexa_sym.compiled.lanes) and the lane form of cond_gram.c (cond_gram_lanes.h).  The
  * including file defines SIMD_W and SIMD_NAME(x) (the level's suffix). */
 #include <math.h>
 #include "simd_lanes.h"
-#include "hexa_gram_lanes.h"
-#include "hexa_gram.h"
+#include "cond_gram_lanes.h"
+#include "cond_gram.h"
 #include "hexa_kernels.h"
 #include "hexa_sizes.h"
 #include "hexa_simd.h"

@@ -10,7 +10,7 @@
 
 /* 1/cond_2 of J_d and M J (ROBOT_NDOF x ROBOT_NDOF, column-major) into k2[0], k2[1] */
 #if ROBOT_NDOF == 6
-#include "hexa_gram.h"
+#include "cond_gram.h"
 #define INV_COND_PAIR(A, B, k2) hexa_inv_cond_fast6x2((A), (B), (k2))
 #elif ROBOT_NDOF == 3
 #include "cond_small.h"

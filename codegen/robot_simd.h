@@ -1,5 +1,5 @@
 /* robot_simd.h -- a contract robot's pose kernels across poses (generated robot_core on lanes,
- * robot_core_lanes.h, and the lane form of hexa_gram.c), levels and dispatch as in hexa_simd.h.
+ * robot_core_lanes.h, and the lane form of cond_gram.c), levels and dispatch as in hexa_simd.h.
  * Built for 6x6 matrices (6-DOF robots); for other sizes the per-level units are stubs and the
  * loops run the scalar path. */
 #ifndef ROBOT_SIMD_H

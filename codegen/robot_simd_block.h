@@ -1,10 +1,10 @@
 /* robot_simd_block.h -- body of a contract robot's SIMD translation unit (robot_simd_avx2.c,
  * robot_simd_avx512.c): up to SIMD_W poses of one design through robot_core on lanes
- * (robot_core_lanes.h, written by hexa_sym.compiled.lanes) and the lane form of hexa_gram.c.  The
+ * (robot_core_lanes.h, written by hexa_sym.compiled.lanes) and the lane form of cond_gram.c.  The
  * including file defines SIMD_W and SIMD_NAME(x). */
 #include <math.h>
 #include "simd_lanes.h"
-#include "hexa_gram_lanes.h"
+#include "cond_gram_lanes.h"
 #include "simd_finish.h"
 #include "robot_simd.h"
 

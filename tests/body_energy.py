@@ -19,8 +19,8 @@ differences of body positions and orientations:
 The sum T is then compared with ½ θ̇ᵀ M θ̇ for whatever implementation of M is under test;
 θ̇ comes from differencing the IK, so the comparison is of M alone.
 
-Joint angles come from :func:`hexa_sym.robots.hexa.numpy_model.numpy_ik` unless another IK is passed, and body
-positions from :func:`hexa_sym.robots.hexa.numpy_model.numpy_body_positions` (plain geometry of
+Joint angles come from :func:`oracles.hexa_numpy.numpy_ik` unless another IK is passed, and body
+positions from :func:`oracles.hexa_numpy.numpy_body_positions` (plain geometry of
 docs/robots/hexa.md#geometry).
 """
 from __future__ import annotations
@@ -29,7 +29,7 @@ from typing import Callable
 
 import numpy as np
 
-from hexa_sym.robots.hexa.numpy_model import numpy_body_positions, numpy_ik, rotation_matrix
+from oracles.hexa_numpy import numpy_body_positions, numpy_ik, rotation_matrix
 
 __all__ = ["skew", "vee", "rodrigues", "euler_from_matrix", "pose_from_xR", "moved_pose",
            "body_energies_fd", "kinetic_energy_fd", "model_energy"]
@@ -118,7 +118,7 @@ def body_energies_fd(params, pose, twist, h: float = 1e-6, *, branch: int = -1, 
     h : float
         Time step of the central differences [s].
     branch, arm_planes
-        Passed to the IK (see :func:`hexa_sym.robots.hexa.numpy_model.numpy_ik`); arm_planes also sets the body geometry.
+        Passed to the IK (see :func:`oracles.hexa_numpy.numpy_ik`); arm_planes also sets the body geometry.
     ik : callable, optional
         ``ik(params, poses) -> theta`` with poses (k, 6) and theta (k, 6) [rad], to use another
         implementation's IK. Defaults to :func:`numpy_ik` with ``branch`` and ``arm_planes``.

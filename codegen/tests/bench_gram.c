@@ -1,7 +1,7 @@
 /*
- * bench_gram.c - ns per call of the fast 6x6 inverse condition number (hexa_gram.c) against the
+ * bench_gram.c - ns per call of the fast 6x6 inverse condition number (cond_gram.c) against the
  * previous implementation (a verbatim copy of gram_inv_cond6 / hexa_inv_cond_fast6 of hexa_batch.c
- * before hexa_gram.c, kept here for comparison in the same run).
+ * before cond_gram.c, kept here for comparison in the same run).
  *
  *   make -C codegen -f Makefile.tests bench-gram [GRAM_DATA=file.bin]
  *   bench_gram [FILE.bin [REPS [MODE]]]
@@ -11,7 +11,7 @@
  * 1).tofile(...)); "-" or no argument: synthetic J_d-like matrices (Gaussian, columns scaled by
  * 1..50) and M*J-like ones (columns scaled by 1e-3..1).  Pairs of consecutive matrices are fed to
  * the paired routine.  Each timing is the fastest of REPS (default 30) passes over all matrices.
- * Build with CFLAGS+=-DHEXA_GRAM_NO_SIMD (pass the whole CFLAGS) to time the scalar path.
+ * Build with CFLAGS+=-DCOND_GRAM_NO_SIMD (pass the whole CFLAGS) to time the scalar path.
  * MODE (for valgrind --tool=callgrind): "old", "new" or "pair" runs only that variant, once per
  * matrix, so instructions per call = Ir(variant function) / number of matrices.
  */
@@ -23,7 +23,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "hexa_gram.h"
+#include "cond_gram.h"
 #include "hexa_kernels.h"
 
 #define NMAX 8192
@@ -205,7 +205,7 @@ int main(int argc, char **argv) {
     printf("new  hexa_inv_cond_fast6             : %7.1f ns/call\n", 1e9 * best[1] / n);
     printf("new  hexa_inv_cond_fast6x2 (paired)  : %7.1f ns/call (per matrix; %.1f ns per pair)\n",
            1e9 * best[2] / n, 2e9 * best[2] / n);
-    printf("hexa_gram.c path: %s\n", hexa_gram_uses_simd() ? "2-lane SIMD" : "scalar");
+    printf("cond_gram.c path: %s\n", cond_gram_uses_simd() ? "2-lane SIMD" : "scalar");
     printf("max |new-old|/old = %.3g, paired != single bitwise: %d\n", maxrel, nbitdiff);
     return 0;
 }

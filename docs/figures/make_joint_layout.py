@@ -3,9 +3,9 @@ hexa_joint_layout.png, gough_stewart_joint_layout.png and delta_joint_layout.png
 
 Run from the repository root:  python docs/figures/make_joint_layout.py
 The designs are illustrative: the Hexa at θ_P = 50°, so that its six platform joints are visibly apart,
-the Gough–Stewart platform inside its problem's bounds. The joints come from hexa_sym's numpy models
-(numpy_geometry, gs_joints) with the platform at the centre of the task workspace and R = I; the
-Delta's from its contract model (``DELTA.leg_points``), at the centre of its task cube below the base.
+the Gough–Stewart platform inside its problem's bounds. The joints come from each robot's contract model
+(``RobotModel.joint_positions``, from ``leg_points``) with the platform at the centre of its task workspace
+and R = I (the Delta's below the base).
 """
 from pathlib import Path
 
@@ -15,12 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-import casadi as ca  # noqa: E402
-
 from hexa_sym import Delta, Design, GoughStewart  # noqa: E402
-from hexa_sym.robots import DELTA  # noqa: E402
-from hexa_sym.robots.gough_stewart.numpy_model import gs_joints  # noqa: E402
-from hexa_sym.robots.hexa.numpy_model import numpy_geometry  # noqa: E402
+from hexa_sym.robots import DELTA, GOUGH_STEWART, hexa_model  # noqa: E402
 
 HERE = Path(__file__).parent
 HEXA = Design(r_B=0.20, r_P=0.12, theta_P_deg=50.0, l1=0.22, l2=0.40)
@@ -73,8 +69,8 @@ def _finish(fig, ax, bx, r_B: float, r_P: float, top: str, side: str, title: str
 
 def hexa_layout(out: Path) -> None:
     d = HEXA
-    g = numpy_geometry(d.params(), np.array([0.0, 0.0, Z, 0.0, 0.0, 0.0]))
-    B, U, P = g["B"][0, 0], g["U"][0, 0], g["P"][0, 0]
+    pts = hexa_model().joint_positions(d.params(), [0.0, 0.0, Z, 0.0, 0.0, 0.0])[0]   # leg, (B, U, P), xyz
+    B, U, P = pts[:, 0], pts[:, 1], pts[:, 2]
     fig, ax, bx = _figure(d.r_B, d.r_P)
     for i in range(6):
         c = COLOURS[i]
@@ -103,8 +99,8 @@ def hexa_layout(out: Path) -> None:
 
 def gough_stewart_layout(out: Path) -> None:
     d = GS
-    B, p = (a[0] for a in gs_joints(d.params()))
-    P = p + np.array([0.0, 0.0, Z])
+    pts = GOUGH_STEWART.joint_positions(d.params(), [0.0, 0.0, Z, 0.0, 0.0, 0.0])[0]  # leg, (B, P), xyz
+    B, P = pts[:, 0], pts[:, 1]
     fig, ax, bx = _figure(d.r_B, d.r_P)
     for i in range(6):
         ax.plot([B[i, 0], P[i, 0]], [B[i, 1], P[i, 1]], "-", color=COLOURS[i], lw=1.6)
@@ -126,8 +122,7 @@ def gough_stewart_layout(out: Path) -> None:
 
 def delta_layout(out: Path) -> None:
     d, z = DELTA_DESIGN, -0.30
-    f = ca.Function("legs", [], [DELTA.leg_points(ca.DM([0.0, 0.0, z]), ca.DM.eye(3), ca.DM(d.params()))])
-    pts = np.asarray(f()["o0"]).T.reshape(3, 3, 3)          # leg, (A, E, C), xyz
+    pts = DELTA.joint_positions(d.params(), [0.0, 0.0, z, 0.0, 0.0, 0.0])[0]          # leg, (A, E, C), xyz
     fig, ax, bx = _figure(d.r_B, d.r_P)
     colours = ["C0", "C1", "C2"]
     for i, (A, E, C) in enumerate(pts):

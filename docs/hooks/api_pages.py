@@ -30,10 +30,9 @@ LAYERS = (
     ("robots", "Robots", "hexa_sym.robots",
      ("hexa_sym.robots", "hexa_sym.robots.base", "hexa_sym.robots.poses", "hexa_sym.robots.hexa.design",
       "hexa_sym.robots.hexa.options", "hexa_sym.robots.hexa.contract", "hexa_sym.robots.hexa.model",
-      "hexa_sym.robots.hexa.numpy_model", "hexa_sym.robots.hexa.mass", "hexa_sym.robots.hexa.paper",
-      "hexa_sym.robots.gough_stewart.model", "hexa_sym.robots.gough_stewart.numpy_model"),
-     "The robot contract, the registry of robots, and the two robots: designs, model options, the symbolic "
-     "CasADi models and their numpy twins."),
+      "hexa_sym.robots.hexa.mass", "hexa_sym.robots.hexa.paper", "hexa_sym.robots.gough_stewart.model"),
+     "The robot contract, the registry of robots, and the robots: designs, model options and the symbolic "
+     "CasADi models (their independent numpy twins are test oracles, in the repository's tests/oracles/)."),
     ("workspace", "Workspace grids", "hexa_sym.workspace",
      ("hexa_sym.workspace", "hexa_sym.workspace.orientation"),
      "Task workspaces: position grids and quadrature rules, orientation sets, the mirror fold."),
@@ -69,7 +68,6 @@ LAYERS = (
 #: Implementation modules: listed with their summary, not documented.
 INTERNAL = frozenset({
     "hexa_sym.robots.segments", "hexa_sym.robots.sx_numpy", "hexa_sym.robots.hexa.sx_ops",
-    "hexa_sym.robots.hexa.numpy_mass",
     "hexa_sym.indices.robot_indices", "hexa_sym.indices.robot_constraints",
     "hexa_sym.optim.loop", "hexa_sym.optim.run_files", "hexa_sym.optim.peers", "hexa_sym.optim.compare_plots",
     "hexa_sym.optim.compare_report",

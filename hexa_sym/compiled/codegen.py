@@ -5,7 +5,7 @@ The model's CasADi functions ``hexa_core`` (what the global and constraint loops
 ``hexa_full_fast`` (the same matrices for CasADi users) and ``hexa_exists`` (the existence rule of the
 Hexa's robot contract, :meth:`hexa_sym.robots.hexa.contract.HexaModel.existence_rules`) are generated with
 common-subexpression elimination into ``hexa_gen.c``; the hand-written kernels (:data:`KERNELS`:
-``codegen/hexa_gram.c`` and ``hexa_kernels.c`` / ``hexa_refine.c``, inverse condition numbers) and
+``codegen/cond_gram.c`` and ``hexa_kernels.c`` / ``hexa_refine.c``, inverse condition numbers) and
 ``codegen/hexa_batch.c`` (loops over designs and poses, reductions) are compiled with them into one
 shared library, cached by :mod:`hexa_sym.compiled.compile` under a hash of everything that determines it.
 """
@@ -37,10 +37,10 @@ log = logging.getLogger(__name__)
 POSE_NOUT = 9
 GLOBAL_NOUT = 11
 #: Hand-written C compiled with every robot's generated code (hexa_sym.compiled.generic adds its own loops).
-KERNELS = ("hexa_kernels.c", "hexa_kernels.h", "hexa_jacobi.h", "hexa_refine.c", "hexa_gram.c", "hexa_gram.h",
+KERNELS = ("hexa_kernels.c", "hexa_kernels.h", "hexa_jacobi.h", "hexa_refine.c", "cond_gram.c", "cond_gram.h",
            "batch_common.h")
 #: The Hexa's kernels across poses (SIMD lanes, run-time dispatch; see codegen/hexa_simd.h).
-SIMD_KERNELS = ("simd_lanes.h", "hexa_gram_lanes.h", "simd_finish.h", "hexa_simd.h", "hexa_simd.c",
+SIMD_KERNELS = ("simd_lanes.h", "cond_gram_lanes.h", "simd_finish.h", "hexa_simd.h", "hexa_simd.c",
                 "hexa_simd_block.h", "hexa_simd_avx2.c", "hexa_simd_avx512.c", "hexa_links.h")
 HAND_WRITTEN = KERNELS + SIMD_KERNELS + ("hexa_batch.c", "hexa_batch.h")
 

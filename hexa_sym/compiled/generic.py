@@ -2,7 +2,7 @@
 
 The robot's CasADi functions ``robot_exists``, ``robot_pose`` and ``robot_core`` are generated into
 ``robot_gen.c`` and compiled, with the hand-written loops of ``codegen/robot_batch.c`` and the
-project's inverse-condition-number kernels (``codegen/hexa_gram.c``, ``hexa_kernels.c`` for 6 DOF,
+project's inverse-condition-number kernels (``codegen/cond_gram.c``, ``hexa_kernels.c`` for 6 DOF,
 ``codegen/cond_small.h`` for 3 DOF), into one
 shared library per robot, cached by :func:`hexa_sym.compiled.compile.build_shared_library`. The CasADi virtual
 machine with numpy's SVD is the fallback (and the second path the tests compare against).
@@ -29,7 +29,7 @@ from hexa_sym.robots.base import RobotModel
 log = logging.getLogger(__name__)
 
 #: The pose kernels across poses (SIMD lanes; codegen/robot_simd.h, dispatch shared with the Hexa's).
-ROBOT_SIMD = ("simd_lanes.h", "hexa_gram_lanes.h", "simd_finish.h", "hexa_simd.h", "hexa_simd.c",
+ROBOT_SIMD = ("simd_lanes.h", "cond_gram_lanes.h", "simd_finish.h", "hexa_simd.h", "hexa_simd.c",
               "robot_simd.h", "robot_simd_block.h", "robot_simd_avx2.c", "robot_simd_avx512.c")
 HAND_WRITTEN = ("robot_batch.c", "robot_batch.h", "cond_small.h") + KERNELS + ROBOT_SIMD
 BACKENDS = ("compiled", "casadi")

@@ -248,12 +248,10 @@ def load_checkpoint(run_dir, trust: bool = False) -> dict | None:
 MOVED_MODULES = {
     "hexa_sym.model": "hexa_sym.robots.hexa.model",
     "hexa_sym.design": "hexa_sym.robots.hexa.design",
-    "hexa_sym.numpy_model": "hexa_sym.robots.hexa.numpy_model",
     "hexa_sym.paper": "hexa_sym.robots.hexa.paper",
     "hexa_sym.options": "hexa_sym.robots.hexa.options",
     "hexa_sym.robots.hexa": "hexa_sym.robots.hexa.contract",
     "hexa_sym.robots.gough_stewart": "hexa_sym.robots.gough_stewart.model",
-    "hexa_sym.robots.gs_numpy": "hexa_sym.robots.gough_stewart.numpy_model",
     "hexa_sym.poses": "hexa_sym.robots.poses",
     "hexa_sym.codegen": "hexa_sym.compiled.codegen",
     "hexa_sym.compile": "hexa_sym.compiled.compile",

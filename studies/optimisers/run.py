@@ -12,7 +12,7 @@ Algorithms whose behaviour does not depend on the budget (pymoo's peers and the 
 sizes) run once at the largest budget with ``snapshots`` at the smaller ones: the front after the first b
 evaluations of a longer run *is* the run with budget b, because the runner cuts the last generation
 without changing what the algorithm asks for (proved by
-``tests/test_benchmark.py::test_cut_run_is_the_prefix_of_a_longer_run``). "moba" sizes itself from the
+``tests/optim/test_benchmark.py::test_cut_run_is_the_prefix_of_a_longer_run``). "moba" sizes itself from the
 budget, so it runs once per budget. eps-ipopt is deterministic and runs once.
 """
 from __future__ import annotations
