@@ -1,6 +1,6 @@
 """The Delta robot through the robot contract: proofs by independent paths (finite differences of the IK,
 kinetic energy from differenced body motion, forward kinematics by trilateration, the numpy twin
-tests/delta_numpy.py) and compiled C == CasADi VM == numpy twin."""
+tests/oracles/delta_numpy.py) and compiled C == CasADi VM == numpy twin."""
 import math
 
 import numpy as np
