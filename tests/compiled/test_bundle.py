@@ -15,6 +15,7 @@ pytestmark = pytest.mark.skipif(shutil.which(os.environ.get("CC", "cc")) is None
                                 reason="needs a C compiler and make")
 
 
+@pytest.mark.slow
 def test_bundle_builds_and_matches_python(tmp_path):
     out = tmp_path / "bundle"
     r = subprocess.run([sys.executable, "-m", "hexa_sym.cli", "codegen", "--out", str(out)],
@@ -50,6 +51,7 @@ print(json.dumps({"backend": get_evaluator().backend, "eta_J": g.eta_J.tolist(),
 """
 
 
+@pytest.mark.slow
 def test_four_processes_build_the_same_library_at_once(tmp_path):
     env = dict(os.environ, HEXA_SYM_CACHE_DIR=str(tmp_path / "cache"))
     procs = [subprocess.Popen([sys.executable, "-c", _CHILD], env=env, stdout=subprocess.PIPE,

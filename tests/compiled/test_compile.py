@@ -254,6 +254,7 @@ _WORKER = textwrap.dedent("""\
     """)
 
 
+@pytest.mark.slow
 @needs_cc
 @pytest.mark.parametrize("use_lock", ["lock", "nolock"])
 def test_four_processes_build_the_same_library_concurrently(cache, use_lock):

@@ -12,7 +12,7 @@ CODEGEN = pathlib.Path(__file__).resolve().parents[2] / "codegen"
 P = ctypes.POINTER(ctypes.c_double)
 
 
-@pytest.fixture(scope="module", params=["simd", "scalar"])
+@pytest.fixture(scope="module", params=["simd", pytest.param("scalar", marks=pytest.mark.slow)])
 def lib(request, tmp_path_factory):
     """the default build (2-lane SIMD path where available) and the portable scalar path"""
     from hexa_sym.compiled import compile as hc

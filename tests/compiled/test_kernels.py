@@ -68,7 +68,7 @@ class Kernel:
         return out
 
 
-@pytest.fixture(scope="module", params=list(FLAG_SETS))
+@pytest.fixture(scope="module", params=["default", pytest.param("native-fma", marks=pytest.mark.slow)])
 def kernel(request, tmp_path_factory):
     cc = _compiler()
     if cc is None:
@@ -311,6 +311,7 @@ def test_reentrant_from_threads(kernel):
 # --------------------------------------------------------------------------------------------
 # the C test program
 
+@pytest.mark.slow
 def test_c_test_program(tmp_path):
     cc = _compiler()
     if cc is None:

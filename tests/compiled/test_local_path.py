@@ -36,7 +36,8 @@ def _angle_deg(u, v):
     return np.degrees(np.arccos(np.clip(c, -1, 1)))
 
 
-@pytest.mark.parametrize("opts", [{}, {"arm_planes": "radial"}, {"inertia_frame": "RtIR"}, {"branch": "in"}])
+@pytest.mark.parametrize("opts", [{}, {"arm_planes": "radial"}, {"inertia_frame": "RtIR"},
+                                  pytest.param({"branch": "in"}, marks=pytest.mark.slow)])
 def test_compiled_equals_vm_on_every_field(rng, opts):
     for d in random_designs(rng, 3):
         q = random_poses(rng, 40, max_rot_deg=25)

@@ -159,6 +159,7 @@ def test_cli_errors(tmp_path, make, words):
     assert not (tmp_path / "x.html").exists()
 
 
+@pytest.mark.slow
 def test_cli_writes_the_page(tmp_path):
     x0 = _example("gough-stewart")
     gi = hx.global_indices(x0[None, :], "paper", robot="gough-stewart")

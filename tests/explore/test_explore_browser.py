@@ -12,6 +12,10 @@ import pytest
 import hexa_sym as hx
 from browser import chromium
 
+# every test needs the module's run and page and a headless Chromium (~8 s before the first click): the
+# fast lane keeps the explorer's tests without a browser (tests/explore/test_explore.py)
+pytestmark = pytest.mark.slow
+
 TOL = 1e-12
 
 

@@ -80,6 +80,7 @@ def test_names_and_labels():
         optimize("moead", budget=100, penalty=-1)
 
 
+@pytest.mark.slow
 def test_peer_resume_after_crash_is_bitwise_identical(tmp_path, monkeypatch):
     kw = dict(budget=BUDGET, seed=2, backend=BACKEND, **SMALL["sms-emoa"])
     full = optimize("sms-emoa", out=tmp_path / "full", **kw)
@@ -115,6 +116,7 @@ def test_check_budgets():
         check_budgets({("eps-ipopt", None): _fake("eps-ipopt", 821, None)}, 500)
 
 
+@pytest.mark.slow
 def test_compare_refuses_a_run_stopped_early(tmp_path):
     opts = {"moba": dict(SMALL_MOBA, n_nondominated=3), "nsga2": {"pop_size": 20}}
     with pytest.raises(InvalidOptionError, match="evaluation counts differ"):

@@ -160,6 +160,7 @@ def test_optimize_survives_a_killed_worker(client, cluster):
         [h["hypervolume"] for h in local.history]
 
 
+@pytest.mark.slow
 def test_compare_runs_as_tasks_survive_a_killed_worker(client, cluster, tmp_path):
     # scored against a given front (the named problem's reference front would be computed first)
     kw = dict(budget=800, seeds=[0, 1], algos=("moba", "nsga2"), grid="paper", plots=False,
@@ -192,6 +193,7 @@ def test_run_tasks_order_errors_and_progress_lines(client, caplog):
         run_tasks(client, hexa_sym.Design, [bad], retries=0)
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_fails_fast(capsys):
     address = f"tcp://127.0.0.1:{_free_port()}"        # nobody listens there
     t0 = time.monotonic()

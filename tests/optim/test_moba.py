@@ -139,6 +139,7 @@ def test_nondominated_termination(zdt1):
 # ----------------------------------------------------------------------------- quality
 
 
+@pytest.mark.slow
 def test_zdt1_hypervolume_close_to_nsga2(zdt1):
     """Same budget (<= 20000 evaluations), seed 1, ref point (1.1, 1.1).
 

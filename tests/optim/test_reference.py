@@ -118,6 +118,7 @@ def test_gough_stewart_reference_is_exact_with_its_own_columns(cache, tiny_defau
         hexa_sym.reference_front("gough-stewart", limits=ref_mod.ConstraintLimits())
 
 
+@pytest.mark.slow
 def test_cli_reference_problem_without_a_front_and_unreachable_scheduler_exit_2(cache, capsys):
     assert main(["reference", "--out", "unused", "--problem", "gough-stewart-6d"]) == 2
     err = capsys.readouterr().err

@@ -183,6 +183,7 @@ def test_old_unsigned_checkpoint_names_the_writing_version(run, capsys):
     assert np.array_equal(optimize(resume=d, trust=True).F, res.F)
 
 
+@pytest.mark.slow
 def test_checkpoint_of_the_0_1_layout_resumes(tmp_path, key, monkeypatch):
     """An interrupted run whose checkpoint names its classes by their 0.1 modules (hexa_sym.problem.HexaProblem,
     ...) loads with the classes of the 0.2 layout and resumes to the uninterrupted run's front."""
@@ -287,6 +288,7 @@ def test_second_resume_refused_while_locked(run, capsys):
     optimize(resume=d)
 
 
+@pytest.mark.slow
 def test_lock_held_by_another_process_and_stale_lock(run, tmp_path):
     d, _ = run
     holder = subprocess.Popen(
@@ -358,6 +360,7 @@ _KILLER = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_kill_9_during_a_checkpoint_write_then_resume(tmp_path, key):
     cut = tmp_path / "cut"
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))

@@ -202,6 +202,7 @@ def _history_rows(path: Path) -> int:
         return 0
 
 
+@pytest.mark.slow
 def test_kill_subprocess_and_resume(tmp_path):
     """kill -9 a running `hexa optimize` after >= 2 generations; --resume gives the identical front."""
     cut, full = tmp_path / "cut", tmp_path / "full"
@@ -241,6 +242,7 @@ def test_kill_subprocess_and_resume(tmp_path):
 
 
 # ------------------------------------------------------------------------------ compare
+@pytest.mark.slow
 def test_tiny_compare_writes_everything_and_resumes(tmp_path, capsys, monkeypatch):
     import importlib
     compare_mod = importlib.import_module("hexa_sym.optim.compare")
