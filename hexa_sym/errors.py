@@ -18,11 +18,17 @@ class InvalidPoseError(HexaError, ValueError):
 
 
 class PoseOutsideDomainError(InvalidPoseError):
-    """A pose outside the model's domain: the platform at or below the base plane (z ≤ 0 for the Hexa)."""
+    """A pose outside the robot's domain: the platform centre on the base plane or on the other side of it
+    than the robot's ``domain_side`` (z ≤ 0 for a robot above its base, z ≥ 0 for one hanging below it)."""
 
 
 class InvalidOptionError(HexaError, ValueError):
     """An option (grid, branch, backend, ...) that hexa_sym does not know."""
+
+
+class GridSizeError(InvalidOptionError):
+    """A grid or orientation rule beyond the size limits (:mod:`hexa_sym.workspace.limits`), refused before
+    anything is allocated."""
 
 
 class CompilerUnavailableError(HexaError, RuntimeError):
@@ -43,6 +49,10 @@ class RunDirBusyError(RunDirError):
 
 class CheckpointError(RunDirError):
     """A checkpoint that fails its format, checksum or signature check (or a damaged manifest)."""
+
+
+class CheckpointMismatchError(CheckpointError):
+    """A checkpoint written under another manifest (copied from another run directory)."""
 
 
 class CheckpointKeyError(HexaError, RuntimeError):
