@@ -17,7 +17,7 @@ import pytest
 
 from hexa_sym.compiled.cache import cache_dir
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
 HEXA = [sys.executable, "-m", "hexa_sym.cli"]
 #: Logged (-v) once the start designs are screened, right before the first IPOPT solve.

@@ -13,7 +13,7 @@ from hexa_sym.robots import get_robot
 from hexa_sym.workspace import limits, make_grid
 from hexa_sym.workspace.orientation import orientation_count, orientation_set
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
 P60 = "r_B=0.1912,r_P=0.1498,theta_P=119.9891,l1=0.25,l2=0.4162"
 

@@ -17,7 +17,7 @@ from hexa_sym.robots import ROBOTS, get_robot
 from hexa_sym.robots.poses import check_pose_domain
 from hexa_sym.workspace import Grid
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
 
 
