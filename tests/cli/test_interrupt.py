@@ -64,7 +64,7 @@ def _check_one_line(status, dt, err):
     assert "Traceback" not in err and "KeyboardInterrupt" not in err
 
 
-@pytest.mark.parametrize("group", [True, False], ids=["ctrl-c", "kill-int"])
+@pytest.mark.parametrize("group", [True, pytest.param(False, marks=pytest.mark.slow)], ids=["ctrl-c", "kill-int"])
 def test_ctrl_c_stops_hexa_reference(tmp_path, group):
     out = tmp_path / "ref"
     ref_dir = cache_dir() / "reference"
@@ -86,6 +86,7 @@ def test_ctrl_c_stops_hexa_reference_on_a_local_dask_cluster(tmp_path):
     assert not any(out.iterdir())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", ["optimize", "compare"])
 def test_ctrl_c_stops_optimize_and_compare_in_ipopt(tmp_path, command):
     out = tmp_path / "out"
@@ -99,6 +100,7 @@ def test_ctrl_c_stops_optimize_and_compare_in_ipopt(tmp_path, command):
     assert files == [run + "lock", run + "manifest.json"], files    # no front, summary or table of half a run
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("when, after", [(None, 0.6), (None, 1.2), ("compiling ", 0.3)],
                          ids=["model-0.6s", "model-1.2s", "compiler"])
 def test_ctrl_c_during_the_first_build_leaves_no_cache_entry(tmp_path, when, after):
