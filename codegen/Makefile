@@ -5,7 +5,7 @@ CFLAGS ?= -O3 -std=c99 -fPIC -Wall
 LDLIBS = -lm
 SRC = hexa_gen.c hexa_kernels.c hexa_refine.c cond_gram.c hexa_batch.c hexa_simd.c hexa_simd_avx2.c hexa_simd_avx512.c
 OBJ = $(SRC:.c=.o)
-HDR = hexa_gen.h hexa_sizes.h hexa_kernels.h hexa_jacobi.h cond_gram.h batch_common.h hexa_batch.h \
+HDR = hexa_gen.h hexa_sizes.h hexa_kernels.h hexa_jacobi.h cond_gram.h batch_common.h batch_loop.h hexa_batch.h \
       hexa_simd.h hexa_simd_block.h hexa_links.h hexa_core_lanes.h cond_gram_lanes.h simd_lanes.h simd_finish.h
 
 # SIMD across poses (hexa_simd.h): on x86-64 the per-level units get their instruction sets, without

@@ -144,84 +144,54 @@ int hexa_design_ok(long n_designs, const double *params, double *out) {
     return 0;
 }
 
-/* shared loop of hexa_eval_poses (all HEXA_POSE_NOUT outputs) and hexa_eval_indices (the first two) */
-static int eval_poses_impl(long n_designs, const double *params, long n_poses, const double *poses,
-                           double *out, int nout) {
-    work_t wk;
-    double D[HEXA_NDESIGN], o[HEXA_POSE_NOUT * HEXA_SIMD_MAXW];
-    long d, k;
-    int m, q, w = hexa_simd_width();
-    if (n_designs < 0 || n_poses < 0 || !params || !poses || !out) return -1;
-    double *X = (double *)malloc(sizeof(double) * 12 * (size_t)(n_poses > 0 ? n_poses : 1));
-    if (!X) return -2;
-    for (k = 0; k < n_poses; ++k) CALL_GENERATED(hexa_pose, &wk, poses + 6 * k, X + 12 * k);
-    for (d = 0; d < n_designs; ++d) {
-        const double *p = params + HEXA_NPARAM * d;
-        double *od = out + (size_t)nout * n_poses * d;
-        if (!design_ok(p, &wk)) {
-            for (k = 0; k < n_poses * nout; ++k) od[k] = NAN;
-            if (nout > 2) for (k = 0; k < n_poses; ++k) od[nout * k + 2] = 0.0;
-            continue;
-        }
-        CALL_GENERATED(hexa_design, &wk, p, D);
-        for (k = 0; k < n_poses; k += w) {
-            int nb = n_poses - k < w ? (int)(n_poses - k) : w;
-            eval_block(nb, X + 12 * k, D, o, &wk, nout > 6, w);
-            for (q = 0; q < nb; ++q)
-                for (m = 0; m < nout; ++m) od[nout * (k + q) + m] = o[HEXA_POSE_NOUT * q + m];
-        }
-    }
-    free(X);
-    return 0;
+/* the loops of batch_loop.h, with the Hexa's design vector (hexa_design: joints and arm geometry, once per
+ * design) and its quantities: min cos(alpha1), max cos(alpha2) (to degrees), the three distances */
+#define BL_NPARAM HEXA_NPARAM
+#define BL_NDESIGN HEXA_NDESIGN
+#define BL_POSE_NOUT HEXA_POSE_NOUT
+#define BL_GLOBAL_NOUT HEXA_GLOBAL_NOUT
+#define BL_POSE(wk, pose, X) CALL_GENERATED(hexa_pose, wk, pose, X)
+
+static const double *bl_design(const double *p, double *buf, work_t *wk) {
+    CALL_GENERATED(hexa_design, wk, p, buf);
+    return buf;
 }
 
+/* nout > 6: with the rod and arm distances (the local indices alone do not need them) */
+static void bl_block(int nb, const double *X, const double *D, double *o, work_t *wk, int nout, int w) {
+    eval_block(nb, X, D, o, wk, nout > 6, w);
+}
+
+typedef struct { double c1min, c2max, dp, da, dr; } bl_quant;
+
+static inline void bl_quant_start(bl_quant *s) {
+    s->c1min = INFINITY; s->c2max = -INFINITY; s->dp = s->da = s->dr = INFINITY;
+}
+
+static inline void bl_quant_add(bl_quant *s, const double *o) {
+    s->c1min = fmin(s->c1min, o[4]); s->c2max = fmax(s->c2max, o[5]);
+    s->dp = fmin(s->dp, o[6]); s->da = fmin(s->da, o[7]); s->dr = fmin(s->dr, o[8]);
+}
+
+static inline void bl_quant_store(const bl_quant *s, double *g) {
+    g[6] = acos(fmax(-1.0, fmin(1.0, s->c1min))) * 180.0 / PI_;
+    g[7] = acos(fmax(-1.0, fmin(1.0, s->c2max))) * 180.0 / PI_;
+    g[8] = s->dp; g[9] = s->da; g[10] = s->dr;
+}
+
+#include "batch_loop.h"
+
 int hexa_eval_poses(long n_designs, const double *params, long n_poses, const double *poses, double *out) {
-    return eval_poses_impl(n_designs, params, n_poses, poses, out, HEXA_POSE_NOUT);
+    return batch_eval_poses(n_designs, params, n_poses, poses, out, HEXA_POSE_NOUT);
 }
 
 int hexa_eval_indices(long n_designs, const double *params, long n_poses, const double *poses, double *out) {
-    return eval_poses_impl(n_designs, params, n_poses, poses, out, 2);
+    return batch_eval_poses(n_designs, params, n_poses, poses, out, 2);
 }
 
 int hexa_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
                      const double *weights, const double *counts, double *out) {
-    work_t wk;
-    double D[HEXA_NDESIGN], ob[HEXA_POSE_NOUT * HEXA_SIMD_MAXW];
-    long d, k;
-    int q, w = hexa_simd_width();
-    if (n_designs < 0 || n_poses <= 0 || !params || !poses || !weights || !out) return -1;
-    double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
-    double n_total = grid_total(counts, n_poses);
-    if (!X) return -2;
-    for (k = 0; k < n_poses; ++k) CALL_GENERATED(hexa_pose, &wk, poses + 6 * k, X + 12 * k);
-    for (d = 0; d < n_designs; ++d) {
-        const double *p = params + HEXA_NPARAM * d;
-        double *g = out + HEXA_GLOBAL_NOUT * d;
-        for (k = 0; k < HEXA_GLOBAL_NOUT; ++k) g[k] = NAN;
-        if (!design_ok(p, &wk)) { g[4] = 0.0; continue; }
-        CALL_GENERATED(hexa_design, &wk, p, D);
-        index_sums s;
-        double c1min = INFINITY, c2max = -INFINITY, dp = INFINITY, da = INFINITY, dr = INFINITY;
-        index_sums_start(&s);
-        for (k = 0; k < n_poses; k += w) {
-            int nb = n_poses - k < w ? (int)(n_poses - k) : w;
-            eval_block(nb, X + 12 * k, D, ob, &wk, 1, w);
-            for (q = 0; q < nb; ++q) {
-                const double *o = ob + HEXA_POSE_NOUT * q;
-                if (!index_sums_add(&s, o, weights[k + q], counts ? counts[k + q] : 1.0)) continue;
-                c1min = fmin(c1min, o[4]); c2max = fmax(c2max, o[5]);
-                dp = fmin(dp, o[6]); da = fmin(da, o[7]); dr = fmin(dr, o[8]);
-            }
-        }
-        index_sums_store(&s, n_total, g);
-        if (s.n_ok > 0) {
-            g[6] = acos(fmax(-1.0, fmin(1.0, c1min))) * 180.0 / PI_;
-            g[7] = acos(fmax(-1.0, fmin(1.0, c2max))) * 180.0 / PI_;
-            g[8] = dp; g[9] = da; g[10] = dr;
-        }
-    }
-    free(X);
-    return 0;
+    return batch_eval_global(n_designs, params, n_poses, poses, weights, counts, out);
 }
 
 /* ---------------------------------------------------------------- full-matrix local outputs */

@@ -84,60 +84,42 @@ int robot_design_ok(long n_designs, const double *params, double *out) {
     return 0;
 }
 
+/* the loops of batch_loop.h, with the parameter row as the design vector and the minima of the
+ * quantities over the reached poses */
+#define BL_NPARAM ROBOT_NPARAM
+#define BL_NDESIGN 1
+#define BL_POSE_NOUT POSE_NOUT
+#define BL_GLOBAL_NOUT GLOBAL_NOUT
+#define BL_POSE(wk, pose, X) CALL_GENERATED(robot_pose, wk, pose, X)
+
+static const double *bl_design(const double *p, double *buf, work_t *wk) { (void)buf; (void)wk; return p; }
+
+static void bl_block(int nb, const double *X, const double *p, double *o, work_t *wk, int nout, int w) {
+    (void)nout;
+    eval_block(nb, X, p, o, wk, w);
+}
+
+typedef struct { double qmin[ROBOT_NQUANT > 0 ? ROBOT_NQUANT : 1]; } bl_quant;
+
+static inline void bl_quant_start(bl_quant *s) { int m; for (m = 0; m < ROBOT_NQUANT; ++m) s->qmin[m] = INFINITY; }
+
+static inline void bl_quant_add(bl_quant *s, const double *o) {
+    int m;
+    for (m = 0; m < ROBOT_NQUANT; ++m) s->qmin[m] = fmin(s->qmin[m], o[4 + m]);
+}
+
+static inline void bl_quant_store(const bl_quant *s, double *g) {
+    int m;
+    for (m = 0; m < ROBOT_NQUANT; ++m) g[6 + m] = s->qmin[m];
+}
+
+#include "batch_loop.h"
+
 int robot_eval_poses(long n_designs, const double *params, long n_poses, const double *poses, double *out) {
-    work_t wk;
-    double X[12 * HEXA_SIMD_MAXW];
-    long d, k;
-    int q, w = hexa_simd_width();
-    if (n_designs < 0 || n_poses < 0 || !params || !poses || !out) return -1;
-    for (d = 0; d < n_designs; ++d) {
-        const double *p = params + ROBOT_NPARAM * d;
-        double *od = out + (size_t)POSE_NOUT * n_poses * d;
-        if (!design_ok(p, &wk)) {
-            for (k = 0; k < n_poses * POSE_NOUT; ++k) od[k] = NAN;
-            for (k = 0; k < n_poses; ++k) od[POSE_NOUT * k + 2] = 0.0;
-            continue;
-        }
-        for (k = 0; k < n_poses; k += w) {
-            int nb = n_poses - k < w ? (int)(n_poses - k) : w;
-            for (q = 0; q < nb; ++q) CALL_GENERATED(robot_pose, &wk, poses + 6 * (k + q), X + 12 * q);
-            eval_block(nb, X, p, od + POSE_NOUT * k, &wk, w);
-        }
-    }
-    return 0;
+    return batch_eval_poses(n_designs, params, n_poses, poses, out, POSE_NOUT);
 }
 
 int robot_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
                       const double *weights, const double *counts, double *out) {
-    work_t wk;
-    double ob[POSE_NOUT * HEXA_SIMD_MAXW], qmin[ROBOT_NQUANT > 0 ? ROBOT_NQUANT : 1];
-    long d, k;
-    int m, q, w = hexa_simd_width();
-    if (n_designs < 0 || n_poses <= 0 || !params || !poses || !weights || !out) return -1;
-    double *X = (double *)malloc(sizeof(double) * 12 * (size_t)n_poses);
-    double n_total = grid_total(counts, n_poses);
-    if (!X) return -2;
-    for (k = 0; k < n_poses; ++k) CALL_GENERATED(robot_pose, &wk, poses + 6 * k, X + 12 * k);
-    for (d = 0; d < n_designs; ++d) {
-        const double *p = params + ROBOT_NPARAM * d;
-        double *g = out + GLOBAL_NOUT * d;
-        index_sums s;
-        for (k = 0; k < GLOBAL_NOUT; ++k) g[k] = NAN;
-        if (!design_ok(p, &wk)) { g[4] = 0.0; continue; }
-        index_sums_start(&s);
-        for (m = 0; m < ROBOT_NQUANT; ++m) qmin[m] = INFINITY;
-        for (k = 0; k < n_poses; k += w) {
-            int nb = n_poses - k < w ? (int)(n_poses - k) : w;
-            eval_block(nb, X + 12 * k, p, ob, &wk, w);
-            for (q = 0; q < nb; ++q) {
-                const double *o = ob + POSE_NOUT * q;
-                if (!index_sums_add(&s, o, weights[k + q], counts ? counts[k + q] : 1.0)) continue;
-                for (m = 0; m < ROBOT_NQUANT; ++m) qmin[m] = fmin(qmin[m], o[4 + m]);
-            }
-        }
-        index_sums_store(&s, n_total, g);
-        if (s.n_ok > 0) for (m = 0; m < ROBOT_NQUANT; ++m) g[6 + m] = qmin[m];
-    }
-    free(X);
-    return 0;
+    return batch_eval_global(n_designs, params, n_poses, poses, weights, counts, out);
 }

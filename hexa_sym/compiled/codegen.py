@@ -38,7 +38,7 @@ POSE_NOUT = 9
 GLOBAL_NOUT = 11
 #: Hand-written C compiled with every robot's generated code (hexa_sym.compiled.generic adds its own loops).
 KERNELS = ("hexa_kernels.c", "hexa_kernels.h", "hexa_jacobi.h", "hexa_refine.c", "cond_gram.c", "cond_gram.h",
-           "batch_common.h")
+           "batch_common.h", "batch_loop.h")
 #: The Hexa's kernels across poses (SIMD lanes, run-time dispatch; see codegen/hexa_simd.h).
 SIMD_KERNELS = ("simd_lanes.h", "cond_gram_lanes.h", "simd_finish.h", "hexa_simd.h", "hexa_simd.c",
                 "hexa_simd_block.h", "hexa_simd_avx2.c", "hexa_simd_avx512.c", "hexa_links.h")
