@@ -141,3 +141,61 @@ int robot_eval_global(long n_designs, const double *params, long n_poses, const 
     free(X);
     return 0;
 }
+
+/* ---------------------------------------------------------------- the optimisers' problem in one call */
+
+/* numpy's maximum: NaN if either operand is NaN */
+static inline double np_max(double a, double b) { return (isnan(a) || isnan(b)) ? NAN : (a >= b ? a : b); }
+
+#define C_PENALTY 0
+#define C_KJ 1
+#define C_KM 2
+#define C_LO 3
+#define C_HI (C_LO + ROBOT_NVAR)
+#define C_SPAN (C_HI + ROBOT_NVAR)
+#define C_MARGIN (C_SPAN + ROBOT_NVAR)
+#define PROBLEM_NCONST (C_MARGIN + ROBOT_NEXIST)
+#define PROBLEM_NG (5 + ROBOT_NQUANT)
+
+int robot_problem_nconst(void) { return PROBLEM_NCONST; }
+
+int robot_eval_problem(long n_designs, const double *X, const double *params, const double *floors,
+                       long n_poses, const double *poses, const double *weights, const double *counts,
+                       const double *c, double *glob, double *ok, double *F, double *G) {
+    const double pen = c[C_PENALTY], kJ = c[C_KJ], kM = c[C_KM];
+    work_t wk;
+    double g[ROBOT_NEXIST];
+    long d;
+    int j;
+    if (n_designs < 0 || !X || !params || (ROBOT_NQUANT > 0 && !floors) || !c || !glob || !ok || !F || !G)
+        return -1;
+    int rc = robot_eval_global(n_designs, params, n_poses, poses, weights, counts, glob);
+    if (rc) return rc;
+    for (d = 0; d < n_designs; ++d) {   /* hexa_sym.indices.robot_constraints.robot_constraint_matrix */
+        const double *x = X + ROBOT_NVAR * d, *p = params + ROBOT_NPARAM * d, *o = glob + GLOBAL_NOUT * d;
+        const double *fl = floors + ROBOT_NQUANT * d;
+        double *gd = G + PROBLEM_NG * d;
+        int fin = 1;
+        for (j = 0; j < ROBOT_NPARAM; ++j) fin &= isfinite(p[j]) != 0;
+        CALL_GENERATED(robot_exists, &wk, p, g);
+        ok[d] = design_exists(p, ROBOT_NPARAM, g, EXIST_STRICT, ROBOT_NEXIST) ? 1.0 : 0.0;
+        double e = g[0] + c[C_MARGIN];          /* the rule closed as IPOPT sees it, its largest value */
+        for (j = 1; j < ROBOT_NEXIST; ++j) e = np_max(e, g[j] + c[C_MARGIN + j]);
+        gd[0] = fin ? e : pen;
+        double b = -INFINITY;                    /* the largest excursion from the box, relative to its span */
+        for (j = 0; j < ROBOT_NVAR; ++j)
+            b = np_max(b, np_max(c[C_LO + j] - x[j], x[j] - c[C_HI + j]) / c[C_SPAN + j]);
+        gd[1] = b;
+        gd[2] = np_max(-o[5], 1.0 - o[4]);
+        for (j = 0; j < ROBOT_NQUANT; ++j) {     /* (floor - q) / |floor|, absolute for a zero floor */
+            double s = fl[j] != 0.0 ? fabs(fl[j]) : 1.0;
+            gd[3 + j] = (fl[j] - o[6 + j]) / s;
+        }
+        gd[3 + ROBOT_NQUANT] = (kJ - o[2]) / kJ;
+        gd[4 + ROBOT_NQUANT] = (kM - o[3]) / kM;
+        for (j = 0; j < PROBLEM_NG; ++j) if (!isfinite(gd[j])) gd[j] = pen;
+        F[2 * d] = -o[0]; F[2 * d + 1] = -o[1];
+        for (j = 0; j < 2; ++j) if (!isfinite(F[2 * d + j])) F[2 * d + j] = 0.0;
+    }
+    return 0;
+}

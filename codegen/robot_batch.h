@@ -29,6 +29,20 @@
  *   5 reach_min                  min reach margin over all poses
  *   6...                         min of each quantity over the reachable poses (NaN when none)
  *
+ * The optimisers' problem in one call (robot_eval_problem): from n design rows X[ROBOT_NVAR] in user
+ * units, their parameter rows and the floors of the per-pose quantities (n x ROBOT_NQUANT, computed by
+ * the caller from the parameters), the global outputs glob (as robot_eval_global), ok[d] (1.0 where the
+ * design exists), the objectives F[2] = -eta_J, -eta_M (0 where missing) and the normalised constraints
+ * G[5 + ROBOT_NQUANT] of hexa_sym.indices.robot_constraints.robot_constraint_matrix, bit for bit:
+ *   0 exists   max_k (g_k + margin_k), penalty where a parameter is not finite
+ *   1 bounds   max_j max(lo_j - x_j, x_j - hi_j) / span_j
+ *   2 reach    max(-reach_min, 1 - frac_reachable)
+ *   3...       (floor_m - q_m) / |floor_m| (/ 1 for a zero floor), one per quantity
+ *   then       (kJ - min_inv_kJ) / kJ, (kM - min_inv_kM) / kM
+ * and every value that is not finite replaced by the penalty. The constants c (robot_problem_nconst()
+ * doubles): penalty, kJ, kM, lo[ROBOT_NVAR], hi[ROBOT_NVAR], span[ROBOT_NVAR] (hi - lo),
+ * margin[ROBOT_NEXIST] (the margin closing each strict rule, 0 for the others).
+ *
  * The functions return 0, or a negative number on bad arguments; they are reentrant.
  */
 #ifndef ROBOT_BATCH_H
@@ -44,6 +58,10 @@ int robot_design_ok(long n_designs, const double *params, double *out);
 int robot_eval_poses(long n_designs, const double *params, long n_poses, const double *poses, double *out);
 int robot_eval_global(long n_designs, const double *params, long n_poses, const double *poses,
                       const double *weights, const double *counts, double *out);
+int robot_problem_nconst(void);
+int robot_eval_problem(long n_designs, const double *X, const double *params, const double *floors,
+                       long n_poses, const double *poses, const double *weights, const double *counts,
+                       const double *c, double *glob, double *ok, double *F, double *G);
 
 #ifdef __cplusplus
 }

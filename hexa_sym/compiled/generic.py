@@ -55,7 +55,8 @@ def generated_sources(model: RobotModel) -> dict[str, str]:
     src["robot_sizes.h"] = "\n".join([
         "/* sizes of the generated robot functions (written by hexa_sym.compiled.generic) */",
         "#ifndef ROBOT_SIZES_H", "#define ROBOT_SIZES_H", f"/* robot: {model.name} */",
-        f"#define ROBOT_NPARAM {model.n_params}", f"#define ROBOT_NLEG {model.n_legs}",
+        f"#define ROBOT_NPARAM {model.n_params}", f"#define ROBOT_NVAR {len(model.variables)}",
+        f"#define ROBOT_NLEG {model.n_legs}",
         f"#define ROBOT_NDOF {model.n_dof}",
         f"#define ROBOT_NQUANT {len(model.quantities)}", *existence_defines("ROBOT", model),
         f"#define ROBOT_SZ_ARG {mx('sz_arg')}", f"#define ROBOT_SZ_RES {mx('sz_res')}",
@@ -84,6 +85,10 @@ class RobotLibrary:
         self.simd = SimdSwitch(self._lib, "hexa")
         if self._lib.robot_nparam() != model.n_params:
             raise RuntimeError(f"{self.path} was built for another parameter vector")
+        vp = ctypes.c_void_p     # numpy's integer addresses (a.ctypes.data), the cheapest way into C
+        self._problem = self._lib.robot_eval_problem
+        self._problem.argtypes, self._problem.restype = [lg, vp, vp, vp, lg] + [vp] * 8, ctypes.c_int
+        self.n_consts = self._lib.robot_problem_nconst()
 
     @staticmethod
     def _ptr(a):
@@ -120,6 +125,52 @@ class RobotLibrary:
                                        self._ptr(c), self._ptr(out)):
             raise RuntimeError("robot_eval_global failed")
         return out
+
+    def problem_call(self, poses, weights, counts, consts):
+        """The optimisers' problem (``robot_eval_problem`` in ``robot_batch.h``) on one grid, as a function of
+        the designs alone: the grid's and the constants' checks and addresses are taken once, so a call
+        costs a few microseconds of Python whatever the number of designs.
+
+        Parameters
+        ----------
+        poses, weights, counts : (N, 6), (N,), (N,) the (folded) model poses, weights and counts
+        consts : (:attr:`n_consts`,) constants, laid out as ``robot_batch.h`` says
+
+        Returns
+        -------
+        callable
+            ``call(X, params, floors) -> (glob, ok, F, G)``: X (n, n_vars) design rows in user units, params
+            (n, n_params) their model parameter rows (``model.params(X)``), floors (n, k) the floors of the k
+            per-pose quantities; glob (n, 6 + k) (:func:`global_fields`), ok (n,) float (1.0 where the design
+            exists), F (n, 2), G (n, 5 + k).
+        """
+        m, nq = self.model, len(self.model.quantities)
+        Q = np.ascontiguousarray(poses, np.float64).reshape(-1, 6)
+        w, c, k = (np.ascontiguousarray(a, np.float64).ravel() for a in (weights, counts, consts))
+        if len(w) != len(Q) or len(c) != len(Q) or len(Q) == 0:
+            raise ValueError(f"{len(w)} weights and {len(c)} counts for {len(Q)} poses")
+        if k.shape != (self.n_consts,):
+            raise ValueError(f"{k.shape[0]} constants given, robot_eval_problem takes {self.n_consts}")
+        widths, shapes = (6 + nq, 1, 2, 5 + nq), (len(m.variables), m.n_params, nq)
+        starts = np.cumsum((0,) + widths[:-1]).tolist()
+        fn, grid = self._problem, (len(Q), Q.ctypes.data, w.ctypes.data, c.ctypes.data, k.ctypes.data)
+
+        def call(X, params, floors):
+            X, params, floors = (np.ascontiguousarray(a, np.float64) for a in (X, params, floors))
+            n = len(X)
+            if (X.shape, params.shape, floors.shape) != tuple((n, s) for s in shapes):
+                raise ValueError(f"X {X.shape}, params {params.shape}, floors {floors.shape} for {n} {m.name} "
+                                 f"designs")
+            buf = np.empty(n * sum(widths))        # the four outputs, one after the other
+            b = buf.ctypes.data
+            rc = fn(n, X.ctypes.data, params.ctypes.data, floors.ctypes.data, *grid,
+                    *(b + 8 * n * s for s in starts))
+            if rc != 0:
+                raise RuntimeError(f"robot_eval_problem returned {rc}")
+            return tuple(buf[n * s:n * (s + wd)].reshape(n, wd) for s, wd in zip(starts, widths))
+
+        call.arrays = (Q, w, c, k)       # the addresses in ``grid`` stay valid while the call lives
+        return call
 
 
 @functools.lru_cache(maxsize=None)
@@ -230,6 +281,59 @@ class RobotEvaluator:
         cols += [np.where(valid, row, np.nan) for row in np.asarray(quant)]
         return {k: c.reshape(n, N) for k, c in zip(pose_fields(m), cols)}
 
+    def _grid(self, poses, weights, fold: bool):
+        """(poses, weights, counts or None) the loops take: the grid, folded when ``fold`` and the robot allow."""
+        Q = np.ascontiguousarray(poses, float).reshape(-1, 6)
+        w = np.ascontiguousarray(weights, float).ravel()
+        if fold and self.model.mirror_foldable:
+            return mirror_fold_cached(Q, w)      # cached per grid: optimisers pass the same grid every call
+        return Q, w, None
+
+    def problem_call(self, poses, weights, consts, fold: bool = True):
+        """The compiled problem call on one grid (:meth:`RobotLibrary.problem_call`, the grid folded as in
+        :meth:`global_quantities`), or None without a compiled library (the caller then assembles in numpy).
+
+        Parameters
+        ----------
+        poses, weights : (N, 6) model poses, (N,) quadrature weights
+        consts : :func:`hexa_sym.indices.robot_constraints.robot_assembly_constants`
+
+        Returns
+        -------
+        callable ``call(X, params, floors) -> (glob, ok, F, G)``, or None
+        """
+        if self._lib is None:
+            return None
+        Q, w, counts = self._grid(poses, weights, fold)
+        return self._lib.problem_call(Q, w, np.ones(len(Q)) if counts is None else counts, consts)
+
+    def problem_values(self, X, params, floors, poses, weights, consts, fold: bool = True):
+        """Global outputs, existence, objectives and constraints of design rows in one compiled call.
+
+        The assembly of :func:`hexa_sym.indices.robot_constraints.robot_constraint_matrix` runs in C
+        (``robot_eval_problem``); the global outputs are those of :meth:`global_quantities`, bit for bit.
+        An optimiser calling often on one grid keeps :meth:`problem_call` instead (a fixed Python cost).
+
+        Parameters
+        ----------
+        X : (n, n_vars) design rows in user units
+        params : (n, n_params) their model parameter rows (``model.params(X)``)
+        floors : (n, k) floors of the per-pose quantities
+            (:func:`hexa_sym.indices.robot_constraints.quantity_floor_rows`)
+        poses, weights : (N, 6) model poses, (N,) quadrature weights
+        consts : :func:`hexa_sym.indices.robot_constraints.robot_assembly_constants`
+
+        Returns
+        -------
+        (glob (n, 6 + k) of :func:`global_fields`, valid (n,) bool, F (n, 2), G (n, 5 + k)), or None without a
+        compiled library.
+        """
+        call = self.problem_call(poses, weights, consts, fold)
+        if call is None:
+            return None
+        glob, ok, F, G = call(X, params, floors)
+        return glob, ok[:, 0] == 1.0, F, G
+
     def global_quantities(self, params, poses, weights, fold: bool = True) -> dict[str, np.ndarray]:
         """Per-design outputs (n,) named :func:`global_fields` over a grid (poses (N, 6), weights (N,)).
 
@@ -237,11 +341,7 @@ class RobotEvaluator:
         grid is folded first (:func:`hexa_sym.workspace.mirror_fold`); results agree to round-off.
         """
         P = np.ascontiguousarray(params, float).reshape(-1, self.model.n_params)
-        Q = np.ascontiguousarray(poses, float).reshape(-1, 6)
-        w = np.ascontiguousarray(weights, float).ravel()
-        counts = None
-        if fold and self.model.mirror_foldable:
-            Q, w, counts = mirror_fold_cached(Q, w)      # cached per grid: optimisers pass the same grid every call
+        Q, w, counts = self._grid(poses, weights, fold)
         names = global_fields(self.model)
         if self._lib is not None:
             raw = self._lib.eval_global(P, Q, w, counts)

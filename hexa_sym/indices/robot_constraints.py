@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from hexa_sym.indices.constraints import MISSING_PENALTY
-from hexa_sym.robots.base import RobotModel
+from hexa_sym.robots.base import STRICT_MARGIN, RobotModel
 
 
 def robot_constraint_names(model: RobotModel) -> tuple[str, ...]:
@@ -41,7 +41,7 @@ def robot_constraint_matrix(model: RobotModel, ix, X: np.ndarray, P: np.ndarray,
     lo, hi = model.bounds
     fin = np.isfinite(P).all(axis=1)
     g_exist = np.where(fin, model.existence_values(P, closed=True).max(axis=1), MISSING_PENALTY)
-    floors = model.quantity_floors(np.where(fin[:, None], P, 0.0))
+    floors = quantity_floor_rows(model, P)
     with np.errstate(invalid="ignore", divide="ignore"):
         cols = [g_exist, np.max(np.maximum(lo - X, X - hi) / (hi - lo), axis=1),
                 np.maximum(-ix.reach_min, 1.0 - ix.frac_reachable)]
@@ -52,6 +52,26 @@ def robot_constraint_matrix(model: RobotModel, ix, X: np.ndarray, P: np.ndarray,
     G = np.column_stack(cols)
     G[~np.isfinite(G)] = MISSING_PENALTY
     return G
+
+
+def quantity_floor_rows(model: RobotModel, P: np.ndarray) -> np.ndarray:
+    """Floors (n, k) of the per-pose quantities for parameter rows P (n, n_params), rows with a non-finite
+    entry taken at zeros (their columns get the penalty anyway)."""
+    P = np.atleast_2d(np.asarray(P, float))
+    fin = np.isfinite(P)
+    if not fin.all():               # (a check of the whole array first: the common case costs one pass)
+        P = np.where(fin.all(axis=1)[:, None], P, 0.0)
+    return np.asarray(model.quantity_floors(P), float)
+
+
+def robot_assembly_constants(model: RobotModel, index_floors: tuple[float, float] | None = None) -> np.ndarray:
+    """The constants of the compiled assembly (``robot_eval_problem`` in ``codegen/robot_batch.h``): the
+    penalty, the index floors, the box (lower, upper, span) and the margins closing the strict existence
+    rules, the values :func:`robot_constraint_matrix` uses."""
+    kJ, kM = model.index_floors if index_floors is None else index_floors
+    lo, hi = model.bounds
+    return np.concatenate([[MISSING_PENALTY, kJ, kM], lo, hi, hi - lo,
+                           STRICT_MARGIN * np.array(model.existence_strict)]).astype(float)
 
 
 def robot_constraint_values(designs, grid, robot: str, *, backend: str = "compiled",

@@ -166,6 +166,12 @@ def robot_global_indices(designs, grid, robot: str, *, backend: str = "compiled"
     P, valid = design_rows(designs, model)
     g = make_grid(grid)
     res = _evaluator(model, backend).global_quantities(P, model.model_poses(g.poses), g.weights, fold=fold)
+    return global_result(model, res, valid, g.name, robot)
+
+
+def global_result(model: RobotModel, res: dict, valid: np.ndarray, grid: str, robot: str) -> RobotGlobalIndices:
+    """:class:`RobotGlobalIndices` from the evaluator's per-design outputs ``res`` (name -> (n,), the names of
+    :func:`hexa_sym.compiled.generic.global_fields`) and ``valid`` (n,) bool."""
     names = [q.name for q in model.quantities]
     return RobotGlobalIndices(**{k: v for k, v in res.items() if k not in names},
-                              quantities={k: res[k] for k in names}, valid=valid, grid=g.name, robot=robot)
+                              quantities={k: res[k] for k in names}, valid=valid, grid=grid, robot=robot)

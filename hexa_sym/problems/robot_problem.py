@@ -16,10 +16,15 @@ from hexa_sym.distributed import check_chunk_size, evaluate_problem
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.robots import get_robot
 from hexa_sym.robots.poses import check_pose_domain
-from hexa_sym.compiled.generic import BACKENDS
-from hexa_sym.indices.robot_constraints import robot_constraint_matrix, robot_constraint_names
-from hexa_sym.indices.robot_indices import RobotGlobalIndices, robot_global_indices
+from hexa_sym.compiled.generic import BACKENDS, RobotEvaluator, global_fields
+from hexa_sym.indices.robot_constraints import (quantity_floor_rows, robot_assembly_constants,
+                                                robot_constraint_matrix, robot_constraint_names)
+from hexa_sym.indices.robot_indices import RobotGlobalIndices, global_result, robot_global_indices
 from hexa_sym.workspace import make_grid
+
+
+#: Where :class:`RobotProblem` assembles objectives and constraints (its ``assembly`` option).
+ASSEMBLIES = ("compiled", "numpy")
 
 
 def check_domain(grid, model):
@@ -49,13 +54,21 @@ class RobotProblem(Problem):
         the results are bitwise equal). Not pickled.
     chunk_size : int, optional
         Designs per Dask task (default: two chunks per worker thread).
+    assembly : {"compiled", "numpy"}
+        Where objectives and constraints are assembled: in the compiled call (``robot_eval_problem``,
+        default; a fixed Python cost per call) or in numpy from the global indices
+        (:func:`~hexa_sym.indices.robot_constraints.robot_constraint_matrix`, kept for the benchmarks and
+        the equality tests, and used without a compiler). The results are identical.
     """
 
     def __init__(self, robot: str = "gough-stewart", grid="paper", backend: str = "compiled", n_threads: int = 1,
                  index_floors: tuple[float, float] | None = None, xl=None, xu=None, executor=None,
-                 chunk_size: int | None = None):
+                 chunk_size: int | None = None, assembly: str = "compiled"):
         if backend not in BACKENDS:
             raise InvalidOptionError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        if assembly not in ASSEMBLIES:
+            raise InvalidOptionError(f"assembly must be one of {ASSEMBLIES}, got {assembly!r}")
+        self.assembly = assembly
         self.robot = get_robot(robot).name
         self.model = get_robot(robot).model()
         self.grid = check_domain(make_grid(grid), self.model)
@@ -76,21 +89,42 @@ class RobotProblem(Problem):
     def __getstate__(self):
         state = self.__dict__.copy()
         state["executor"] = None        # a live connection; never part of a checkpoint or a task
+        state.pop("_call", None)        # holds a ctypes library; rebuilt on the next compiled call
         return state
 
     def __setstate__(self, state):
         state.setdefault("executor", None)
         state.setdefault("chunk_size", None)
+        state.setdefault("assembly", "compiled")
         self.__dict__.update(state)
 
     def evaluate_designs(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, RobotGlobalIndices]:
         """(F (n, 2) as −η with infeasible/missing -> 0, G (n, k), the RobotGlobalIndices) for X (n, n_var)."""
         X = np.atleast_2d(np.asarray(X, float))
+        if self.assembly == "compiled":
+            out = self._compiled_designs(X)
+            if out is not None:
+                return out
         ix = robot_global_indices(X, self.grid, self.robot, backend=self.backend)
         P = self.model.params(X)
         G = robot_constraint_matrix(self.model, ix, X, P, self.index_floors)
         F = -np.column_stack([ix.eta_J, ix.eta_M])
         F[~np.isfinite(F)] = 0.0
+        return F, G, ix
+
+    def _compiled_designs(self, X):
+        """evaluate_designs in one compiled call (``robot_eval_problem``); None without a compiled library."""
+        call = self.__dict__.get("_call")
+        if call is None:     # prepared once per problem (and after unpickling); False: no compiled library
+            call = self._call = RobotEvaluator(self.model, self.backend).problem_call(
+                self.model.model_poses(self.grid.poses), self.grid.weights,
+                robot_assembly_constants(self.model, self.index_floors)) or False
+        if not call:
+            return None
+        P = self.model.params(X)
+        glob, ok, F, G = call(X, P, quantity_floor_rows(self.model, P))
+        ix = global_result(self.model, dict(zip(global_fields(self.model), glob.T)), ok[:, 0] == 1.0,
+                           self.grid.name, self.robot)
         return F, G, ix
 
     def _evaluate(self, X, out, *args, **kwargs):

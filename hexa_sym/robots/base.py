@@ -276,9 +276,16 @@ class RobotModel(abc.ABC):
         if unknown:
             raise InvalidDesignError(f"unknown mass propert{'y' if len(unknown) == 1 else 'ies'} "
                                      f"{sorted(unknown)} for {self.name}; known: {[m.name for m in self.mass]}")
-        scale = np.array([v.to_model for v in self.variables])
-        tail = np.array([float(mass.get(m.name, m.default)) * m.to_model for m in self.mass])
-        return np.hstack([X * scale, np.tile(tail, (len(X), 1))])
+        nv = len(self.variables)
+        P = np.empty((len(X), self.n_params))
+        np.multiply(X, self._unit_scale(), out=P[:, :nv])
+        P[:, nv:] = [float(mass.get(m.name, m.default)) * m.to_model for m in self.mass]
+        return P
+
+    @functools.lru_cache(maxsize=None)  # noqa: B019 - one model instance per robot, kept for the process
+    def _unit_scale(self) -> np.ndarray:
+        """(n_vars,) factors from the variables' user units to the model's (:attr:`Parameter.to_model`)."""
+        return np.array([v.to_model for v in self.variables])
 
     # ------------------------------------------------------------------ existence
     @abc.abstractmethod
