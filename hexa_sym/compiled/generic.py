@@ -71,6 +71,14 @@ def generated_sources(model: RobotModel) -> dict[str, str]:
     return src
 
 
+def _address(a: np.ndarray) -> int:
+    """Address of the data of a C-contiguous array (``a.ctypes.data`` costs three times as much)."""
+    try:
+        return ctypes.addressof(ctypes.c_char.from_buffer(a))
+    except (TypeError, ValueError):     # read-only or empty
+        return a.ctypes.data
+
+
 class RobotLibrary:
     """ctypes wrapper of a robot's compiled batch functions (see ``codegen/robot_batch.h``)."""
 
@@ -151,23 +159,22 @@ class RobotLibrary:
             raise ValueError(f"{len(w)} weights and {len(c)} counts for {len(Q)} poses")
         if k.shape != (self.n_consts,):
             raise ValueError(f"{k.shape[0]} constants given, robot_eval_problem takes {self.n_consts}")
-        widths, shapes = (6 + nq, 1, 2, 5 + nq), (len(m.variables), m.n_params, nq)
-        starts = np.cumsum((0,) + widths[:-1]).tolist()
+        nv, npar, ng = len(m.variables), m.n_params, 5 + nq
         fn, grid = self._problem, (len(Q), Q.ctypes.data, w.ctypes.data, c.ctypes.data, k.ctypes.data)
 
         def call(X, params, floors):
-            X, params, floors = (np.ascontiguousarray(a, np.float64) for a in (X, params, floors))
+            X, params, floors = (np.ascontiguousarray(X, np.float64), np.ascontiguousarray(params, np.float64),
+                                 np.ascontiguousarray(floors, np.float64))
             n = len(X)
-            if (X.shape, params.shape, floors.shape) != tuple((n, s) for s in shapes):
+            if X.shape != (n, nv) or params.shape != (n, npar) or floors.shape != (n, nq):
                 raise ValueError(f"X {X.shape}, params {params.shape}, floors {floors.shape} for {n} {m.name} "
                                  f"designs")
-            buf = np.empty(n * sum(widths))        # the four outputs, one after the other
-            b = buf.ctypes.data
-            rc = fn(n, X.ctypes.data, params.ctypes.data, floors.ctypes.data, *grid,
-                    *(b + 8 * n * s for s in starts))
+            glob, ok, F, G = np.empty((n, 6 + nq)), np.empty((n, 1)), np.empty((n, 2)), np.empty((n, ng))
+            rc = fn(n, _address(X), _address(params), _address(floors), *grid, _address(glob), _address(ok),
+                    _address(F), _address(G))
             if rc != 0:
                 raise RuntimeError(f"robot_eval_problem returned {rc}")
-            return tuple(buf[n * s:n * (s + wd)].reshape(n, wd) for s, wd in zip(starts, widths))
+            return glob, ok, F, G
 
         call.arrays = (Q, w, c, k)       # the addresses in ``grid`` stay valid while the call lives
         return call

@@ -172,6 +172,7 @@ def robot_global_indices(designs, grid, robot: str, *, backend: str = "compiled"
 def global_result(model: RobotModel, res: dict, valid: np.ndarray, grid: str, robot: str) -> RobotGlobalIndices:
     """:class:`RobotGlobalIndices` from the evaluator's per-design outputs ``res`` (name -> (n,), the names of
     :func:`hexa_sym.compiled.generic.global_fields`) and ``valid`` (n,) bool."""
-    names = [q.name for q in model.quantities]
-    return RobotGlobalIndices(**{k: v for k, v in res.items() if k not in names},
-                              quantities={k: res[k] for k in names}, valid=valid, grid=grid, robot=robot)
+    return RobotGlobalIndices(eta_J=res["eta_J"], eta_M=res["eta_M"], min_inv_kJ=res["min_inv_kJ"],
+                              min_inv_kM=res["min_inv_kM"], frac_reachable=res["frac_reachable"],
+                              reach_min=res["reach_min"], quantities={q.name: res[q.name] for q in model.quantities},
+                              valid=valid, grid=grid, robot=robot)

@@ -267,25 +267,31 @@ class RobotModel(abc.ABC):
 
         ``mass`` overrides the default mass properties by name.
         """
-        X = np.atleast_2d(np.asarray(X, float))
-        if X.ndim != 2 or X.shape[1] != len(self.variables):
+        nv, scale, tail = self._param_layout()
+        X = np.asarray(X, float)
+        if X.ndim < 2:
+            X = np.atleast_2d(X)
+        if X.ndim != 2 or X.shape[1] != nv:
             raise InvalidDesignError(
-                f"{self.name} designs need {len(self.variables)} values "
+                f"{self.name} designs need {nv} values "
                 f"[{', '.join(v.name for v in self.variables)}] per row, got shape {X.shape}")
-        unknown = set(mass) - {m.name for m in self.mass}
-        if unknown:
-            raise InvalidDesignError(f"unknown mass propert{'y' if len(unknown) == 1 else 'ies'} "
-                                     f"{sorted(unknown)} for {self.name}; known: {[m.name for m in self.mass]}")
-        nv = len(self.variables)
-        P = np.empty((len(X), self.n_params))
-        np.multiply(X, self._unit_scale(), out=P[:, :nv])
-        P[:, nv:] = [float(mass.get(m.name, m.default)) * m.to_model for m in self.mass]
+        if mass:
+            unknown = set(mass) - {m.name for m in self.mass}
+            if unknown:
+                raise InvalidDesignError(f"unknown mass propert{'y' if len(unknown) == 1 else 'ies'} "
+                                         f"{sorted(unknown)} for {self.name}; known: {[m.name for m in self.mass]}")
+            tail = [float(mass.get(m.name, m.default)) * m.to_model for m in self.mass]
+        P = np.empty((len(X), nv + len(tail)))      # (filled in place: optimisers call this on every population)
+        np.multiply(X, scale, out=P[:, :nv])
+        P[:, nv:] = tail
         return P
 
     @functools.lru_cache(maxsize=None)  # noqa: B019 - one model instance per robot, kept for the process
-    def _unit_scale(self) -> np.ndarray:
-        """(n_vars,) factors from the variables' user units to the model's (:attr:`Parameter.to_model`)."""
-        return np.array([v.to_model for v in self.variables])
+    def _param_layout(self) -> tuple:
+        """(n_vars, (n_vars,) factors from the variables' user units to the model's, (n_mass,) default mass
+        properties in model units)."""
+        return (len(self.variables), np.array([v.to_model for v in self.variables]),
+                np.array([float(m.default) * m.to_model for m in self.mass]))
 
     # ------------------------------------------------------------------ existence
     @abc.abstractmethod

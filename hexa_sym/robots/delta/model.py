@@ -121,8 +121,9 @@ class DeltaModel(RobotModel):
     def quantity_floors(self, P: np.ndarray) -> np.ndarray:
         n = len(np.atleast_2d(np.asarray(P, float)))
         lim = self.limits
-        return np.column_stack([np.full(n, math.cos(math.radians(lim.forearm_swing_max_deg))),
-                                np.full(n, math.cos(math.radians(lim.elbow_deviation_max_deg)))])
+        out = np.empty((n, 2))         # (filled in place: optimisers call this on every population)
+        out[:] = [math.cos(math.radians(lim.forearm_swing_max_deg)), math.cos(math.radians(lim.elbow_deviation_max_deg))]
+        return out
 
     # ------------------------------------------------------------------ model
     def characteristic_length(self, p):

@@ -145,10 +145,10 @@ class GoughStewartModel(RobotModel):
     def quantity_floors(self, P: np.ndarray) -> np.ndarray:
         P = np.atleast_2d(np.asarray(P, float))
         lim = self.limits
-        n = len(P)
-        return np.column_stack([np.full(n, math.cos(math.radians(lim.base_joint_max_deg))),
-                                np.full(n, math.cos(math.radians(lim.platform_joint_max_deg))),
-                                lim.leg_clearance_radii * P[:, 7]])
+        out = np.empty((len(P), 3))    # (filled in place: optimisers call this on every population)
+        out[:, :2] = [math.cos(math.radians(lim.base_joint_max_deg)), math.cos(math.radians(lim.platform_joint_max_deg))]
+        np.multiply(lim.leg_clearance_radii, P[:, 7], out=out[:, 2])
+        return out
 
     # ------------------------------------------------------------------ geometry and model
     def characteristic_length(self, p):
