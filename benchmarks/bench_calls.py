@@ -1,15 +1,17 @@
 """Fixed cost of an evaluation call: per-design cost of 45-design calls against one 2,025-design call.
 
-Run:  python benchmarks/bench_calls.py [--problem hexa-paper] [--rounds 7] [--json out.json]
+Run:  python benchmarks/bench_calls.py [--problem hexa-paper [gough-stewart delta ...]] [--rounds 7] [--json out.json]
 
-The same 2,025 random designs (uniform in the problem's bounds: feasible, infeasible and some that do not
-exist) are evaluated through ``problem.evaluate_designs`` in 45 calls of 45 (an optimiser's generation, e.g.
-moba's 44) and in one call, by the new path (objectives and constraints assembled in the compiled call,
-``assembly="compiled"``) and by today's (``assembly="numpy"``: global indices from C, the constraint matrix
-in numpy). The four measurements are interleaved, in a rotating order, in every round; each is the best of
-``--repeat`` passes of process CPU time (the machine may be shared: CPU time is what one core spends, and the
-load average is recorded). Printed: the per-design cost [us] of each, the small-to-bulk ratio of each path
-(target: at most 1.2 with the new path) and the new-to-today ratios, each as median [min, max] over the rounds.
+For each problem of the suite named (default hexa-paper; ``all`` for every one), the same 2,025 random designs
+(uniform in the problem's bounds: feasible, infeasible and some that do not exist) are evaluated through
+``problem.evaluate_designs`` in 45 calls of 45 (an optimiser's generation, e.g. moba's 44) and in one call, by
+the new path (objectives and constraints assembled in the compiled call, ``assembly="compiled"``: the Hexa's
+``hexa_eval_problem``, the contract robots' ``robot_eval_problem``) and by today's (``assembly="numpy"``: global
+indices from C, the constraint matrix in numpy). The four measurements are interleaved, in a rotating order, in
+every round; each is the best of ``--repeat`` passes of process CPU time (the machine may be shared: CPU time is
+what one core spends, and the load average is recorded). Printed: whether both paths give the same bits, the
+per-design cost [us] of each, the small-to-bulk ratio of each path (target: at most 1.2 with the new path) and
+the new-to-today ratios, each as median [min, max] over the rounds.
 """
 from __future__ import annotations
 
@@ -41,47 +43,64 @@ def per_design(problem, X, size: int, repeat: int) -> float:
     return best / len(X) * 1e6
 
 
-def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--problem", default="hexa-paper")
-    ap.add_argument("--rounds", type=int, default=7)
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--json", default=None)
-    args = ap.parse_args(argv)
-    info = machine()
+def bench(name: str, rounds: int, repeat: int) -> dict:
+    """The measurements of one problem (see the module docstring); prints them and returns the record."""
+    load_before = list(os.getloadavg())
     paths = {}
     for assembly in ("compiled", "numpy"):
-        paths[assembly] = problems.get(args.problem)
+        paths[assembly] = problems.get(name)
         if hasattr(paths[assembly], "assembly"):
             paths[assembly].assembly = assembly
     rng = np.random.default_rng(0)
     p = paths["numpy"]
     X = p.xl + (p.xu - p.xl) * rng.random((N_BULK, p.n_var))
-    F0, G0, _ = paths["compiled"].evaluate_designs(X)
+    F0, G0, ix = paths["compiled"].evaluate_designs(X)
     F1, G1, _ = p.evaluate_designs(X)
-    same = bool(np.array_equal(F0, F1) and np.array_equal(G0, G1))
+    same = F0.tobytes() == F1.tobytes() and G0.tobytes() == G1.tobytes()
     cases = [(a, s) for a in paths for s in (N_SMALL, N_BULK)]
-    rounds = {c: [] for c in cases}
-    for r in range(args.rounds):
+    per_round = {c: [] for c in cases}
+    for r in range(rounds):
         for k in range(len(cases)):
             a, s = cases[(k + r) % len(cases)]
-            rounds[(a, s)].append(per_design(paths[a], X, s, args.repeat))
-    us = {f"{a} {s}": summary(v) for (a, s), v in rounds.items()}
-    ratio = {f"{a} {N_SMALL}/{N_BULK}": summary(np.array(rounds[(a, N_SMALL)]) / rounds[(a, N_BULK)]) for a in paths}
-    ratio.update({f"new/today {s}": summary(np.array(rounds[("compiled", s)]) / rounds[("numpy", s)])
+            per_round[(a, s)].append(per_design(paths[a], X, s, repeat))
+    us = {f"{a} {s}": summary(v) for (a, s), v in per_round.items()}
+    ratio = {f"{a} {N_SMALL}/{N_BULK}": summary(np.array(per_round[(a, N_SMALL)]) / per_round[(a, N_BULK)])
+             for a in paths}
+    ratio.update({f"new/today {s}": summary(np.array(per_round[("compiled", s)]) / per_round[("numpy", s)])
                   for s in (N_SMALL, N_BULK)})
-    out = {"machine": info, "load_average_after": list(os.getloadavg()), "problem": args.problem,
-           "feasible": int((G0 <= 0).all(axis=1).sum()), "results_identical": same,
+    out = {"problem": name, "load_average_before": load_before, "load_average_after": list(os.getloadavg()),
+           "existing": int(np.sum(ix.valid)), "feasible": int((G0 <= 0).all(axis=1).sum()),
+           "has_assembly_option": hasattr(p, "assembly"), "results_identical": same,
            "per_design_us": us, "ratios": ratio}
-    print(f"{args.problem}: {N_BULK} random designs ({out['feasible']} feasible), {args.rounds} rounds, "
-          f"CPU {info['cpu']} {info['cpu_flags']}, load {info['load_average']} -> {out['load_average_after']}")
-    if not hasattr(p, "assembly"):
+    print(f"{name}: {N_BULK} random designs ({out['existing']} exist, {out['feasible']} feasible), {rounds} rounds, "
+          f"load {load_before} -> {out['load_average_after']}")
+    if not out["has_assembly_option"]:
         print("(this problem has no assembly option: both paths run the same code, the ratios show the noise)")
-    print(f"results of both paths identical: {same}")
+    print(f"results of both paths bitwise identical: {same}")
     for k, v in us.items():
         print(f"  {k:>14} designs/call: {fmt(v, ' us/design')}")
     for k, v in ratio.items():
         print(f"  {k:>18}: {fmt(v)}")
+    return out
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--problem", nargs="+", default=["hexa-paper"],
+                    help=f"suite problems ({', '.join(problems.NAMES)}) or 'all'")
+    ap.add_argument("--rounds", type=int, default=7)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--json", default=None)
+    args = ap.parse_args(argv)
+    names = list(problems.NAMES) if args.problem == ["all"] else args.problem
+    for name in names:
+        try:
+            problems.spec(name)                # an unknown name fails before any measurement
+        except ValueError as exc:
+            ap.error(str(exc))
+    info = machine()
+    print(f"CPU {info['cpu']} {info['cpu_flags']}, {info['cores']} cores, numpy {info['numpy']}, cc {info['cc']}")
+    out = {"machine": info, "problems": [bench(name, args.rounds, args.repeat) for name in names]}
     if args.json:
         with open(args.json, "w") as f:
             json.dump(out, f, indent=1)
