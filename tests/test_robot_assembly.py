@@ -11,7 +11,7 @@ import pickle
 import numpy as np
 import pytest
 
-from hexa_sym.compiled.generic import global_fields
+from hexa_sym.compiled.generic import RobotEvaluator, global_fields
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.indices.constraints import MISSING_PENALTY
 from hexa_sym.problems.robot_problem import RobotProblem
@@ -21,11 +21,11 @@ CONTRACT = [name for name, entry in ROBOTS.items() if not entry.hand_tuned]
 
 
 def _problems(robot, **kw):
-    grid = ROBOTS[robot].model().task_grid
-    fast = RobotProblem(robot, grid=grid, **kw)
-    if fast._compiled_designs(fast.xl[None, :]) is None:
+    model = ROBOTS[robot].model()
+    if RobotEvaluator(model).backend != "compiled":
         pytest.skip("no C compiler")
-    return fast, RobotProblem(robot, grid=grid, assembly="numpy", **kw)
+    return (RobotProblem(robot, grid=model.task_grid, **kw),
+            RobotProblem(robot, grid=model.task_grid, assembly="numpy", **kw))
 
 
 def _designs(problem, robot, n=2000, seed=3):
@@ -83,9 +83,28 @@ def test_small_calls_and_pickling(robot):
     F0, G0, ix0 = fast.evaluate_designs(X[:0])
     assert F0.shape == (0, 2) and G0.shape == (0, G.shape[1]) and ix0.eta_J.shape == (0,)
     back = pickle.loads(pickle.dumps(fast))
-    assert "_call" not in back.__dict__ and back.assembly == "compiled"
+    assert back.assembly == "compiled"
     F2, G2, _ = back.evaluate_designs(X)
     assert F2.tobytes() == F.tobytes() and G2.tobytes() == G.tobytes()
+
+
+@pytest.mark.parametrize("robot", CONTRACT[:1])
+def test_evaluator_problem_values(robot):
+    """RobotEvaluator.problem_values, the call's public form, gives the problem's rows; bad shapes are refused."""
+    from hexa_sym.indices.robot_constraints import quantity_floor_rows, robot_assembly_constants
+    fast, _ = _problems(robot)
+    m, X = fast.model, _designs(fast, robot, n=60, seed=9)
+    P = m.params(X)
+    ev = RobotEvaluator(m)
+    args = (m.model_poses(fast.grid.poses), fast.grid.weights, robot_assembly_constants(m, fast.index_floors))
+    glob, valid, F, G = ev.problem_values(X, P, quantity_floor_rows(m, P), *args)
+    Fp, Gp, ix = fast.evaluate_designs(X)
+    assert F.tobytes() == Fp.tobytes() and G.tobytes() == Gp.tobytes() and np.array_equal(valid, ix.valid)
+    assert np.array_equal(glob[:, 0], ix.eta_J, equal_nan=True)
+    with pytest.raises(ValueError, match="floors"):
+        ev.problem_values(X, P, quantity_floor_rows(m, P)[:, :-1], *args)
+    with pytest.raises(ValueError, match="constants"):
+        ev.problem_values(X, P, quantity_floor_rows(m, P), *args[:2], args[2][:-1])
 
 
 def test_without_compiled_library_the_numpy_assembly_serves():
@@ -94,7 +113,7 @@ def test_without_compiled_library_the_numpy_assembly_serves():
     grid = ROBOTS[robot].model().task_grid
     vm = RobotProblem(robot, grid=grid, backend="casadi")
     X = _designs(vm, robot, n=12, seed=7)
-    assert vm._compiled_designs(X) is None
+    assert RobotEvaluator(vm.model, "casadi").problem_values(X, None, None, None, None, None) is None
     F, G, _ = vm.evaluate_designs(X)
     Fn, Gn, _ = RobotProblem(robot, grid=grid, backend="casadi", assembly="numpy").evaluate_designs(X)
     assert F.tobytes() == Fn.tobytes() and G.tobytes() == Gn.tobytes()
