@@ -90,6 +90,7 @@ class RobotProblem(Problem):
         state = self.__dict__.copy()
         state["executor"] = None        # a live connection; never part of a checkpoint or a task
         state.pop("_call", None)        # holds a ctypes library; rebuilt on the next compiled call
+        state.pop("_fields", None)
         return state
 
     def __setstate__(self, state):
@@ -119,12 +120,12 @@ class RobotProblem(Problem):
             call = self._call = RobotEvaluator(self.model, self.backend).problem_call(
                 self.model.model_poses(self.grid.poses), self.grid.weights,
                 robot_assembly_constants(self.model, self.index_floors)) or False
+            self._fields = global_fields(self.model)
         if not call:
             return None
         P = self.model.params(X)
         glob, ok, F, G = call(X, P, quantity_floor_rows(self.model, P))
-        ix = global_result(self.model, dict(zip(global_fields(self.model), glob.T)), ok[:, 0] == 1.0,
-                           self.grid.name, self.robot)
+        ix = global_result(self.model, dict(zip(self._fields, glob.T)), ok[:, 0] == 1.0, self.grid.name, self.robot)
         return F, G, ix
 
     def _evaluate(self, X, out, *args, **kwargs):
