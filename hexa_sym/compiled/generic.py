@@ -247,6 +247,7 @@ class RobotEvaluator:
             raise InvalidOptionError(f"backend must be one of {BACKENDS}, got {backend!r}")
         self.model = model
         self._lib = None
+        self._calls = {}
         if backend == "compiled":
             try:
                 self._lib = compiled_robot_library(model)
@@ -299,6 +300,7 @@ class RobotEvaluator:
     def problem_call(self, poses, weights, consts, fold: bool = True):
         """The compiled problem call on one grid (:meth:`RobotLibrary.problem_call`, the grid folded as in
         :meth:`global_quantities`), or None without a compiled library (the caller then assembles in numpy).
+        Kept per grid and constants: the same arguments give the same call.
 
         Parameters
         ----------
@@ -311,15 +313,23 @@ class RobotEvaluator:
         """
         if self._lib is None:
             return None
-        Q, w, counts = self._grid(poses, weights, fold)
-        return self._lib.problem_call(Q, w, np.ones(len(Q)) if counts is None else counts, consts)
+        Q, w, c = (np.ascontiguousarray(a, float) for a in (poses, weights, consts))
+        key = (Q.shape, Q.tobytes(), w.tobytes(), c.tobytes(), bool(fold))
+        call = self._calls.get(key)       # prepared once per grid and constants (an optimiser passes the same)
+        if call is None:
+            if len(self._calls) > 16:
+                self._calls.clear()
+            Q, w, counts = self._grid(Q, w, fold)
+            call = self._calls[key] = self._lib.problem_call(Q, w, np.ones(len(Q)) if counts is None else counts, c)
+        return call
 
     def problem_values(self, X, params, floors, poses, weights, consts, fold: bool = True):
         """Global outputs, existence, objectives and constraints of design rows in one compiled call.
 
         The assembly of :func:`hexa_sym.indices.robot_constraints.robot_constraint_matrix` runs in C
         (``robot_eval_problem``); the global outputs are those of :meth:`global_quantities`, bit for bit.
-        An optimiser calling often on one grid keeps :meth:`problem_call` instead (a fixed Python cost).
+        The prepared call is kept per grid and constants (:meth:`problem_call`), so repeated calls on one
+        grid cost a fixed few microseconds of Python.
 
         Parameters
         ----------

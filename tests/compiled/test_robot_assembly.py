@@ -101,6 +101,7 @@ def test_evaluator_problem_values(robot):
     Fp, Gp, ix = fast.evaluate_designs(X)
     assert F.tobytes() == Fp.tobytes() and G.tobytes() == Gp.tobytes() and np.array_equal(valid, ix.valid)
     assert np.array_equal(glob[:, 0], ix.eta_J, equal_nan=True)
+    assert ev.problem_call(*args) is ev.problem_call(*args)      # prepared once per grid and constants
     with pytest.raises(ValueError, match="floors"):
         ev.problem_values(X, P, quantity_floor_rows(m, P)[:, :-1], *args)
     with pytest.raises(ValueError, match="constants"):
