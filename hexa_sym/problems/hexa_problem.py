@@ -23,14 +23,11 @@ from hexa_sym.errors import InvalidOptionError
 from hexa_sym.compiled.evaluator import GLOBAL_FIELDS, Backend, get_evaluator
 from hexa_sym.indices import GlobalIndices
 from hexa_sym.robots.hexa.options import as_options, check_n_threads
-from hexa_sym.problems.robot_problem import check_domain
+from hexa_sym.problems.robot_problem import ASSEMBLIES, check_domain
 from hexa_sym.robots.hexa.contract import hexa_model
 from hexa_sym.workspace import make_grid
 
 log = logging.getLogger(__name__)
-
-#: Where :class:`HexaProblem` assembles the constraint matrix (its ``assembly`` option).
-ASSEMBLIES = ("compiled", "numpy")
 
 
 class HexaProblem(Problem):
