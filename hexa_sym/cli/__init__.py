@@ -6,6 +6,7 @@ The CLI prints; the library logs. Bad input exits with status 2 and a one-line m
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import json
 import logging
@@ -307,8 +308,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     Any other exception is a bug: one line saying so (the traceback with ``-v``), status 1.
     """
     from hexa_sym import interrupt
-    with interrupt.cli_handler():        # remembers Ctrl-C, so that one a library swallowed still stops
+    with interrupt.cli_handler(), _logging_restored():   # Ctrl-C remembered; the caller's logging kept
         return _main(argv, interrupt)
+
+
+@contextlib.contextmanager
+def _logging_restored():
+    """Undo :func:`_configure_logging` when the command returns, so that a program (or a test) calling
+    :func:`main` gets its loggers and warning display back as they were."""
+    import warnings
+    root = logging.getLogger("hexa_sym")
+    stages = [logging.getLogger(name) for name in STAGE_LOGGERS]
+    saved = (list(root.handlers), root.propagate, root.level, [lg.level for lg in stages], warnings.showwarning)
+    try:
+        yield
+    finally:
+        root.handlers[:] = saved[0]
+        root.propagate = saved[1]
+        root.setLevel(saved[2])
+        for lg, level in zip(stages, saved[3]):
+            lg.setLevel(level)
+        warnings.showwarning = saved[4]
 
 
 def _main(argv, interrupt) -> int:

@@ -156,8 +156,9 @@ class Evaluator:
 
         Returns
         -------
-        (params (n, 8), glob (n, 11) of :data:`GLOBAL_FIELDS`, F (n, 2), G (n, n_constr)), or None
-        without a compiled library.
+        tuple or None
+            (params (n, 8), glob (n, 11) of :data:`GLOBAL_FIELDS`, F (n, 2), G (n, n_constr)), or None
+            without a compiled library.
         """
         if self._lib is None:
             return None

@@ -173,7 +173,8 @@ def make_grid(spec="paper", *, orientations=None, orientation_rule: str = "gauss
         orientation_rule = parts[2] if len(parts) == 3 else orientation_rule
     if orientations is not None:
         from hexa_sym.workspace.orientation import orientation_count
-        n_pos = _parse(spec)[1] ** 3                      # the size first: nothing is built beyond the limits
+        positions = spec.partition("@")[0] if isinstance(spec, str) else spec    # its centre does not change its size
+        n_pos = _parse(positions)[1] ** 3                 # the size first: nothing is built beyond the limits
         check_poses(f"grid {spec!r} with orientations {orientations!r} ({orientation_rule})",
                     n_pos * orientation_count(orientations, orientation_rule))
         return _with_orientations(make_grid(spec, centre=centre, half_side=half_side), orientations,

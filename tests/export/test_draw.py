@@ -71,7 +71,8 @@ def test_evaluate_plot(name, tmp_path, capsys):
     assert main(["evaluate", "--robot", name, "--design", e.example, "--pose", f"{c[0] + 0.01},{c[1]},{c[2]},{deg}",
                  "--plot", str(out)]) == 0
     _valid_png(out)
-    assert main(["evaluate", "--robot", name, "--design", e.example, "--grid", "2", "--plot", str(out)]) == 0
+    grid = "2@" + e.model().task_grid.partition("@")[2] if "@" in e.model().task_grid else "2"   # its own task cube
+    assert main(["evaluate", "--robot", name, "--design", e.example, "--grid", grid, "--plot", str(out)]) == 0
     _valid_png(out)
 
 
