@@ -96,7 +96,7 @@ class RobotProblem(Problem):
         self.chunk_size = check_chunk_size(chunk_size)
         self.assembly = assembly
         self.constraint_names = cs.names(self.model, mode)
-        self._consts = cs.assembly(mode, self.limits) if hasattr(cs, "assembly") else None
+        self._consts = cs.assembly(self.model, mode, self.limits) if hasattr(cs, "assembly") else None
         self._attach(entry, cs)
         lo, hi = self.model.bounds
         super().__init__(n_var=len(self.model.variables), n_obj=2, n_ieq_constr=len(self.constraint_names),
@@ -134,7 +134,7 @@ class RobotProblem(Problem):
             self.model = entry_model(entry, self.model_options)
         cs = constraint_set(entry)
         if "_consts" not in state:
-            self._consts = cs.assembly(self.mode, self.limits) if hasattr(cs, "assembly") else None
+            self._consts = cs.assembly(self.model, self.mode, self.limits) if hasattr(cs, "assembly") else None
         self._attach(entry, cs)
 
     def evaluate_designs(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, GlobalIndices]:
@@ -142,7 +142,7 @@ class RobotProblem(Problem):
         X = np.atleast_2d(np.asarray(X, float))
         g = self.grid
         if self.assembly == "compiled" and self._consts is not None and X.ndim == 2 and X.shape[1] == self.n_var:
-            out = self.constraints.assembled(self.evaluator, X, g.poses, g.weights, self._consts, self.mode,
+            out = self.constraints.assembled(self.evaluator, self.model, X, g.poses, g.weights, self._consts, self.mode,
                                              self.limits, self.n_ieq_constr, self.n_threads)
             if out is not None:
                 P, valid, res, F, G = out

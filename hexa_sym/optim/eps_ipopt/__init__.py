@@ -111,7 +111,7 @@ def eps_constraint_front(n_levels: int = 20, grid="paper", mode: Mode = "paper",
     grid : workspace grid specification (:func:`hexa_sym.make_grid`), "paper" (3³ nodes) by default.
     mode : {"paper", "realistic"}
         The Hexa's constraint mode (:mod:`hexa_sym.indices.constraints`); "realistic" adds the joint-spacing
-        rows to the NLP. Another robot has one set of constraints (:mod:`hexa_sym.indices.robot_constraints`):
+        rows to the NLP. Another robot has one set of constraints (:mod:`hexa_sym.indices.constraints`):
         leave it at "paper" (or None).
     limits : ConstraintLimits, optional
         The Hexa's limits (another robot's floors are its contract's).

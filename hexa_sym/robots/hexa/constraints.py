@@ -208,11 +208,11 @@ class HexaConstraints:
     def matrix(self, model, ix, X, P, mode="paper", limits=None) -> np.ndarray:
         return evaluate_constraints(ix, X, P, mode, limits)
 
-    def assembly(self, mode="paper", limits=None) -> np.ndarray:
+    def assembly(self, model, mode="paper", limits=None) -> np.ndarray:
         """The constants of the compiled constraint assembly (:func:`assembly_constants`), made once per problem."""
         return assembly_constants(mode, limits)
 
-    def assembled(self, evaluator, X, poses, weights, consts, mode, limits, n_constr: int, n_threads: int = 1):
+    def assembled(self, evaluator, model, X, poses, weights, consts, mode, limits, n_constr: int, n_threads: int = 1):
         """(P, valid, global outputs, F, G) of design rows X (n, 5) in one compiled call of the Hexa's fast
         evaluator (``hexa_eval_problem``; the realistic mode's joint-spacing column is computed here), or
         None without a compiled library; bitwise what :func:`evaluate_constraints` gives."""
