@@ -137,6 +137,11 @@ class Evaluator:
                  for s in range(0, len(params), chunk)]
         return {k: np.concatenate([p[k] for p in parts]) for k in GLOBAL_FIELDS}
 
+    def reduce(self, pose: dict[str, np.ndarray], weights: np.ndarray, counts=None) -> dict[str, np.ndarray]:
+        """Per-design outputs (:data:`GLOBAL_FIELDS`) of per-pose outputs (n, N) of :meth:`pose_quantities`
+        over weights (N,) (numpy, :func:`hexa_sym.compiled.reduce.global_reduce`)."""
+        return global_reduce(pose, weights, counts)
+
     def problem_values(self, X: np.ndarray, poses: np.ndarray, weights: np.ndarray, consts: np.ndarray,
                        n_constr: int, n_threads: int = 1):
         """Parameters, global outputs, objectives and constraints of design rows X in one compiled call.

@@ -373,6 +373,11 @@ class RobotEvaluator:
         return {k: np.concatenate([p[k] for p in parts]) for k in names}
 
 
+    def reduce(self, pose: dict, weights, counts=None) -> dict[str, np.ndarray]:
+        """Per-design outputs (:func:`global_fields`) of per-pose outputs (n, N) of :meth:`pose_quantities`
+        over weights (N,) (numpy, the reduction of ``robot_eval_global``)."""
+        return _reduce_global(pose, np.asarray(weights, float), counts, self.model)
+
     def local(self, params, poses) -> dict[str, np.ndarray]:
         """Every local output of one design (params (n_params,)) at N poses (N, 6), what
         :func:`hexa_sym.local_indices` returns: theta (N, n_legs), J, J_d, M, MJ (N, n, n), inv_kJ,

@@ -1,9 +1,11 @@
 """Orientation capability of a design: the largest tilt and torsion it reaches at each position.
 
-A pose is *admissible* when it meets every constraint of :mod:`hexa_sym.indices.constraints` on its own: the
-design exists, the pose is reachable and not singular, 1/κ_J and 1/κ_M are above their floors, the joint
-angle limits hold and the rods keep their clearance (of the mode). :func:`pose_constraints` gives the
-normalised constraint values of every pose by the same rule the optimisers use for a whole grid.
+A pose is *admissible* when it meets every constraint of the robot's constraint set
+(:mod:`hexa_sym.indices.constraints`) on its own: the design exists, the pose is reachable and not
+singular, 1/κ_J and 1/κ_M are above their floors, the joint angle limits hold and the links keep their
+clearance (of the mode). :func:`pose_constraints` gives the normalised constraint values of every pose of
+any robot by the same rule the optimisers use for a whole grid (the scans and maps below default to the
+Hexa's paper workspace).
 
 Largest tilt
     At a position p, θ*(p) is the largest tilt θ such that every tilt up to θ is admissible in every
@@ -23,43 +25,49 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexa_sym.robots.hexa.constraints import ConstraintLimits, Mode, evaluate_constraints
-from hexa_sym.robots.hexa.design import design_params_array
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.compiled.evaluator import Backend, get_evaluator
-from hexa_sym.indices import GlobalIndices
+from hexa_sym.indices import GlobalIndices, design_array, design_rows, entry_model, evaluator, resolve_robot
+from hexa_sym.indices.constraints import constraint_set
+from hexa_sym.robots import get_robot
 from hexa_sym.workspace.orientation import orientation_poses
 from hexa_sym.robots.hexa.paper import WORKSPACE_CENTRE, WORKSPACE_HALF_SIDE
-from hexa_sym.compiled.reduce import global_reduce
 
 
-def pose_constraints(design, poses, *, mode: Mode = "paper", limits: ConstraintLimits | None = None,
-                     options=None, backend: Backend = "compiled") -> np.ndarray:
+def pose_constraints(design, poses, *, mode: str = "paper", limits=None,
+                     options=None, backend: str = "compiled", robot: str | None = None) -> np.ndarray:
     """Normalised constraint values of one design at every pose, as if each pose were a grid of its own.
 
     Parameters
     ----------
-    design : Design or array_like (5,) [r_B, r_P, theta_P_deg, l1, l2]
+    design : a design object, or array_like of ``robot``'s variables (the Hexa: (5,) [r_B, r_P,
+        theta_P_deg, l1, l2])
     poses : (N, 6) [x, y, z (m), rx, ry, rz (rad)]
+    mode, limits : the robot's constraint mode and limits (the Hexa's by default)
+    robot : registry name, optional (a design object names its own; arrays default to "hexa")
 
     Returns
     -------
-    G : (N, k) ≤ 0 where satisfied, columns :func:`hexa_sym.indices.constraints.constraint_names` (mode)
+    G : (N, k) ≤ 0 where satisfied, the columns of the robot's constraint set for ``mode``
     """
-    P, valid = design_params_array(design)
+    entry = get_robot(resolve_robot(design, robot))
+    model = entry_model(entry, options)
+    P, valid = design_rows(design, model, entry)
     if len(P) != 1:
         raise InvalidOptionError(f"pose_constraints takes one design, got {len(P)}")
-    poses = np.asarray(poses, float).reshape(-1, 6)
-    pq = get_evaluator(options, backend).pose_quantities(P, poses)
+    cs = constraint_set(entry)
+    cs.check(mode, limits if entry.constraints is None else None, entry.name)
+    ev = evaluator(entry, model, backend)
+    pq = ev.pose_quantities(P, np.asarray(poses, float).reshape(-1, 6))
     per_pose = {k: np.asarray(v).reshape(-1, 1) for k, v in pq.items()}       # N one-pose grids
-    ix = GlobalIndices(**global_reduce(per_pose, np.ones(1)), valid=np.repeat(valid, len(poses)), grid="pose")
-    X = np.repeat(np.asarray(design_x(design), float)[None, :], len(poses), axis=0)
-    return evaluate_constraints(ix, X, np.repeat(P, len(poses), axis=0), mode, limits)
+    n = len(per_pose["reachable"])
+    ix = GlobalIndices(**ev.reduce(per_pose, np.ones(1)), valid=np.repeat(valid, n), grid="pose", robot=entry.name)
+    X = np.repeat(design_array(design, entry, len(model.variables)), n, axis=0)
+    return cs.matrix(model, ix, X, np.repeat(P, n, axis=0), mode, limits)
 
 
 def design_x(design) -> np.ndarray:
-    """[r_B, r_P, theta_P_deg, l1, l2] of a Design or a 5-vector."""
-    return design.as_array() if hasattr(design, "as_array") else np.asarray(design, float).reshape(5)
+    """The design variables of a design object, or a vector of them, (n_vars,) (kept for compatibility)."""
+    return design.as_array() if hasattr(design, "as_array") else np.asarray(design, float).ravel()
 
 
 def _largest(check, M: int, step: float, top: float, n_bisect: int) -> np.ndarray:
@@ -111,9 +119,9 @@ class CapabilityMaps:
     mode: str
 
 
-def max_tilt(design, positions, *, mode: Mode = "paper", limits: ConstraintLimits | None = None,
+def max_tilt(design, positions, *, mode: str = "paper", limits=None,
              n_azimuth: int = 36, tilt_max_deg: float = 40.0, step_deg: float = 2.5, n_bisect: int = 8,
-             options=None, backend: Backend = "compiled") -> np.ndarray:
+             options=None, backend: str = "compiled") -> np.ndarray:
     """Largest tilt [deg] admissible in every azimuth at each position (M, 3) [m]; (M,) (module docstring)."""
     pos = _positions(positions)
     _check_ladder(n_azimuth, tilt_max_deg, step_deg, n_bisect)
@@ -126,9 +134,9 @@ def max_tilt(design, positions, *, mode: Mode = "paper", limits: ConstraintLimit
     return _largest(check, len(pos), step_deg, tilt_max_deg, n_bisect)
 
 
-def max_torsion(design, positions, *, mode: Mode = "paper", limits: ConstraintLimits | None = None,
+def max_torsion(design, positions, *, mode: str = "paper", limits=None,
                 torsion_max_deg: float = 120.0, step_deg: float = 2.5, n_bisect: int = 8, options=None,
-                backend: Backend = "compiled") -> np.ndarray:
+                backend: str = "compiled") -> np.ndarray:
     """Largest σ [deg] with the level platform admissible for every torsion in [−σ, σ]; (M,)."""
     pos = _positions(positions)
     _check_ladder(1, torsion_max_deg, step_deg, n_bisect)
@@ -173,8 +181,8 @@ def _check_ladder(n_azimuth, top, step, n_bisect):
 
 
 def capability_maps(design, *, n: int = 15, z_planes=(0.25, 0.30, 0.35), centre=WORKSPACE_CENTRE,
-                    half_side: float = WORKSPACE_HALF_SIDE, mode: Mode = "paper",
-                    limits: ConstraintLimits | None = None, **scan) -> CapabilityMaps:
+                    half_side: float = WORKSPACE_HALF_SIDE, mode: str = "paper",
+                    limits=None, **scan) -> CapabilityMaps:
     """:func:`max_tilt` and :func:`max_torsion` on an n×n (x, y) grid over the workspace square at each z.
 
     ``**scan`` goes to both scans (n_azimuth, tilt_max_deg / torsion_max_deg, step_deg, n_bisect, backend).

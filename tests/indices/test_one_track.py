@@ -134,3 +134,20 @@ def test_joint_spacing_is_the_smallest_neighbour_chord():
 
         got = joint_spacing(np.array([[r_B, r_P, th_P, 0.25, 0.4, 2700, 0.01, 0.01]]))[0]
         assert got == pytest.approx(min(ring(r_B, th_B), ring(r_P, th_P)), rel=1e-12)
+
+
+@pytest.mark.parametrize("robot", ["gough-stewart", "delta"])
+def test_pose_constraints_of_any_robot_are_one_pose_grids(robot):
+    from hexa_sym.indices.capability import pose_constraints
+    from hexa_sym.workspace import Grid
+    entry = ROBOTS[robot]
+    d, m = entry.design.parse(entry.example), entry.model()
+    c = np.asarray(m.workspace_centre, float)
+    rot = (0.0, 0.0, 0.0) if m.translational else (0.1, -0.05, 0.2)
+    q = np.array([[*c, 0, 0, 0], [c[0] + 0.04, c[1] - 0.03, c[2] + 0.02, *rot], [c[0], c[1], c[2] + 3 * m.domain_side, 0, 0, 0]])
+    G = pose_constraints(d, q)
+    assert G.shape == (3, len(hx.constraint_values(d, grid=m.task_grid).names))
+    for k in range(3):                     # the grid path on a grid of that one pose
+        one = hx.constraint_values(d, grid=Grid("one", q[k:k + 1], np.ones(1), side=m.domain_side)).G[0]
+        np.testing.assert_array_equal(G[k], one)
+    assert (G[2] > 0).any()                # far out of reach
