@@ -50,12 +50,14 @@ class _Quantities(ResultMapping):
     _TAIL: tuple = ()
 
     def __init__(self, quantities=None, robot=None, **values):
-        q = dict(quantities or {})
+        d = self.__dict__                   # (frozen: written here only; an optimiser builds one per call)
         for k in self._COMMON + self._TAIL:
-            object.__setattr__(self, k, values.pop(k, None))
-        q.update(values)
-        object.__setattr__(self, "quantities", q)
-        object.__setattr__(self, "robot", robot)
+            d[k] = values.pop(k, None)
+        q = dict(quantities) if quantities else {}
+        if values:
+            q.update(values)
+        d["quantities"] = q
+        d["robot"] = robot
 
     def __setattr__(self, name, value):
         raise AttributeError(f"{type(self).__name__} is read-only")

@@ -115,6 +115,9 @@ class ContractConstraints:
 
     modes = ("paper",)
 
+    def __init__(self):
+        self._calls = {}                    # the prepared compiled calls (see assembled)
+
     def check(self, mode, limits, robot: str) -> None:
         if mode not in (None, "paper") or limits is not None:
             raise InvalidOptionError(f"robot {robot!r} has one set of constraints (no constraint modes or "
@@ -135,16 +138,22 @@ class ContractConstraints:
 
     def assembled(self, evaluator, model, X, poses, weights, consts, mode, limits, n_constr: int, n_threads: int = 1):
         """(P, valid, global outputs, F, G) of design rows X in one compiled call (``robot_eval_problem``),
-        or None when the evaluator has no compiled library; bitwise :func:`robot_constraint_matrix`."""
-        if not hasattr(evaluator, "problem_values"):
+        or None when the evaluator has no compiled library; bitwise :func:`robot_constraint_matrix`. The
+        prepared call is kept per (evaluator, grid, constants): an optimiser passes the same every call."""
+        key = (id(evaluator), id(model), id(poses), id(weights), id(consts))
+        kept = self._calls.get(key)
+        if kept is None:
+            if not hasattr(evaluator, "problem_call"):
+                return None
+            from hexa_sym.compiled.generic import global_fields
+            call = evaluator.problem_call(poses, weights, consts)
+            kept = self._calls[key] = (call, global_fields(model), (evaluator, model, poses, weights, consts))
+        call, names, _ = kept           # (the objects of the key are kept alive with it)
+        if call is None:
             return None
         P = model.params(X)
-        out = evaluator.problem_values(X, P, quantity_floor_rows(model, P), poses, weights, consts)
-        if out is None:
-            return None
-        from hexa_sym.compiled.generic import global_fields
-        glob, valid, F, G = out
-        return P, valid, dict(zip(global_fields(model), glob.T)), F, G
+        glob, ok, F, G = call(X, P, quantity_floor_rows(model, P))
+        return P, ok[:, 0] == 1.0, dict(zip(names, glob.T)), F, G
 
 
 def constraint_set(entry):

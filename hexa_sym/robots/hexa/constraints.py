@@ -219,8 +219,8 @@ class HexaConstraints:
         out = evaluator.problem_values(X, poses, weights, consts, n_constr, n_threads)
         if out is None:
             return None
-        from hexa_sym.compiled.reduce import GLOBAL_FIELDS
+        from hexa_sym.compiled.reduce import GLOBAL_FIELDS      # (a cached module: no cost after the first call)
         P, glob, F, G = out
         if mode == "realistic":
             G[:, 8] = joint_spacing_column(P, limits)
-        return P, ~np.isnan(P[:, 0]), {k: glob[:, i] for i, k in enumerate(GLOBAL_FIELDS)}, F, G
+        return P, ~np.isnan(P[:, 0]), dict(zip(GLOBAL_FIELDS, glob.T)), F, G
