@@ -5,10 +5,10 @@ Run:  python benchmarks/bench_moba.py [--rounds 5] [--rounds-6d 3] [--skip-6d] [
 Each run is the runner's loop (ask, evaluate what is left of the budget, tell) of ``make_moba("moba")`` with
 seed 1 on one core: hexa-paper at 20,000 evaluations and hexa-6d at 10,000. Paths:
 
-- ``today``: :class:`~hexa_sym.optim.moba.legacy.LegacyAdaptiveMOBA` (pymoo's per-Individual access and
+- ``today``: :class:`~hexa_sym.optim.algorithms.moba.legacy.LegacyAdaptiveMOBA` (pymoo's per-Individual access and
   Evaluator) on a problem assembling its constraints in numpy (``assembly="numpy"``), with the scalar
   condition kernels (SIMD off): the path of hexa_sym 0.2.0;
-- ``new loop``: :class:`~hexa_sym.optim.moba.AdaptiveMOBA` (arrays) with the numpy assembly and the scalar
+- ``new loop``: :class:`~hexa_sym.optim.algorithms.moba.AdaptiveMOBA` (arrays) with the numpy assembly and the scalar
   kernels (hexa-paper only, to separate the changes);
 - ``new``: AdaptiveMOBA with the compiled assembly and the SIMD kernels at the CPU's best level, the default.
 
@@ -34,9 +34,9 @@ import numpy as np  # noqa: E402
 from timing import fmt, machine, summary  # noqa: E402
 
 from hexa_sym import problems  # noqa: E402
-from hexa_sym.optim.loop import BudgetTermination  # noqa: E402
-from hexa_sym.optim.moba import AdaptiveMOBA, make_moba  # noqa: E402
-from hexa_sym.optim.moba.legacy import LegacyAdaptiveMOBA  # noqa: E402
+from hexa_sym.optim.runs.loop import BudgetTermination  # noqa: E402
+from hexa_sym.optim.algorithms.moba import AdaptiveMOBA, make_moba  # noqa: E402
+from hexa_sym.optim.algorithms.moba.legacy import LegacyAdaptiveMOBA  # noqa: E402
 
 from hexa_sym.compiled.simd import set_all  # noqa: E402
 

@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 import hexa_sym as hx
-from hexa_sym.optim.metrics import hypervolume
+from hexa_sym.optim.benchmark.metrics import hypervolume
 from hexa_sym.serialize import jsonable, package_versions
 
 

@@ -22,9 +22,9 @@ _LAZY = {
     "HexaProblem": ("hexa_sym.problems.hexa_problem", "HexaProblem"),
     "constraint_values": ("hexa_sym.indices.constraints", "constraint_values"),
     "ConstraintLimits": ("hexa_sym.indices.constraints", "ConstraintLimits"),
-    "MOBA": ("hexa_sym.optim.moba", "MOBA"),
-    "eps_constraint_front": ("hexa_sym.optim.eps_ipopt", "eps_constraint_front"),
-    "reference_front": ("hexa_sym.optim.reference", "reference_front"),
+    "MOBA": ("hexa_sym.optim.algorithms.moba", "MOBA"),
+    "eps_constraint_front": ("hexa_sym.optim.algorithms.eps_ipopt", "eps_constraint_front"),
+    "reference_front": ("hexa_sym.optim.benchmark.reference", "reference_front"),
     "run_paper_study": ("hexa_sym.study", "run_paper_study"),
 }
 

@@ -7,11 +7,11 @@ import pytest
 
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim import compare, optimize
-from hexa_sym.optim import loop
+from hexa_sym.optim.runs import loop
 from hexa_sym.optim.algorithms import ALGOS, algo_label, check_algo
-from hexa_sym.optim.compare import check_budgets
-from hexa_sym.optim.metrics import REF_POINT, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread
-from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.benchmark.compare import check_budgets
+from hexa_sym.optim.benchmark.metrics import REF_POINT, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread
+from hexa_sym.optim.runs.result import OptimizeResult
 from hexa_sym.problems.hexa_problem import HexaProblem
 
 from test_runner import BACKEND, SMALL_MOBA, _check_front

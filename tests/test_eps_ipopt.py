@@ -1,4 +1,4 @@
-"""Tests of the ε-constraint IPOPT front (hexa_sym.optim.eps_ipopt): derivatives, budget, end points, front."""
+"""Tests of the ε-constraint IPOPT front (hexa_sym.optim.algorithms.eps_ipopt): derivatives, budget, end points, front."""
 from __future__ import annotations
 
 import casadi as ca
@@ -9,7 +9,7 @@ import pytest
 import hexa_sym
 from hexa_sym.indices.constraints import ConstraintLimits
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.optim.eps_ipopt import (
+from hexa_sym.optim.algorithms.eps_ipopt import (
     SUCCESS_STATUSES,
     EngineCallback,
     IndexEngine,
@@ -18,7 +18,7 @@ from hexa_sym.optim.eps_ipopt import (
     nondominated,
     to_scaled,
 )
-from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.runs.result import OptimizeResult
 from hexa_sym.robots.hexa.paper import TABLE2
 from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.workspace import make_grid

@@ -1,4 +1,4 @@
-"""The ε-constraint engine and front of a contract robot (hexa_sym.optim.eps_ipopt.models): the engine
+"""The ε-constraint engine and front of a contract robot (hexa_sym.optim.algorithms.eps_ipopt.models): the engine
 built from the robot contract against the Hexa's hand-tuned one, the exact evaluator and finite
 differences; the Gough–Stewart front against its exact re-evaluation."""
 from __future__ import annotations
@@ -9,8 +9,8 @@ import pytest
 
 import hexa_sym
 from hexa_sym.indices.constraints import ConstraintLimits
-from hexa_sym.optim.eps_ipopt import IndexEngine, eps_constraint_front
-from hexa_sym.optim.eps_ipopt.models import RobotEngineModel
+from hexa_sym.optim.algorithms.eps_ipopt import IndexEngine, eps_constraint_front
+from hexa_sym.optim.algorithms.eps_ipopt.models import RobotEngineModel
 from hexa_sym.robots.hexa.paper import TABLE2
 from hexa_sym.problems import get
 from hexa_sym.robots import GOUGH_STEWART

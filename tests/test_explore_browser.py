@@ -25,7 +25,7 @@ def _front(run_dir):
 def page(tmp_path_factory):
     """(browser, run dir, html path): one nsga2 run of 200 evaluations, its explorer, one browser session."""
     from hexa_sym.explore import write_explorer
-    from hexa_sym.optim.runner import optimize
+    from hexa_sym.optim.runs.runner import optimize
     d = tmp_path_factory.mktemp("explore")
     run = d / "run"
     optimize("nsga2", budget=200, seed=0, out=run)

@@ -1,4 +1,4 @@
-"""Tests of the generic multi-objective Bees Algorithm (hexa_sym.optim.moba)."""
+"""Tests of the generic multi-objective Bees Algorithm (hexa_sym.optim.algorithms.moba)."""
 from __future__ import annotations
 
 import copy
@@ -14,7 +14,7 @@ from pymoo.core.problem import Problem
 from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
-from hexa_sym.optim.moba import (
+from hexa_sym.optim.algorithms.moba import (
     MOBA,
     NonDominatedTermination,
     constrained_dominates,

@@ -9,7 +9,7 @@ from pymoo.core.problem import Problem
 from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
-from hexa_sym.optim.moba import MOBA, AdaptiveMOBA, hv_quality, make_moba, sizes_for_budget
+from hexa_sym.optim.algorithms.moba import MOBA, AdaptiveMOBA, hv_quality, make_moba, sizes_for_budget
 
 #: 40 initial scouts, then 2*6 + 6*3 + 2 = 32 evaluations per iteration
 SMALL = dict(n=40, m=8, e=2, nep=6, nsp=3, n_scouts=2)

@@ -14,11 +14,12 @@ from pymoo.core.problem import Problem
 from pymoo.problems import get_problem
 
 from hexa_sym import problems
-from hexa_sym.optim import loop, optimize, rundir
-from hexa_sym.optim.loop import BudgetTermination
-from hexa_sym.optim.moba import AdaptiveMOBA, make_moba
-from hexa_sym.optim.moba.arrays import ArrayEvaluator, constraint_violation, member_arrays, new_population
-from hexa_sym.optim.moba.legacy import LegacyAdaptiveMOBA
+from hexa_sym.optim import optimize
+from hexa_sym.optim.runs import loop, rundir
+from hexa_sym.optim.runs.loop import BudgetTermination
+from hexa_sym.optim.algorithms.moba import AdaptiveMOBA, make_moba
+from hexa_sym.optim.algorithms.moba.arrays import ArrayEvaluator, constraint_violation, member_arrays, new_population
+from hexa_sym.optim.algorithms.moba.legacy import LegacyAdaptiveMOBA
 
 
 def _run(cls, problem, budget, seed, **options):

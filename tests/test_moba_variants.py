@@ -9,7 +9,7 @@ from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.optim.moba import MOBA, MOBA_VARIANTS, make_moba
+from hexa_sym.optim.algorithms.moba import MOBA, MOBA_VARIANTS, make_moba
 from hexa_sym.robots.hexa.paper import TABLE1
 
 
@@ -22,7 +22,7 @@ def fingerprint(X, F) -> str:
 
 
 # Fronts of the Bees Algorithm as it was before hexa_sym had its own variant (commit b0b8c06,
-# hexa_sym/optim/moba.py), computed by that code on the same problems, seeds and sizes.
+# hexa_sym/optim/algorithms/moba.py), computed by that code on the same problems, seeds and sizes.
 GOLDEN_ZDT1 = ("5b29762d6dc2d88f", 17, 1660)
 GOLDEN_HEXA = ("f6b509fe242232a2", 6, 4510)
 
@@ -58,8 +58,9 @@ def test_make_moba_validates_options():
 
 
 def test_runner_moba_sizes_itself_from_the_budget():
-    from hexa_sym.optim import loop, optimize, runner
-    from hexa_sym.optim.moba import AdaptiveMOBA, sizes_for_budget
+    from hexa_sym.optim import optimize
+    from hexa_sym.optim.runs import loop, runner
+    from hexa_sym.optim.algorithms.moba import AdaptiveMOBA, sizes_for_budget
     alg, _ = loop.make_run_algorithm("moba", runner.resolve_options("moba", {}), 0, 5000)
     assert isinstance(alg, AdaptiveMOBA) and alg.n == sizes_for_budget(5000)["n"] == 100
     assert set(runner.default_options("moba")) == set(MOBA_VARIANTS["moba"]) | {"n_nondominated"}

@@ -75,7 +75,7 @@ def test_optimize_and_resume_on_gough_stewart(tmp_path):
 
 
 def test_cli_optimize_and_compare_with_problem(tmp_path, capsys, monkeypatch):
-    from hexa_sym.optim import reference as ref_mod
+    from hexa_sym.optim.benchmark import reference as ref_mod
     monkeypatch.setenv("HEXA_SYM_CACHE_DIR", str(tmp_path / "cache"))
     # a tiny Gough-Stewart reference front (seconds): compare scores against it, not the union fallback
     monkeypatch.setitem(ref_mod.PROBLEM_SETTINGS, "gough-stewart",
@@ -106,7 +106,7 @@ def test_compare_api_on_a_hexa_problem(tmp_path):
 
 
 def test_reference_fronts_of_the_suite():
-    from hexa_sym.optim.reference import NO_REFERENCE, PROBLEMS
+    from hexa_sym.optim.benchmark.reference import NO_REFERENCE, PROBLEMS
     assert {"hexa-paper", "hexa-realistic", "gough-stewart"} <= set(PROBLEMS) <= set(problems.NAMES)
     assert set(PROBLEMS) | set(NO_REFERENCE) >= set(problems.NAMES)
     if "gough-stewart-6d" in problems.NAMES:

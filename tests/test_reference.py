@@ -9,7 +9,7 @@ import pytest
 
 import hexa_sym
 from hexa_sym.cli import main
-from hexa_sym.optim import reference as ref_mod
+from hexa_sym.optim.benchmark import reference as ref_mod
 from hexa_sym.problems.hexa_problem import HexaProblem
 
 #: a tiny reference (seconds): the cache and file logic do not depend on the density
@@ -162,7 +162,7 @@ def test_damaged_or_foreign_cache_entries_are_recomputed(cache, tiny_defaults, t
     good = json.loads(open(path).read())
     for how in DAMAGE:
         open(path, "w").write(json.dumps(_damaged(good, how)) if how == "list" else _damaged(good, how))
-        with caplog.at_level("WARNING", logger="hexa_sym.optim.reference"):
+        with caplog.at_level("WARNING", logger="hexa_sym.optim.benchmark.reference"):
             caplog.clear()
             assert ref_mod._load(ref_mod.Path(path), good["key"]) is None, how
         assert "recomputing" in caplog.text, how

@@ -15,7 +15,7 @@ import pytest
 from hexa_sym.cli import main
 from hexa_sym.errors import CheckpointError, CheckpointKeyError, CheckpointMismatchError, RunDirBusyError, RunDirError
 from hexa_sym.optim import load_run, optimize
-from hexa_sym.optim import loop, rundir
+from hexa_sym.optim.runs import compat, loop, rundir
 from hexa_sym.problems.hexa_problem import HexaProblem
 
 REPO = Path(__file__).resolve().parents[1]
@@ -201,7 +201,7 @@ def test_checkpoint_of_the_0_1_layout_resumes(tmp_path, key, monkeypatch):
     d = tmp_path / "cut"
     state = rundir.load_checkpoint(d)
     text = pickle.dumps(state, protocol=0)                   # protocol 0: module names are plain text lines
-    for old, new in rundir.MOVED_MODULES.items():
+    for old, new in compat.MOVED_MODULES.items():
         text = text.replace(f"c{new}\n".encode(), f"c{old}\n".encode())
     assert b"chexa_sym.problem\n" in text                   # the old name is really in the file
     with monkeypatch.context() as m:
@@ -292,7 +292,7 @@ def test_lock_held_by_another_process_and_stale_lock(run, tmp_path):
     holder = subprocess.Popen(
         [sys.executable, "-c", textwrap.dedent(f"""
             import sys, time
-            from hexa_sym.optim import loop, rundir
+            from hexa_sym.optim.runs import loop, rundir
             with rundir.run_lock({str(d)!r}):
                 print("locked", flush=True)
                 time.sleep(60)
@@ -423,7 +423,7 @@ def test_checkpoint_bound_across_resumes_and_legacy_accepted(tmp_path, key, monk
         m.setattr(rundir.pickle, "dumps", lambda *a, **k: payload)
         rundir.save_checkpoint(d, state)
     assert rundir.MANIFEST_DIGEST_KEY.encode() not in (d / rundir.CHECKPOINT).read_bytes()
-    with caplog.at_level("WARNING", logger="hexa_sym.optim.rundir"):
+    with caplog.at_level("WARNING", logger="hexa_sym.optim.runs.rundir"):
         res = optimize(resume=d)
     assert "carries no manifest digest" in caplog.text
     assert np.array_equal(res.F, full.F) and res.n_evals == full.n_evals

@@ -15,9 +15,9 @@ from hexa_sym.cli import main
 from hexa_sym.robots.hexa.design import BOUNDS_LOWER, BOUNDS_UPPER
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim import compare, load_run, optimize
-from hexa_sym.optim import loop, runner
-from hexa_sym.optim.rundir import load_checkpoint
-from hexa_sym.optim.runner import FRONT_COLUMNS, HISTORY_COLUMNS, RunDirError, hypervolume
+from hexa_sym.optim.runs import loop, runner
+from hexa_sym.optim.runs.rundir import load_checkpoint
+from hexa_sym.optim.runs.runner import FRONT_COLUMNS, HISTORY_COLUMNS, RunDirError, hypervolume
 from hexa_sym.problems.hexa_problem import HexaProblem
 
 
@@ -69,7 +69,7 @@ def test_moba_seeded_determinism_and_budget():
 
 
 def test_moba_defaults_are_table1():
-    from hexa_sym.optim.moba import MOBA
+    from hexa_sym.optim.algorithms.moba import MOBA
     alg, _ = loop.make_run_algorithm("moba-paper", runner.resolve_options("moba-paper", {}), 0, 20000)
     assert isinstance(alg, MOBA) and (alg.n, alg.m, alg.nsp) == (150, 70, 30)
     assert alg.ngh == [0.02, 0.02, 2.0, 0.02, 0.02]
@@ -243,7 +243,7 @@ def test_kill_subprocess_and_resume(tmp_path):
 # ------------------------------------------------------------------------------ compare
 def test_tiny_compare_writes_everything_and_resumes(tmp_path, capsys, monkeypatch):
     import importlib
-    compare_mod = importlib.import_module("hexa_sym.optim.compare")
+    compare_mod = importlib.import_module("hexa_sym.optim.benchmark.compare")
     monkeypatch.setattr(compare_mod, "load_reference_front", lambda *a, **k: None)   # the union fallback
     opts = {"moba": SMALL_MOBA, "nsga2": SMALL_NSGA}
     out = tmp_path / "cmp"

@@ -8,7 +8,7 @@ importing it), so a new module shows up without editing the docs:
   first; modules it does not name come after them, so none is ever silently missing.
 * :data:`INTERNAL` names the modules that are implementation detail. They are not documented, only listed
   with their one-line summary at the end of their layer's page. When a public module re-exports an object
-  of an internal module (``hexa_sym.optim.moba.MOBA`` from ``.core``), the object is documented there,
+  of an internal module (``hexa_sym.optim.algorithms.moba.MOBA`` from ``.core``), the object is documented there,
   under the public name.
 * Every object is documented once: a re-export of an object documented elsewhere (``hexa_sym.Design``,
   ``hexa_sym.robots.GoughStewart``) is a link to it, not a second copy. ``api/index.md`` lists the
@@ -45,9 +45,9 @@ LAYERS = (
      ("hexa_sym.problems", "hexa_sym.problems.hexa_problem", "hexa_sym.problems.robot_problem"),
      "The suite of named design problems and their pymoo problem classes."),
     ("optim", "Optimisers", "hexa_sym.optim",
-     ("hexa_sym.optim", "hexa_sym.optim.runner", "hexa_sym.optim.result", "hexa_sym.optim.algorithms",
-      "hexa_sym.optim.options", "hexa_sym.optim.moba", "hexa_sym.optim.eps_ipopt", "hexa_sym.optim.reference",
-      "hexa_sym.optim.compare", "hexa_sym.optim.metrics", "hexa_sym.optim.rundir"),
+     ("hexa_sym.optim", "hexa_sym.optim.runs.runner", "hexa_sym.optim.runs.result", "hexa_sym.optim.algorithms",
+      "hexa_sym.optim.runs.options", "hexa_sym.optim.algorithms.moba", "hexa_sym.optim.algorithms.eps_ipopt", "hexa_sym.optim.benchmark.reference",
+      "hexa_sym.optim.benchmark.compare", "hexa_sym.optim.benchmark.metrics", "hexa_sym.optim.runs.rundir"),
      "`optimize` and `compare`, the registry of algorithms and their options, the Bees Algorithm, the "
      "ε-constraint reference front, the metrics and the run directories."),
     ("compiled", "Compiled evaluator", "hexa_sym.compiled",
@@ -71,13 +71,13 @@ INTERNAL = frozenset({
     "hexa_sym.robots.segments", "hexa_sym.robots.sx_numpy", "hexa_sym.robots.hexa.sx_ops",
     "hexa_sym.robots.hexa.numpy_mass",
     "hexa_sym.indices.robot_indices", "hexa_sym.indices.robot_constraints",
-    "hexa_sym.optim.loop", "hexa_sym.optim.run_files", "hexa_sym.optim.peers", "hexa_sym.optim.compare_plots",
-    "hexa_sym.optim.compare_report",
-    "hexa_sym.optim.moba.core", "hexa_sym.optim.moba.adaptive", "hexa_sym.optim.moba.sorting",
-    "hexa_sym.optim.moba.termination", "hexa_sym.optim.moba.variants",
-    "hexa_sym.optim.eps_ipopt.sweep", "hexa_sym.optim.eps_ipopt.engine", "hexa_sym.optim.eps_ipopt.models",
-    "hexa_sym.optim.eps_ipopt.nlp", "hexa_sym.optim.eps_ipopt.callbacks", "hexa_sym.optim.eps_ipopt.parallel",
-    "hexa_sym.optim.eps_ipopt.smoothing",
+    "hexa_sym.optim.runs.loop", "hexa_sym.optim.runs.run_files", "hexa_sym.optim.algorithms.peers", "hexa_sym.optim.benchmark.compare_plots",
+    "hexa_sym.optim.benchmark.compare_report",
+    "hexa_sym.optim.algorithms.moba.core", "hexa_sym.optim.algorithms.moba.adaptive", "hexa_sym.optim.algorithms.moba.sorting",
+    "hexa_sym.optim.algorithms.moba.termination", "hexa_sym.optim.algorithms.moba.variants",
+    "hexa_sym.optim.algorithms.eps_ipopt.sweep", "hexa_sym.optim.algorithms.eps_ipopt.engine", "hexa_sym.optim.algorithms.eps_ipopt.models",
+    "hexa_sym.optim.algorithms.eps_ipopt.nlp", "hexa_sym.optim.algorithms.eps_ipopt.callbacks", "hexa_sym.optim.algorithms.eps_ipopt.parallel",
+    "hexa_sym.optim.algorithms.eps_ipopt.smoothing",
     "hexa_sym.compiled.reduce", "hexa_sym.compiled.toolchain",
     "hexa_sym.study.compute", "hexa_sym.study.config", "hexa_sym.study.plots", "hexa_sym.study.tables",
     "hexa_sym.study.run",

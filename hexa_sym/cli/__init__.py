@@ -243,7 +243,7 @@ _EXTRA_COMMANDS = ("cli.optim", "cli.figures", "cli.reference", "cli.explore", "
 
 
 #: Loggers whose INFO lines are the CLI's progress lines (one per stage) without -v.
-STAGE_LOGGERS = ("hexa_sym.cli", "hexa_sym.compiled.compile", "hexa_sym.study", "hexa_sym.optim.compare",
+STAGE_LOGGERS = ("hexa_sym.cli", "hexa_sym.compiled.compile", "hexa_sym.study", "hexa_sym.optim.benchmark.compare",
                  "hexa_sym.distributed")
 
 

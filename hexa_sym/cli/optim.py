@@ -98,7 +98,7 @@ def _fmt(v, nd=5):
 def _summary_lines(res, out_dir: Path | None) -> list[str]:
     import numpy as np
 
-    from hexa_sym.optim.metrics import REF_POINT, hypervolume
+    from hexa_sym.optim.benchmark.metrics import REF_POINT, hypervolume
     REF_POINT = np.asarray(res.info.get("ref_point", REF_POINT), float)    # the problem's own
     seed = "" if res.seed is None else f" seed {res.seed}"
     bj = float(res.F[:, 0].max()) if len(res.F) else None
@@ -119,7 +119,7 @@ def _summary_lines(res, out_dir: Path | None) -> list[str]:
 
 
 def cmd_optimize(args) -> int:
-    from hexa_sym.optim.runner import optimize
+    from hexa_sym.optim.runs.runner import optimize
     from hexa_sym.serialize import ensure_output_dir
     opts = _parse_options(args.option)
     if args.n_nondominated is not None:
@@ -159,7 +159,7 @@ def cmd_optimize(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from hexa_sym.optim.compare import compare
+    from hexa_sym.optim.benchmark.compare import compare
     from hexa_sym.serialize import ensure_output_dir
     algos = []
     for a in args.algos or list(ALGO_CHOICES):
@@ -169,7 +169,7 @@ def cmd_compare(args) -> int:
         raise CliError(f"unknown --algos {', '.join(bad)}; choose from {', '.join(ALGO_CHOICES)}")
     if args.problem is not None and args.mode is not None:
         raise CliError(f"--problem {args.problem} sets the constraints; do not give --mode with it")
-    from hexa_sym.optim.options import resolve_options
+    from hexa_sym.optim.runs.options import resolve_options
     seeds = _parse_seeds(args.seeds)
     options = _parse_options(args.option, per_algo=True)
     for algo, opts in options.items():           # refuse a bad option now, not after the other runs

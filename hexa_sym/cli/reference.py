@@ -11,7 +11,7 @@ from hexa_sym.cli import CliError
 
 def cmd_reference(args) -> int:
     from hexa_sym.cli import dask_options
-    from hexa_sym.optim.reference import NO_REFERENCE, PROBLEMS, reference_front, write_reference
+    from hexa_sym.optim.benchmark.reference import NO_REFERENCE, PROBLEMS, reference_front, write_reference
     if args.problem in NO_REFERENCE:
         raise CliError(f"no reference front for --problem {args.problem}: {NO_REFERENCE[args.problem]}")
     if args.problem not in PROBLEMS:

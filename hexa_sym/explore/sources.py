@@ -116,7 +116,7 @@ def _algo_label(algo: str) -> str:
 
 
 def _read_run(d: Path) -> Source:
-    from hexa_sym.optim.rundir import FRONT, SUMMARY, read_manifest
+    from hexa_sym.optim.runs.rundir import FRONT, SUMMARY, read_manifest
     m = read_manifest(d)
     problem = problem_of_manifest(m)
     if not (d / FRONT).exists():

@@ -1,18 +1,23 @@
 """Optimisers: multi-objective Bees Algorithm, pymoo's peers, epsilon-constraint IPOPT; their comparison.
 
-The names below load on first use, so that ``hexa_sym.optim.algorithms`` (the registry of algorithm names,
-used to build the command line) imports without pymoo. ``hexa_sym.optim.compare`` is the function
-:func:`~hexa_sym.optim.compare.compare`, as it always was; the module of the same name is
-``importlib.import_module("hexa_sym.optim.compare")``.
+Three subpackages, imports pointing down the list:
+
+- :mod:`hexa_sym.optim.algorithms`: the registry of algorithms (``ALGORITHMS``, one typed options class
+  per algorithm) and the algorithms themselves: the Bees Algorithm (``moba``), the pymoo peers
+  (``peers``), the ε-constraint sweep (``eps_ipopt``).
+- :mod:`hexa_sym.optim.runs`: :func:`optimize`, the ask/tell loop, run directories and checkpoints, the
+  run files, the result type.
+- :mod:`hexa_sym.optim.benchmark`: the metrics, :func:`compare` with its report and plots, reference fronts.
+
+The names below load on first use, so that ``hexa_sym.optim.algorithms`` (the registry, used to build the
+command line) imports without pymoo.
 """
 import importlib
-import sys
-import types
 
 _LAZY = {
-    "optimize": "runner", "load_run": "runner", "REF_POINT": "runner",
-    "compare": "compare", "CompareResult": "compare",
-    "OptimizeResult": "result",
+    "optimize": "runs.runner", "load_run": "runs.runner", "REF_POINT": "benchmark.metrics",
+    "compare": "benchmark.compare", "CompareResult": "benchmark.compare",
+    "OptimizeResult": "runs.result",
 }
 
 __all__ = ["optimize", "compare", "load_run", "OptimizeResult", "CompareResult", "REF_POINT"]
@@ -29,18 +34,3 @@ def __getattr__(name):
 
 def __dir__():
     return sorted(set(globals()) | set(__all__))
-
-
-class _Package(types.ModuleType):
-    """Keeps ``compare`` the function even after the import system records the submodule of that name."""
-
-    @property
-    def compare(self):
-        return importlib.import_module(f"{__name__}.compare").compare
-
-    @compare.setter
-    def compare(self, value):
-        pass                     # the import system setting the submodule: the name stays the function
-
-
-sys.modules[__name__].__class__ = _Package

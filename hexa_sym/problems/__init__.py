@@ -55,7 +55,7 @@ class ProblemSpec:
     description: str
 
 
-#: Hexa reference point of every Hexa problem (:data:`hexa_sym.optim.runner.REF_POINT`'s value).
+#: Hexa reference point of every Hexa problem (:data:`hexa_sym.optim.runs.runner.REF_POINT`'s value).
 _HEXA_REF = (-0.40, -0.060)
 #: Gough–Stewart reference point: just worse than the nadir of its optimised fronts (η_J 0.30, η_M 0.030),
 #: as the Hexa's is (see studies/robot_comparison/README.md).

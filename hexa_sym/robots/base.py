@@ -143,7 +143,7 @@ class PoseExpressions:
     MJ: ca.SX           # (n, n) M·J
     quantities: ca.SX   # (k,) per-pose constraint quantities (see PoseQuantity)
     #: Smooth per-leg values of a quantity, by quantity name: the quantity is their minimum, and the
-    #: ε-constraint NLP imposes each of them >= the quantity's floor (hexa_sym.optim.eps_ipopt.models).
+    #: ε-constraint NLP imposes each of them >= the quantity's floor (hexa_sym.optim.algorithms.eps_ipopt.models).
     #: A quantity without rows (a non-smooth one, such as a leg-leg distance) is checked afterwards.
     rows: dict = field(default_factory=dict)
 

@@ -2,7 +2,7 @@
 
 Every run goes through :func:`hexa_sym.optimize` (the runner's budget rules, n_threads=1) on the paper's
 Hexa problem (grid "paper", constraint mode "paper").  The score of a run is the hypervolume of its
-archive front (:func:`hexa_sym.optim.runner.hypervolume`, reference point ``REF_POINT``) divided by the
+archive front (:func:`hexa_sym.optim.runs.runner.hypervolume`, reference point ``REF_POINT``) divided by the
 hypervolume of a reference front: the CSV given with ``--reference`` (columns eta_J, eta_M, e.g. the
 output of ``hexa reference``), or else the non-dominated union of NSGA-II runs of 50,000 evaluations
 (``--ref-seeds``) and every front of this study.
@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 import hexa_sym as hx
-from hexa_sym.optim.metrics import REF_POINT, hypervolume
+from hexa_sym.optim.benchmark.metrics import REF_POINT, hypervolume
 from hexa_sym.serialize import csv_text, package_versions
 
 HERE = Path(__file__).resolve().parent

@@ -34,10 +34,10 @@ import numpy as np
 from hexa_sym.distributed import client_for, run_tasks
 from hexa_sym.optim import optimize
 from hexa_sym.optim.algorithms import algo_label, default_options
-from hexa_sym.optim.compare import CompareResult, anytime_grid, check_budgets, load_reference_front, score_run, summarise
-from hexa_sym.optim.compare_plots import plot_anytime, plot_fronts
-from hexa_sym.optim.metrics import hypervolume, igd_plus, union_front
-from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.benchmark.compare import CompareResult, anytime_grid, check_budgets, load_reference_front, score_run, summarise
+from hexa_sym.optim.benchmark.compare_plots import plot_anytime, plot_fronts
+from hexa_sym.optim.benchmark.metrics import hypervolume, igd_plus, union_front
+from hexa_sym.optim.runs.result import OptimizeResult
 from hexa_sym.robots.hexa.paper import TABLE2
 from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.serialize import package_versions
@@ -162,7 +162,7 @@ def _readme(cfg, cmps: dict, meta: dict, figs: list[str]) -> str:
          "Fixed-size algorithms ran once at the largest budget; their values at smaller budgets are the "
          "exact fronts of their first b evaluations (see the docstring of `run.py`), and their wall time at "
          "b is the time to the generation containing b. \"moba\" ran once per budget.", "",
-         "Metrics (`hexa_sym.optim.metrics`, see `docs/optimisers/benchmark.md`): cells are the **median "
+         "Metrics (`hexa_sym.optim.benchmark.metrics`, see `docs/optimisers/benchmark.md`): cells are the **median "
          "(worst)** over the seeds.", ""]
     for key, name, fmt in _METRIC_ROWS:
         L += [f"### {name}", "", "| algorithm | " + " | ".join(f"{b:,}" for b in budgets) + " |",

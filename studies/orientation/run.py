@@ -220,7 +220,7 @@ def tilt_study(quick: bool, budget: int, seeds: int, mode: str = "paper", client
 def tilt_analysis(res: dict) -> dict:
     """Hypervolumes, the level front re-checked on every tilted grid, and the figure (from stored runs)."""
     from pymoo.indicators.hv import HV
-    from hexa_sym.optim.metrics import REF_POINT
+    from hexa_sym.optim.benchmark.metrics import REF_POINT
     hv = HV(ref_point=np.asarray(REF_POINT, float))
     X0 = np.array(res["levels"]["0"]["front_X"])
     for T in TILTS:

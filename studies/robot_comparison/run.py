@@ -41,7 +41,7 @@ import moocore  # noqa: E402
 import numpy as np  # noqa: E402
 
 import hexa_sym as hs  # noqa: E402
-from hexa_sym.optim.metrics import hypervolume  # noqa: E402
+from hexa_sym.optim.benchmark.metrics import hypervolume  # noqa: E402
 from hexa_sym.problems import get as get_problem  # noqa: E402
 from hexa_sym.serialize import package_versions  # noqa: E402
 

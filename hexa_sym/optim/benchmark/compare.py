@@ -1,6 +1,6 @@
 """Compare the optimisers at equal evaluation budgets over seeds, with density-fair metrics.
 
-:func:`compare` runs every optimiser of ``algos`` for every seed through :func:`hexa_sym.optim.runner.optimize`
+:func:`compare` runs every optimiser of ``algos`` for every seed through :func:`hexa_sym.optim.runs.runner.optimize`
 (each run in its own resumable run directory ``out/runs/<algo>-seed<seed>``; the deterministic "eps-ipopt"
 runs once, in ``out/runs/eps-ipopt``), then scores every front against a reference front.
 
@@ -14,13 +14,13 @@ heuristics and is accepted when it spends *at most* the budget.
 Reference front
 ---------------
 :func:`load_reference_front` gives the problem's reference front (``hexa_sym.reference_front``): every
-named problem with one (:data:`hexa_sym.optim.reference.PROBLEMS`: the Hexa's and the Gough–Stewart's) on
+named problem with one (:data:`hexa_sym.optim.benchmark.reference.PROBLEMS`: the Hexa's and the Gough–Stewart's) on
 its own grid; otherwise (a problem without one, such as "gough-stewart-6d", or another grid) the
 non-dominated union of every front of the comparison is used, and every output says so.
 
-Metrics (:mod:`hexa_sym.optim.metrics`; moocore; per run)
+Metrics (:mod:`hexa_sym.optim.benchmark.metrics`; moocore; per run)
 ---------------------------------------------------------
-``hv`` archive hypervolume with the fixed :data:`~hexa_sym.optim.runner.REF_POINT`, ``hv_rel`` = hv / HV of
+``hv`` archive hypervolume with the fixed :data:`~hexa_sym.optim.runs.runner.REF_POINT`, ``hv_rel`` = hv / HV of
 the reference front; ``hv_subset`` / ``hv_subset_rel`` the same for the best ``subset_k``-point subset
 (default 100); ``igd_plus`` against the reference front, normalised by its range; ``evals_to_99`` and
 ``evals_to_999``: evaluations until the history's hypervolume first reaches 99 % / 99.9 % of the reference
@@ -29,7 +29,7 @@ pair of algorithms with several seeds: the two-sided Mann–Whitney U p-value of
 
 Outputs in ``out``: ``compare.csv`` (one row per run), ``summary.csv`` (one row per algorithm and metric),
 ``rank_tests.csv``, ``compare.md``, ``reference_front.csv``, ``fronts.png`` and ``anytime.png``
-(:mod:`hexa_sym.optim.compare_plots`).
+(:mod:`hexa_sym.optim.benchmark.compare_plots`).
 """
 from __future__ import annotations
 
@@ -46,11 +46,11 @@ from hexa_sym.errors import InvalidOptionError
 from hexa_sym.robots.hexa.paper import TABLE2
 from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.optim.algorithms import ALGOS, algo_label, check_algo, check_available
-from hexa_sym.optim.metrics import (DEFAULT_SUBSET_K, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread,
+from hexa_sym.optim.benchmark.metrics import (DEFAULT_SUBSET_K, evals_to_reach, hv_subset, hypervolume, igd_plus, rank_test, spread,
                       union_front)
-from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.optim.metrics import REF_POINT
-from hexa_sym.optim.runner import DEFAULT_BUDGET, MANIFEST, optimize
+from hexa_sym.optim.runs.result import OptimizeResult
+from hexa_sym.optim.benchmark.metrics import REF_POINT
+from hexa_sym.optim.runs.runner import DEFAULT_BUDGET, MANIFEST, optimize
 
 __all__ = ["compare", "CompareResult", "check_budgets", "load_reference_front", "anytime_grid", "igd_plus",
            "union_front", "COMPARE_COLUMNS", "METRICS"]
@@ -73,7 +73,7 @@ class CompareResult:
     Attributes
     ----------
     rows : one dict per run (keys :data:`COMPARE_COLUMNS`)
-    summary : one dict per algo: ``algo``, ``label``, ``n_runs`` and :func:`~hexa_sym.optim.metrics.spread`
+    summary : one dict per algo: ``algo``, ``label``, ``n_runs`` and :func:`~hexa_sym.optim.benchmark.metrics.spread`
         of every metric of :data:`METRICS`
     reference_front : (k, 2) positive (η_J, η_M), sorted by decreasing η_M
     reference_label : where the reference front comes from (true reference or the union fallback)
@@ -108,12 +108,12 @@ def load_reference_front(grid="paper", mode="paper", backend: str = "compiled",
                          problem: str | None = None) -> tuple[np.ndarray, str] | None:
     """The problem's reference front as positive (η_J, η_M) with a label, or None if there is none.
 
-    The named problems of :data:`hexa_sym.optim.reference.PROBLEMS` have one,
+    The named problems of :data:`hexa_sym.optim.benchmark.reference.PROBLEMS` have one,
     :func:`hexa_sym.reference_front` (computed once, then loaded from the cache). With ``problem`` (a
     suite name) it is that problem's, if ``grid`` is the problem's own; without, the Hexa problem of
     ``grid`` and ``mode`` ("hexa-paper": grid "paper", mode "paper"; "hexa-realistic": mode "realistic").
     """
-    from hexa_sym.optim.reference import PROBLEMS, reference_front
+    from hexa_sym.optim.benchmark.reference import PROBLEMS, reference_front
     if problem is not None:
         name = problem if problem in PROBLEMS and PROBLEMS[problem]["grid"] == grid else None
     else:
@@ -260,7 +260,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
         Output folder; run directories go to ``out/runs/``. Re-running with the same ``out`` skips finished
         runs and resumes interrupted ones (a run whose manifest disagrees with the arguments is an error).
     grid, mode, n_threads, backend
-        As in :func:`hexa_sym.optim.runner.optimize` (``grid`` None: "paper", or the problem's own grid).
+        As in :func:`hexa_sym.optim.runs.runner.optimize` (``grid`` None: "paper", or the problem's own grid).
     options : {algo: {option: value}}, optional
         Per-optimiser options passed to :func:`optimize` (e.g. ``{"nsga2": {"pop_size": 50}}``).
     progress : bool
@@ -359,7 +359,7 @@ def compare(budget: int = DEFAULT_BUDGET, seeds=range(10), algos=ALGOS, out="com
     summary, tests = summarise(rows, algos)
     cres = CompareResult(rows, summary, ref_front, ref_label, ref_hv, t2, tests, int(budget), results,
                          fallback=fallback, union=union, ref_point=hv_ref)
-    from hexa_sym.optim.compare_report import write_outputs
+    from hexa_sym.optim.benchmark.compare_report import write_outputs
     write_outputs(cres, out, seed_list, grid, mode, int(subset_k), plots)
     return cres
 

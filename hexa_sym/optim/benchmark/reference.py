@@ -1,6 +1,6 @@
 """Reference Pareto fronts of the named problems: dense ε-constraint sweeps, computed once and cached.
 
-:func:`reference_front` runs :func:`hexa_sym.optim.eps_ipopt.eps_constraint_front` with settings made for
+:func:`reference_front` runs :func:`hexa_sym.optim.algorithms.eps_ipopt.eps_constraint_front` with settings made for
 a reference (both sweep directions, a few hundred warm-started levels, lexicographic end points, a
 smoothing continuation down to κ = 1e-7, every point re-evaluated exactly and dominated points dropped),
 and keeps the result in the hexa_sym cache directory (:func:`hexa_sym.compiled.compile.cache_dir`), under a key
@@ -11,11 +11,11 @@ atomically, so concurrent processes never read a half-written front.
 
 Every problem of the suite has one: the Hexa's through its hand-tuned engine model, the Gough–Stewart
 platform's through the engine model built from its robot contract
-(:mod:`hexa_sym.optim.eps_ipopt.models`), with settings of its own (:data:`PROBLEM_SETTINGS`).
+(:mod:`hexa_sym.optim.algorithms.eps_ipopt.models`), with settings of its own (:data:`PROBLEM_SETTINGS`).
 ``executor=`` (a dask.distributed Client) runs the two sweep directions as Dask tasks; the front is the
 same as the local run's (and so is its cache key).
 
-It is the baseline of IGD+ in comparisons: the result is an :class:`~hexa_sym.optim.result.OptimizeResult`
+It is the baseline of IGD+ in comparisons: the result is an :class:`~hexa_sym.optim.runs.result.OptimizeResult`
 with ``F`` (n, 2) = [η_J, η_M], ``X`` (n, n_var) and ``info``.
 """
 from __future__ import annotations
@@ -38,8 +38,8 @@ from hexa_sym.robots.hexa.options import as_options
 from hexa_sym.serialize import atomic_write_text, csv_text, jsonable, package_versions
 from hexa_sym.workspace import make_grid
 from hexa_sym.problems import PROBLEMS as SUITE
-from hexa_sym.optim.eps_ipopt import eps_constraint_front, nondominated
-from hexa_sym.optim.result import OptimizeResult
+from hexa_sym.optim.algorithms.eps_ipopt import eps_constraint_front, nondominated
+from hexa_sym.optim.runs.result import OptimizeResult
 
 __all__ = ["reference_front", "write_reference", "PROBLEMS", "REFERENCE_SETTINGS", "PROBLEM_SETTINGS",
            "front_csv_columns", "reference_key", "source_digest"]
@@ -181,7 +181,7 @@ def reference_front(problem: str = "hexa-paper", *, options=None, limits: Constr
         Run the two sweep directions as Dask tasks on its workers instead (the same result).
     **settings
         Overrides of :data:`REFERENCE_SETTINGS` and :data:`PROBLEM_SETTINGS` (any keyword argument of
-        :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front` except grid, mode, options, limits,
+        :func:`~hexa_sym.optim.algorithms.eps_ipopt.eps_constraint_front` except grid, mode, options, limits,
         backend, progress, budget, workers, robot and executor) and ``densify`` (designs interpolated per gap between
         neighbouring solved points, default :data:`DENSIFY`); they are part of the cache key.
 

@@ -26,10 +26,10 @@ from pymoo.core.evaluator import Evaluator
 from pymoo.core.population import Population
 
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.optim.moba.core import MOBA
-from hexa_sym.optim.moba.arrays import (ArrayEvaluator, constraint_violation, lexsort_head, member_arrays,
+from hexa_sym.optim.algorithms.moba.core import MOBA
+from hexa_sym.optim.algorithms.moba.arrays import (ArrayEvaluator, constraint_violation, lexsort_head, member_arrays,
                                        new_population)
-from hexa_sym.optim.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance, prune_crowding
+from hexa_sym.optim.algorithms.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance, prune_crowding
 
 __all__ = ["AdaptiveMOBA", "sizes_for_budget", "SITE_SELECTIONS", "RECRUITMENTS", "hv_quality"]
 
@@ -135,7 +135,7 @@ class AdaptiveMOBA(MOBA):
     site_selection : {"hv", "crowding", "population"}
     recruitment : {"quality", "equal"}
     archive_size, sampling, output, **kwargs
-        As in :class:`~hexa_sym.optim.moba.core.MOBA`.
+        As in :class:`~hexa_sym.optim.algorithms.moba.core.MOBA`.
     """
 
     def __init__(self, n: int | None = None, m: int | None = None, e: int | None = None,

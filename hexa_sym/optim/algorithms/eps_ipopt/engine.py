@@ -30,8 +30,8 @@ import numpy as np
 from hexa_sym.compiled.codegen import generate_c
 from hexa_sym.compiled.compile import build_shared_library, load_library
 from hexa_sym.errors import CompilerUnavailableError
-from hexa_sym.optim.eps_ipopt.models import EngineModel, HexaEngineModel, engine_model
-from hexa_sym.optim.eps_ipopt.smoothing import smooth_extremes
+from hexa_sym.optim.algorithms.eps_ipopt.models import EngineModel, HexaEngineModel, engine_model
+from hexa_sym.optim.algorithms.eps_ipopt.smoothing import smooth_extremes
 
 __all__ = ["IndexEngine", "EvalCounter", "BudgetExhausted", "to_scaled", "from_scaled"]
 
@@ -175,7 +175,7 @@ class IndexEngine:
     options : ModelOptions or dict, optional
         The Hexa's model options (when ``model`` is not given).
     smoothing : float
-        κ of the smooth bounds σ̃_max ≥ σ_max and σ̃_min ≤ σ_min (see :mod:`hexa_sym.optim.eps_ipopt`); 0
+        κ of the smooth bounds σ̃_max ≥ σ_max and σ̃_min ≤ σ_min (see :mod:`hexa_sym.optim.algorithms.eps_ipopt`); 0
         gives the exact extreme singular values. May be changed between solves (:meth:`set_smoothing`).
     counter : EvalCounter, optional
         Where evaluations are charged (a private unlimited one by default).

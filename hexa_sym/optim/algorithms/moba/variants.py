@@ -11,8 +11,8 @@ from typing import Any
 
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.robots.hexa.paper import TABLE1
-from hexa_sym.optim.moba.adaptive import AdaptiveMOBA
-from hexa_sym.optim.moba.core import MOBA
+from hexa_sym.optim.algorithms.moba.adaptive import AdaptiveMOBA
+from hexa_sym.optim.algorithms.moba.core import MOBA
 
 __all__ = ["MOBA_VARIANTS", "TABLE1_NGH", "make_moba", "ngh_per_unit"]
 

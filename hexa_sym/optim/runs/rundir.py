@@ -1,6 +1,6 @@
 """Run-directory I/O that cannot corrupt a run: atomic writes, a lock, a validated manifest, signed checkpoints.
 
-Files of a run directory (see :mod:`hexa_sym.optim.runner`): ``manifest.json``, ``checkpoint.pkl``,
+Files of a run directory (see :mod:`hexa_sym.optim.runs.runner`): ``manifest.json``, ``checkpoint.pkl``,
 ``history.csv``, ``front.csv``, ``front_constraints.csv``, ``summary.json`` and ``lock``.
 
 Atomic writes
@@ -51,6 +51,7 @@ from typing import Iterator
 from hexa_sym.errors import (CheckpointError, CheckpointKeyError, CheckpointMismatchError, RunDirBusyError,
                              RunDirError)
 from hexa_sym.serialize import atomic_write_bytes, atomic_write_text, jsonable
+from hexa_sym.optim.runs.compat import CompatUnpickler
 
 log = logging.getLogger(__name__)
 
@@ -291,48 +292,15 @@ def _bound(p: Path, state: dict) -> dict:
     return state
 
 
-#: Modules of hexa_sym 0.1 that 0.2 moved (the folders became the layers): a checkpoint pickled by 0.1
-#: names its classes by the old module, and loads with the class from the new one.
-MOVED_MODULES = {
-    "hexa_sym.model": "hexa_sym.robots.hexa.model",
-    "hexa_sym.design": "hexa_sym.robots.hexa.design",
-    "hexa_sym.numpy_model": "hexa_sym.robots.hexa.numpy_model",
-    "hexa_sym.paper": "hexa_sym.robots.hexa.paper",
-    "hexa_sym.options": "hexa_sym.robots.hexa.options",
-    "hexa_sym.robots.hexa": "hexa_sym.robots.hexa.contract",
-    "hexa_sym.robots.gough_stewart": "hexa_sym.robots.gough_stewart.model",
-    "hexa_sym.robots.gs_numpy": "hexa_sym.robots.gough_stewart.numpy_model",
-    "hexa_sym.poses": "hexa_sym.robots.poses",
-    "hexa_sym.codegen": "hexa_sym.compiled.codegen",
-    "hexa_sym.compile": "hexa_sym.compiled.compile",
-    "hexa_sym.cache": "hexa_sym.compiled.cache",
-    "hexa_sym.toolchain": "hexa_sym.compiled.toolchain",
-    "hexa_sym.evaluator": "hexa_sym.compiled.evaluator",
-    "hexa_sym.reduce": "hexa_sym.compiled.reduce",
-    "hexa_sym.robots.generic_eval": "hexa_sym.compiled.generic",
-    "hexa_sym.constraints": "hexa_sym.indices.constraints",
-    "hexa_sym.capability": "hexa_sym.indices.capability",
-    "hexa_sym.robots.robot_indices": "hexa_sym.indices.robot_indices",
-    "hexa_sym.robots.robot_constraints": "hexa_sym.indices.robot_constraints",
-    "hexa_sym.orientation": "hexa_sym.workspace.orientation",
-    "hexa_sym.problem": "hexa_sym.problems.hexa_problem",
-}
-
-
-class _Unpickler(pickle.Unpickler):
-    def find_class(self, module, name):
-        return super().find_class(MOVED_MODULES.get(module, module), name)
-
-
 def _unpickle(p: Path, payload: bytes) -> dict:
     redo = _RESTART.format(d=p.parent)
     try:
-        state = _Unpickler(io.BytesIO(payload)).load()
+        state = CompatUnpickler(io.BytesIO(payload)).load()
     except (ImportError, AttributeError) as exc:    # a class the writing version had and this one has not
         from hexa_sym import __version__
         raise CheckpointError(f"checkpoint {p} was written by {_writer_version(p.parent)}, whose classes this "
                               f"hexa_sym ({__version__}) does not have ({type(exc).__name__}: {exc}; modules "
-                              f"were reorganised in 0.2.0); {redo}") from None
+                              f"were reorganised in 0.2.0 and after it: hexa_sym.optim.runs.compat); {redo}") from None
     except Exception as exc:  # noqa: BLE001 - any unpickling failure means a damaged or foreign file
         raise CheckpointError(f"checkpoint {p} cannot be unpickled ({type(exc).__name__}: {exc}); "
                               f"{redo}") from None

@@ -14,7 +14,7 @@ The algorithm follows the steps printed by Mirshekari et al. (2016) for the Hexa
 8. The remaining ``n - m`` bees scout at random.
 9. Steps 2-8 repeat until the termination criterion is met (the paper: until the
    archive holds 120 non-dominated solutions, see
-   :class:`~hexa_sym.optim.moba.termination.NonDominatedTermination`).
+   :class:`~hexa_sym.optim.algorithms.moba.termination.NonDominatedTermination`).
 
 Nothing in this module knows about the Hexa robot: :class:`MOBA` works on any pymoo
 :class:`~pymoo.core.problem.Problem` with real variables and finite box bounds.  For the
@@ -26,7 +26,7 @@ Example
 -------
 >>> from pymoo.optimize import minimize
 >>> from pymoo.problems import get_problem
->>> from hexa_sym.optim.moba import MOBA, moba_termination
+>>> from hexa_sym.optim.algorithms.moba import MOBA, moba_termination
 >>> res = minimize(get_problem("zdt1", n_var=5), MOBA(n=50, m=20, nsp=10),
 ...                moba_termination(n_max_evals=2000), seed=1)  # doctest: +SKIP
 """
@@ -44,7 +44,7 @@ from pymoo.util.display.multi import MultiObjectiveOutput
 from pymoo.util.display.single import SingleObjectiveOutput
 
 from hexa_sym.errors import InvalidOptionError
-from hexa_sym.optim.moba.sorting import (
+from hexa_sym.optim.algorithms.moba.sorting import (
     constrained_dominates,
     constrained_nondominated,
     constrained_sort,

@@ -1,7 +1,7 @@
 """The optimisation loop of one run: the budget, the algorithm with its stopping rules, the archive of
 every design evaluated, the ask/tell loop with its checkpoints, and the ε-constraint sweep's adapter.
 
-:mod:`hexa_sym.optim.runner` prepares a run (options, run directory, resume) and calls
+:mod:`hexa_sym.optim.runs.runner` prepares a run (options, run directory, resume) and calls
 :func:`run_pymoo` or :func:`run_eps`; the budget rules are stated in its module docstring.
 """
 from __future__ import annotations
@@ -19,16 +19,16 @@ from hexa_sym.errors import InvalidOptionError
 from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.serialize import csv_text
 from hexa_sym.optim.algorithms import check_algo, first_generation, make_algorithm
-from hexa_sym.optim.metrics import REF_POINT, front_history_record
-from hexa_sym.optim.moba.arrays import member_arrays
-from hexa_sym.optim.peers import PenalisedProblem
-from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.optim.rundir import HISTORY, atomic_write_text, save_checkpoint
+from hexa_sym.optim.benchmark.metrics import REF_POINT, front_history_record
+from hexa_sym.optim.algorithms.moba.arrays import member_arrays
+from hexa_sym.optim.algorithms.peers import PenalisedProblem
+from hexa_sym.optim.runs.result import OptimizeResult
+from hexa_sym.optim.runs.rundir import HISTORY, atomic_write_text, save_checkpoint
 
 __all__ = ["BudgetTermination", "make_run_algorithm", "design_problem", "run_pymoo", "run_eps", "write_history",
            "HISTORY_COLUMNS"]
 
-log = logging.getLogger("hexa_sym.optim.runner")
+log = logging.getLogger("hexa_sym.optim.runs.runner")
 
 HISTORY_COLUMNS = ("gen", "n_evals", "n_front", "hypervolume", "best_eta_J", "best_eta_M", "elapsed")
 
@@ -64,7 +64,7 @@ class BudgetTermination(_Termination):
 def make_run_algorithm(algo: str, opts: dict, seed: int, budget: int):
     from pymoo.core.termination import TerminateIfAny
 
-    from hexa_sym.optim.moba import NonDominatedTermination
+    from hexa_sym.optim.algorithms.moba import NonDominatedTermination
     alg = make_algorithm(algo, opts, budget)
     first = first_generation(alg)
     if budget < first:
@@ -217,7 +217,7 @@ def _ref_point(cfg: dict) -> list[float]:
 def run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
     from tqdm.auto import tqdm
 
-    from hexa_sym.optim.eps_ipopt import eps_constraint_front
+    from hexa_sym.optim.algorithms.eps_ipopt import eps_constraint_front
     o = cfg["options"]
     n_solves = 2 + int(o["n_levels"]) * (2 if o.get("sweep") == "both" else 1)   # bar total (approximate)
     bar = tqdm(total=n_solves, unit="solve", file=sys.stderr, disable=not progress, desc="eps-ipopt",

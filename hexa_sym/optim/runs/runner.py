@@ -20,11 +20,11 @@ the cut does not change what an algorithm asks for, the first ``b`` evaluations 
 budget are exactly the run with budget ``b``; ``snapshots=[b, ...]`` records the archive front after the
 first ``b`` evaluations of a run (``res.info["snapshots"]``) without changing the run.
 "eps-ipopt" spends at most its budget, spread over its end points and levels (``info["budget_exhausted"]``
-when it ran out; see :mod:`hexa_sym.optim.eps_ipopt`).
+when it ran out; see :mod:`hexa_sym.optim.algorithms.eps_ipopt`).
 
 Hypervolume
 -----------
-Every hypervolume in this package (history, :mod:`hexa_sym.optim.compare`) is computed by
+Every hypervolume in this package (history, :mod:`hexa_sym.optim.benchmark.compare`) is computed by
 :func:`moocore.hypervolume` in pymoo's minimised objectives (−η_J, −η_M) with the fixed reference point
 :data:`REF_POINT` = (−0.40, −0.060), i.e. it measures the area dominated above η_J = 0.40, η_M = 0.060.
 Justification: the paper's Table 2 points span η_J 0.430–0.457, η_M 0.0695–0.0802 (our model: 0.4297–0.4573,
@@ -47,7 +47,7 @@ generation), and at the end ``front.csv`` (r_B, r_P, theta_P_deg, l1, l2, eta_J,
 ``resume=DIR`` continues from the last checkpoint and ends with exactly (bitwise) the front of an
 uninterrupted run with the same configuration: the random state lives inside the pickled algorithm and
 nothing else feeds the search. The file formats, the lock and the checks made before a checkpoint is
-unpickled are described in :mod:`hexa_sym.optim.rundir`.
+unpickled are described in :mod:`hexa_sym.optim.runs.rundir`.
 """
 from __future__ import annotations
 
@@ -69,15 +69,15 @@ from hexa_sym.problems.hexa_problem import HexaProblem
 from hexa_sym.serialize import ensure_output_dir, package_versions
 from hexa_sym.workspace import Grid, make_grid
 from hexa_sym.optim.algorithms import ALGOS, check_algo, default_options
-from hexa_sym.optim.loop import (HISTORY_COLUMNS, BudgetTermination, design_problem, make_run_algorithm, run_eps,
+from hexa_sym.optim.runs.loop import (HISTORY_COLUMNS, BudgetTermination, design_problem, make_run_algorithm, run_eps,
                                  run_pymoo)
-from hexa_sym.optim.metrics import REF_POINT, front_history_record, hypervolume
-from hexa_sym.optim.options import canonical, resolve_options
-from hexa_sym.optim.peers import PenalisedProblem
-from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.optim.run_files import (FRONT_COLUMNS, RUN_FORMAT, load_run, load_state, now_utc, write_manifest_json,
+from hexa_sym.optim.benchmark.metrics import REF_POINT, front_history_record, hypervolume
+from hexa_sym.optim.runs.options import canonical, resolve_options
+from hexa_sym.optim.algorithms.peers import PenalisedProblem
+from hexa_sym.optim.runs.result import OptimizeResult
+from hexa_sym.optim.runs.run_files import (FRONT_COLUMNS, RUN_FORMAT, load_run, load_state, now_utc, write_manifest_json,
                                       write_outputs)
-from hexa_sym.optim.rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G, HISTORY, MANIFEST, SUMMARY,
+from hexa_sym.optim.runs.rundir import (CHECKPOINT, CHECKPOINT_FORMAT, FRONT, FRONT_G, HISTORY, MANIFEST, SUMMARY,
                                    checkpoint_key, read_manifest, remove_temp_files, run_lock, save_checkpoint)
 
 
@@ -187,13 +187,13 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
     resume : path, optional
         Run directory to continue from its last checkpoint; a finished run just returns its stored result.
         Every other argument given must match the manifest (else :class:`RunDirError`). The directory is
-        locked while the run works in it (:func:`hexa_sym.optim.rundir.run_lock`).
+        locked while the run works in it (:func:`hexa_sym.optim.runs.rundir.run_lock`).
     restart : bool, default False
         With ``resume``: discard the checkpoint and recompute the run from the manifest's settings (for a
         checkpoint that is damaged, unsigned or signed by someone else).
     trust : bool, default False
         With ``resume``: load a checkpoint whose signature does not verify with this user's key (see
-        :mod:`hexa_sym.optim.rundir`). Unpickling runs code of whoever wrote the file: only for files you trust.
+        :mod:`hexa_sym.optim.runs.rundir`). Unpickling runs code of whoever wrote the file: only for files you trust.
     progress : bool
         Show a tqdm progress bar on stderr.
     n_threads : int
@@ -216,12 +216,12 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
     **algo_options
         Options of the optimiser, each listed with its default by
         :func:`hexa_sym.optim.algorithms.default_options`: "moba"/"moba-paper": n, m, nsp, ngh, ngh_rel,
-        shrink, abandon, stlim, archive_size, centre_rule (see :class:`~hexa_sym.optim.moba.MOBA`) and
+        shrink, abandon, stlim, archive_size, centre_rule (see :class:`~hexa_sym.optim.algorithms.moba.MOBA`) and
         n_nondominated (also stop once the Pareto archive holds that many points, the paper's rule);
         "nsga2": pop_size, n_offsprings, front ("archive" or "population"); "sms-emoa", "age-moea2":
         pop_size, n_offsprings; "moead": pop_size, n_neighbors, prob_neighbor_mating, penalty;
         "eps-ipopt": n_levels, sweep, ipopt_options, x0, n_starts, reach_margin (see
-        :func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front`).
+        :func:`~hexa_sym.optim.algorithms.eps_ipopt.eps_constraint_front`).
 
     Returns
     -------
@@ -301,7 +301,7 @@ def _suite_ref(name: str) -> np.ndarray:
 
 
 def _fresh_state(cfg: dict, n_threads: int) -> dict:
-    from hexa_sym.optim.moba.variants import ngh_per_unit
+    from hexa_sym.optim.algorithms.moba.variants import ngh_per_unit
     if cfg.get("problem") is not None:
         from hexa_sym.problems import get
         problem = get(cfg["problem"], grid=cfg["grid"], backend=cfg["backend"], n_threads=n_threads)

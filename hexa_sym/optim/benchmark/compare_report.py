@@ -1,4 +1,4 @@
-"""Files of :func:`hexa_sym.optim.compare.compare`: CSV tables, the Markdown report and the plots."""
+"""Files of :func:`hexa_sym.optim.benchmark.compare.compare`: CSV tables, the Markdown report and the plots."""
 from __future__ import annotations
 
 import math
@@ -8,7 +8,7 @@ import numpy as np
 
 from hexa_sym.serialize import csv_text
 from hexa_sym.optim.algorithms import algo_label
-from hexa_sym.optim.metrics import REF_POINT
+from hexa_sym.optim.benchmark.metrics import REF_POINT
 
 __all__ = ["write_outputs", "markdown", "SUMMARY_COLUMNS", "RANK_COLUMNS"]
 
@@ -28,7 +28,7 @@ def _csv(path: Path, columns, rows) -> Path:
 
 def write_outputs(c, out: Path, seeds, grid, mode, subset_k: int, plots: bool) -> None:
     """Write every compare output into ``out`` and record the paths in ``c.files``."""
-    from hexa_sym.optim.compare import COMPARE_COLUMNS, METRICS
+    from hexa_sym.optim.benchmark.compare import COMPARE_COLUMNS, METRICS
     c.files["compare.csv"] = _csv(out / "compare.csv", COMPARE_COLUMNS, c.rows)
     srows = [dict(s[m], algo=s["algo"], label=s["label"], n_runs=s["n_runs"], metric=m)
              for s in c.summary for m in METRICS]
@@ -38,7 +38,7 @@ def write_outputs(c, out: Path, seeds, grid, mode, subset_k: int, plots: bool) -
                                             csv_text(("eta_J", "eta_M"), c.reference_front.tolist()))
     c.files["compare.md"] = _write(out / "compare.md", markdown(c, seeds, grid, mode, subset_k))
     if plots:
-        from hexa_sym.optim.compare_plots import plot_anytime, plot_fronts
+        from hexa_sym.optim.benchmark.compare_plots import plot_anytime, plot_fronts
         c.files["fronts.png"] = plot_fronts(out / "fronts.png", c)
         c.files["anytime.png"] = plot_anytime(out / "anytime.png", c)
 
@@ -76,7 +76,7 @@ def markdown(c, seeds, grid, mode, subset_k: int) -> str:
         f"{c.reference_hv:.6e}.",
     ]
     if c.union is not None and len(c.union):
-        from hexa_sym.optim.metrics import hypervolume
+        from hexa_sym.optim.benchmark.metrics import hypervolume
         lines.append(f"(Union of all fronts of this comparison: {len(c.union)} points, hypervolume "
                      f"{hypervolume(c.union, ref):.6e}.)")
     lines += [

@@ -55,12 +55,12 @@ import numpy as np
 from hexa_sym.indices.constraints import ConstraintLimits, Mode
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.workspace import make_grid
-from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.optim.eps_ipopt.callbacks import EngineCallback
-from hexa_sym.optim.eps_ipopt.engine import BudgetExhausted, EvalCounter, IndexEngine, from_scaled, to_scaled
-from hexa_sym.optim.eps_ipopt.models import engine_model
-from hexa_sym.optim.eps_ipopt.nlp import BUDGET_STATUS, DEFAULT_IPOPT, SUCCESS_STATUSES, EpsNLP
-from hexa_sym.optim.eps_ipopt.sweep import END_MIN_EVALS, LEVEL_MIN_EVALS, EpsSweep, SweepSettings, halton, nondominated
+from hexa_sym.optim.runs.result import OptimizeResult
+from hexa_sym.optim.algorithms.eps_ipopt.callbacks import EngineCallback
+from hexa_sym.optim.algorithms.eps_ipopt.engine import BudgetExhausted, EvalCounter, IndexEngine, from_scaled, to_scaled
+from hexa_sym.optim.algorithms.eps_ipopt.models import engine_model
+from hexa_sym.optim.algorithms.eps_ipopt.nlp import BUDGET_STATUS, DEFAULT_IPOPT, SUCCESS_STATUSES, EpsNLP
+from hexa_sym.optim.algorithms.eps_ipopt.sweep import END_MIN_EVALS, LEVEL_MIN_EVALS, EpsSweep, SweepSettings, halton, nondominated
 
 __all__ = ["eps_constraint_front", "min_budget", "IndexEngine", "EngineCallback", "EvalCounter",
            "BudgetExhausted", "EpsNLP", "SUCCESS_STATUSES", "BUDGET_STATUS", "END_MIN_EVALS",

@@ -4,7 +4,7 @@ Every front here is an array of positive objectives (η_J, η_M), shape (k, 2), 
 indicators work in pymoo's minimised objectives f = (−η_J, −η_M).
 
 * :func:`hypervolume`: :func:`moocore.hypervolume` with the fixed reference point :data:`REF_POINT`
-  (justified in :mod:`hexa_sym.optim.runner`); :func:`front_history_record` is one row of a run's history.
+  (justified in :mod:`hexa_sym.optim.runs.runner`); :func:`front_history_record` is one row of a run's history.
 * :func:`igd_plus`: :func:`moocore.igd_plus` against a reference front after normalising each objective
   by that front's ideal–nadir range.
 * :func:`hv_subset`: hypervolume of the best ``k``-point subset of a front (hypervolume subset selection),
@@ -29,7 +29,7 @@ __all__ = ["REF_POINT", "hypervolume", "front_history_record", "igd_plus", "hv_s
            "normaliser", "DEFAULT_SUBSET_K"]
 
 #: Fixed hypervolume reference point in pymoo's minimised objectives (−η_J, −η_M); see
-#: :mod:`hexa_sym.optim.runner` for its justification.
+#: :mod:`hexa_sym.optim.runs.runner` for its justification.
 REF_POINT = np.array([-0.40, -0.060])
 
 #: Default size of the hypervolume subset (issue contract: k = 100).

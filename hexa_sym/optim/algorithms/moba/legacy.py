@@ -14,8 +14,8 @@ import numpy as np
 from pymoo.core.evaluator import Evaluator
 from pymoo.core.population import Population
 
-from hexa_sym.optim.moba.adaptive import AdaptiveMOBA, _dominates_rowwise, hv_quality
-from hexa_sym.optim.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance
+from hexa_sym.optim.algorithms.moba.adaptive import AdaptiveMOBA, _dominates_rowwise, hv_quality
+from hexa_sym.optim.algorithms.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance
 
 __all__ = ["LegacyAdaptiveMOBA"]
 
@@ -23,9 +23,9 @@ logger = logging.getLogger(__name__)
 
 
 class LegacyAdaptiveMOBA(AdaptiveMOBA):
-    """:class:`~hexa_sym.optim.moba.adaptive.AdaptiveMOBA` as it was in hexa_sym 0.2.0: the same options, the
+    """:class:`~hexa_sym.optim.algorithms.moba.adaptive.AdaptiveMOBA` as it was in hexa_sym 0.2.0: the same options, the
     same random numbers and results, through pymoo's per-``Individual`` access (see the module docstring).
-    The archive update and the fresh site state are :class:`~hexa_sym.optim.moba.core.MOBA`'s, unchanged."""
+    The archive update and the fresh site state are :class:`~hexa_sym.optim.algorithms.moba.core.MOBA`'s, unchanged."""
 
     def _make_evaluator(self):
         return Evaluator()

@@ -5,7 +5,7 @@ import casadi as ca
 import numpy as np
 
 from hexa_sym import interrupt
-from hexa_sym.optim.eps_ipopt.engine import IndexEngine
+from hexa_sym.optim.algorithms.eps_ipopt.engine import IndexEngine
 
 __all__ = ["EngineCallback"]
 

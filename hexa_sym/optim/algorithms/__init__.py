@@ -5,7 +5,7 @@ plots, the default options, whether the algorithm sees a penalised problem inste
 and a factory that builds the pymoo algorithm from resolved options.
 
 ``"moba-paper"``, ``"moba"``
-    The Bees Algorithm variants of :mod:`hexa_sym.optim.moba` (``MOBA_VARIANTS``, ``make_moba``):
+    The Bees Algorithm variants of :mod:`hexa_sym.optim.algorithms.moba` (``MOBA_VARIANTS``, ``make_moba``):
     the paper's Table 1 algorithm and the project's own, whose sizes follow the budget.
 ``"nsga2"``, ``"sms-emoa"``, ``"age-moea2"``
     pymoo's NSGA-II, SMS-EMOA and AGE-MOEA2 with pymoo's default operators (population 100, as many
@@ -13,10 +13,10 @@ and a factory that builds the pymoo algorithm from resolved options.
 ``"moead"``
     pymoo's MOEA/D, generational variant (:class:`~pymoo.algorithms.moo.moead.ParallelMOEAD`: one offspring
     per weight vector per generation, so a generation is one vectorised evaluation). pymoo's MOEA/D refuses
-    constraints, so it optimises the penalised objectives ``f + penalty · CV`` (:class:`hexa_sym.optim.peers.PenalisedProblem`);
+    constraints, so it optimises the penalised objectives ``f + penalty · CV`` (:class:`hexa_sym.optim.algorithms.peers.PenalisedProblem`);
     its front is still judged on the true objectives and constraints. Labelled "MOEA/D (penalised)".
 ``"eps-ipopt"``
-    The ε-constraint sweep (:func:`~hexa_sym.optim.eps_ipopt.eps_constraint_front`), not population based.
+    The ε-constraint sweep (:func:`~hexa_sym.optim.algorithms.eps_ipopt.eps_constraint_front`), not population based.
 
 The front of every population-based algorithm is the non-dominated feasible set of *everything* it
 evaluated (its archive), kept by the runner; the ``front="population"`` option of "nsga2" reports
@@ -38,7 +38,7 @@ __all__ = ["AlgoSpec", "ALGORITHMS", "ALGOS", "check_algo", "check_available", "
 def _moba_defaults(variant: str) -> dict[str, Any]:
     """Options of a Bees Algorithm variant (the moba package's MOBA_VARIANTS) plus the runner's
     ``n_nondominated`` stopping rule."""
-    from hexa_sym.optim.moba.variants import MOBA_VARIANTS
+    from hexa_sym.optim.algorithms.moba.variants import MOBA_VARIANTS
     return dict(copy.deepcopy(MOBA_VARIANTS[variant]), n_nondominated=None)
 
 
@@ -73,7 +73,7 @@ class AlgoSpec:
 # ------------------------------------------------------------------------------------------ factories
 def _factory(name: str) -> Callable[[dict], Any]:
     def build(opts: dict):
-        from hexa_sym.optim import peers             # pymoo is imported only when an algorithm is built
+        from hexa_sym.optim.algorithms import peers             # pymoo is imported only when an algorithm is built
         return getattr(peers, name)(opts)
     build.__name__ = name
     return build
@@ -82,7 +82,7 @@ def _factory(name: str) -> Callable[[dict], Any]:
 def _eps_defaults() -> dict:
     import inspect
 
-    from hexa_sym.optim.eps_ipopt import eps_constraint_front
+    from hexa_sym.optim.algorithms.eps_ipopt import eps_constraint_front
     reserved = ("grid", "mode", "progress", "backend", "limits", "options", "budget")
     return {k: p.default for k, p in inspect.signature(eps_constraint_front).parameters.items()
             if k not in reserved and p.default is not inspect.Parameter.empty

@@ -1,4 +1,4 @@
-"""pymoo's population bookkeeping on arrays, for the loop of :class:`~hexa_sym.optim.moba.adaptive.AdaptiveMOBA`.
+"""pymoo's population bookkeeping on arrays, for the loop of :class:`~hexa_sym.optim.algorithms.moba.adaptive.AdaptiveMOBA`.
 
 pymoo keeps every value on an :class:`~pymoo.core.individual.Individual` and reads it back through
 ``Population.get`` / ``Individual.get`` (an attribute lookup, a ``hasattr`` and a list per member and key).

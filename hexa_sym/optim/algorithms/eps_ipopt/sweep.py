@@ -5,7 +5,7 @@ NLPs, the solve records); :func:`eps_constraint_front` in the package builds one
 
 After the end points, the two sweep directions of ``sweep="both"`` are independent: they run one after
 the other, in two forked processes (``workers=2``), or as two Dask tasks (``executor=``) on a state
-rebuilt from :meth:`EpsSweep.snapshot` (:mod:`~hexa_sym.optim.eps_ipopt.parallel`).
+rebuilt from :meth:`EpsSweep.snapshot` (:mod:`~hexa_sym.optim.algorithms.eps_ipopt.parallel`).
 """
 from __future__ import annotations
 
@@ -17,11 +17,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.optim.eps_ipopt import parallel
-from hexa_sym.optim.eps_ipopt.engine import EvalCounter, IndexEngine
-from hexa_sym.optim.eps_ipopt.models import EngineModel
-from hexa_sym.optim.eps_ipopt.nlp import BUDGET_STATUS, EpsNLP
+from hexa_sym.optim.runs.result import OptimizeResult
+from hexa_sym.optim.algorithms.eps_ipopt import parallel
+from hexa_sym.optim.algorithms.eps_ipopt.engine import EvalCounter, IndexEngine
+from hexa_sym.optim.algorithms.eps_ipopt.models import EngineModel
+from hexa_sym.optim.algorithms.eps_ipopt.nlp import BUDGET_STATUS, EpsNLP
 
 __all__ = ["SweepSettings", "EpsSweep", "END_MIN_EVALS", "LEVEL_MIN_EVALS", "halton", "nondominated"]
 
@@ -48,7 +48,7 @@ TIE_TOL = 1e-9
 
 @dataclass(frozen=True)
 class SweepSettings:
-    """Settings of one ε-constraint run (see :func:`hexa_sym.optim.eps_ipopt.eps_constraint_front`)."""
+    """Settings of one ε-constraint run (see :func:`hexa_sym.optim.algorithms.eps_ipopt.eps_constraint_front`)."""
 
     n_levels: int
     sweep: str

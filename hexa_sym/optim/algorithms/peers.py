@@ -26,7 +26,7 @@ def _plain(opts: dict) -> dict:
 
 def make_moba_variant(opts: dict):
     """The Bees Algorithm variant ``opts["_algo"]`` ("moba" or "moba-paper") for budget ``opts["_budget"]``."""
-    from hexa_sym.optim.moba import make_moba
+    from hexa_sym.optim.algorithms.moba import make_moba
     kw = {k: v for k, v in _plain(opts).items() if k != "n_nondominated"}
     try:
         alg = make_moba(opts["_algo"], kw, opts["_budget"])

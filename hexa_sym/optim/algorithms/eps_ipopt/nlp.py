@@ -24,8 +24,8 @@ import numpy as np
 
 from hexa_sym.indices.constraints import ConstraintLimits
 from hexa_sym import interrupt
-from hexa_sym.optim.eps_ipopt.callbacks import EngineCallback
-from hexa_sym.optim.eps_ipopt.engine import IndexEngine
+from hexa_sym.optim.algorithms.eps_ipopt.callbacks import EngineCallback
+from hexa_sym.optim.algorithms.eps_ipopt.engine import IndexEngine
 
 __all__ = ["EpsNLP", "SUCCESS_STATUSES", "BUDGET_STATUS", "DEFAULT_IPOPT", "WARM_IPOPT"]
 

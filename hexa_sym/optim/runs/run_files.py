@@ -1,7 +1,7 @@
 """The files of a run directory that the runner writes and reads: the run-state format, the final
 outputs (front, constraints, history, summary) and :func:`load_run`.
 
-The signed checkpoint container, the manifest checks and the lock are :mod:`hexa_sym.optim.rundir`'s.
+The signed checkpoint container, the manifest checks and the lock are :mod:`hexa_sym.optim.runs.rundir`'s.
 """
 from __future__ import annotations
 
@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 
 from hexa_sym.errors import CheckpointError, RunDirError
-from hexa_sym.optim.loop import write_history
-from hexa_sym.optim.metrics import REF_POINT, hypervolume
-from hexa_sym.optim.options import manifest_value
-from hexa_sym.optim.result import OptimizeResult
-from hexa_sym.optim.rundir import (CHECKPOINT, FRONT, FRONT_G, SUMMARY, atomic_write_text, load_checkpoint,
+from hexa_sym.optim.runs.loop import write_history
+from hexa_sym.optim.benchmark.metrics import REF_POINT, hypervolume
+from hexa_sym.optim.runs.options import manifest_value
+from hexa_sym.optim.runs.result import OptimizeResult
+from hexa_sym.optim.runs.rundir import (CHECKPOINT, FRONT, FRONT_G, SUMMARY, atomic_write_text, load_checkpoint,
                                    read_manifest, write_json)
 from hexa_sym.serialize import atomic_write_bytes, csv_text
 
@@ -40,7 +40,7 @@ def now_utc() -> str:
 
 
 def write_manifest_json(path: Path, obj) -> None:
-    """Write ``obj`` as JSON with the manifest's value conventions (:func:`~hexa_sym.optim.options.manifest_value`)."""
+    """Write ``obj`` as JSON with the manifest's value conventions (:func:`~hexa_sym.optim.runs.options.manifest_value`)."""
     write_json(path, manifest_value(obj))
 
 
@@ -61,7 +61,7 @@ def load_run(run_dir, trust: bool = False) -> OptimizeResult:
     ----------
     run_dir : path-like
     trust : bool, default False
-        Load a checkpoint not signed with this user's key (see :mod:`hexa_sym.optim.rundir`).
+        Load a checkpoint not signed with this user's key (see :mod:`hexa_sym.optim.runs.rundir`).
 
     Raises
     ------

@@ -15,7 +15,7 @@ from typing import Any, Callable
 
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.serialize import jsonable
-from hexa_sym.optim.moba.adaptive import RECRUITMENTS, SITE_SELECTIONS
+from hexa_sym.optim.algorithms.moba.adaptive import RECRUITMENTS, SITE_SELECTIONS
 
 __all__ = ["OptionRule", "OPTION_RULES", "check_options", "check_value", "resolve_options", "canonical",
            "manifest_value"]
@@ -171,7 +171,7 @@ def resolve_options(algo: str, given: dict[str, Any]) -> dict[str, Any]:
     ------
     InvalidOptionError
         An unknown option (the message lists the accepted ones) or a value of the wrong type or range
-        (:func:`hexa_sym.optim.options.check_options`).
+        (:func:`hexa_sym.optim.runs.options.check_options`).
     """
     from hexa_sym.optim.algorithms import default_options
     opts = default_options(algo)

@@ -1,6 +1,6 @@
 """The two sweep directions of an ε-constraint run elsewhere: in two forked processes, or as two Dask tasks.
 
-After the end points (:meth:`~hexa_sym.optim.eps_ipopt.sweep.EpsSweep.end_points`), the two sweeps of
+After the end points (:meth:`~hexa_sym.optim.algorithms.eps_ipopt.sweep.EpsSweep.end_points`), the two sweeps of
 ``sweep="both"`` are independent. :func:`run_forked` runs each in a forked process, which inherits the
 run's state. A Dask task cannot take that state (the NLPs hold CasADi callbacks, which do not pickle), so
 :func:`run_dask` sends :meth:`EpsSweep.snapshot` (the problem, the engine model, the settings, the
@@ -76,7 +76,7 @@ def _forked_sweep(job):
 
 def _snapshot_sweep(snap: dict, job):
     """In a Dask task: run one sweep on the state rebuilt from a snapshot; return its records and counts."""
-    from hexa_sym.optim.eps_ipopt.sweep import EpsSweep
+    from hexa_sym.optim.algorithms.eps_ipopt.sweep import EpsSweep
     return _sweep_records(EpsSweep.from_snapshot(snap), job)
 
 

@@ -13,7 +13,7 @@ import numpy as np
 from hexa_sym.robots.hexa.paper import TABLE2
 from hexa_sym.plotstyle import ETA_J_LABEL, ETA_M_LABEL, TABLE2_PRINTED, TABLE2_REEVALUATED
 from hexa_sym.optim.algorithms import algo_label
-from hexa_sym.optim.metrics import hypervolume, igd_plus
+from hexa_sym.optim.benchmark.metrics import hypervolume, igd_plus
 from hexa_sym.serialize import atomic_savefig
 
 __all__ = ["plot_fronts", "plot_anytime", "ALGO_STYLE", "GAP_FLOOR", "run_front"]
