@@ -1,8 +1,13 @@
 """The registry of optimisers :func:`hexa_sym.optim.optimize` runs: one place for every valid algorithm name.
 
-Each entry (:class:`AlgoSpec`) gives the name (a contract of the API and the CLI), a label for tables and
-plots, the default options, whether the algorithm sees a penalised problem instead of the constrained one,
-and a factory that builds the pymoo algorithm from resolved options.
+Each entry is the algorithm's typed options class (:mod:`hexa_sym.optim.algorithms.options`): its fields
+are the options with their defaults, it validates them, and its ``build(budget)`` makes the pymoo
+algorithm; its class attributes give the name (a contract of the API and the CLI), a label for tables and
+plots, and whether the algorithm sees a penalised problem instead of the constrained one.
+
+The subpackages are the algorithms: :mod:`.moba` (the Bees Algorithms), :mod:`.peers` (pymoo's algorithms
+adapted to the runner), :mod:`.eps_ipopt` (the ε-constraint sweep); :mod:`.rules` holds the shared rules
+of option values.
 
 ``"moba-paper"``, ``"moba"``
     The Bees Algorithm variants of :mod:`hexa_sym.optim.algorithms.moba` (``MOBA_VARIANTS``, ``make_moba``):
@@ -24,99 +29,38 @@ pymoo's final population instead.
 """
 from __future__ import annotations
 
-import copy
-from dataclasses import dataclass, field
-from typing import Any, Callable
+import importlib
+from typing import Any
 
 import numpy as np
 
 from hexa_sym.errors import InvalidOptionError
+from hexa_sym.optim.algorithms.options import (AGEMOEA2Options, AlgoOptions, EpsIpoptOptions, MobaOptions,
+                                               MobaPaperOptions, MOEADOptions, NSGA2Options, SMSEMOAOptions)
 
-__all__ = ["AlgoSpec", "ALGORITHMS", "ALGOS", "check_algo", "check_available", "algo_label", "make_algorithm", "first_generation",
-           "default_options"]
+__all__ = ["AlgoSpec", "AlgoOptions", "ALGORITHMS", "ALGOS", "check_algo", "check_available", "algo_label",
+           "make_algorithm", "first_generation", "default_options"]
 
-def _moba_defaults(variant: str) -> dict[str, Any]:
-    """Options of a Bees Algorithm variant (the moba package's MOBA_VARIANTS) plus the runner's
-    ``n_nondominated`` stopping rule."""
-    from hexa_sym.optim.algorithms.moba.variants import MOBA_VARIANTS
-    return dict(copy.deepcopy(MOBA_VARIANTS[variant]), n_nondominated=None)
-
-
-_GA = {"pop_size": 100, "n_offsprings": None}
-
-
-@dataclass(frozen=True)
-class AlgoSpec:
-    """One registered optimiser.
-
-    Attributes
-    ----------
-    name : the name :func:`~hexa_sym.optim.optimize` and ``hexa optimize --algo`` accept
-    label : human-readable label used in every table and plot
-    defaults : every option the algorithm accepts, with its default (anything else is an error), or a
-        function returning them (read through :func:`default_options`)
-    factory : ``factory(options) -> pymoo Algorithm`` (None for "eps-ipopt")
-    penalised : the algorithm sees :class:`PenalisedProblem` (objectives + penalty × violation)
-    population : population based (spends exactly the budget); False for the ε-constraint sweep
-    requires : ``(module, extra)`` of an optional dependency, e.g. ``("numba", "peers")``
-    """
-
-    name: str
-    label: str
-    defaults: dict[str, Any] | Callable[[], dict[str, Any]] = field(default_factory=dict)
-    factory: Callable[[dict], Any] | None = None
-    penalised: bool = False
-    population: bool = True
-    requires: tuple[str, str] | None = None
-
-
-# ------------------------------------------------------------------------------------------ factories
-def _factory(name: str) -> Callable[[dict], Any]:
-    def build(opts: dict):
-        from hexa_sym.optim.algorithms import peers             # pymoo is imported only when an algorithm is built
-        return getattr(peers, name)(opts)
-    build.__name__ = name
-    return build
-
-
-def _eps_defaults() -> dict:
-    import inspect
-
-    from hexa_sym.optim.algorithms.eps_ipopt import eps_constraint_front
-    reserved = ("grid", "mode", "progress", "backend", "limits", "options", "budget")
-    return {k: p.default for k, p in inspect.signature(eps_constraint_front).parameters.items()
-            if k not in reserved and p.default is not inspect.Parameter.empty
-            and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
-
+#: The registry's entries are the typed options classes (the name of 0.2's record type is kept).
+AlgoSpec = AlgoOptions
 
 #: Every registered optimiser, by name (the order is the order of tables and plots).
-ALGORITHMS: dict[str, AlgoSpec] = {
-    "moba": AlgoSpec("moba", "MOBA", lambda: _moba_defaults("moba"), _factory("make_moba_variant")),
-    "moba-paper": AlgoSpec("moba-paper", "MOBA (paper, Table 1)", lambda: _moba_defaults("moba-paper"),
-                           _factory("make_moba_variant")),
-    "nsga2": AlgoSpec("nsga2", "NSGA-II", dict(_GA, front="archive"), _factory("make_nsga2")),
-    "sms-emoa": AlgoSpec("sms-emoa", "SMS-EMOA", dict(_GA), _factory("make_sms_emoa")),
-    "age-moea2": AlgoSpec("age-moea2", "AGE-MOEA2", dict(_GA), _factory("make_age_moea2"),
-                          requires=("numba", "peers")),
-    "moead": AlgoSpec("moead", "MOEA/D (penalised)",
-                      {"pop_size": 100, "n_neighbors": 20, "prob_neighbor_mating": 0.9, "penalty": 1000.0},
-                      _factory("make_moead"), penalised=True),
-    "eps-ipopt": AlgoSpec("eps-ipopt", "ε-IPOPT", {}, None, population=False),
-}
+ALGORITHMS: dict[str, type[AlgoOptions]] = {cls.name: cls for cls in (
+    MobaOptions, MobaPaperOptions, NSGA2Options, SMSEMOAOptions, AGEMOEA2Options, MOEADOptions, EpsIpoptOptions)}
 
 #: Valid algorithm names, in table order.
 ALGOS = tuple(ALGORITHMS)
 
 
-def check_algo(name) -> AlgoSpec:
-    """The :class:`AlgoSpec` of ``name``; :class:`InvalidOptionError` listing the valid names otherwise."""
+def check_algo(name) -> type[AlgoOptions]:
+    """The options class of ``name``; :class:`InvalidOptionError` listing the valid names otherwise."""
     spec = ALGORITHMS.get(name) if isinstance(name, str) else None
     if spec is None:
         raise InvalidOptionError(f"unknown algo {name!r}; choose one of {', '.join(ALGOS)}")
     return spec
 
 
-def check_available(name) -> AlgoSpec:
+def check_available(name) -> type[AlgoOptions]:
     """:func:`check_algo`, and the optional dependency the algorithm needs is installed.
 
     Raises
@@ -126,7 +70,6 @@ def check_available(name) -> AlgoSpec:
     """
     spec = check_algo(name)
     if spec.requires is not None:
-        import importlib
         module, extra = spec.requires
         try:
             importlib.import_module(module)
@@ -144,26 +87,30 @@ def algo_label(name: str) -> str:
 
 def default_options(name: str) -> dict[str, Any]:
     """Every option algorithm ``name`` accepts, with its default (a fresh copy)."""
-    spec = check_algo(name)
-    if name == "eps-ipopt":
-        return _eps_defaults()
-    return copy.deepcopy(spec.defaults() if callable(spec.defaults) else spec.defaults)
+    return check_algo(name).defaults()
 
 
-def make_algorithm(name: str, opts: dict, budget: int | None = None):
-    """The pymoo algorithm ``name`` built from resolved options ``opts`` (see :data:`ALGORITHMS`).
+def make_algorithm(name: str, opts: dict | AlgoOptions, budget: int | None = None, problem=None):
+    """The pymoo algorithm ``name`` built from resolved options ``opts`` (a complete dict or the options object).
 
-    ``budget`` is passed to the Bees Algorithm variants ("moba" sizes itself from it).
+    Parameters
+    ----------
+    name : str
+        A name of :data:`ALGORITHMS`.
+    opts : dict or AlgoOptions
+        Every option (:func:`hexa_sym.optim.runs.options.resolve_options`).
+    budget : int, optional
+        Evaluations of the run ("moba" sizes itself from it).
+    problem : pymoo Problem, optional
+        The problem it will run on ("moba-paper"'s Table 1 radii are per unit of its variables).
     """
     spec = check_available(name)
-    if spec.factory is None:
-        raise InvalidOptionError(f"algo {name!r} is not population based; it has no pymoo algorithm")
-    return spec.factory(dict(opts, _algo=name, _budget=budget))
+    if not isinstance(opts, AlgoOptions):
+        opts = spec(**opts)
+    return opts.build(budget, problem)
 
 
 def first_generation(alg) -> int:
     """Evaluations of an algorithm's first generation (MOBA's ``n`` scouts or the population size)."""
     n = getattr(alg, "n", None)
     return int(n if isinstance(n, (int, np.integer)) else alg.pop_size)
-
-

@@ -61,11 +61,11 @@ class BudgetTermination(_Termination):
         return 1.0 if n >= self.budget else n / self.budget
 
 
-def make_run_algorithm(algo: str, opts: dict, seed: int, budget: int):
+def make_run_algorithm(algo: str, opts: dict, seed: int, budget: int, problem=None):
     from pymoo.core.termination import TerminateIfAny
 
     from hexa_sym.optim.algorithms.moba import NonDominatedTermination
-    alg = make_algorithm(algo, opts, budget)
+    alg = make_algorithm(algo, opts, budget, problem)
     first = first_generation(alg)
     if budget < first:
         raise InvalidOptionError(f"budget {budget} is smaller than the first generation of {algo} "

@@ -301,13 +301,12 @@ def _suite_ref(name: str) -> np.ndarray:
 
 
 def _fresh_state(cfg: dict, n_threads: int) -> dict:
-    from hexa_sym.optim.algorithms.moba.variants import ngh_per_unit
     if cfg.get("problem") is not None:
         from hexa_sym.problems import get
         problem = get(cfg["problem"], grid=cfg["grid"], backend=cfg["backend"], n_threads=n_threads)
     else:
         problem = HexaProblem(grid=cfg["grid"], mode=cfg["mode"], backend=cfg["backend"], n_threads=n_threads)
-    alg, term = make_run_algorithm(cfg["algo"], ngh_per_unit(cfg["options"], problem), cfg["seed"], cfg["budget"])
+    alg, term = make_run_algorithm(cfg["algo"], cfg["options"], cfg["seed"], cfg["budget"], problem)
     if check_algo(cfg["algo"]).penalised:
         problem = PenalisedProblem(problem, cfg["options"]["penalty"])
     alg.setup(problem, termination=term, seed=cfg["seed"], verbose=False)

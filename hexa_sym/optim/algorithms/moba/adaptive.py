@@ -29,14 +29,12 @@ from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim.algorithms.moba.core import MOBA
 from hexa_sym.optim.algorithms.moba.arrays import (ArrayEvaluator, constraint_violation, lexsort_head, member_arrays,
                                        new_population)
+from hexa_sym.optim.algorithms.options import RECRUITMENTS, SITE_SELECTIONS
 from hexa_sym.optim.algorithms.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance, prune_crowding
 
 __all__ = ["AdaptiveMOBA", "sizes_for_budget", "SITE_SELECTIONS", "RECRUITMENTS", "hv_quality"]
 
 logger = logging.getLogger(__name__)
-
-SITE_SELECTIONS = ("hv", "crowding", "population")
-RECRUITMENTS = ("quality", "equal")
 
 #: Budget the sizes are chosen for when none is given.
 DEFAULT_SIZING_BUDGET = 20000
