@@ -46,10 +46,14 @@ LAYERS = (
      "The suite of named design problems and their pymoo problem classes."),
     ("optim", "Optimisers", "hexa_sym.optim",
      ("hexa_sym.optim", "hexa_sym.optim.runs.runner", "hexa_sym.optim.runs.result", "hexa_sym.optim.algorithms",
-      "hexa_sym.optim.runs.options", "hexa_sym.optim.algorithms.moba", "hexa_sym.optim.algorithms.eps_ipopt", "hexa_sym.optim.benchmark.reference",
-      "hexa_sym.optim.benchmark.compare", "hexa_sym.optim.benchmark.metrics", "hexa_sym.optim.runs.rundir"),
-     "`optimize` and `compare`, the registry of algorithms and their options, the Bees Algorithm, the "
-     "ε-constraint reference front, the metrics and the run directories."),
+      "hexa_sym.optim.algorithms.options", "hexa_sym.optim.algorithms.rules", "hexa_sym.optim.runs.options",
+      "hexa_sym.optim.algorithms.moba", "hexa_sym.optim.algorithms.eps_ipopt", "hexa_sym.optim.benchmark.reference",
+      "hexa_sym.optim.benchmark.compare", "hexa_sym.optim.benchmark.metrics", "hexa_sym.optim.runs.config",
+      "hexa_sym.optim.runs.rundir", "hexa_sym.optim.runs.compat"),
+     "`optimize` and `compare`; the algorithms (`hexa_sym.optim.algorithms`: the registry, one typed options "
+     "class per algorithm, the Bees Algorithm, the ε-constraint sweep), the run machinery "
+     "(`hexa_sym.optim.runs`: runs, run directories, checkpoints) and the benchmark "
+     "(`hexa_sym.optim.benchmark`: metrics, comparisons, reference fronts)."),
     ("compiled", "Compiled evaluator", "hexa_sym.compiled",
      ("hexa_sym.compiled.codegen", "hexa_sym.compiled.generic", "hexa_sym.compiled.compile",
       "hexa_sym.compiled.evaluator", "hexa_sym.compiled.cache"),

@@ -22,6 +22,7 @@ from hexa_sym.optim.algorithms import check_algo, first_generation, make_algorit
 from hexa_sym.optim.benchmark.metrics import REF_POINT, front_history_record
 from hexa_sym.optim.algorithms.moba.arrays import member_arrays
 from hexa_sym.optim.algorithms.peers import PenalisedProblem
+from hexa_sym.optim.runs.config import RunConfig, RunState
 from hexa_sym.optim.runs.result import OptimizeResult
 from hexa_sym.optim.runs.rundir import HISTORY, atomic_write_text, save_checkpoint
 
@@ -137,17 +138,16 @@ def _check_count(algo: str, alg, budget: int) -> int:
     return n_true
 
 
-def run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_threads: int) -> OptimizeResult:
+def run_pymoo(cfg: RunConfig, state: RunState, run_dir: Path | None, progress: bool, n_threads: int) -> OptimizeResult:
     from tqdm.auto import tqdm
-    algo, opts, budget = cfg["algo"], cfg["options"], cfg["budget"]
-    snaps = sorted(int(b) for b in cfg.get("snapshots") or [])
-    state.setdefault("snapshots", {})
-    alg = state["algorithm"]
+    algo, opts, budget = cfg.algo, cfg.options, cfg.budget
+    snaps = sorted(int(b) for b in cfg.snapshots)
+    alg = state.algorithm
     design_problem(alg.problem).n_threads = int(n_threads)   # threads do not change results; may differ on resume
     ref = np.asarray(getattr(design_problem(alg.problem), "ref_point", REF_POINT), float)
-    t_start = time.perf_counter() - state["elapsed"]
+    t_start = time.perf_counter() - state.elapsed
     bar = tqdm(total=budget, initial=int(alg.evaluator.n_eval), unit="eval", file=sys.stderr,
-               disable=not progress, desc=f"{algo} seed {cfg['seed']}", dynamic_ncols=True, leave=True)
+               disable=not progress, desc=f"{algo} seed {cfg.seed}", dynamic_ncols=True, leave=True)
     try:
         while alg.has_next():
             n0 = int(alg.evaluator.n_eval)
@@ -159,20 +159,20 @@ def run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_th
             alg.evaluator.eval(alg.problem, infills, algorithm=alg)
             n1 = _check_count(algo, alg, budget)
             for b in snaps:                                # fronts after the first b evaluations
-                if n0 < b <= n1 and str(b) not in state["snapshots"]:
-                    Xs, Fs, _ = _merge_archive(state["archive"], infills[:b - n0])
-                    state["snapshots"][str(b)] = {"X": Xs, "F": -Fs}
+                if n0 < b <= n1 and str(b) not in state.snapshots:
+                    Xs, Fs, _ = _merge_archive(state.archive, infills[:b - n0])
+                    state.snapshots[str(b)] = {"X": Xs, "F": -Fs}
             alg.tell(infills=infills)
             alg.off = None   # pymoo's copy of the last infills, never read again: 80 % of a MOBA checkpoint
-            state["archive"] = _merge_archive(state["archive"], infills)
-            X, F, G = _current_front(algo, opts, alg, state["archive"])
+            state.archive = _merge_archive(state.archive, infills)
+            X, F, G = _current_front(algo, opts, alg, state.archive)
             elapsed = time.perf_counter() - t_start
-            rec = front_history_record(-F, n1, len(state["history"]) + 1, elapsed, ref)
-            state["history"].append(rec)
-            state["elapsed"] = elapsed
+            rec = front_history_record(-F, n1, len(state.history) + 1, elapsed, ref)
+            state.history.append(rec)
+            state.elapsed = elapsed
             if run_dir is not None:
-                save_checkpoint(run_dir, state)
-                write_history(run_dir, state["history"])
+                save_checkpoint(run_dir, state.to_dict())
+                write_history(run_dir, state.history)
             bar.update(n1 - n0)
             bar.set_postfix(front=rec["n_front"], eta_J=f"{rec['best_eta_J']:.4f}",
                             eta_M=f"{rec['best_eta_M']:.4f}", refresh=False)
@@ -180,45 +180,29 @@ def run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_th
                      rec["n_front"], rec["hypervolume"])
     finally:
         bar.close()
-    X, F, G = _current_front(algo, opts, alg, state["archive"])
+    X, F, G = _current_front(algo, opts, alg, state.archive)
     n_evals = _check_count(algo, alg, budget)
     stop = "budget" if n_evals >= budget else "no new offspring"
     crit = getattr(alg.termination, "criteria", None)
     if crit is not None and len(crit) > 1 and crit[1].has_terminated():
         stop = "n_nondominated"
-    info = {"n_gen": len(state["history"]), "budget": budget, "options": opts, "stop_reason": stop,
-            "ref_point": ref.tolist(), "problem": cfg.get("problem"),
+    info = {"n_gen": len(state.history), "budget": budget, "options": opts, "stop_reason": stop,
+            "ref_point": ref.tolist(), "problem": cfg.problem,
             "backend": getattr(design_problem(alg.problem), "evaluator", design_problem(alg.problem)).backend,
             "run_dir": None if run_dir is None else str(run_dir), "penalised": check_algo(algo).penalised,
-            "snapshots": dict(state["snapshots"])}
+            "snapshots": dict(state.snapshots)}
     if algo == "nsga2":
         info["n_final_population_front"] = len(_pop_front(alg.opt, alg.problem.n_var)[1])
-    res = OptimizeResult(X, -F, G, n_evals, float(state["elapsed"]), algo, cfg["seed"],
-                         list(state["history"]), info).sorted()
+    res = OptimizeResult(X, -F, G, n_evals, float(state.elapsed), algo, cfg.seed,
+                         list(state.history), info).sorted()
     return res
 
 
-def _robot(cfg: dict) -> str:
-    """Registry name of the robot of a run's config (the Hexa unless a problem of another robot is named)."""
-    if cfg.get("problem") is None:
-        return "hexa"
-    from hexa_sym.problems import spec
-    return spec(cfg["problem"]).robot
-
-
-def _ref_point(cfg: dict) -> list[float]:
-    """Hypervolume reference point of a run's config: its problem's, else :data:`REF_POINT`."""
-    if cfg.get("problem") is None:
-        return REF_POINT.tolist()
-    from hexa_sym.problems import spec
-    return list(spec(cfg["problem"]).ref_point)
-
-
-def run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
+def run_eps(cfg: RunConfig, run_dir: Path | None, progress: bool) -> OptimizeResult:
     from tqdm.auto import tqdm
 
     from hexa_sym.optim.algorithms.eps_ipopt import eps_constraint_front
-    o = cfg["options"]
+    o = cfg.options
     n_solves = 2 + int(o["n_levels"]) * (2 if o.get("sweep") == "both" else 1)   # bar total (approximate)
     bar = tqdm(total=n_solves, unit="solve", file=sys.stderr, disable=not progress, desc="eps-ipopt",
                dynamic_ncols=True)
@@ -228,8 +212,8 @@ def run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
             stamps.append(time.perf_counter() - t0)
             bar.update(1)
             bar.set_postfix(eta_J=f"{rec['eta_J']:.4f}", eta_M=f"{rec['eta_M']:.4f}", refresh=False)
-        kw = dict(o, grid=cfg["grid"], mode=cfg["mode"], progress=cb, backend=cfg["backend"], budget=cfg["budget"],
-                  robot=_robot(cfg))
+        kw = dict(o, grid=cfg.grid, mode=cfg.mode, progress=cb, backend=cfg.backend, budget=cfg.budget,
+                  robot=cfg.robot)
         t0 = time.perf_counter()
         raw = eps_constraint_front(**kw)
         wall = time.perf_counter() - t0
@@ -245,9 +229,9 @@ def run_eps(cfg: dict, run_dir: Path | None, progress: bool) -> OptimizeResult:
             P = P[moocore.is_nondominated(-P, keep_weakly=False)]
         hist.append(front_history_record(P, h["n_evals"], k + 1, stamps[k] if k < len(stamps) else wall))
     info = dict(raw.info)
-    info.update({"n_gen": len(hist), "budget": cfg["budget"], "options": o, "stop_reason": raw.info["stop_reason"],
-                 "ref_point": _ref_point(cfg), "run_dir": None if run_dir is None else str(run_dir),
-                 "eps_history": raw.history, "problem": cfg.get("problem")})
+    info.update({"n_gen": len(hist), "budget": cfg.budget, "options": o, "stop_reason": raw.info["stop_reason"],
+                 "ref_point": cfg.ref_point, "run_dir": None if run_dir is None else str(run_dir),
+                 "eps_history": raw.history, "problem": cfg.problem})
     X, F, G = raw.X, raw.F, raw.G
     if len(F):   # distinct points only, like the other optimisers' fronts (two solves may agree exactly)
         keep = moocore.is_nondominated(-F, keep_weakly=False)

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from hexa_sym.errors import CheckpointError, RunDirError
+from hexa_sym.optim.runs.config import RUN_FORMAT, RunState
 from hexa_sym.optim.runs.loop import write_history
 from hexa_sym.optim.benchmark.metrics import REF_POINT, hypervolume
 from hexa_sym.optim.runs.options import manifest_value
@@ -23,9 +24,6 @@ from hexa_sym.serialize import atomic_write_bytes, csv_text
 log = logging.getLogger(__name__)
 
 __all__ = ["RUN_FORMAT", "FRONT_COLUMNS", "FRONT_PNG", "write_front_png", "load_run", "load_state", "write_outputs", "write_manifest_json", "now_utc"]
-
-#: Layout of the manifest and of the pickled run state (the checkpoint container's format is rundir's).
-RUN_FORMAT = 1
 
 #: The front's scatter in a finished run directory (:func:`write_front_png`).
 FRONT_PNG = "front.png"
@@ -44,14 +42,14 @@ def write_manifest_json(path: Path, obj) -> None:
     write_json(path, manifest_value(obj))
 
 
-def load_state(run_dir: Path, trust: bool = False) -> dict | None:
+def load_state(run_dir: Path, trust: bool = False) -> RunState | None:
     """The verified run state of ``run_dir`` (None without a checkpoint); refuses another run-state format."""
     state = load_checkpoint(run_dir, trust=trust)
     if state is not None and state.get("format") != RUN_FORMAT:
         raise CheckpointError(f"{Path(run_dir) / CHECKPOINT} holds run state format {state.get('format')!r}; "
                               f"this hexa_sym writes {RUN_FORMAT}; rerun with --restart (Python: restart=True) to "
                               "recompute the run from its manifest")
-    return state
+    return None if state is None else RunState.from_dict(state)
 
 
 def load_run(run_dir, trust: bool = False) -> OptimizeResult:
@@ -70,9 +68,9 @@ def load_run(run_dir, trust: bool = False) -> OptimizeResult:
     """
     read_manifest(run_dir)
     state = load_state(Path(run_dir), trust=trust)
-    if state is None or not state.get("done"):
+    if state is None or not state.done:
         raise RunDirError(f"{run_dir} holds no finished run; continue it with resume")
-    return state["result"]
+    return state.result
 
 
 def write_outputs(run_dir: Path, res: OptimizeResult, names, var_names=FRONT_COLUMNS[:5]) -> None:

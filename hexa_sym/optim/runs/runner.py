@@ -72,6 +72,7 @@ from hexa_sym.optim.algorithms import ALGOS, check_algo, default_options
 from hexa_sym.optim.runs.loop import (HISTORY_COLUMNS, BudgetTermination, design_problem, make_run_algorithm, run_eps,
                                  run_pymoo)
 from hexa_sym.optim.benchmark.metrics import REF_POINT, front_history_record, hypervolume
+from hexa_sym.optim.runs.config import RunConfig, RunState
 from hexa_sym.optim.runs.options import canonical, resolve_options
 from hexa_sym.optim.algorithms.peers import PenalisedProblem
 from hexa_sym.optim.runs.result import OptimizeResult
@@ -114,7 +115,7 @@ def _val(v):
 
 
 # ------------------------------------------------------------------------------------------ entry point
-def _config(algo, budget, seed, grid, mode, backend, opts, snapshots=None, problem=None) -> dict:
+def _config(algo, budget, seed, grid, mode, backend, opts, snapshots=None, problem=None) -> RunConfig:
     check_algo(algo)
     if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or int(budget) < 1:
         raise InvalidOptionError(f"budget must be a positive integer, got {budget!r}")
@@ -135,10 +136,9 @@ def _config(algo, budget, seed, grid, mode, backend, opts, snapshots=None, probl
     if any(isinstance(b, bool) or not isinstance(b, (int, np.integer)) or not 0 < int(b) <= int(budget)
            for b in snaps):
         raise InvalidOptionError(f"snapshots must be evaluation counts in [1, budget={budget}], got {snaps!r}")
-    return {"algo": algo, "budget": int(budget), "seed": None if seed is None else int(seed),
-            "grid": grid, "grid_name": make_grid(grid).name, "mode": mode, "backend": backend,
-            "options": resolve_options(algo, opts), "snapshots": sorted(int(b) for b in snaps),
-            **({} if problem is None else {"problem": problem})}
+    return RunConfig(algo=algo, budget=int(budget), seed=None if seed is None else int(seed), grid=grid,
+                     grid_name=make_grid(grid).name, mode=mode, backend=backend,
+                     options=resolve_options(algo, opts), snapshots=sorted(int(b) for b in snaps), problem=problem)
 
 
 def _check_resume(manifest: dict, given: dict, run_dir: Path) -> None:
@@ -279,14 +279,14 @@ def optimize(algo: str | None = None, budget: int = _Default(DEFAULT_BUDGET), se
     return _execute(cfg, None, None, progress, n_threads, dask)
 
 
-def _start(cfg: dict, run_dir: Path, progress: bool, n_threads: int, dask=(None, None)) -> OptimizeResult:
+def _start(cfg: RunConfig, run_dir: Path, progress: bool, n_threads: int, dask=(None, None)) -> OptimizeResult:
     """A new run in ``run_dir`` (its lock held): manifest, then the run."""
     if (run_dir / MANIFEST).exists():
         raise RunDirError(f"{run_dir} already holds a run ({MANIFEST}); continue it with resume="
                           f"{str(run_dir)!r} (--resume) or choose another output directory")
     checkpoint_key()          # a key that cannot be made or trusted fails now, not after the first generation
-    manifest = dict(cfg, format=RUN_FORMAT, checkpoint_format=CHECKPOINT_FORMAT, n_threads=int(n_threads),
-                    ref_point=REF_POINT if cfg.get("problem") is None else _suite_ref(cfg["problem"]), versions=package_versions(), python=sys.version.split()[0],
+    manifest = dict(cfg.manifest_fields(), format=RUN_FORMAT, checkpoint_format=CHECKPOINT_FORMAT, n_threads=int(n_threads),
+                    ref_point=cfg.ref_point, versions=package_versions(), python=sys.version.split()[0],
                     python_implementation=platform.python_implementation(), platform=platform.platform(),
                     machine=platform.machine(), cpu_count=os.cpu_count(), started=now_utc(), resumed=[],
                     argv=list(sys.argv))
@@ -295,48 +295,41 @@ def _start(cfg: dict, run_dir: Path, progress: bool, n_threads: int, dask=(None,
     return _execute(cfg, None, run_dir, progress, n_threads, dask)
 
 
-def _suite_ref(name: str) -> np.ndarray:
-    from hexa_sym.problems import spec
-    return np.array(spec(name).ref_point)
-
-
-def _fresh_state(cfg: dict, n_threads: int) -> dict:
-    if cfg.get("problem") is not None:
+def _fresh_state(cfg: RunConfig, n_threads: int) -> RunState:
+    if cfg.problem is not None:
         from hexa_sym.problems import get
-        problem = get(cfg["problem"], grid=cfg["grid"], backend=cfg["backend"], n_threads=n_threads)
+        problem = get(cfg.problem, grid=cfg.grid, backend=cfg.backend, n_threads=n_threads)
     else:
-        problem = HexaProblem(grid=cfg["grid"], mode=cfg["mode"], backend=cfg["backend"], n_threads=n_threads)
-    alg, term = make_run_algorithm(cfg["algo"], cfg["options"], cfg["seed"], cfg["budget"], problem)
-    if check_algo(cfg["algo"]).penalised:
-        problem = PenalisedProblem(problem, cfg["options"]["penalty"])
-    alg.setup(problem, termination=term, seed=cfg["seed"], verbose=False)
-    return {"format": RUN_FORMAT, "algo": cfg["algo"], "algorithm": alg, "archive": None, "history": [],
-            "elapsed": 0.0, "done": False, "result": None}
+        problem = HexaProblem(grid=cfg.grid, mode=cfg.mode, backend=cfg.backend, n_threads=n_threads)
+    alg, term = make_run_algorithm(cfg.algo, cfg.options, cfg.seed, cfg.budget, problem)
+    if check_algo(cfg.algo).penalised:
+        problem = PenalisedProblem(problem, cfg.options["penalty"])
+    alg.setup(problem, termination=term, seed=cfg.seed, verbose=False)
+    return RunState(cfg.algo, alg)
 
 
-def _execute(cfg: dict, state: dict | None, run_dir: Path | None, progress: bool, n_threads: int,
+def _execute(cfg: RunConfig, state: RunState | None, run_dir: Path | None, progress: bool, n_threads: int,
              dask=(None, None)):
-    if cfg["algo"] == "eps-ipopt":
+    if cfg.algo == "eps-ipopt":
         res = run_eps(cfg, run_dir, progress)
-        names = constraint_names(cfg["mode"])
+        names = constraint_names(cfg.mode)
     else:
         if state is None:
             state = _fresh_state(cfg, n_threads)
             if run_dir is not None:
-                save_checkpoint(run_dir, state)
+                save_checkpoint(run_dir, state.to_dict())
         # the Dask client is never pickled with the problem: (re)attach it to a fresh or resumed run
-        hp = design_problem(state["algorithm"].problem)
+        hp = design_problem(state.algorithm.problem)
         hp.executor, hp.chunk_size = dask
         res = run_pymoo(cfg, state, run_dir, progress, n_threads)
-        names = design_problem(state["algorithm"].problem).constraint_names
-        var_names = design_problem(state["algorithm"].problem).var_names
+        names = design_problem(state.algorithm.problem).constraint_names
+        var_names = design_problem(state.algorithm.problem).var_names
     res.info["constraint_names"] = list(names)
     if run_dir is not None:
-        write_outputs(run_dir, res, names, *([] if cfg["algo"] == "eps-ipopt" else [var_names]))
-        save_checkpoint(run_dir, {"format": RUN_FORMAT, "algo": cfg["algo"], "algorithm": None, "archive": None,
-                                   "history": res.history, "elapsed": res.wall_time, "done": True,
-                                   "result": res})
-    log.info("%s: front %d, %d evaluations, %.1f s", cfg["algo"], len(res.F), res.n_evals, res.wall_time)
+        write_outputs(run_dir, res, names, *([] if cfg.algo == "eps-ipopt" else [var_names]))
+        save_checkpoint(run_dir, RunState(cfg.algo, history=res.history, elapsed=res.wall_time, done=True,
+                                          result=res).to_dict())
+    log.info("%s: front %d, %d evaluations, %.1f s", cfg.algo, len(res.F), res.n_evals, res.wall_time)
     return res
 
 
@@ -353,10 +346,9 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_th
         given["options"] = algo_options
     _check_resume(manifest, given, run_dir)
     remove_temp_files(run_dir)                # left behind by a killed atomic write
-    cfg = {k: manifest[k] for k in ("algo", "budget", "seed", "grid", "grid_name", "mode", "backend", "options")}
     try:
-        cfg = _config(**{k: cfg[k] for k in ("algo", "budget", "seed", "grid", "mode", "backend")},
-                      opts=cfg["options"], snapshots=manifest.get("snapshots", []), problem=manifest.get("problem"))
+        cfg = _config(**{k: manifest[k] for k in ("algo", "budget", "seed", "grid", "mode", "backend")},
+                      opts=manifest["options"], snapshots=manifest.get("snapshots", []), problem=manifest.get("problem"))
     except InvalidOptionError as exc:
         raise CheckpointError(f"manifest {run_dir / MANIFEST} holds settings this hexa_sym refuses ({exc}); "
                               "start a new run directory with --out") from None
@@ -369,18 +361,18 @@ def _resume(run_dir: Path, given: dict, algo_options: dict, progress: bool, n_th
         state = None
     else:
         state = load_state(run_dir, trust=trust)
-        if state is not None and state.get("algo") != cfg["algo"]:
-            raise CheckpointError(f"checkpoint {run_dir / CHECKPOINT} holds a {state.get('algo')!r} run but the "
-                                  f"manifest says {cfg['algo']!r} (copied from another run?); rerun with --restart "
+        if state is not None and state.algo != cfg.algo:
+            raise CheckpointError(f"checkpoint {run_dir / CHECKPOINT} holds a {state.algo!r} run but the "
+                                  f"manifest says {cfg.algo!r} (copied from another run?); rerun with --restart "
                                   "(Python: restart=True) to recompute the run from its manifest")
-        if state is not None and state.get("done"):
+        if state is not None and state.done:
             log.info("%s: run already finished; returning the stored result", run_dir)
-            return state["result"]
+            return state.result
     manifest.setdefault("resumed", []).append(now_utc())
     write_manifest_json(run_dir / MANIFEST, manifest)
-    if state is not None and state.get("algorithm") is None:
+    if state is not None and state.algorithm is None:
         state = None                          # eps-ipopt or a run killed before its first checkpoint
     if state is not None:
-        log.info("%s: resuming %s after generation %d (%d evaluations)", run_dir, cfg["algo"],
-                 len(state["history"]), state["algorithm"].evaluator.n_eval)
+        log.info("%s: resuming %s after generation %d (%d evaluations)", run_dir, cfg.algo,
+                 len(state.history), state.algorithm.evaluator.n_eval)
     return _execute(cfg, state, run_dir, progress, n_threads, dask)
