@@ -65,3 +65,19 @@ def test_a_0_2_run_resumes_on_the_cli(tmp_path, v02_key, capsys):
     assert main(["optimize", "--resume", str(d), "--quiet"]) == 0
     assert (d / "front.csv").exists()
     assert np.array_equal(load_run(d).F, _uninterrupted(json.loads((d / "manifest.json").read_text())).F)
+
+
+def test_every_move_leads_to_a_module_of_this_version():
+    """The table of module moves ends, for every old path, at a module this version has (and no old path
+    is still a module: there are no shims)."""
+    import importlib
+
+    from hexa_sym.optim.runs import compat
+    for old, new in compat.MOVED_MODULES.items():
+        assert new not in compat.MOVED_MODULES, new              # every chain followed to its end
+        importlib.import_module(new)
+        if old.startswith("hexa_sym.optim."):
+            with pytest.raises(ImportError):
+                importlib.import_module(old)
+    assert compat.current_module("hexa_sym.optim.moba.adaptive") == "hexa_sym.optim.algorithms.moba.adaptive"
+    assert compat.current_module("hexa_sym.problem") == "hexa_sym.problems.hexa_problem"

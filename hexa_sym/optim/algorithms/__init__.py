@@ -5,7 +5,7 @@ are the options with their defaults, it validates them, and its ``build(budget)`
 algorithm; its class attributes give the name (a contract of the API and the CLI), a label for tables and
 plots, and whether the algorithm sees a penalised problem instead of the constrained one.
 
-The subpackages are the algorithms: :mod:`.moba` (the Bees Algorithms), :mod:`.peers` (pymoo's algorithms
+The algorithms themselves: :mod:`.moba` (the Bees Algorithms), :mod:`.peers` (pymoo's algorithms
 adapted to the runner), :mod:`.eps_ipopt` (the ε-constraint sweep); :mod:`.rules` holds the shared rules
 of option values.
 

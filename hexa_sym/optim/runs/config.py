@@ -51,12 +51,6 @@ class RunConfig:
         return out
 
     @property
-    def typed_options(self):
-        """The options as the algorithm's typed options object (:mod:`hexa_sym.optim.algorithms.options`)."""
-        from hexa_sym.optim.algorithms import check_algo
-        return check_algo(self.algo)(**self.options)
-
-    @property
     def robot(self) -> str:
         """Registry name of the run's robot (the Hexa unless a problem of another robot is named)."""
         if self.problem is None:
