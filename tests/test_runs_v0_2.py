@@ -17,7 +17,8 @@ import pytest
 from hexa_sym.cli import main
 from hexa_sym.optim import load_run, optimize
 
-DATA = Path(__file__).resolve().parent / "data" / "runs_v0.2"
+# tests/data/runs_v0.2, wherever in tests/ this file sits
+DATA = next(p / "data" / "runs_v0.2" for p in Path(__file__).resolve().parents if (p / "data" / "runs_v0.2").is_dir())
 
 
 @pytest.fixture
