@@ -31,6 +31,10 @@ Binding to the manifest
     into another run directory (another seed, another algorithm, another start) is refused with
     :class:`~hexa_sym.errors.CheckpointMismatchError` instead of resuming the other run under this
     manifest. Checkpoints of hexa_sym 0.2 carry no digest: they still load, with a logged warning.
+Earlier versions
+    A pickle names its classes by the modules that defined them when it was written; modules an earlier
+    release had elsewhere are found through :mod:`hexa_sym.optim.runs.compat`, the table of module moves
+    between versions (the unpickler is its :class:`~hexa_sym.optim.runs.compat.CompatUnpickler`).
 """
 from __future__ import annotations
 
