@@ -2,7 +2,7 @@
 
 The robot's CasADi functions ``robot_exists``, ``robot_pose`` and ``robot_core`` are generated into
 ``robot_gen.c`` and compiled, with the hand-written loops of ``codegen/robot_batch.c`` and the
-project's inverse-condition-number kernels (``codegen/hexa_gram.c``, ``hexa_kernels.c`` for 6 DOF,
+project's inverse-condition-number kernels (``codegen/cond_gram.c``, ``hexa_kernels.c`` for 6 DOF,
 ``codegen/cond_small.h`` for 3 DOF), into one
 shared library per robot, cached by :func:`hexa_sym.compiled.compile.build_shared_library`. The CasADi virtual
 machine with numpy's SVD is the fallback (and the second path the tests compare against).
@@ -29,7 +29,7 @@ from hexa_sym.robots.base import RobotModel
 log = logging.getLogger(__name__)
 
 #: The pose kernels across poses (SIMD lanes; codegen/robot_simd.h, dispatch shared with the Hexa's).
-ROBOT_SIMD = ("simd_lanes.h", "hexa_gram_lanes.h", "simd_finish.h", "hexa_simd.h", "hexa_simd.c",
+ROBOT_SIMD = ("simd_lanes.h", "cond_gram_lanes.h", "simd_finish.h", "hexa_simd.h", "hexa_simd.c",
               "robot_simd.h", "robot_simd_block.h", "robot_simd_avx2.c", "robot_simd_avx512.c")
 HAND_WRITTEN = ("robot_batch.c", "robot_batch.h", "cond_small.h") + KERNELS + ROBOT_SIMD
 BACKENDS = ("compiled", "casadi")
@@ -55,7 +55,8 @@ def generated_sources(model: RobotModel) -> dict[str, str]:
     src["robot_sizes.h"] = "\n".join([
         "/* sizes of the generated robot functions (written by hexa_sym.compiled.generic) */",
         "#ifndef ROBOT_SIZES_H", "#define ROBOT_SIZES_H", f"/* robot: {model.name} */",
-        f"#define ROBOT_NPARAM {model.n_params}", f"#define ROBOT_NLEG {model.n_legs}",
+        f"#define ROBOT_NPARAM {model.n_params}", f"#define ROBOT_NVAR {len(model.variables)}",
+        f"#define ROBOT_NLEG {model.n_legs}",
         f"#define ROBOT_NDOF {model.n_dof}",
         f"#define ROBOT_NQUANT {len(model.quantities)}", *existence_defines("ROBOT", model),
         f"#define ROBOT_SZ_ARG {mx('sz_arg')}", f"#define ROBOT_SZ_RES {mx('sz_res')}",
@@ -68,6 +69,14 @@ def generated_sources(model: RobotModel) -> dict[str, str]:
     for name in HAND_WRITTEN:
         src[name] = (csrc_dir() / name).read_text()
     return src
+
+
+def _address(a: np.ndarray) -> int:
+    """Address of the data of a C-contiguous array (``a.ctypes.data`` costs three times as much)."""
+    try:
+        return ctypes.addressof(ctypes.c_char.from_buffer(a))
+    except (TypeError, ValueError):     # read-only or empty
+        return a.ctypes.data
 
 
 class RobotLibrary:
@@ -84,6 +93,10 @@ class RobotLibrary:
         self.simd = SimdSwitch(self._lib, "hexa")
         if self._lib.robot_nparam() != model.n_params:
             raise RuntimeError(f"{self.path} was built for another parameter vector")
+        vp = ctypes.c_void_p     # numpy's integer addresses (a.ctypes.data), the cheapest way into C
+        self._problem = self._lib.robot_eval_problem
+        self._problem.argtypes, self._problem.restype = [lg, vp, vp, vp, lg] + [vp] * 8, ctypes.c_int
+        self.n_consts = self._lib.robot_problem_nconst()
 
     @staticmethod
     def _ptr(a):
@@ -120,6 +133,51 @@ class RobotLibrary:
                                        self._ptr(c), self._ptr(out)):
             raise RuntimeError("robot_eval_global failed")
         return out
+
+    def problem_call(self, poses, weights, counts, consts):
+        """The optimisers' problem (``robot_eval_problem`` in ``robot_batch.h``) on one grid, as a function of
+        the designs alone: the grid's and the constants' checks and addresses are taken once, so a call
+        costs a few microseconds of Python whatever the number of designs.
+
+        Parameters
+        ----------
+        poses, weights, counts : (N, 6), (N,), (N,) the (folded) model poses, weights and counts
+        consts : (:attr:`n_consts`,) constants, laid out as ``robot_batch.h`` says
+
+        Returns
+        -------
+        callable
+            ``call(X, params, floors) -> (glob, ok, F, G)``: X (n, n_vars) design rows in user units, params
+            (n, n_params) their model parameter rows (``model.params(X)``), floors (n, k) the floors of the k
+            per-pose quantities; glob (n, 6 + k) (:func:`global_fields`), ok (n,) float (1.0 where the design
+            exists), F (n, 2), G (n, 5 + k).
+        """
+        m, nq = self.model, len(self.model.quantities)
+        Q = np.ascontiguousarray(poses, np.float64).reshape(-1, 6)
+        w, c, k = (np.ascontiguousarray(a, np.float64).ravel() for a in (weights, counts, consts))
+        if len(w) != len(Q) or len(c) != len(Q) or len(Q) == 0:
+            raise ValueError(f"{len(w)} weights and {len(c)} counts for {len(Q)} poses")
+        if k.shape != (self.n_consts,):
+            raise ValueError(f"{k.shape[0]} constants given, robot_eval_problem takes {self.n_consts}")
+        nv, npar, ng = len(m.variables), m.n_params, 5 + nq
+        fn, grid = self._problem, (len(Q), Q.ctypes.data, w.ctypes.data, c.ctypes.data, k.ctypes.data)
+
+        def call(X, params, floors):
+            X, params, floors = (np.ascontiguousarray(X, np.float64), np.ascontiguousarray(params, np.float64),
+                                 np.ascontiguousarray(floors, np.float64))
+            n = len(X)
+            if X.shape != (n, nv) or params.shape != (n, npar) or floors.shape != (n, nq):
+                raise ValueError(f"X {X.shape}, params {params.shape}, floors {floors.shape} for {n} {m.name} "
+                                 f"designs")
+            glob, ok, F, G = np.empty((n, 6 + nq)), np.empty((n, 1)), np.empty((n, 2)), np.empty((n, ng))
+            rc = fn(n, _address(X), _address(params), _address(floors), *grid, _address(glob), _address(ok),
+                    _address(F), _address(G))
+            if rc != 0:
+                raise RuntimeError(f"robot_eval_problem returned {rc}")
+            return glob, ok, F, G
+
+        call.arrays = (Q, w, c, k)       # the addresses in ``grid`` stay valid while the call lives
+        return call
 
 
 @functools.lru_cache(maxsize=None)
@@ -189,6 +247,7 @@ class RobotEvaluator:
             raise InvalidOptionError(f"backend must be one of {BACKENDS}, got {backend!r}")
         self.model = model
         self._lib = None
+        self._calls = {}
         if backend == "compiled":
             try:
                 self._lib = compiled_robot_library(model)
@@ -230,6 +289,68 @@ class RobotEvaluator:
         cols += [np.where(valid, row, np.nan) for row in np.asarray(quant)]
         return {k: c.reshape(n, N) for k, c in zip(pose_fields(m), cols)}
 
+    def _grid(self, poses, weights, fold: bool):
+        """(poses, weights, counts or None) the loops take: the grid, folded when ``fold`` and the robot allow."""
+        Q = np.ascontiguousarray(poses, float).reshape(-1, 6)
+        w = np.ascontiguousarray(weights, float).ravel()
+        if fold and self.model.mirror_foldable:
+            return mirror_fold_cached(Q, w)      # cached per grid: optimisers pass the same grid every call
+        return Q, w, None
+
+    def problem_call(self, poses, weights, consts, fold: bool = True):
+        """The compiled problem call on one grid (:meth:`RobotLibrary.problem_call`, the grid folded as in
+        :meth:`global_quantities`), or None without a compiled library (the caller then assembles in numpy).
+        Kept per grid and constants: the same arguments give the same call.
+
+        Parameters
+        ----------
+        poses, weights : (N, 6) model poses, (N,) quadrature weights
+        consts : :func:`hexa_sym.indices.robot_constraints.robot_assembly_constants`
+
+        Returns
+        -------
+        callable ``call(X, params, floors) -> (glob, ok, F, G)``, or None
+        """
+        if self._lib is None:
+            return None
+        Q, w, c = (np.ascontiguousarray(a, float) for a in (poses, weights, consts))
+        key = (Q.shape, Q.tobytes(), w.tobytes(), c.tobytes(), bool(fold))
+        call = self._calls.get(key)       # prepared once per grid and constants (an optimiser passes the same)
+        if call is None:
+            if len(self._calls) > 16:
+                self._calls.clear()
+            Q, w, counts = self._grid(Q, w, fold)
+            call = self._calls[key] = self._lib.problem_call(Q, w, np.ones(len(Q)) if counts is None else counts, c)
+        return call
+
+    def problem_values(self, X, params, floors, poses, weights, consts, fold: bool = True):
+        """Global outputs, existence, objectives and constraints of design rows in one compiled call.
+
+        The assembly of :func:`hexa_sym.indices.robot_constraints.robot_constraint_matrix` runs in C
+        (``robot_eval_problem``); the global outputs are those of :meth:`global_quantities`, bit for bit.
+        The prepared call is kept per grid and constants (:meth:`problem_call`), so repeated calls on one
+        grid cost a fixed few microseconds of Python.
+
+        Parameters
+        ----------
+        X : (n, n_vars) design rows in user units
+        params : (n, n_params) their model parameter rows (``model.params(X)``)
+        floors : (n, k) floors of the per-pose quantities
+            (:func:`hexa_sym.indices.robot_constraints.quantity_floor_rows`)
+        poses, weights : (N, 6) model poses, (N,) quadrature weights
+        consts : :func:`hexa_sym.indices.robot_constraints.robot_assembly_constants`
+
+        Returns
+        -------
+        (glob (n, 6 + k) of :func:`global_fields`, valid (n,) bool, F (n, 2), G (n, 5 + k)), or None without a
+        compiled library.
+        """
+        call = self.problem_call(poses, weights, consts, fold)
+        if call is None:
+            return None
+        glob, ok, F, G = call(X, params, floors)
+        return glob, ok[:, 0] == 1.0, F, G
+
     def global_quantities(self, params, poses, weights, fold: bool = True) -> dict[str, np.ndarray]:
         """Per-design outputs (n,) named :func:`global_fields` over a grid (poses (N, 6), weights (N,)).
 
@@ -237,11 +358,7 @@ class RobotEvaluator:
         grid is folded first (:func:`hexa_sym.workspace.mirror_fold`); results agree to round-off.
         """
         P = np.ascontiguousarray(params, float).reshape(-1, self.model.n_params)
-        Q = np.ascontiguousarray(poses, float).reshape(-1, 6)
-        w = np.ascontiguousarray(weights, float).ravel()
-        counts = None
-        if fold and self.model.mirror_foldable:
-            Q, w, counts = mirror_fold_cached(Q, w)      # cached per grid: optimisers pass the same grid every call
+        Q, w, counts = self._grid(poses, weights, fold)
         names = global_fields(self.model)
         if self._lib is not None:
             raw = self._lib.eval_global(P, Q, w, counts)
