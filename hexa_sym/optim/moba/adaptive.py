@@ -21,15 +21,15 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-from moocore import hv_contributions, is_nondominated
 from pymoo.core.evaluator import Evaluator
 from pymoo.core.population import Population
 
 from hexa_sym.errors import InvalidOptionError
 from hexa_sym.optim.moba.core import MOBA
-from hexa_sym.optim.moba.arrays import (ArrayEvaluator, constraint_violation, lexsort_head, member_arrays,
-                                       new_population)
-from hexa_sym.optim.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance, prune_crowding
+from hexa_sym.optim.moba.arrays import (ArchiveOnArrays, ArrayEvaluator, constraint_violation, lexsort_head,
+                                       member_arrays, new_population)
+from hexa_sym.optim.moba.fronts import hv_contributions_2d
+from hexa_sym.optim.moba.sorting import constrained_nondominated, constrained_sort, crowding_distance
 
 __all__ = ["AdaptiveMOBA", "sizes_for_budget", "SITE_SELECTIONS", "RECRUITMENTS", "hv_quality"]
 
@@ -70,7 +70,7 @@ def sizes_for_budget(budget: int | None) -> dict[str, int]:
     return {"n": n, "m": m, "e": e, "nep": nep, "nsp": nsp, "n_scouts": n_scouts}
 
 
-def hv_quality(F: np.ndarray) -> np.ndarray:
+def hv_quality(F: np.ndarray, order: np.ndarray | None = None, contributions=hv_contributions_2d) -> np.ndarray:
     """Exclusive hypervolume contribution of each point of a mutually non-dominated set (minimisation).
 
     The reference point is the set's nadir pushed out by 10 % of its range in every objective (by 1 where
@@ -79,6 +79,11 @@ def hv_quality(F: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     F : ndarray, shape (k, n_obj)
+    order : ndarray of int, shape (k,), optional
+        :func:`~hexa_sym.optim.moba.fronts.staircase_order` of ``F`` if the caller has it (checked, not trusted).
+    contributions : callable, optional
+        ``(P, ref) -> contributions``: :func:`~hexa_sym.optim.moba.fronts.hv_contributions_2d` (moocore's values,
+        by a sorted sweep for two objectives) or ``moocore.hv_contributions`` itself.
 
     Returns
     -------
@@ -88,13 +93,19 @@ def hv_quality(F: np.ndarray) -> np.ndarray:
     F = np.asarray(F, dtype=float)
     if len(F) == 0:
         return np.zeros(0)
-    lo, hi = F.min(axis=0), F.max(axis=0)
+    cols = range(F.shape[1])        # column by column: numpy is slow on reductions over rows of 2
+    lo, hi = np.array([F[:, j].min() for j in cols]), np.array([F[:, j].max() for j in cols])
     span = np.where(hi > lo, hi - lo, 1.0)
     ref = hi + 0.1 * span
-    return np.asarray(hv_contributions((F - lo) / span, ref=(ref - lo) / span), dtype=float)
+    P, r = np.empty_like(F), (ref - lo) / span
+    for j in cols:
+        P[:, j] = (F[:, j] - lo[j]) / span[j]
+    if order is not None and contributions is hv_contributions_2d:
+        return hv_contributions_2d(P, r, order)
+    return np.asarray(contributions(P, r), dtype=float)
 
 
-class AdaptiveMOBA(MOBA):
+class AdaptiveMOBA(ArchiveOnArrays, MOBA):
     r"""hexa_sym's multi-objective Bees Algorithm (see the module docstring for the ideas).
 
     **Iteration.**  (1) Select ``m`` sites: from the non-abandoned archive members by ``site_selection``
@@ -226,6 +237,16 @@ class AdaptiveMOBA(MOBA):
         self._pop_FCV = (pop, F, CV)
         return F, CV
 
+    def _candidate_order(self, cand: np.ndarray) -> np.ndarray | None:
+        """Staircase order of the archive members ``cand`` (ascending indices), from the archive's."""
+        order = self.archive_order()
+        if order is None or len(cand) == len(order):
+            return order
+        pos = np.full(len(order), -1)
+        pos[cand] = np.arange(len(cand))
+        oc = pos[order]
+        return oc[oc >= 0]
+
     def select_sites(self) -> tuple[Population, np.ndarray]:
         """The ``m`` sites of the next iteration, best first, and their quality (larger is better).
 
@@ -239,7 +260,7 @@ class AdaptiveMOBA(MOBA):
             cand = self._eligible_archive()
             if len(cand) >= self.m:
                 F = self._archive_arrays[1][cand]
-                q = hv_quality(F)
+                q = hv_quality(F, self._candidate_order(cand))
                 q[np.argmin(F, axis=0)] = np.inf          # the extremes of the front are always sites
                 if self.site_selection == "hv":
                     tie = rng.random(len(cand))
@@ -296,11 +317,10 @@ class AdaptiveMOBA(MOBA):
         """pymoo's :meth:`~pymoo.core.algorithm.Algorithm.infill`, marking the infills in one pass."""
         if self.problem is None:
             raise RuntimeError("Please call `setup(problem)` before calling next().")
-        if not self.is_initialized:
-            self._initialize()
-            infills = self._initialize_infill()
-        else:
-            infills = self._infill()
+        if self.is_initialized:
+            return self._infill()                 # its members carry n_gen and n_iter already
+        self._initialize()
+        infills = self._initialize_infill()
         if infills is not None:
             for ind in infills:
                 ind.data["n_gen"] = ind.data["n_iter"] = self.n_iter
@@ -313,42 +333,23 @@ class AdaptiveMOBA(MOBA):
         rng = self._rng()
         nv = self.problem.n_var
         Xc = self._site_arrays(sites)[0]
-        R = np.vstack([ind.data["ngh"] if self.adapt else self.ngh0 for ind in sites])
-        self._site_R = R
+        radii = np.vstack([ind.data["ngh"] for ind in sites])
+        R = radii if self.adapt else np.broadcast_to(self.ngh0, radii.shape)
+        self._site_R = radii
         rep = np.repeat(np.arange(len(sites)), counts)
         U = rng.uniform(-1.0, 1.0, size=(len(rep), nv))
         Xb = np.clip(Xc[rep] + U * R[rep], self.xl, self.xu)
         Xs = self._random_scouts(self.n_scouts)
-        return new_population(np.vstack([Xb, Xs]))
+        # every member's site state as tell() gives it: a bee inherits its site's radius times grow, a scout
+        # starts afresh (set now, in one pass; tell() changes neither)
+        it = self.n_iter
+        ngh = list(radii[rep] * self.grow) + [self.ngh0.copy() for _ in range(len(Xs))]
+        data = [{"n_gen": it, "n_iter": it, "ngh": r, "stag": 0} for r in ngh]
+        return new_population(np.vstack([Xb, Xs]), data)
 
     def _initialize_advance(self, infills=None, **kwargs):
         super()._initialize_advance(infills, **kwargs)
         self._arch_stag = np.zeros(len(self.pareto_archive), dtype=int)
-
-    def _merge_archive(self, infills: Population, X, F, G, CV) -> np.ndarray:
-        """:meth:`MOBA._update_archive` on the arrays of the evaluated ``infills``; returns who entered."""
-        feas = CV <= 0.0
-        entered = np.zeros(len(infills), dtype=bool)
-        if not feas.all() and len(self.pareto_archive) == 0:
-            i = int(np.argmin(CV))
-            if self.least_infeasible is None or CV[i] < self.least_infeasible[0].CV[0]:
-                self.least_infeasible = Population.create(infills[i])
-        n_old = len(self.pareto_archive)
-        if not feas.any():
-            self._archive_src = np.arange(n_old)
-            return entered
-        fi = np.flatnonzero(feas)
-        X, F, G = X[fi], F[fi], G[fi]
-        if n_old:
-            X, F, G = (np.vstack([a, b]) for a, b in zip(self._archive_arrays, (X, F, G)))
-        src = np.flatnonzero(is_nondominated(F, keep_weakly=False))
-        if self.archive_size is not None and len(src) > self.archive_size:
-            src = src[prune_crowding(F[src], self.archive_size)]
-        self.pareto_archive = Population.merge(self.pareto_archive, infills[fi])[src]
-        self._archive_arrays = (X[src], F[src], G[src])
-        self._archive_src = src
-        entered[fi[src[src >= n_old] - n_old]] = True
-        return entered
 
     def _advance(self, infills=None, **kwargs):
         if infills is None or self._sites is None:
@@ -357,19 +358,22 @@ class AdaptiveMOBA(MOBA):
         n_bees = int(counts.sum())
         if len(infills) > n_bees + self.n_scouts:
             raise ValueError(f"expected at most {n_bees + self.n_scouts} evaluated bees, got {len(infills)}")
-        Xi, Fi, Gi = member_arrays(infills)
+        take = getattr(self.evaluator, "take_arrays", None)
+        got = take(infills) if take is not None else None
+        Xi, Fi, Gi = member_arrays(infills) if got is None else got
         CVi = constraint_violation(Gi)
         Xs, Fs, CVs = self._site_arrays(sites)
         nd = min(len(infills), n_bees)                     # bees evaluated (a truncated infill has fewer)
-        for ind in infills[n_bees:]:                       # the scouts
-            ind.data["ngh"] = self.ngh0.copy()
-            ind.data["stag"] = 0
-        radii = self._site_R if self.adapt and self._site_R is not None and len(self._site_R) == len(sites) \
-            else np.vstack([np.asarray(site.data["ngh"], dtype=float) for site in sites])
+        radii = self._site_R
         rep = np.repeat(np.arange(len(sites)), counts)[:nd]
-        for ind, r in zip(infills[:nd], radii[rep] * self.grow):
-            ind.data["ngh"] = r
-            ind.data["stag"] = 0
+        if radii is None or len(radii) != len(sites):      # members not made by _infill: set their state
+            radii = np.vstack([np.asarray(site.data["ngh"], dtype=float) for site in sites])
+            for ind in infills[n_bees:]:                   # the scouts
+                ind.data["ngh"] = self.ngh0.copy()
+                ind.data["stag"] = 0
+            for ind, r in zip(infills[:nd], radii[rep] * self.grow):
+                ind.data["ngh"] = r
+                ind.data["stag"] = 0
         n_old = len(self.pareto_archive)
         entered = self._merge_archive(infills, Xi, Fi, Gi, CVi)
         src = self._archive_src

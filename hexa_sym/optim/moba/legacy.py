@@ -11,6 +11,8 @@ from __future__ import annotations
 import logging
 
 import numpy as np
+from moocore import hv_contributions
+from pymoo.core.algorithm import Algorithm
 from pymoo.core.evaluator import Evaluator
 from pymoo.core.population import Population
 
@@ -29,6 +31,9 @@ class LegacyAdaptiveMOBA(AdaptiveMOBA):
 
     def _make_evaluator(self):
         return Evaluator()
+
+    def result(self):
+        return Algorithm.result(self)
 
     def infill(self):
         return super(AdaptiveMOBA, self).infill()
@@ -61,7 +66,7 @@ class LegacyAdaptiveMOBA(AdaptiveMOBA):
             cand = self._eligible_archive()
             if len(cand) >= self.m:
                 F = self._archive_arrays[1][cand]
-                q = hv_quality(F)
+                q = hv_quality(F, contributions=hv_contributions)
                 q[np.argmin(F, axis=0)] = np.inf          # the extremes of the front are always sites
                 if self.site_selection == "hv":
                     tie = rng.random(len(cand))
