@@ -118,6 +118,18 @@ def _merge_archive(archive, pop):
     return X[keep], F[keep], G[keep]
 
 
+def _own_archive(alg):
+    """The algorithm's archive arrays when they are the runner's archive, else ``None``.
+
+    A Bees Algorithm with an uncapped archive keeps exactly what :func:`_merge_archive` computes (the
+    feasible non-dominated distinct designs of every evaluation, the earliest of duplicates, in the same
+    order), so the runner takes it instead of merging every generation a second time."""
+    if (not hasattr(alg, "archive_arrays") or getattr(alg, "archive_size", 0) is not None
+            or isinstance(alg.problem, PenalisedProblem) or len(alg.pareto_archive) == 0):
+        return None
+    return alg.archive_arrays()
+
+
 def _current_front(algo: str, opts: dict, alg, archive):
     if hasattr(alg, "archive_arrays"):          # MOBA's own archive (the runner's, unless capped)
         return alg.archive_arrays()
@@ -164,8 +176,9 @@ def run_pymoo(cfg: dict, state: dict, run_dir: Path | None, progress: bool, n_th
                     state["snapshots"][str(b)] = {"X": Xs, "F": -Fs}
             alg.tell(infills=infills)
             alg.off = None   # pymoo's copy of the last infills, never read again: 80 % of a MOBA checkpoint
-            state["archive"] = _merge_archive(state["archive"], infills)
-            X, F, G = _current_front(algo, opts, alg, state["archive"])
+            own = _own_archive(alg)
+            state["archive"] = _merge_archive(state["archive"], infills) if own is None else own
+            X, F, G = own if own is not None else _current_front(algo, opts, alg, state["archive"])
             elapsed = time.perf_counter() - t_start
             rec = front_history_record(-F, n1, len(state["history"]) + 1, elapsed, ref)
             state["history"].append(rec)

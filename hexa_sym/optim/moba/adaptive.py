@@ -440,5 +440,9 @@ class AdaptiveMOBA(ArchiveOnArrays, MOBA):
 def _dominates_rowwise(Fa: np.ndarray, cva: np.ndarray, Fb: np.ndarray, cvb: np.ndarray) -> np.ndarray:
     """Row i: does (Fa[i], cva[i]) constrained-dominate (Fb[i], cvb[i])?  Rule of :func:`constrained_dominates`."""
     fa, fb = cva <= 0.0, cvb <= 0.0
-    pareto = np.all(Fa <= Fb, axis=1) & np.any(Fa < Fb, axis=1)
+    le, lt = Fa[:, 0] <= Fb[:, 0], Fa[:, 0] < Fb[:, 0]      # column by column: numpy is slow on rows of 2
+    for j in range(1, Fa.shape[1]):
+        le &= Fa[:, j] <= Fb[:, j]
+        lt |= Fa[:, j] < Fb[:, j]
+    pareto = le & lt
     return np.where(fb, fa & pareto, fa | (cva < cvb))

@@ -121,7 +121,7 @@ class ArrayEvaluator(Evaluator):
             return super().eval(problem, pop, skip_already_evaluated, evaluate_values_of, count_evals, **kwargs)
         values = self.evaluate_values_of if evaluate_values_of is None else evaluate_values_of
         skip = self.skip_already_evaluated if skip_already_evaluated is None else skip_already_evaluated
-        if skip:
+        if skip and any(ind.evaluated for ind in pop):
             want = set(values)
             todo = [i for i, ind in enumerate(pop) if not want <= ind.evaluated]
             sub = pop if len(todo) == len(pop) else pop[np.array(todo, dtype=int)]
@@ -151,9 +151,7 @@ class ArrayEvaluator(Evaluator):
                 continue
             slot = _SLOTS.get(key)
             if slot is not None and isinstance(val, np.ndarray) and val.ndim == 2:    # rows: views, copied
-                if val.shape[1] == 0 and all(ind.__dict__[slot].shape == (0,) for ind in pop):
-                    continue             # no values (e.g. H without equality constraints): already empty
-                rows.append((slot, val))
+                rows.append((slot, val, val.shape[1] == 0))
                 continue
             for ind, v in zip(pop, val):
                 if isinstance(v, np.ndarray) and not v.flags["OWNDATA"]:
@@ -165,8 +163,9 @@ class ArrayEvaluator(Evaluator):
         keys = out.keys()
         for i, ind in enumerate(pop):
             d = ind.__dict__
-            for slot, val in rows:
-                d[slot] = val[i].copy()
+            for slot, val, empty in rows:
+                if not empty or d[slot].shape != (0,):   # no values (e.g. H without equality constraints)
+                    d[slot] = val[i].copy()             # are already empty: left as they are
             ind.evaluated.update(keys)
 
 
@@ -248,7 +247,11 @@ class ArchiveOnArrays:
 def _merged_order(order: np.ndarray, keep: np.ndarray, F: np.ndarray, n_kept: int) -> np.ndarray:
     """Staircase order of ``F`` = (the kept old points, in their order; then the entrants), from the old
     points' ``order`` (checked where it is used, see :func:`~hexa_sym.optim.moba.fronts.staircase_order`)."""
-    new_pos = np.cumsum(keep) - 1
-    o_keep = new_pos[order[keep[order]]]
+    o_keep = order if n_kept == len(keep) else (np.cumsum(keep) - 1)[order[keep[order]]]
     e = n_kept + np.argsort(F[n_kept:, 0], kind="stable")
-    return np.insert(o_keep, np.searchsorted(F[o_keep, 0], F[e, 0]), e)
+    at = np.searchsorted(F[o_keep, 0], F[e, 0]) + np.arange(len(e))     # the entrants' places in the merge
+    out = np.empty(len(F), dtype=o_keep.dtype)
+    old = np.ones(len(F), dtype=bool)
+    old[at] = False
+    out[at], out[old] = e, o_keep
+    return out
