@@ -333,7 +333,7 @@ class AdaptiveMOBA(ArchiveOnArrays, MOBA):
         rng = self._rng()
         nv = self.problem.n_var
         Xc = self._site_arrays(sites)[0]
-        radii = np.vstack([ind.data["ngh"] for ind in sites])
+        radii = np.array([ind.data["ngh"] for ind in sites], dtype=float).reshape(len(sites), -1)
         R = radii if self.adapt else np.broadcast_to(self.ngh0, radii.shape)
         self._site_R = radii
         rep = np.repeat(np.arange(len(sites)), counts)
@@ -345,7 +345,7 @@ class AdaptiveMOBA(ArchiveOnArrays, MOBA):
         it = self.n_iter
         ngh = list(radii[rep] * self.grow) + [self.ngh0.copy() for _ in range(len(Xs))]
         data = [{"n_gen": it, "n_iter": it, "ngh": r, "stag": 0} for r in ngh]
-        return new_population(np.vstack([Xb, Xs]), data)
+        return new_population(np.concatenate((Xb, Xs)), data)
 
     def _initialize_advance(self, infills=None, **kwargs):
         super()._initialize_advance(infills, **kwargs)
@@ -417,10 +417,10 @@ class AdaptiveMOBA(ArchiveOnArrays, MOBA):
         who = np.array(who, dtype=int)
         is_bee = who >= 0
         scouts = infills[n_bees:]
-        self.pop = Population.merge(Population.create(*successors), scouts)
+        self.pop = Population.create(*successors, *scouts)
         Fn = np.where(is_bee[:, None], Fi[np.maximum(who, 0)], Fs[np.maximum(-1 - who, 0)])
         CVn = np.where(is_bee, CVi[np.maximum(who, 0)], CVs[np.maximum(-1 - who, 0)])
-        self._pop_FCV = (self.pop, np.vstack([Fn, Fi[n_bees:]]), np.concatenate([CVn, CVi[n_bees:]]))
+        self._pop_FCV = (self.pop, np.concatenate((Fn, Fi[n_bees:])), np.concatenate((CVn, CVi[n_bees:])))
         self._sites = self._counts = self._site_idx = self._site_FCV = self._site_R = None
         logger.debug("AdaptiveMOBA iter %s: n_eval=%d, %d/%d sites succeeded, archive %d", self.n_iter,
                      self.evaluator.n_eval, n_success, len(sites), len(self.pareto_archive))

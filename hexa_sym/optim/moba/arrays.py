@@ -205,24 +205,28 @@ class ArchiveOnArrays:
         if n_old:
             Xo, Fo, Go = self._archive_arrays
             order = self.archive_order()
-            keep, new = merge_front(Fo, Fn, order)
+            keep, new = merge_front(Fo, Fn, order, trusted=True)     # archive_order() is a staircase order
         else:
             Xo, Fo, Go = X[:0], F[:0], G[:0]
             order, keep, new = None, np.zeros(0, dtype=bool), merge_front(F[:0], Fn)[1]
         kept = np.flatnonzero(keep)
-        src = np.concatenate([kept, n_old + new])
+        src = np.concatenate((kept, n_old + new))
         if self.archive_size is not None and len(src) > self.archive_size:
-            sub = prune_crowding(np.vstack([Fo[kept], Fn[new]]), self.archive_size)
+            sub = prune_crowding(np.concatenate((Fo[kept], Fn[new])), self.archive_size)
             src, order = src[sub], None
+            kept = src[src < n_old]
+            new = src[src >= n_old] - n_old
         self._archive_src = src       # positions in (old archive, new feasible members) of the new archive
-        if len(src) == n_old and len(new) == 0:
+        if len(kept) == n_old and len(new) == 0:
             return entered           # nothing entered, nothing left: the same archive
-        ent = fi[src[src >= n_old] - n_old]
-        kept = src[src < n_old]
-        self.pareto_archive = Population.merge(self.pareto_archive[kept], infills[ent])
-        Fa = np.vstack([Fo[kept], F[ent]])
-        self._archive_arrays = (np.vstack([Xo[kept], X[ent]]), Fa, np.vstack([Go[kept], G[ent]]))
-        if order is not None:
+        ent = fi[new]
+        whole = len(kept) == n_old    # nothing left: the entrants are appended
+        old = self.pareto_archive if whole else self.pareto_archive[kept]
+        self.pareto_archive = Population.merge(old, infills[ent])
+        Xa, Fa, Ga = ((np.concatenate((a, b[ent])) if whole else np.concatenate((a[kept], b[ent])))
+                      for a, b in ((Xo, X), (Fo, F), (Go, G)))
+        self._archive_arrays = (Xa, Fa, Ga)
+        if order is not None and np.isfinite(F[ent]).all():      # else merge_front took moocore's path
             self._order_cache = (Fa, _merged_order(order, keep, Fa, len(kept)))
         entered[ent] = True
         return entered

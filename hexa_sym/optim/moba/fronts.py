@@ -45,7 +45,7 @@ def staircase_order(F: np.ndarray, order: np.ndarray | None = None) -> np.ndarra
     return o
 
 
-def merge_front(F_old: np.ndarray, F_new: np.ndarray, order: np.ndarray | None = None):
+def merge_front(F_old: np.ndarray, F_new: np.ndarray, order: np.ndarray | None = None, trusted: bool = False):
     """Which points of ``vstack([F_old, F_new])`` are non-dominated (minimisation), duplicates kept once.
 
     The result is ``moocore.is_nondominated(vstack([F_old, F_new]), keep_weakly=False)`` (a point is kept if
@@ -58,7 +58,9 @@ def merge_front(F_old: np.ndarray, F_new: np.ndarray, order: np.ndarray | None =
     F_new : ndarray, shape (k, n_obj)
         New points, in any number and order.
     order : ndarray of int, optional
-        :func:`staircase_order` of ``F_old`` if the caller has it.
+        :func:`staircase_order` of ``F_old`` if the caller has it (``trusted``: known to be one; else checked).
+    trusted : bool, default False
+        Skip the check of ``order``.
 
     Returns
     -------
@@ -70,7 +72,8 @@ def merge_front(F_old: np.ndarray, F_new: np.ndarray, order: np.ndarray | None =
     n, k = len(F_old), len(F_new)
     if k == 0:
         return np.ones(n, dtype=bool), np.zeros(0, dtype=int)
-    order = staircase_order(F_old, order) if n else np.zeros(0, dtype=int)      # a given order is checked
+    if not (trusted and order is not None):
+        order = staircase_order(F_old, order) if n else np.zeros(0, dtype=int)  # a given order is checked
     if order is None or F_new.shape[1] != 2 or not np.isfinite(F_new).all():
         keep = is_nondominated(np.vstack([F_old, F_new]), keep_weakly=False)
         return keep[:n], np.flatnonzero(keep[n:])
