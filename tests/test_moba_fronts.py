@@ -95,3 +95,43 @@ def test_runner_takes_the_moba_archive_it_would_merge(monkeypatch, options):
     assert sorted(snaps, key=int) == ["700", "1001", "1299"] and len(snaps["1299"]["F"]) > 5
     for b, s in snaps.items():
         assert np.array_equal(s["X"], slow.info["snapshots"][b]["X"]) and np.array_equal(s["F"], slow.info["snapshots"][b]["F"])
+
+
+def _steps(alg, problem, n):
+    for _ in range(n):
+        infills = alg.ask()
+        alg.evaluator.eval(problem, infills, algorithm=alg)
+        alg.tell(infills=infills)
+
+
+def test_pickled_mid_run_continues_identically():
+    """The archive's staircase order travels with the archive (one pickle keeps them together)."""
+    import pickle
+    problem = problems.get("hexa-paper")
+    alg = AdaptiveMOBA(budget=3000)
+    alg.setup(problem, termination=BudgetTermination(3000), seed=4, verbose=False)
+    _steps(alg, problem, 20)
+    copy = pickle.loads(pickle.dumps(alg))
+    assert copy._order_cache[0] is copy._archive_arrays[1] and "_last" not in copy.evaluator.__dict__
+    _steps(alg, copy.problem, 15)
+    _steps(copy, copy.problem, 15)
+    for x, y in zip(alg.archive_arrays(), copy.archive_arrays()):
+        assert np.array_equal(x, y)
+    assert np.array_equal(alg._arch_stag, copy._arch_stag) and alg.evaluator.n_eval == copy.evaluator.n_eval
+
+
+def test_evaluator_hands_over_arrays_only_of_a_population_evaluated_whole():
+    from hexa_sym.optim.moba.arrays import ArrayEvaluator, member_arrays, new_population
+    problem = problems.get("hexa-paper")
+    xl, xu = problem.bounds()
+    X = xl + (xu - xl) * np.random.default_rng(0).random((6, problem.n_var))
+    ev, pop = ArrayEvaluator(), new_population(X)
+    ev.eval(problem, pop)
+    got = ev.take_arrays(pop)
+    for a, b in zip(got, member_arrays(pop)):
+        assert np.array_equal(a, b)
+    assert ev.take_arrays(pop) is None                       # handed over once
+    more = new_population(np.vstack([X[:2], X[:3]]))
+    more = type(pop).merge(pop[:2], more[2:])                # two members evaluated already
+    ev.eval(problem, more)
+    assert ev.take_arrays(more) is None and ev.n_eval == 9
