@@ -53,7 +53,7 @@ def new_population(X: np.ndarray, data=None) -> Population:
         ind = Individual.__new__(Individual)
         d = template.copy()
         d["_X"], d["evaluated"], d["data"] = x.copy(), set(), dat
-        ind.__dict__.update(d)
+        ind.__dict__ = d
         members.append(ind)
     return Population.create(*members)
 
