@@ -33,7 +33,7 @@ class RobotEntry:
         :class:`~hexa_sym.robots.hexa.options.ModelOptions`), passed on as ``model(options)``; None for a
         robot without options
     engine_model : optional ``engine_model(options) -> EngineModel``, the robot's own ε-IPOPT engine model
-        (:mod:`hexa_sym.optim.eps_ipopt.models`; the Hexa's hand-tuned one, whose numbers are those of its
+        (:mod:`hexa_sym.optim.algorithms.eps_ipopt.models`; the Hexa's hand-tuned one, whose numbers are those of its
         reference fronts); None: the contract's (``RobotEngineModel``)
     constraints : optional ``constraints() -> ConstraintSet`` (:class:`hexa_sym.indices.constraints.ConstraintSet`),
         the robot's own constraint modes; None: the contract's one set of constraints
@@ -70,7 +70,7 @@ def _hexa_options(options=None, **kwargs):
 
 
 def _hexa_engine(options):
-    from hexa_sym.optim.eps_ipopt.models import HexaEngineModel
+    from hexa_sym.optim.algorithms.eps_ipopt.models import HexaEngineModel
     return HexaEngineModel(options)
 
 

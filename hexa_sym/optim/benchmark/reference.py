@@ -1,0 +1,370 @@
+"""Reference Pareto fronts of the named problems: dense ε-constraint sweeps, computed once and cached.
+
+:func:`reference_front` runs :func:`hexa_sym.optim.algorithms.eps_ipopt.eps_constraint_front` with settings made for
+a reference (both sweep directions, a few hundred warm-started levels, lexicographic end points, a
+smoothing continuation down to κ = 1e-7, every point re-evaluated exactly and dominated points dropped),
+and keeps the result in the hexa_sym cache directory (:func:`hexa_sym.compiled.compile.cache_dir`), under a key
+that hashes everything that determines it: the problem (mode, grid poses and weights, limits, model
+options), the sweep settings, the package version and a digest of the package's sources (Python and C).
+A second call with the same settings loads the file; any change computes a new one. Files are written
+atomically, so concurrent processes never read a half-written front.
+
+Every problem of the suite has one: the Hexa's through its hand-tuned engine model, the Gough–Stewart
+platform's through the engine model built from its robot contract
+(:mod:`hexa_sym.optim.algorithms.eps_ipopt.models`), with settings of its own (:data:`PROBLEM_SETTINGS`).
+``executor=`` (a dask.distributed Client) runs the two sweep directions as Dask tasks; the front is the
+same as the local run's (and so is its cache key).
+
+It is the baseline of IGD+ in comparisons: the result is an :class:`~hexa_sym.optim.runs.result.OptimizeResult`
+with ``F`` (n, 2) = [η_J, η_M], ``X`` (n, n_var) and ``info``.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import platform
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from hexa_sym.compiled.compile import cache_dir
+from hexa_sym.robots.hexa.constraints import ConstraintLimits
+from hexa_sym.errors import InvalidOptionError
+from hexa_sym.robots.hexa.options import as_options
+from hexa_sym.serialize import atomic_write_text, csv_text, jsonable, package_versions
+from hexa_sym.workspace import make_grid
+from hexa_sym.problems import PROBLEMS as SUITE
+from hexa_sym.optim.algorithms.eps_ipopt import eps_constraint_front, nondominated
+from hexa_sym.optim.runs.result import OptimizeResult
+
+__all__ = ["reference_front", "write_reference", "PROBLEMS", "REFERENCE_SETTINGS", "PROBLEM_SETTINGS",
+           "front_csv_columns", "reference_key", "source_digest"]
+
+log = logging.getLogger(__name__)
+
+#: Problems of :mod:`hexa_sym.problems` without a reference front, and why.
+NO_REFERENCE: dict[str, str] = {
+    "gough-stewart-6d": "its eps-constraint sweep is too slow for a reference: the 6-D grid has 711 poses after "
+                        "the mirror fold (the paper grid 18), so one NLP evaluation takes about 0.2 s instead "
+                        "of 3 ms and the ~6,700 evaluations of the gough-stewart reference would take about "
+                        "20 minutes on 2 cores (docs/optimisers/eps-constraint.md); compare scores against the "
+                        "union of the compared runs instead",
+}
+
+#: The problems with a reference front (robot, constraint mode and workspace grid of each).
+PROBLEMS: dict[str, dict[str, Any]] = {
+    name: {"robot": s.robot, "mode": s.mode, "grid": s.grid} for name, s in SUITE.items()
+    if name not in NO_REFERENCE}
+
+#: Settings of the reference sweeps (any keyword argument of ``eps_constraint_front``).
+REFERENCE_SETTINGS: dict[str, Any] = {
+    "n_levels": 120,
+    "sweep": "both",
+    "smoothing": (1e-3, 1e-5),
+    "retries": 2,
+    "n_starts": 64,
+    "n_extreme_starts": 3,
+    "lex_weights": (1e-3, 1e-5, 1e-7),
+}
+
+#: Overrides of :data:`REFERENCE_SETTINGS` per problem (docs/optimisers/eps-constraint.md). The
+#: Gough–Stewart front is short (η_J varies by 2e-5 along it): 40 levels per sweep and the densification
+#: give a dense front; it lies on the 45° joint-angle limits, where the default row margin of 1e-6 would
+#: cost 7 % of the η_J range, so the rows get a margin of 1e-9 and IPOPT a constraint tolerance of 1e-11
+#: (below the margin, so that the exact check never sees a violated row).
+PROBLEM_SETTINGS: dict[str, dict[str, Any]] = {
+    "gough-stewart": {"n_levels": 40, "constraint_margin": 1e-9, "ipopt_options": {"constr_viol_tol": 1e-11}},
+}
+
+#: Designs interpolated between neighbouring front points (and evaluated exactly) per gap.
+DENSIFY = 19
+
+#: Grids above this many poses make a reference front slow to compute (the paper grid's 27 take about a minute);
+#: computing one then warns, since it may start unasked inside ``compare``.
+SLOW_REFERENCE_POSES = 200
+
+#: Version of the cache file layout (part of the key).
+CACHE_FORMAT = 1
+
+_CACHE_SUBDIR = "reference"
+
+
+def source_digest() -> str:
+    """SHA-256 of the package's Python sources and C sources (the model version of the cache key)."""
+    from hexa_sym.compiled.codegen import csrc_dir
+    h = hashlib.sha256()
+    root = Path(__file__).resolve().parent.parent
+    files = sorted(root.rglob("*.py"))
+    try:
+        files += sorted(p for p in csrc_dir().iterdir() if p.suffix in (".c", ".h"))
+    except FileNotFoundError:       # pragma: no cover - the evaluator cannot work without them anyway
+        pass
+    for p in files:
+        h.update(p.name.encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+def _problem(problem: str) -> dict[str, Any]:
+    if problem in NO_REFERENCE:
+        raise InvalidOptionError(f"no reference front for problem {problem!r}: {NO_REFERENCE[problem]}")
+    if problem not in PROBLEMS:
+        raise InvalidOptionError(f"unknown problem {problem!r}; choose one of {', '.join(PROBLEMS)}")
+    return PROBLEMS[problem]
+
+
+def front_csv_columns(problem: str) -> tuple[str, ...]:
+    """Columns of ``front.csv`` of a problem: eta_J, eta_M, then its robot's design variables."""
+    from hexa_sym.robots import get_robot
+    model = get_robot(_problem(problem)["robot"]).model()
+    return ("eta_J", "eta_M") + tuple(v.name for v in model.variables)
+
+
+def _exact_problem(spec: dict, options, limits, backend: str):
+    """The exact evaluator of a problem: HexaProblem, or the contract robot's RobotProblem."""
+    from hexa_sym.problems.robot_problem import RobotProblem
+    return RobotProblem(spec["robot"], grid=spec["grid"], backend=backend, mode=spec["mode"], limits=limits,
+                        options=options)
+
+
+def _description(problem: str, g, settings: dict, options, limits: ConstraintLimits | None, backend: str) -> dict:
+    from hexa_sym import __version__
+    spec = _problem(problem)
+    grid_digest = hashlib.sha256(np.ascontiguousarray(g.poses).tobytes()
+                                 + np.ascontiguousarray(g.weights).tobytes()).hexdigest()
+    return {"format": CACHE_FORMAT, "problem": problem, "robot": spec["robot"], "mode": spec["mode"],
+            "grid": g.name, "grid_digest": grid_digest, "model_options": as_options(options).key(),
+            "limits": None if limits is None else asdict(limits), "backend": backend,
+            "settings": jsonable(settings), "version": __version__, "source_digest": source_digest()}
+
+
+def reference_key(description: dict) -> str:
+    """SHA-256 of the canonical JSON of a reference front's description."""
+    return hashlib.sha256(json.dumps(description, sort_keys=True).encode()).hexdigest()
+
+
+def reference_front(problem: str = "hexa-paper", *, options=None, limits: ConstraintLimits | None = None,
+                    backend: str = "compiled", cache: bool = True, refresh: bool = False,
+                    progress: Callable[[dict], Any] | None = None, workers: int = 2, executor=None,
+                    **settings) -> OptimizeResult:
+    """The reference Pareto front of a named problem, from the cache or computed (and then cached).
+
+    Parameters
+    ----------
+    problem : str
+        A name of :data:`PROBLEMS`: "hexa-paper" (the paper's constraint mode on the paper grid, 3³
+        nodes), "hexa-realistic" (the realistic mode, :mod:`hexa_sym.indices.constraints`, same grid),
+        "gough-stewart" (the Gough–Stewart platform on the same task), and "hexa-6d" where the 6-D grid
+        exists. "gough-stewart-6d" has none (:data:`NO_REFERENCE` says why).
+    options : model options (dict or ModelOptions), optional
+        The Hexa's model options.
+    limits : ConstraintLimits, optional
+        The Hexa's limits (an error for another robot, whose floors are its model's).
+    backend : {"compiled", "casadi"}
+        Evaluator of the exact re-evaluation and of the NLP model functions.
+    cache : bool
+        Load from / store in the cache directory (default True).
+    refresh : bool
+        Recompute even if a cached front exists (and replace it).
+    progress : callable, optional
+        Called with each solve's record while computing.
+    workers : int
+        Processes for the two sweep directions (2 by default; the result does not depend on it).
+    executor : distributed.Client, optional
+        Run the two sweep directions as Dask tasks on its workers instead (the same result).
+    **settings
+        Overrides of :data:`REFERENCE_SETTINGS` and :data:`PROBLEM_SETTINGS` (any keyword argument of
+        :func:`~hexa_sym.optim.algorithms.eps_ipopt.eps_constraint_front` except grid, mode, options, limits,
+        backend, progress, budget, workers, robot and executor) and ``densify`` (designs interpolated per gap between
+        neighbouring solved points, default :data:`DENSIFY`); they are part of the cache key.
+
+    Returns
+    -------
+    OptimizeResult
+        ``algo="reference"``; ``X`` (n, n_var) designs (the robot's variables, e.g. [r_B, r_P,
+        theta_P_deg, l1, l2] for the Hexa), ``F`` (n, 2) [η_J, η_M] re-evaluated exactly, mutually
+        non-dominated, sorted by decreasing η_M; ``G`` the exact constraint values; ``n_evals`` and
+        ``wall_time`` of the computation (also when loaded). ``info``: problem, settings, key, cache_file,
+        cached (whether it was loaded), load_time, counts (n_fun_evals, n_jac_evals, n_exact_evals,
+        n_solves, n_failed), end_points, dask (whether the sweeps ran as Dask tasks), machine and versions.
+
+    Raises
+    ------
+    InvalidOptionError
+        An unknown problem name (ValueError), a problem without a reference front (the message says why),
+        limits= or options= for another robot than the Hexa, or a setting that the sweep rejects.
+    """
+    spec = _problem(problem)
+    bad = sorted(set(settings) & {"grid", "mode", "options", "limits", "backend", "progress", "budget", "workers",
+                                  "robot", "executor"})
+    if bad:
+        raise InvalidOptionError(f"reference_front sets {', '.join(bad)} itself; pass a problem name, "
+                                 f"options=, limits=, backend= or executor= instead")
+    full = {**REFERENCE_SETTINGS, **PROBLEM_SETTINGS.get(problem, {}), "densify": DENSIFY, **settings}
+    from hexa_sym.robots import get_robot
+    hexa = get_robot(spec["robot"]).constraints is not None     # a robot with constraint limits of its own
+    if not hexa and limits is not None:
+        raise InvalidOptionError(f"limits= are the Hexa's; problem {problem!r} takes its floors from its robot")
+    lim = (limits or ConstraintLimits()) if hexa else None
+    grid = make_grid(spec["grid"])
+    desc = _description(problem, grid, full, options, lim, backend)
+    key = reference_key(desc)
+    path = cache_dir() / _CACHE_SUBDIR / f"{problem}-{key[:24]}.json"
+    if cache and not refresh:
+        res = _load(path, key)
+        if res is not None:
+            return res
+    n_poses = len(grid.poses)
+    (log.warning if n_poses > SLOW_REFERENCE_POSES else log.info)(
+        "reference front of %s not cached: computing it (%d grid poses per evaluation%s); it is cached afterwards",
+        problem, n_poses, "; this takes tens of minutes on 2 cores" if n_poses > SLOW_REFERENCE_POSES else "")
+    t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
+    sweep_settings = {k: v for k, v in full.items() if k != "densify"}
+    raw = eps_constraint_front(grid=spec["grid"], mode=spec["mode"], options=options, limits=lim,
+                               backend=backend, progress=progress, workers=workers, robot=spec["robot"],
+                               executor=executor, **sweep_settings)
+    exact = _exact_problem(spec, options, lim, backend)
+    X, F, G, n_dense, n_interp = densify(exact, raw.X, raw.F, int(full["densify"]))
+    wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0 + _children_cpu() - k0
+    pts = raw.info["points"]
+    info = {"problem": problem, "description": desc, "key": key, "settings": jsonable(full),
+            "n_fun_evals": raw.info["n_fun_evals"], "n_jac_evals": raw.info["n_jac_evals"],
+            "n_exact_evals": raw.info["n_exact_evals"], "n_densify_evals": n_dense, "n_solves": len(pts),
+            "n_failed": raw.info["n_failed"], "n_solved_points": len(raw.F),
+            "n_interpolated_points": n_interp,
+            "sweep_time": raw.wall_time, "cpu_time": cpu, "workers": int(workers),
+            "dask": executor is not None, "end_points": raw.info["end_points"],
+            "statuses": _count(raw.info["statuses"]),
+            "constraint_names": list(raw.info["constraint_names"]), "engine_backend": raw.info["engine_backend"],
+            "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
+                        "python": platform.python_version()}, "versions": package_versions(),
+            "computed_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    res = OptimizeResult(X, F, G, raw.n_evals + n_dense, wall, "reference", None, [], info).sorted()
+    log.info("reference front %s: %d points, %d solves, %d evaluations, %.1f s", problem, len(res.F), len(pts),
+             res.n_evals, wall)
+    if cache:
+        doc = {"key": key, "X": res.X, "F": res.F, "G": res.G, "n_evals": res.n_evals, "wall_time": wall,
+               "info": info}
+        atomic_write_text(path, json.dumps(jsonable(doc)))
+        log.info("reference front cached in %s", path)
+    res.info.update(cached=False, cache_file=str(path) if cache else None, load_time=None)
+    return res
+
+
+def densify(problem, X: np.ndarray, F: np.ndarray, k: int):
+    """Add k designs interpolated linearly between each pair of neighbouring front points, evaluated exactly.
+
+    Parameters
+    ----------
+    problem : HexaProblem or RobotProblem
+        The exact evaluator (``evaluate_designs``).
+    X, F : ndarray (n, n_var), (n, 2)
+        A front (exactly evaluated solutions), any order.
+    k : int
+        Designs per gap (0: none).
+
+    Returns
+    -------
+    X, F, G : ndarray
+        The feasible, mutually non-dominated union (the solved points re-evaluated too).
+    n_evaluated : int
+        Designs evaluated.
+    n_interpolated : int
+        Interpolated designs in the result.
+    """
+    order = np.argsort(-F[:, 1], kind="stable")
+    X, F = X[order], F[order]
+    parts = [X]
+    if k > 0 and len(X) > 1:
+        t = np.arange(1, k + 1) / (k + 1)
+        parts.append((X[:-1, None, :] * (1 - t)[None, :, None]
+                      + X[1:, None, :] * t[None, :, None]).reshape(-1, X.shape[1]))
+    Xa = np.vstack(parts)
+    Fm, G, _ = problem.evaluate_designs(Xa)
+    n_new = len(Xa) - len(X)
+    feas = (G <= 0).all(axis=1)
+    solved = (np.arange(len(Xa)) < len(X))[feas]
+    Xa, Fa, G = Xa[feas], -Fm[feas], G[feas]
+    keep = nondominated(Fa)
+    return Xa[keep], Fa[keep], G[keep], int(n_new + len(X)), int((~solved[keep]).sum())
+
+
+def _children_cpu() -> float:
+    """CPU seconds of finished child processes (the forked sweep workers)."""
+    try:
+        import resource
+    except ImportError:          # pragma: no cover - not POSIX: no forked workers either
+        return 0.0
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _count(statuses) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for s in statuses:
+        out[s] = out.get(s, 0) + 1
+    return out
+
+
+def _load(path: Path, key: str) -> OptimizeResult | None:
+    t0 = time.perf_counter()
+    try:
+        doc = json.loads(path.read_text())
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError) as exc:
+        log.warning("reference front cache %s unreadable (%s); recomputing", path, exc)
+        return None
+    if not isinstance(doc, dict) or doc.get("key") != key:
+        log.warning("reference front cache %s has another key; recomputing", path)
+        return None
+    try:
+        res = _cached_result(doc)
+    except (KeyError, TypeError, ValueError) as exc:
+        log.warning("reference front cache %s is damaged (%s: %s); recomputing", path, type(exc).__name__, exc)
+        return None
+    res.info.update(cached=True, cache_file=str(path), load_time=time.perf_counter() - t0)
+    log.info("reference front %s loaded from %s", res.info.get("problem"), path)
+    return res
+
+
+def _cached_result(doc: dict) -> OptimizeResult:
+    """The front of a cache document, checked: X (n, n_var), F (n, 2) finite, G (n, k) or None, counts."""
+    X, F = np.array(doc["X"], float), np.array(doc["F"], float)
+    G = None if doc.get("G") is None else np.array(doc["G"], float)
+    info = doc["info"]
+    n_var = len(front_csv_columns(info["problem"])) - 2
+    if F.ndim != 2 or F.shape[1:] != (2,) or len(F) == 0 or not np.isfinite(F).all():
+        raise ValueError(f"F has shape {F.shape} (expected (n, 2), finite, n >= 1)")
+    if X.shape != (len(F), n_var):
+        raise ValueError(f"X has shape {X.shape} (expected {(len(F), n_var)})")
+    if G is not None and (G.ndim != 2 or len(G) != len(F)):
+        raise ValueError(f"G has shape {G.shape} (expected ({len(F)}, k))")
+    return OptimizeResult(X, F, G, int(doc["n_evals"]), float(doc["wall_time"]), "reference", None, [], info)
+
+
+def write_reference(res: OptimizeResult, out) -> list[Path]:
+    """Write ``front.csv`` (:func:`front_csv_columns`: eta_J, eta_M, the design variables) and
+    ``reference.json`` (settings, counts, timing).
+
+    Returns the paths written.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path, json_path = out / "front.csv", out / "reference.json"
+    rows = [list(f) + list(x) for f, x in zip(res.F, res.X)]
+    info = dict(res.info)
+    atomic_write_text(csv_path, csv_text(front_csv_columns(info.get("problem")), rows))
+    summary = {"problem": info.get("problem"), "n_points": len(res.F), "n_evals": res.n_evals,
+               "wall_time": res.wall_time, "cached": info.get("cached"), "load_time": info.get("load_time"),
+               "cache_file": info.get("cache_file"), "key": info.get("key"),
+               **{k: info.get(k) for k in ("settings", "n_fun_evals", "n_jac_evals", "n_exact_evals", "n_solves",
+                                           "n_failed", "end_points", "statuses", "engine_backend", "machine",
+                                           "versions", "computed_at", "description")}}
+    atomic_write_text(json_path, json.dumps(jsonable(summary), indent=2) + "\n")
+    return [csv_path, json_path]
