@@ -4,6 +4,9 @@ import tempfile
 import numpy as np
 import pytest
 
+# a checkpoint every generation (the default is one every CHECKPOINT_SECONDS): the crash-and-resume tests
+# stop runs at chosen generations; tests/optim/test_checkpoint_interval.py checks the default
+os.environ.setdefault("HEXA_SYM_CHECKPOINT_SECONDS", "0")
 # checkpoints are signed with a per-user key: the tests (and the CLI processes they start) use their own
 os.environ.setdefault("HEXA_SYM_KEY_FILE", os.path.join(tempfile.mkdtemp(prefix="hexa_sym_test_key_"),
                                                         "checkpoint.key"))

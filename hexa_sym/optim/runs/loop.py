@@ -7,6 +7,8 @@ every design evaluated, the ask/tell loop with its checkpoints, and the ε-const
 from __future__ import annotations
 
 import logging
+import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -32,6 +34,33 @@ __all__ = ["BudgetTermination", "make_run_algorithm", "design_problem", "run_pym
 log = logging.getLogger("hexa_sym.optim.runs.runner")
 
 HISTORY_COLUMNS = ("gen", "n_evals", "n_front", "hypervolume", "best_eta_J", "best_eta_M", "elapsed")
+
+#: Seconds between two checkpoints of a running optimisation (``HEXA_SYM_CHECKPOINT_SECONDS`` overrides it;
+#: 0 saves every generation). Pickling a large archive costs tens of milliseconds, so a checkpoint every
+#: generation made a 20,000-evaluation moba run about ten times slower; a killed run now loses at most
+#: this much work, and resumes to the same front. The finished run is always saved.
+CHECKPOINT_SECONDS = 2.0
+
+
+def checkpoint_interval() -> float:
+    """Seconds between checkpoints: ``$HEXA_SYM_CHECKPOINT_SECONDS``, else :data:`CHECKPOINT_SECONDS`.
+
+    Raises
+    ------
+    InvalidOptionError
+        the variable is not a finite number of seconds >= 0.
+    """
+    text = os.environ.get("HEXA_SYM_CHECKPOINT_SECONDS")
+    if text is None or not text.strip():
+        return CHECKPOINT_SECONDS
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value >= 0):
+        raise InvalidOptionError(f"HEXA_SYM_CHECKPOINT_SECONDS must be a number of seconds >= 0, got {text!r}; "
+                                 f"give e.g. 2 (0 saves every generation) or unset it for {CHECKPOINT_SECONDS:g}")
+    return value
 
 
 def write_history(run_dir: Path, history: list[dict], fsync: bool = False) -> None:
@@ -158,6 +187,8 @@ def run_pymoo(cfg: RunConfig, state: RunState, run_dir: Path | None, progress: b
     design_problem(alg.problem).n_threads = int(n_threads)   # threads do not change results; may differ on resume
     ref = np.asarray(getattr(design_problem(alg.problem), "ref_point", REF_POINT), float)
     t_start = time.perf_counter() - state.elapsed
+    interval = checkpoint_interval() if run_dir is not None else math.inf
+    last_save, unsaved = time.perf_counter(), False
     bar = tqdm(total=budget, initial=int(alg.evaluator.n_eval), unit="eval", file=sys.stderr,
                disable=not progress, desc=f"{algo} seed {cfg.seed}", dynamic_ncols=True, leave=True)
     try:
@@ -183,9 +214,11 @@ def run_pymoo(cfg: RunConfig, state: RunState, run_dir: Path | None, progress: b
             rec = front_history_record(-F, n1, len(state.history) + 1, elapsed, ref)
             state.history.append(rec)
             state.elapsed = elapsed
-            if run_dir is not None:
+            unsaved = run_dir is not None
+            if unsaved and time.perf_counter() - last_save >= interval:
                 save_checkpoint(run_dir, state.to_dict())
                 write_history(run_dir, state.history)
+                last_save, unsaved = time.perf_counter(), False
             bar.update(n1 - n0)
             bar.set_postfix(front=rec["n_front"], eta_J=f"{rec['best_eta_J']:.4f}",
                             eta_M=f"{rec['best_eta_M']:.4f}", refresh=False)
@@ -193,6 +226,9 @@ def run_pymoo(cfg: RunConfig, state: RunState, run_dir: Path | None, progress: b
                      rec["n_front"], rec["hypervolume"])
     finally:
         bar.close()
+    if unsaved:                                            # the generations since the last checkpoint
+        save_checkpoint(run_dir, state.to_dict())
+        write_history(run_dir, state.history)
     X, F, G = _current_front(algo, opts, alg, state.archive)
     n_evals = _check_count(algo, alg, budget)
     stop = "budget" if n_evals >= budget else "no new offspring"
