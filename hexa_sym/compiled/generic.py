@@ -342,8 +342,9 @@ class RobotEvaluator:
 
         Returns
         -------
-        (glob (n, 6 + k) of :func:`global_fields`, valid (n,) bool, F (n, 2), G (n, 5 + k)), or None without a
-        compiled library.
+        tuple or None
+            (glob (n, 6 + k) of :func:`global_fields`, valid (n,) bool, F (n, 2), G (n, 5 + k)), or None without a
+            compiled library.
         """
         call = self.problem_call(poses, weights, consts, fold)
         if call is None:
