@@ -35,12 +35,15 @@ def _binary(*names: str) -> str | None:
 
 
 def chromium_binaries() -> tuple[str, str]:
-    """(chromium, chromedriver) paths; fails the test (not skips) when either is missing, since CI installs both."""
+    """(chromium, chromedriver) paths. When either is missing the page tests fail in CI (``$CI`` set:
+    ``.ci/run`` installs both, so a missing browser there is a broken set-up) and are skipped elsewhere,
+    with the packages to install named."""
     browser = _binary("chromium", "chromium-browser", "/usr/bin/chromium")
     driver = _binary("chromedriver", "/usr/bin/chromedriver")
     if browser is None or driver is None:
-        pytest.fail("headless Chromium is needed for the page tests: install the Debian packages chromium and "
-                    "chromium-driver (.ci/run does)")
+        why = ("headless Chromium is needed for the page tests: install the Debian packages chromium and "
+               "chromium-driver (.ci/run does)")
+        (pytest.fail if os.environ.get("CI") else pytest.skip)(why)
     return browser, driver
 
 
