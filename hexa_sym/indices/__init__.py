@@ -264,20 +264,20 @@ def local_indices(design, poses, *, options=None, backend: str = "compiled", rob
     return LocalIndices(robot=entry.name, **out)
 
 
-def evaluate_global(entry, designs, grid="paper", *, options=None, backend: str = "compiled", n_threads: int = 1,
+def evaluate_global(entry, designs, grid=None, *, options=None, backend: str = "compiled", n_threads: int = 1,
                     fold: bool = True, **option_kwargs):
     """(model, X (n, n_vars), P (n, n_params), GlobalIndices) of designs of a registry entry over a grid."""
     n_threads = check_n_threads(n_threads)
     model = entry_model(entry, options, **option_kwargs)
     P, valid = design_rows(designs, model, entry)
     X = design_array(designs, entry, len(model.variables))
-    g = make_grid(grid)
+    g = make_grid(model.task_grid if grid is None else grid)
     res = evaluator(entry, model, backend).global_quantities(P, model.model_poses(g.poses), g.weights,
                                                              n_threads=n_threads, fold=fold)
     return model, X, P, GlobalIndices(**res, valid=valid, grid=g.name, robot=entry.name)
 
 
-def global_indices(designs, grid="paper", *, options=None, backend: str = "compiled", n_threads: int = 1,
+def global_indices(designs, grid=None, *, options=None, backend: str = "compiled", n_threads: int = 1,
                    robot: str | None = None, **option_kwargs) -> GlobalIndices:
     """Global indices η_J, η_M (weighted means over a workspace grid) of n designs in one call.
 
@@ -287,8 +287,10 @@ def global_indices(designs, grid="paper", *, options=None, backend: str = "compi
         (the Hexa: (n, 5) [r_B, r_P, theta_P_deg, l1, l2]; the Gough–Stewart platform: (n, 6) [r_B, r_P,
         theta_B_deg, theta_P_deg, l_min, l_max]). An invalid array row gives NaN for that row
         (``valid`` False), not an exception.
-    grid : "paper" (3×3×3 nodes, default), int n (n³ nodes), "cells:n", "gauss:n", or a Grid
-        Any spec :func:`hexa_sym.workspace.make_grid` accepts (also 6-D grids with orientations).
+    grid : "paper" (3×3×3 nodes), int n (n³ nodes), "cells:n", "gauss:n", or a Grid
+        Any spec :func:`hexa_sym.workspace.make_grid` accepts (also 6-D grids with orientations). Default:
+        the robot's task grid (``model.task_grid``: "paper" for the Hexa and the Gough–Stewart platform,
+        the paper grid moved below the base, "paper@z=-0.3", for the Delta).
     options, **option_kwargs
         The robot's model options, if it has any (the Hexa's ModelOptions: branch, arm_planes,
         inertia_frame), as an options object, a dict or keyword arguments.

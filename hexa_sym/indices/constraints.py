@@ -161,7 +161,7 @@ def constraint_set(entry):
     return entry.constraints() if entry.constraints is not None else ContractConstraints()
 
 
-def constraint_values(designs, grid="paper", *, mode="paper", limits=None, options=None,
+def constraint_values(designs, grid=None, *, mode="paper", limits=None, options=None,
                       backend: str = "compiled", n_threads: int = 1, robot: str | None = None) -> ConstraintValues:
     """Constraint values of n designs of a robot over a grid (see the module docstring).
 
@@ -169,7 +169,8 @@ def constraint_values(designs, grid="paper", *, mode="paper", limits=None, optio
     ----------
     designs : a design object, a list of them, or array_like (n, k) of ``robot``'s variables
         (the Hexa: (n, 5) [r_B, r_P, theta_P_deg, l1, l2])
-    grid : workspace grid specification (see :func:`hexa_sym.make_grid`)
+    grid : workspace grid specification (see :func:`hexa_sym.make_grid`); default the robot's task grid
+        (``model.task_grid``, "paper" but for a robot whose task lies elsewhere, such as the Delta)
     mode : str
         A constraint mode of the robot's constraint set (the Hexa: "paper" or "realistic"); a robot with
         the contract's one set takes only "paper".
