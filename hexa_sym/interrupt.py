@@ -102,5 +102,19 @@ def check() -> None:
 
 
 def ignore_in_worker() -> None:
-    """Initializer of a forked worker: ignore SIGINT (the parent gets it too, and stops the workers)."""
+    """Initializer of a forked worker: ignore SIGINT (the parent gets it too, and stops the workers), then
+    take back the signals :func:`forking` blocked, so a Ctrl-C that came before this ran is never seen."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+@contextlib.contextmanager
+def forking():
+    """Block SIGINT while worker processes are forked: a worker is born with it blocked (and pending ones
+    are not inherited) until :func:`ignore_in_worker` ignores it, so a Ctrl-C in the fork's first
+    instants cannot kill a worker with a half-printed traceback; the parent gets it when the block ends."""
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})

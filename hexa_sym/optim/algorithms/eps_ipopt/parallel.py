@@ -33,11 +33,16 @@ def run_forked(sweep, jobs) -> None:
     import multiprocessing as mp
     global _FORKED
     _FORKED = sweep
+    pool = None
     try:
-        # the workers ignore Ctrl-C: the parent gets it (here, in map) and the pool's exit terminates them
-        with mp.get_context("fork").Pool(len(jobs), initializer=interrupt.ignore_in_worker) as pool:
-            outs = pool.map(_forked_sweep, jobs)
+        # the workers ignore Ctrl-C: the parent gets it (here, in map) and terminates them below
+        with interrupt.forking():                 # the workers start with Ctrl-C blocked, then ignore it
+            pool = mp.get_context("fork").Pool(len(jobs), initializer=interrupt.ignore_in_worker)
+        outs = pool.map(_forked_sweep, jobs)
     finally:
+        if pool is not None:                      # also when a Ctrl-C arrived as the block ended
+            pool.terminate()
+            pool.join()
         _FORKED = None
     merge(sweep, outs)
 
