@@ -35,16 +35,14 @@ stretching straight); and the index floors.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
-from hexa_sym.errors import InvalidDesignError
 from hexa_sym.robots.base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel, Symmetry
-from hexa_sym.robots.gough_stewart.model import _check_number
-from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS,
-                                         parse_assignments)
+from hexa_sym.robots.designs import ContractDesign
+from hexa_sym.robots.hexa.design import ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS
 
 #: Leg angles φ_i [rad].
 LEG_ANGLES = (0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0)
@@ -251,7 +249,7 @@ DELTA = DeltaModel()
 
 
 @dataclass(frozen=True)
-class Delta:
+class Delta(ContractDesign):
     """One Delta robot (see :mod:`hexa_sym.robots.delta.model` for the model).
 
     Parameters
@@ -287,45 +285,4 @@ class Delta:
     platform_thickness: float = PAPER_PLATFORM_THICKNESS
 
     model = DELTA
-
-    def __post_init__(self) -> None:
-        for par in DELTA.parameters:
-            object.__setattr__(self, par.name, _check_number(par.name, par.unit, getattr(self, par.name)))
-        DELTA.check_params(self.params())
-
-    def as_array(self) -> np.ndarray:
-        """The four design variables (r_B, r_P, l_A, l_B) in metres, shape (4,)."""
-        return np.array([getattr(self, v.name) for v in DELTA.variables])
-
-    def mass_properties(self) -> dict:
-        return {m.name: getattr(self, m.name) for m in DELTA.mass}
-
-    def params(self) -> np.ndarray:
-        """Model parameter vector [r_B, r_P, l_A, l_B, density, link_radius, platform_thickness], (7,)."""
-        return DELTA.params(self.as_array(), **self.mass_properties())[0]
-
-    @classmethod
-    def from_array(cls, x, **mass) -> "Delta":
-        """From the four design variables (r_B, r_P, l_A, l_B) in metres and optional mass properties by name."""
-        x = list(np.asarray(x, float).ravel()) if not isinstance(x, (list, tuple)) else list(x)
-        if len(x) != len(DELTA.variables):
-            raise InvalidDesignError(f"a Delta design array needs 4 values [r_B, r_P, l_A, l_B], got {len(x)}")
-        return cls(*x, **mass)
-
-    @classmethod
-    def from_mapping(cls, values) -> "Delta":
-        """From a mapping of parameter names (r_B, r_P, l_A, l_B, optionally the mass properties)."""
-        known = {f.name for f in fields(cls)}
-        unknown = [k for k in values if k not in known]
-        if unknown:
-            raise InvalidDesignError(f"unknown Delta design parameter {unknown[0]!r}; expected r_B, r_P, l_A, l_B "
-                                     f"(and optionally density, link_radius, platform_thickness)")
-        missing = [v.name for v in DELTA.variables if v.name not in values]
-        if missing:
-            raise InvalidDesignError("missing Delta design parameter(s): " + ", ".join(missing))
-        return cls(**dict(values))
-
-    @classmethod
-    def parse(cls, text: str) -> "Delta":
-        """Parse ``"r_B=0.2,r_P=0.05,l_A=0.2,l_B=0.45"`` (metres)."""
-        return cls.from_mapping(parse_assignments(text))
+    label = "Delta"

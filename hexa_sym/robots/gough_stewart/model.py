@@ -63,16 +63,15 @@ r_P <= 0.15 m, the Hexa's platform radii, the best min 1/k_M is 0.027). Hence
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
-from hexa_sym.robots.hexa.design import ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS, parse_assignments
-from hexa_sym.errors import InvalidDesignError
-from hexa_sym.validators import as_finite_float
+from hexa_sym.robots.hexa.design import ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS
 from hexa_sym.robots.hexa.model import joint_angle_pattern
 from hexa_sym.robots.base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel
+from hexa_sym.robots.designs import ContractDesign
 from hexa_sym.robots.segments import segment_distance_sx
 
 THIRD = 2.0 * math.pi / 3.0
@@ -273,15 +272,8 @@ class GoughStewartModel(RobotModel):
 GOUGH_STEWART = GoughStewartModel()
 
 
-def _check_number(name: str, unit: str, value) -> float:
-    msg = {"boolean": lambda v: f"{name} must be a number in {unit}, got the boolean {v!r}",
-           "number": lambda v: f"{name} must be a number in {unit}, got {v!r}",
-           "finite": lambda v: f"{name} must be finite (in {unit}), got {v}"}
-    return as_finite_float(value, lambda kind, v: InvalidDesignError(msg[kind](v)))
-
-
 @dataclass(frozen=True)
-class GoughStewart:
+class GoughStewart(ContractDesign):
     """One 6-UPS Gough–Stewart platform (see :mod:`hexa_sym.robots.gough_stewart.model` for the model).
 
     Parameters
@@ -317,50 +309,4 @@ class GoughStewart:
     platform_thickness: float = PAPER_PLATFORM_THICKNESS
 
     model = GOUGH_STEWART
-
-    def __post_init__(self) -> None:
-        for par in GOUGH_STEWART.parameters:
-            object.__setattr__(self, par.name, _check_number(par.name, par.unit, getattr(self, par.name)))
-        GOUGH_STEWART.check_params(self.params())
-
-    def as_array(self) -> np.ndarray:
-        """The six design variables [r_B, r_P, theta_B_deg, theta_P_deg, l_min, l_max], (6,)."""
-        return np.array([getattr(self, v.name) for v in GOUGH_STEWART.variables])
-
-    def mass_properties(self) -> dict:
-        return {m.name: getattr(self, m.name) for m in GOUGH_STEWART.mass}
-
-    def params(self) -> np.ndarray:
-        """Model parameter vector (angles in rad), (9,)."""
-        return GOUGH_STEWART.params(self.as_array(), **self.mass_properties())[0]
-
-    @classmethod
-    def from_array(cls, x, **mass) -> "GoughStewart":
-        x = list(np.asarray(x, float).ravel()) if not isinstance(x, (list, tuple)) else list(x)
-        if len(x) != len(GOUGH_STEWART.variables):
-            raise InvalidDesignError(
-                f"a Gough-Stewart design array needs 6 values [r_B, r_P, theta_B_deg, theta_P_deg, "
-                f"l_min, l_max], got {len(x)}")
-        return cls(*x, **mass)
-
-    @classmethod
-    def from_mapping(cls, values) -> "GoughStewart":
-        """From names (``theta_B``/``theta_P`` are accepted for the ``_deg`` fields, in degrees)."""
-        known = {f.name for f in fields(cls)}
-        kwargs = {}
-        for key, val in values.items():
-            name = key if key in known else (key + "_deg" if key + "_deg" in known else None)
-            if name is None:
-                raise InvalidDesignError(
-                    f"unknown Gough-Stewart design parameter {key!r}; expected r_B, r_P, theta_B, theta_P, "
-                    f"l_min, l_max (and optionally density, link_radius, platform_thickness)")
-            kwargs[name] = val
-        missing = [v.name.replace("_deg", "") for v in GOUGH_STEWART.variables if v.name not in kwargs]
-        if missing:
-            raise InvalidDesignError("missing Gough-Stewart design parameter(s): " + ", ".join(missing))
-        return cls(**kwargs)
-
-    @classmethod
-    def parse(cls, text: str) -> "GoughStewart":
-        """Parse ``"r_B=0.3,r_P=0.2,theta_B=20,theta_P=100,l_min=0.22,l_max=0.42"`` (angles in degrees)."""
-        return cls.from_mapping(parse_assignments(text))
+    label = "Gough-Stewart"
