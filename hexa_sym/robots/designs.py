@@ -13,8 +13,22 @@ from dataclasses import fields
 import numpy as np
 
 from hexa_sym.errors import InvalidDesignError
-from hexa_sym.robots.hexa.design import parse_assignments
+from hexa_sym.robots.base import Parameter
+from hexa_sym.robots.hexa.design import (ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS,
+                                         parse_assignments)
 from hexa_sym.validators import as_finite_float
+
+
+def paper_mass(links: str) -> tuple:
+    """The mass properties of a robot built like the paper's Hexa (aluminium, 0.01 m link radius, 0.01 m
+    platform disk), as the model's fixed :class:`~hexa_sym.robots.base.Parameter` rows; ``links`` names
+    the cylinders the link radius is of (for the descriptions)."""
+    return (Parameter("density", "kg/m^3", ALUMINIUM_DENSITY, ALUMINIUM_DENSITY, ALUMINIUM_DENSITY,
+                      "density of every body"),
+            Parameter("link_radius", "m", PAPER_LINK_RADIUS, PAPER_LINK_RADIUS, PAPER_LINK_RADIUS,
+                      f"radius of the {links} cylinders"),
+            Parameter("platform_thickness", "m", PAPER_PLATFORM_THICKNESS, PAPER_PLATFORM_THICKNESS,
+                      PAPER_PLATFORM_THICKNESS, "thickness of the platform disk"))
 
 
 def check_number(name: str, unit: str, value) -> float:

@@ -41,7 +41,7 @@ import casadi as ca
 import numpy as np
 
 from hexa_sym.robots.base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel, Symmetry
-from hexa_sym.robots.designs import ContractDesign
+from hexa_sym.robots.designs import ContractDesign, paper_mass
 from hexa_sym.robots.hexa.design import ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS
 
 #: Leg angles φ_i [rad].
@@ -77,14 +77,7 @@ class DeltaModel(RobotModel):
         Parameter("l_A", "m", 0.10, 0.40, 0.20, "arm length"),
         Parameter("l_B", "m", 0.20, 0.60, 0.40, "forearm (parallelogram rod) length"),
     )
-    mass = (
-        Parameter("density", "kg/m^3", ALUMINIUM_DENSITY, ALUMINIUM_DENSITY, ALUMINIUM_DENSITY,
-                  "density of every body"),
-        Parameter("link_radius", "m", PAPER_LINK_RADIUS, PAPER_LINK_RADIUS, PAPER_LINK_RADIUS,
-                  "radius of the arm and rod cylinders"),
-        Parameter("platform_thickness", "m", PAPER_PLATFORM_THICKNESS, PAPER_PLATFORM_THICKNESS,
-                  PAPER_PLATFORM_THICKNESS, "thickness of the platform disk"),
-    )
+    mass = paper_mass("arm and rod")
     quantities = (
         PoseQuantity("forearm_swing_cos", "1", "min over legs of cos(angle between forearm and its arm's plane)"),
         PoseQuantity("elbow_cos", "1", "min over legs of cos(deviation of the arm-forearm angle from 90 deg)"),

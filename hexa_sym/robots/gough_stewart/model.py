@@ -71,7 +71,7 @@ import numpy as np
 from hexa_sym.robots.hexa.design import ALUMINIUM_DENSITY, PAPER_LINK_RADIUS, PAPER_PLATFORM_THICKNESS
 from hexa_sym.robots.hexa.model import joint_angle_pattern
 from hexa_sym.robots.base import MIRROR_Y, ExistenceRule, Parameter, PoseExpressions, PoseQuantity, RobotModel
-from hexa_sym.robots.designs import ContractDesign
+from hexa_sym.robots.designs import ContractDesign, paper_mass
 from hexa_sym.robots.segments import segment_distance_sx
 
 THIRD = 2.0 * math.pi / 3.0
@@ -98,14 +98,7 @@ class GoughStewartModel(RobotModel):
         Parameter("l_min", "m", 0.15, 0.40, 0.25, "shortest leg length (housing and piston length)"),
         Parameter("l_max", "m", 0.25, 0.70, 0.40, "longest leg length"),
     )
-    mass = (
-        Parameter("density", "kg/m^3", ALUMINIUM_DENSITY, ALUMINIUM_DENSITY, ALUMINIUM_DENSITY,
-                  "density of every body"),
-        Parameter("link_radius", "m", PAPER_LINK_RADIUS, PAPER_LINK_RADIUS, PAPER_LINK_RADIUS,
-                  "radius of the leg cylinders"),
-        Parameter("platform_thickness", "m", PAPER_PLATFORM_THICKNESS, PAPER_PLATFORM_THICKNESS,
-                  PAPER_PLATFORM_THICKNESS, "thickness of the platform disk"),
-    )
+    mass = paper_mass("leg")
     quantities = (
         PoseQuantity("base_joint_cos", "1", "min over legs of cos(angle between leg and base normal)"),
         PoseQuantity("platform_joint_cos", "1", "min over legs of cos(angle between leg and platform normal)"),
